@@ -1,0 +1,167 @@
+"""The SR (damped) inverse, its damping schedule, and the two-level prioritised solve.
+
+SR inverse (Nakamura & Hanafusa): A* = A^T (A A^T + k I)^-1, which minimises
+|A x - b|^2 + k |x|^2, so near a singularity it trades a little error for a
+bounded solution instead of exploding.
+
+Damping schedule: with sigma the smallest singular value of the (scaled,
+dimensionless) task Jacobian, k = floor + k0 (1 - sigma / w0)^2 when
+sigma < w0, else k = floor. The largest gain sigma / (sigma^2 + k) therefore
+stays below 1 / (2 sqrt(k0)) at a singularity.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.linalg import lapack
+
+
+@dataclass
+class Damping:
+    """Damping schedule of one level: k0 (peak), w0 (threshold on sigma), floor.
+
+    Keeps the last smallest-eigenvector estimate, so that a few steps of
+    inverse iteration per control step track it as the pose changes.
+    """
+
+    k0: float = 0.05
+    w0: float = 0.1
+    floor: float = 1e-6
+    iterations: int = 2
+    _x: np.ndarray | None = field(default=None, init=False, repr=False)
+
+    def __call__(self, gram: np.ndarray) -> tuple[float, float]:
+        """(k, sigma) for the Gram matrix A A^T of a task block."""
+        m = gram.shape[0]
+        if m == 0:
+            return self.floor, np.inf
+        if self._x is None or len(self._x) != m:
+            self._x = np.resize(_START, m)
+        lam, self._x = smallest_eigenvalue(gram, self._x, self.iterations)
+        sigma = float(np.sqrt(max(lam, 0.0)))
+        if sigma >= self.w0:
+            return self.floor, sigma
+        return self.floor + self.k0 * (1.0 - sigma / self.w0) ** 2, sigma
+
+
+_START = np.random.default_rng(7).uniform(0.5, 1.5, 64) * np.resize([1.0, -1.0, 1.0], 64)
+
+
+def smallest_eigenvalue(G: np.ndarray, x: np.ndarray, iterations: int = 2):
+    """(smallest eigenvalue, its eigenvector estimate) of symmetric PSD G.
+
+    Small blocks: LAPACK directly. Larger ones: inverse iteration on a
+    Cholesky factor from x (the caller's last estimate). It converges fastest
+    exactly when it matters (one eigenvalue far below the rest), and the
+    Rayleigh quotient never undershoots, so damping is never over-estimated.
+    """
+    m = G.shape[0]
+    if m <= 6:
+        return float(lapack.dsyevd(G, compute_v=0)[0][0]), x
+    H = G.copy()
+    H.ravel()[:: m + 1] += 1e-12 * (H.ravel()[:: m + 1].sum() + 1.0)
+    c, info = lapack.dpotrf(H, lower=0, clean=0, overwrite_a=1)
+    if info != 0:
+        return 0.0, np.resize(_START, m)
+    for _ in range(iterations):
+        x = lapack.dpotrs(c, x, lower=0)[0]
+        x /= np.sqrt(x @ x)
+    return float(x @ G @ x), x
+
+
+def spd_solve(A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """Solve A X = B for symmetric positive definite A (Cholesky, LAPACK)."""
+    c, info = lapack.dpotrf(A, lower=0, clean=0, overwrite_a=0)
+    if info != 0:  # only on non-finite input; fall back to least squares
+        return np.linalg.lstsq(A, B, rcond=None)[0]
+    return lapack.dpotrs(c, B, lower=0)[0]
+
+
+@dataclass(frozen=True)
+class LevelSolution:
+    """Joint velocity of a two-level solve, with the damping each level used."""
+
+    qdot: np.ndarray
+    primary: np.ndarray  # level 1's part x1 of qdot
+    damping: tuple[float, float]
+    sigma: tuple[float, float]
+
+
+def prioritized_solve(
+    J1: np.ndarray,
+    v1: np.ndarray,
+    J2: np.ndarray,
+    v2: np.ndarray,
+    diag_weight: np.ndarray,
+    diag_target: np.ndarray,
+    damping1: Damping,
+    damping2: Damping,
+) -> LevelSolution:
+    """Two-level solve of Yamane & Nakamura, damped at both levels.
+
+        qdot = x1 + W y,   x1 = J1* v1,   W = I - J1* J1,
+
+    and y minimises, with S = J2 W and delta = v2 - J2 x1,
+
+        |S y - delta|^2 + sum_i d_i ((W y)_i - (r_i - x1_i))^2 + k2 |y|^2,
+
+    i.e. y = (S^T S + W D W + k2 I)^-1 (S^T delta + W D (r - x1)). The second
+    term is level 2's *diagonal* rows (posture, joint limits: selection rows
+    of the identity) with summed weights d and weighted-mean targets r; adding
+    them this way is the same least-squares problem as stacking identity rows,
+    at a fraction of the cost. Task rows arrive pre-weighted (times sqrt(w)).
+    Level 2's damping follows the conditioning of its task rows S alone.
+    """
+    n = J1.shape[1]
+    if J1.shape[0]:
+        G = J1 @ J1.T
+        k1, s1 = damping1(G)
+        G.ravel()[:: G.shape[0] + 1] += k1
+        X = spd_solve(G, np.concatenate((v1[:, None], J1), axis=1))
+        x1 = J1.T @ X[:, 0]
+        W = -(J1.T @ X[:, 1:])
+        W.ravel()[:: n + 1] += 1.0
+    else:
+        k1, s1, x1, W = damping1.floor, np.inf, np.zeros(n), None
+    if J2.shape[0]:
+        S = J2 if W is None else J2 @ W
+        k2, s2 = damping2(S @ S.T)
+        A = S.T @ S
+        b = S.T @ (v2 - J2 @ x1)
+    else:
+        k2, s2 = damping2.floor, np.inf
+        A, b = np.zeros((n, n)), np.zeros(n)
+    c = diag_weight * (diag_target - x1)
+    if W is None:
+        A.ravel()[:: n + 1] += diag_weight + k2
+        b += c
+        return LevelSolution(x1 + spd_solve(A, b), x1, (k1, k2), (s1, s2))
+    A += (W * diag_weight) @ W
+    A.ravel()[:: n + 1] += k2
+    b += W @ c
+    return LevelSolution(x1 + W @ spd_solve(A, b), x1, (k1, k2), (s1, s2))
+
+
+def priority_scale(
+    primary: np.ndarray, total: np.ndarray, cap: np.ndarray
+) -> tuple[np.ndarray, float]:
+    """Scale a two-level velocity into |qdot_i| <= cap_i, level 2 first.
+
+    qdot = x1 + s (total - x1) with the largest s in [0, 1] that fits; if x1
+    alone does not fit, qdot = s x1 with s < 0 reported as its (negated)
+    factor. Scaling everything uniformly instead would let a runaway level 2
+    (a drag far out of reach) shrink level 1's pin corrections to nothing.
+    Returns (qdot, s); s = 1 means nothing was limited.
+    """
+    if np.all(np.abs(total) <= cap):
+        return total, 1.0
+    if np.any(np.abs(primary) > cap):
+        k = float(np.min(cap / np.maximum(np.abs(primary), 1e-300)))
+        return primary * k, -k
+    b = total - primary
+    with np.errstate(divide="ignore", invalid="ignore"):
+        room = (cap - np.sign(b) * primary) / np.abs(b)
+    s = float(np.clip(np.min(room[np.abs(b) > 0]), 0.0, 1.0))
+    return primary + s * b, s

@@ -1,0 +1,433 @@
+"""PinDragSolver: Yamane & Nakamura's pin-and-drag IK, one control step at a time.
+
+Each step (see ../shared/notes/pin-drag-ik.md):
+
+    level 1   the dragged link (drag_first) or the pins (pins_first)
+    level 2   the other of the two, the reference posture (only while something
+              is dragged) and the joint-limit rows
+    qdot      = J1* v1 + W S* (v2 - J2 J1* v1)           (ik.linalg)
+    scale     qdot = x1 + s W y, the largest s <= 1 with |qdot_i dt| <= min(max_step,
+              v_max_i dt): level 2 saturates before level 1 is touched
+    clamp     joints that would leave [lower, upper] are locked at the bound,
+              their columns removed, and the step re-solved, so the error goes
+              to the other joints instead of being lost
+    integrate q += qdot dt; a floating base integrates its twist on SE(3)
+
+The solver integrates the *commanded* configuration it is given; feeding it
+measured servo angles makes a chain sag and drift.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from types import MappingProxyType
+
+import numpy as np
+
+from . import so3
+from .constraints import (
+    AXES,
+    DiagonalRows,
+    Drag,
+    JointLimits,
+    LinkTask,
+    LinkTaskSet,
+    Posture,
+    Rows,
+)
+from .errors import SolverError
+from .linalg import Damping, prioritized_solve, priority_scale
+from .model import Model
+
+PRIORITIES = ("drag_first", "pins_first")
+
+
+@dataclass(frozen=True)
+class SolverOptions:
+    """Tuning of PinDragSolver. Gains in 1/s; weights are relative, per row.
+
+    gain_drag, gain_pin, gain_posture, gain_limit: K_P, K_F, K_D, K_L.
+    drag_speed (m/s), drag_rate (rad/s): caps on the drag's desired velocity,
+        so a target far out of reach pulls steadily instead of violently.
+    weight_drag: the drag's weight when it sits at level 2 (pins_first).
+    weight_pin: default weight of a pin; weight_posture, weight_limit likewise.
+    damping_k0, damping_w0, damping_floor: level-1 SR-inverse schedule
+        (dimensionless: position rows are divided by the model's length).
+    damping2_k0, damping2_w0, damping2_floor: the same for level 2.
+    limit_margin (rad or m): joint-limit rows switch on this far inside the range;
+    limit_hysteresis (rad or m): and off this much further in.
+    max_step (rad or m per step): cap on any coordinate's change in one step.
+    velocity_limit: per-coordinate speed cap (rad/s or m/s), default the model's.
+    idle_posture: relax toward the reference even when nothing is dragged.
+    resolve_iterations: how many times the clamp may lock joints and re-solve.
+    """
+
+    gain_drag: float = 20.0
+    gain_pin: float = 100
+    gain_posture: float = 2.0
+    gain_limit: float = 20.0
+    drag_speed: float = 0.5
+    drag_rate: float = 4.0
+    weight_drag: float = 1.0
+    weight_pin: float = 1.0
+    weight_posture: float = 1e-4
+    weight_limit: float = 10.0
+    damping_k0: float = 0.1
+    damping_w0: float = 0.1
+    damping_floor: float = 1e-6
+    damping2_k0: float = 0.1
+    damping2_w0: float = 0.1
+    damping2_floor: float = 1e-6
+    limit_margin: float = 0.05
+    limit_hysteresis: float = 0.02
+    max_step: float = 0.2
+    velocity_limit: np.ndarray | None = None
+    idle_posture: bool = False
+    resolve_iterations: int = 3
+
+    def __post_init__(self):
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            if f.name == "velocity_limit" or isinstance(value, bool):
+                continue
+            if not np.isfinite(value) or value < 0:
+                raise SolverError(f"option {f.name} must be a finite number >= 0, not {value!r}")
+
+
+@dataclass(frozen=True)
+class PinView:
+    """A pin as the solver holds it: world-frame target (None until captured)."""
+
+    link: str
+    target: np.ndarray | None
+    axes: str
+    weight: float
+
+
+@dataclass(frozen=True)
+class StepReport:
+    """What the last step did. Errors are measured at the step's input q.
+
+    drag_error (m) and drag_orientation_error (rad): NaN when nothing is dragged.
+    pin_errors: link -> (position m, orientation rad) on the pin's held axes.
+    active_limits: joints whose limit rows were on; clamped: joints locked at a
+    bound. damping: (k1, k2) used; sigma: smallest singular values per level.
+    scale: how much of level 2 the speed limits let through (1 = not limited;
+    negative: level 1 itself was scaled by -scale).
+    """
+
+    drag_error: float = float("nan")
+    drag_orientation_error: float = float("nan")
+    pin_errors: dict = field(default_factory=dict)
+    active_limits: tuple[str, ...] = ()
+    clamped: tuple[str, ...] = ()
+    damping: tuple[float, float] = (0.0, 0.0)
+    sigma: tuple[float, float] = (float("inf"), float("inf"))
+    scale: float = 1.0
+    moved: bool = False
+
+
+class PinDragSolver:
+    """Drag one link, pin any others, keep joints in range and near a reference.
+
+    model: an ik.Model. priority: "drag_first" (the paper: the drag wins and
+    pins give way when they conflict) or "pins_first" (pins never slip; the
+    dragged link stops at the edge of what they allow). options: SolverOptions.
+    """
+
+    def __init__(self, model: Model, *, priority: str = "drag_first", **options):
+        unknown = set(options) - {f.name for f in dataclasses.fields(SolverOptions)}
+        if unknown:
+            raise SolverError(f"unknown solver option(s): {', '.join(sorted(unknown))}")
+        self.model = model
+        self.options = SolverOptions(**options)
+        self.priority = priority
+        self._drag: Drag | None = None
+        self._pins: dict[str, LinkTask] = {}
+        self._task_set: LinkTaskSet | None = None  # built from drag and pins, see _levels
+        self._reference = model.neutral()
+        o = self.options
+        self._limits = JointLimits(
+            model.lower, model.upper, o.limit_margin, o.limit_hysteresis, o.weight_limit
+        )
+        vmax = model.velocity_limit if o.velocity_limit is None else o.velocity_limit
+        vmax = np.broadcast_to(np.asarray(vmax, float), (model.nv,)).copy()
+        if np.any(np.isnan(vmax)) or np.any(vmax <= 0):
+            raise SolverError("velocity_limit must be > 0 for every coordinate")
+        self._vmax = vmax
+        joints = np.arange(6 if model.floating_base else 0, model.nq)
+        self._posture = Posture(self._reference, model.continuous, joints, o.weight_posture)
+        self._damping = (
+            Damping(o.damping_k0, o.damping_w0, o.damping_floor),
+            Damping(o.damping2_k0, o.damping2_w0, o.damping2_floor),
+        )
+        self.report = StepReport()
+
+    # -- commands -------------------------------------------------------------
+    @property
+    def priority(self) -> str:
+        return self._priority
+
+    @priority.setter
+    def priority(self, mode: str) -> None:
+        if mode not in PRIORITIES:
+            raise SolverError(f"priority must be one of {', '.join(PRIORITIES)}, not {mode!r}")
+        self._priority = mode
+
+    @property
+    def reference(self) -> np.ndarray:
+        """Reference posture q_ref (rad or m); a copy."""
+        return self._reference.copy()
+
+    @reference.setter
+    def reference(self, q) -> None:
+        self._reference = np.clip(self.model.check_q(q), self.model.lower, self.model.upper)
+        self._posture.reference = self._reference
+
+    @property
+    def dragging(self) -> str | None:
+        """Name of the dragged link, or None."""
+        return None if self._drag is None else self._drag.name
+
+    def drag(self, link: str, position, orientation=None, point=None) -> None:
+        """Drag `point` (link frame, m; default the origin) of `link` to a world target.
+
+        position: (3,) m. orientation: (3, 3) rotation, or None to leave the
+        orientation free. Call again as the target moves.
+        """
+        index = self.model.link_index(link)
+        target = np.eye(4)
+        target[:3, 3] = _finite(position, (3,), "drag position")
+        if orientation is not None:
+            target[:3, :3] = _rotation(orientation, "drag orientation")
+        pt = None if point is None else _finite(point, (3,), "drag point")
+        axes = "position" if orientation is None else "pose"
+        same = self._drag is not None and self._drag.link == index and self._drag.axes == axes
+        if same and (pt is None) == (self._drag.point is None):
+            # The same drag moves on: keep its task set and its feed-forward memory.
+            self._drag.target, self._drag.point = target, pt
+            return
+        o = self.options
+        self._drag = Drag(
+            index, link, target, axes, pt, o.weight_drag, o.gain_drag, o.drag_speed, o.drag_rate
+        )
+        self._task_set = None
+
+    def release(self) -> None:
+        """Stop dragging. The pose then holds where it is."""
+        self._drag = None
+        self._task_set = None
+
+    def pin(
+        self, link: str, target=None, axes: str = "pose", weight: float | None = None, point=None
+    ) -> None:
+        """Pin `link` at `target` (world frame), holding the chosen `axes`.
+
+        target: None to hold the pose the link has at the next step; a (4, 4)
+        pose; a (3,) position (axes "position"); or a (3, 3) rotation (axes
+        "orientation"). axes: "position", "orientation" or "pose".
+        """
+        index = self.model.link_index(link)
+        if axes not in AXES:
+            raise SolverError(f"axes must be one of {', '.join(AXES)}, not {axes!r}")
+        w = self.options.weight_pin if weight is None else float(weight)
+        if not np.isfinite(w) or w <= 0:
+            raise SolverError(f"pin weight for '{link}' must be > 0, not {weight!r}")
+        pt = None if point is None else _finite(point, (3,), "pin point")
+        target = _pin_target(target, axes)
+        self._pins[link] = LinkTask(index, link, target, axes, pt, w, self.options.gain_pin)
+        self._task_set = None
+
+    def unpin(self, link: str) -> None:
+        """Remove the pin on `link`; ModelError if the link is unknown, no-op if unpinned."""
+        self.model.link_index(link)
+        if self._pins.pop(link, None) is not None:
+            self._task_set = None
+
+    @property
+    def pins(self) -> MappingProxyType:
+        """Read-only view: link -> PinView."""
+        return MappingProxyType(
+            {
+                name: PinView(name, None if p.target is None else p.target.copy(), p.axes, p.weight)
+                for name, p in self._pins.items()
+            }
+        )
+
+    # -- stepping -------------------------------------------------------------
+    def step(self, q, dt: float) -> np.ndarray:
+        """One control step of length dt (s) from the commanded q; returns a new q.
+
+        Pure in q (q is not modified). The result is within [lower, upper] and,
+        for an in-range q, no coordinate moves more than min(max_step, v_max dt).
+        An out-of-range q is first clipped into range.
+        """
+        model = self.model
+        q = np.minimum(np.maximum(model.check_q(q), model.lower), model.upper)
+        if not (np.isfinite(dt) and dt > 0):
+            raise SolverError(f"dt must be a positive number of seconds, not {dt!r}")
+        kin = model.kinematics(q)
+        for pin in self._pins.values():
+            if pin.target is None:
+                pin.target = _point_pose(kin, pin)
+        levels, report = self._levels(kin, dt)
+        if levels is None:
+            self.report = StepReport(**report)
+            return q
+        qdot, clamped, scale, sol = self._velocity(q, levels, dt)
+        self.report = StepReport(
+            **report,
+            clamped=tuple(model.joint_names[i] for i in np.flatnonzero(clamped)),
+            damping=sol.damping,
+            sigma=sol.sigma,
+            scale=scale,
+            moved=True,
+        )
+        return self._integrate(q, qdot, dt)
+
+    def solve(self, q, tol: float = 1e-5, max_iter: int = 100) -> np.ndarray:
+        """Iterate steps until no coordinate moves more than tol (offline use)."""
+        dt = 1.0 / max(self.options.gain_drag, self.options.gain_pin, 1.0)
+        for _ in range(max_iter):
+            q_next = self.step(q, dt)
+            if np.max(np.abs(q_next - q), initial=0.0) < tol:
+                return q_next
+            q = q_next
+        return q
+
+    # -- internals ------------------------------------------------------------
+    def _levels(self, kin, dt: float):
+        """This step's rows by level, or None when nothing asks to move."""
+        o, model, q = self.options, self.model, kin.q
+        empty = Rows(np.zeros((0, model.nv)), np.zeros(0))
+        drag, pins, errors = empty, empty, np.zeros((0, 2))
+        if self._drag or self._pins:
+            if self._task_set is None:
+                tasks = ([self._drag] if self._drag else []) + list(self._pins.values())
+                self._task_set = LinkTaskSet(tasks, model.characteristic_length)
+            rows = self._task_set.rows(kin, dt)
+            drag, pins = rows.split(1 if self._drag else 0)
+            errors = rows.errors
+        self._limits.update(q)
+        names = list(self._pins)
+        pin_err = errors[1:] if self._drag else errors
+        report = dict(
+            drag_error=float(errors[0, 0]) if self._drag else np.nan,
+            drag_orientation_error=float(errors[0, 1]) if self._drag else np.nan,
+            pin_errors=dict(zip(names, map(tuple, pin_err.tolist()), strict=True)),
+            active_limits=tuple(model.joint_names[i] for i in np.flatnonzero(self._limits.active)),
+        )
+        if not (self._drag or o.idle_posture or np.any(pin_err > 1e-12)):
+            return None, report  # an untouched puppet holds still
+        diagonal = [self._limits.rows(q, dt, o.gain_limit)]
+        if self._drag or o.idle_posture:
+            diagonal.append(self._posture.rows(q, dt, o.gain_posture))
+        if self.priority == "drag_first":
+            return ([drag], [pins], diagonal), report
+        return ([pins], [drag], diagonal), report
+
+    def _velocity(self, q, levels, dt):
+        """Solve, scale to the speed limits, and lock joints that would leave range."""
+        model, o = self.model, self.options
+        (J1, v1), (J2, v2) = _stack(levels[0], model.nv), _stack(levels[1], model.nv)
+        d, r = _combine(levels[2], model.nv)
+        cap = np.minimum(o.max_step, self._vmax * dt)
+        locked = np.zeros(model.nv, dtype=bool)
+        qdot = np.zeros(model.nv)
+        for attempt in range(o.resolve_iterations + 1):
+            if not locked.any():
+                sol = prioritized_solve(J1, v1, J2, v2, d, r, *self._damping)
+                qdot, scale = priority_scale(sol.primary, sol.qdot, cap / dt)
+            else:
+                free = ~locked
+                sol = prioritized_solve(
+                    J1[:, free],
+                    v1 - J1[:, locked] @ qdot[locked],
+                    J2[:, free],
+                    v2 - J2[:, locked] @ qdot[locked],
+                    d[free],
+                    r[free],
+                    *self._damping,
+                )
+                qdot[free], scale = priority_scale(sol.primary, sol.qdot, cap[free] / dt)
+            q_new = q + qdot * dt
+            over = (q_new > model.upper) | (q_new < model.lower)
+            if not over.any() or attempt == o.resolve_iterations:
+                break
+            qdot = qdot.copy()
+            bound = np.where(q_new > model.upper, model.upper, model.lower)
+            qdot[over] = (bound[over] - q[over]) / dt
+            locked |= over
+        return qdot, locked, scale, sol
+
+    def _integrate(self, q, qdot, dt):
+        q_new = q + qdot * dt
+        if self.model.floating_base:
+            R = so3.exp(qdot[3:6] * dt) @ so3.exp(q[3:6])
+            q_new[3:6] = so3.log(R)
+        return np.minimum(np.maximum(q_new, self.model.lower), self.model.upper)
+
+
+def _stack(rows: list[Rows], nv: int) -> tuple[np.ndarray, np.ndarray]:
+    """Stack the (pre-weighted) task rows of one level."""
+    if len(rows) == 1:
+        return rows[0].J, rows[0].v
+    return np.concatenate([r.J for r in rows]), np.concatenate([r.v for r in rows])
+
+
+def _combine(rows: list[DiagonalRows], nv: int) -> tuple[np.ndarray, np.ndarray]:
+    """Sum diagonal rows on each coordinate: total weight, weighted-mean target."""
+    d, wt = np.zeros(nv), np.zeros(nv)
+    for r in rows:
+        d += r.weight
+        wt += r.weight * r.target
+    return d, np.divide(wt, d, out=np.zeros(nv), where=d > 0)
+
+
+def _point_pose(kin, task: LinkTask) -> np.ndarray:
+    T = kin.pose(task.link).copy()
+    if task.point is not None:
+        T[:3, 3] += T[:3, :3] @ task.point
+    return T
+
+
+def _finite(x, shape, what: str) -> np.ndarray:
+    try:
+        arr = np.array(x, dtype=float)
+    except (TypeError, ValueError):
+        raise SolverError(f"{what} must be numbers, not {x!r}") from None
+    if arr.shape != shape:
+        raise SolverError(f"{what} must have shape {shape}, got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise SolverError(f"{what} is not finite: {arr.tolist()}")
+    return arr
+
+
+def _rotation(R, what: str) -> np.ndarray:
+    R = _finite(R, (3, 3), what)
+    if np.max(np.abs(R @ R.T - np.eye(3))) > 1e-6 or np.linalg.det(R) < 0:
+        raise SolverError(f"{what} is not a rotation matrix")
+    return R
+
+
+def _pin_target(target, axes: str) -> np.ndarray | None:
+    if target is None:
+        return None
+    arr = np.asarray(target, dtype=float)
+    T = np.eye(4)
+    if arr.shape == (4, 4):
+        T[:3, 3] = _finite(arr[:3, 3], (3,), "pin target")
+        T[:3, :3] = _rotation(arr[:3, :3], "pin target rotation")
+    elif arr.shape == (3,) and axes == "position":
+        T[:3, 3] = _finite(arr, (3,), "pin target")
+    elif arr.shape == (3, 3) and axes == "orientation":
+        T[:3, :3] = _rotation(arr, "pin target")
+    else:
+        raise SolverError(
+            f"a pin target for axes {axes!r} must be a (4, 4) pose"
+            f"{' or (3,) position' if axes == 'position' else ''}"
+            f"{' or (3, 3) rotation' if axes == 'orientation' else ''}, "
+            f"got shape {arr.shape}"
+        )
+    return T

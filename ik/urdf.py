@@ -1,0 +1,190 @@
+"""Reading a URDF into plain joint and link records, with clear errors.
+
+yourdfpy does the element parsing. The XML is first parsed strictly here,
+because yourdfpy silently *recovers* from malformed XML, and a half-read
+robot is a silent wrong answer; the strict parse also gives line numbers.
+Mesh files are never opened.
+"""
+
+from __future__ import annotations
+
+import io
+import logging
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import yourdfpy
+from lxml import etree
+
+from .errors import ModelError
+
+SUPPORTED = ("revolute", "continuous", "prismatic", "fixed")
+
+
+@dataclass(frozen=True)
+class JointRecord:
+    """One URDF joint. origin: (4, 4) parent-link to joint frame (m); axis: unit, joint frame."""
+
+    name: str
+    type: str
+    parent: str
+    child: str
+    origin: np.ndarray
+    axis: np.ndarray
+    lower: float
+    upper: float
+    velocity: float
+    mimic: tuple[str, float, float] | None  # (master, multiplier, offset)
+    line: int | None
+
+
+@dataclass(frozen=True)
+class RobotRecord:
+    """The parsed robot: link names, joints in file order, and where it came from."""
+
+    name: str
+    source: str
+    links: tuple[str, ...]
+    joints: tuple[JointRecord, ...]
+    root: str
+
+
+def read_urdf(source: str | os.PathLike) -> RobotRecord:
+    """Parse `source`, a path or a URDF XML string, and check that it is one tree."""
+    data, where = _read_source(source)
+    try:
+        root_el = etree.fromstring(data, etree.XMLParser(remove_comments=True))
+    except etree.XMLSyntaxError as exc:
+        raise ModelError(f"{where}: malformed XML: {exc}") from None
+    if etree.QName(root_el).localname != "robot":
+        raise ModelError(f"{where}: the root element is <{root_el.tag}>, not <robot>")
+    lines = {el.get("name"): el.sourceline for el in root_el.iterchildren("joint", "link")}
+    _check_elements(root_el, where)
+    logger = logging.getLogger("yourdfpy")
+    level = logger.level
+    logger.setLevel(logging.CRITICAL)  # its warnings are about meshes we never load
+    try:
+        urdf = yourdfpy.URDF.load(
+            io.BytesIO(data),
+            build_scene_graph=False,
+            load_meshes=False,
+            build_collision_scene_graph=False,
+            load_collision_meshes=False,
+        )
+    except Exception as exc:  # yourdfpy raises bare Attribute/Value errors
+        raise ModelError(f"{where}: cannot read the URDF: {exc}") from None
+    finally:
+        logger.setLevel(level)
+    robot = urdf.robot
+    links = tuple(link.name for link in robot.links)
+    joints = tuple(_joint_record(j, where, lines.get(j.name)) for j in robot.joints)
+    root = _check_tree(links, joints, where)
+    return RobotRecord(robot.name or "robot", where, links, joints, root)
+
+
+def _read_source(source: str | os.PathLike) -> tuple[bytes, str]:
+    if isinstance(source, os.PathLike) or (isinstance(source, str) and "<" not in source):
+        path = Path(source)
+        try:
+            return path.read_bytes(), str(path)
+        except OSError as exc:
+            raise ModelError(f"{path}: cannot read the URDF: {exc.strerror}") from None
+    if isinstance(source, str):
+        return source.encode(), "<urdf string>"
+    raise ModelError(f"a URDF source must be a path or an XML string, not {type(source).__name__}")
+
+
+def _check_elements(root_el, where: str) -> None:
+    for el in root_el.iterchildren("joint"):
+        name = el.get("name")
+        at = f"{where}:{el.sourceline}"
+        if not name:
+            raise ModelError(f"{at}: a <joint> has no name")
+        for tag in ("parent", "child"):
+            child = el.find(tag)
+            if child is None or not child.get("link"):
+                raise ModelError(f"{at}: joint '{name}' has no <{tag} link=...>")
+        kind = el.get("type")
+        if kind not in SUPPORTED:
+            raise ModelError(
+                f"{at}: joint '{name}' has type '{kind}'; supported: {', '.join(SUPPORTED)}"
+            )
+    for el in root_el.iterchildren("link"):
+        if not el.get("name"):
+            raise ModelError(f"{where}:{el.sourceline}: a <link> has no name")
+
+
+def _joint_record(j, where: str, line: int | None) -> JointRecord:
+    at = f"{where}:{line}" if line else where
+    axis = np.array([1.0, 0.0, 0.0]) if j.axis is None else np.asarray(j.axis, float)
+    origin = np.eye(4) if j.origin is None else np.asarray(j.origin, float)
+    if j.type != "fixed":
+        norm = float(np.linalg.norm(axis))
+        if not np.isfinite(norm) or norm < 1e-9:
+            raise ModelError(f"{at}: joint '{j.name}' has a zero or invalid axis {axis.tolist()}")
+        axis = axis / norm
+    if not np.all(np.isfinite(origin)):
+        raise ModelError(f"{at}: joint '{j.name}' has a non-finite origin")
+    lower, upper, velocity = -np.inf, np.inf, np.inf
+    if j.limit is not None:
+        if j.limit.velocity is not None and j.limit.velocity > 0:
+            velocity = float(j.limit.velocity)
+        if j.type in ("revolute", "prismatic"):
+            lower = float(j.limit.lower if j.limit.lower is not None else 0.0)
+            upper = float(j.limit.upper if j.limit.upper is not None else 0.0)
+    elif j.type in ("revolute", "prismatic"):
+        raise ModelError(f"{at}: {j.type} joint '{j.name}' has no <limit>")
+    if lower > upper:
+        raise ModelError(f"{at}: joint '{j.name}' has lower limit {lower} > upper {upper}")
+    mimic = None
+    if j.mimic is not None and j.type != "fixed":
+        mult = 1.0 if j.mimic.multiplier is None else float(j.mimic.multiplier)
+        offset = 0.0 if j.mimic.offset is None else float(j.mimic.offset)
+        mimic = (j.mimic.joint, mult, offset)
+    return JointRecord(
+        j.name, j.type, j.parent, j.child, origin, axis, lower, upper, velocity, mimic, line
+    )
+
+
+def _check_tree(links: tuple[str, ...], joints: tuple[JointRecord, ...], where: str) -> str:
+    """Return the root link; raise on duplicates, unknown links, loops or several roots."""
+    if not links:
+        raise ModelError(f"{where}: the robot has no links")
+    for names, what in ((links, "link"), ([j.name for j in joints], "joint")):
+        seen: set[str] = set()
+        for name in names:
+            if name in seen:
+                raise ModelError(f"{where}: two {what}s are named '{name}'")
+            seen.add(name)
+    known = set(links)
+    parent_of: dict[str, JointRecord] = {}
+    for j in joints:
+        at = f"{where}:{j.line}" if j.line else where
+        for end in (j.parent, j.child):
+            if end not in known:
+                raise ModelError(f"{at}: joint '{j.name}' names unknown link '{end}'")
+        if j.child in parent_of:
+            other = parent_of[j.child].name
+            raise ModelError(
+                f"{at}: link '{j.child}' is the child of both '{other}' and '{j.name}' "
+                "(a kinematic loop; a URDF must be a tree)"
+            )
+        parent_of[j.child] = j
+    roots = [name for name in links if name not in parent_of]
+    if len(roots) != 1:
+        if not roots:
+            raise ModelError(f"{where}: every link has a parent (a kinematic loop)")
+        raise ModelError(
+            f"{where}: the URDF has {len(roots)} roots ({', '.join(roots)}); "
+            "it must have exactly one"
+        )
+    for name in links:  # a cycle detached from the root shows as a link not reaching it
+        seen, link = set(), name
+        while link in parent_of:
+            if link in seen:
+                raise ModelError(f"{where}: links around '{link}' form a kinematic loop")
+            seen.add(link)
+            link = parent_of[link].parent
+    return roots[0]
