@@ -64,7 +64,7 @@ class SolverOptions:
     """
 
     gain_drag: float = 20.0
-    gain_pin: float = 100
+    gain_pin: float = 100.0  # dead-beat at 100 Hz: second-order drift is undone each step
     gain_posture: float = 2.0
     gain_limit: float = 20.0
     drag_speed: float = 0.5
