@@ -1,0 +1,123 @@
+"""Dynamixel packets as the e-Manual defines them, Protocol 1.0 and 2.0.
+
+The simulator's own implementation, shared with nothing else: `hw` speaks the
+protocol through dynamixel-sdk, and sharing packet code between the two ends
+would hide exactly the mistakes the simulator is there to catch.
+
+Protocol 2.0 instruction packet:
+    FF FF FD 00 | ID | LEN_L LEN_H | INST | params | CRC_L CRC_H
+LEN = stuffed len(params) + 3; a status packet has INST 0x55 and an ERR byte
+before its params (LEN = len(params) + 4). CRC-16 (polynomial 0x8005, init 0,
+not reflected) covers every byte from the header to the last param. Inside
+the body (ID to the last param) every FF FF FD is sent as FF FF FD FD.
+
+Protocol 1.0 packet:
+    FF FF | ID | LEN | INST or ERR | params | CHK,   LEN = len(params) + 2,
+    CHK = ~(ID + LEN + INST + sum(params)) & 0xFF.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+HEADER2 = b"\xff\xff\xfd\x00"
+HEADER1 = b"\xff\xff"
+STATUS = 0x55
+BROADCAST = 0xFE
+
+
+def _crc_table() -> list[int]:
+    table = []
+    for byte in range(256):
+        crc = byte << 8
+        for _ in range(8):
+            crc = ((crc << 1) ^ 0x8005) if crc & 0x8000 else crc << 1
+        table.append(crc & 0xFFFF)
+    return table
+
+
+_CRC_TABLE = _crc_table()
+
+
+def crc16(data: bytes) -> int:
+    """CRC-16 of Protocol 2.0 (polynomial 0x8005, init 0, no reflection, no final xor)."""
+    crc = 0
+    for byte in data:
+        crc = ((crc << 8) ^ _CRC_TABLE[((crc >> 8) ^ byte) & 0xFF]) & 0xFFFF
+    return crc
+
+
+def stuff(body: bytes) -> bytes:
+    """Insert FD after every FF FF FD, so that no header appears inside a body."""
+    return body.replace(b"\xff\xff\xfd", b"\xff\xff\xfd\xfd")
+
+
+def unstuff(body: bytes) -> bytes:
+    """Remove the FD that stuffing added after every FF FF FD."""
+    return body.replace(b"\xff\xff\xfd\xfd", b"\xff\xff\xfd")
+
+
+def checksum1(body: bytes) -> int:
+    """Protocol 1.0 checksum of ID, LEN, INST/ERR and params."""
+    return ~sum(body) & 0xFF
+
+
+@dataclass(frozen=True)
+class Packet:
+    """A decoded packet: id, instruction (or STATUS), error byte (status only), params."""
+
+    id: int
+    instruction: int
+    params: bytes = b""
+    error: int | None = None
+
+
+def encode2(packet: Packet) -> bytes:
+    """Bytes of a Protocol 2.0 instruction or status packet, stuffed, with its CRC."""
+    payload = bytes([packet.instruction])
+    if packet.error is not None:
+        payload += bytes([packet.error])
+    body = stuff(payload + packet.params)
+    length = len(body) + 2
+    head = HEADER2 + bytes([packet.id, length & 0xFF, length >> 8])
+    frame = head + body
+    crc = crc16(frame)
+    return frame + bytes([crc & 0xFF, crc >> 8])
+
+
+def encode1(packet: Packet) -> bytes:
+    """Bytes of a Protocol 1.0 instruction or status packet, with its checksum."""
+    first = packet.error if packet.instruction == STATUS else packet.instruction
+    body = bytes([packet.id, len(packet.params) + 2, first]) + packet.params
+    return HEADER1 + body + bytes([checksum1(body)])
+
+
+class ProtocolError(ValueError):
+    """A packet whose length, CRC or checksum does not add up."""
+
+
+def decode2(frame: bytes, *, status: bool = False) -> Packet:
+    """Decode one whole Protocol 2.0 frame (header to CRC); ProtocolError if corrupt."""
+    if len(frame) < 10 or not frame.startswith(HEADER2):
+        raise ProtocolError(f"not a Protocol 2.0 packet: {frame.hex(' ')}")
+    length = frame[5] | frame[6] << 8
+    if len(frame) != 7 + length:
+        raise ProtocolError(f"length field {length} does not match {len(frame) - 7} bytes")
+    crc = frame[-2] | frame[-1] << 8
+    if crc16(frame[:-2]) != crc:
+        raise ProtocolError(f"bad CRC {crc:04x}, expected {crc16(frame[:-2]):04x}")
+    body = unstuff(frame[7:-2])
+    if status:
+        return Packet(frame[4], body[0], bytes(body[2:]), body[1])
+    return Packet(frame[4], body[0], bytes(body[1:]))
+
+
+def decode1(frame: bytes, *, status: bool = False) -> Packet:
+    """Decode one whole Protocol 1.0 frame; ProtocolError if corrupt."""
+    if len(frame) < 6 or not frame.startswith(HEADER1) or len(frame) != frame[3] + 4:
+        raise ProtocolError(f"not a whole Protocol 1.0 packet: {frame.hex(' ')}")
+    if checksum1(frame[2:-1]) != frame[-1]:
+        raise ProtocolError(f"bad checksum {frame[-1]:02x}, expected {checksum1(frame[2:-1]):02x}")
+    if status:
+        return Packet(frame[2], STATUS, bytes(frame[5:-1]), frame[4])
+    return Packet(frame[2], frame[4], bytes(frame[5:-1]))

@@ -1,0 +1,72 @@
+"""sim.protocol against the e-Manual's check values and dynamixel-sdk's own packets."""
+
+import random
+
+import pytest
+from dynamixel_sdk import protocol2_packet_handler
+
+from sim.protocol import (
+    STATUS,
+    Packet,
+    ProtocolError,
+    crc16,
+    decode1,
+    decode2,
+    encode1,
+    encode2,
+    stuff,
+    unstuff,
+)
+
+SDK2 = protocol2_packet_handler.Protocol2PacketHandler()
+
+
+def test_ping_check_value():
+    assert encode2(Packet(1, 0x01)) == bytes.fromhex("FF FF FD 00 01 03 00 01 19 4E")
+
+
+def test_crc_matches_the_sdk_on_random_frames():
+    rng = random.Random(5)
+    for _ in range(200):
+        data = bytes(rng.randrange(256) for _ in range(rng.randrange(1, 80)))
+        assert crc16(data) == SDK2.updateCRC(0, list(data), len(data))
+
+
+def test_stuffing_round_trip_and_length():
+    params = bytes.fromhex("74 00 FF FF FD 00 FF FF FD")  # two headers inside the payload
+    frame = encode2(Packet(3, 0x03, params))
+    assert frame.count(b"\xff\xff\xfd\xfd") == 2
+    assert frame[5] | frame[6] << 8 == len(params) + 2 + 3  # LEN counts the stuffed bytes
+    assert decode2(frame) == Packet(3, 0x03, params)
+    assert unstuff(stuff(params)) == params
+
+
+def test_status_packet_round_trip():
+    status = Packet(7, STATUS, bytes.fromhex("00 08 00 00"), error=0x80)
+    assert decode2(encode2(status), status=True) == status
+    status1 = Packet(7, STATUS, bytes.fromhex("00 02"), error=0x20)
+    assert decode1(encode1(status1), status=True) == status1
+
+
+def test_protocol1_checksum_matches_the_e_manual():
+    # e-Manual example: ping to ID 1 is FF FF 01 02 01 FB.
+    assert encode1(Packet(1, 0x01)) == bytes.fromhex("FF FF 01 02 01 FB")
+    assert decode1(bytes.fromhex("FF FF 01 02 01 FB")) == Packet(1, 0x01)
+
+
+@pytest.mark.parametrize(
+    ("frame", "message"),
+    [
+        (bytes.fromhex("FF FF FD 00 01 03 00 01 19 4F"), "bad CRC"),
+        (bytes.fromhex("FF FF FD 00 01 04 00 01 19 4E"), "length field"),
+        (bytes.fromhex("FF FF 01"), "not a Protocol 2.0"),
+    ],
+)
+def test_corrupt_protocol2_frames_are_refused(frame, message):
+    with pytest.raises(ProtocolError, match=message):
+        decode2(frame)
+
+
+def test_corrupt_protocol1_frame_is_refused():
+    with pytest.raises(ProtocolError, match="bad checksum"):
+        decode1(bytes.fromhex("FF FF 01 02 01 FA"))
