@@ -330,7 +330,7 @@ class PinDragSolver:
     def _velocity(self, q, levels, dt):
         """Solve, scale to the speed limits, and lock joints that would leave range."""
         model, o = self.model, self.options
-        (J1, v1), (J2, v2) = _stack(levels[0], model.nv), _stack(levels[1], model.nv)
+        (J1, v1), (J2, v2) = _stack(levels[0]), _stack(levels[1])
         d, r = _combine(levels[2], model.nv)
         cap = np.minimum(o.max_step, self._vmax * dt)
         locked = np.zeros(model.nv, dtype=bool)
@@ -369,7 +369,7 @@ class PinDragSolver:
         return np.minimum(np.maximum(q_new, self.model.lower), self.model.upper)
 
 
-def _stack(rows: list[Rows], nv: int) -> tuple[np.ndarray, np.ndarray]:
+def _stack(rows: list[Rows]) -> tuple[np.ndarray, np.ndarray]:
     """Stack the (pre-weighted) task rows of one level."""
     if len(rows) == 1:
         return rows[0].J, rows[0].v
