@@ -1,0 +1,312 @@
+"""The simulated bus: the wire between a host port and the servos, with time and faults.
+
+Bytes the host writes are framed into instruction packets (Protocol 1.0 or
+2.0, told apart by their header), handed to the servos that hear them (their
+protocol, their baud rate), and their status packets are queued on the wire
+with arrival times: each byte takes 10 bits at the host's baud rate, each reply
+waits its servo's Return Delay Time (plus jitter, if faults say so).
+
+Two clocks:
+- "virtual" (default, deterministic): time moves only with bytes on the wire,
+  return delays and `advance()`; a port that waits for a reply that will not
+  come jumps straight to its timeout (sim.port). A gap of more than 1.5 ms
+  inside a packet discards it, as on the servo.
+- "real": time is time.monotonic(); servos move in wall-clock time. No gap
+  rule: a busy host must not lose pty packets.
+A callable returning seconds may stand in for either.
+"""
+
+from __future__ import annotations
+
+import random
+import threading
+import time
+from collections import deque
+from collections.abc import Callable, Iterable
+from contextlib import AbstractContextManager
+from dataclasses import dataclass, field
+
+from .errors import SimError
+from .instructions import Reply, checksum_error1, crc_error2, dispatch1, dispatch2
+from .protocol import ProtocolError, checksum1, crc16, decode1, decode2
+from .servo import SimServo
+
+GAP_S = 0.0015
+MAX_LENGTH2 = 1024
+
+
+@dataclass
+class Faults:
+    """Bus-level fault injection, seeded and reproducible.
+
+    loss: probability that an instruction packet or a status packet vanishes;
+    corrupt: probability that one byte of a packet is flipped;
+    delay_jitter: extra reply delay, uniform in [0, delay_jitter] s.
+    """
+
+    loss: float = 0.0
+    corrupt: float = 0.0
+    delay_jitter: float = 0.0
+    seed: int | None = None
+    rng: random.Random = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        for name in ("loss", "corrupt"):
+            value = getattr(self, name)
+            if not 0.0 <= value <= 1.0:
+                raise SimError(f"Faults.{name}={value!r} is not a probability in [0, 1]")
+        if self.delay_jitter < 0.0:
+            raise SimError(f"Faults.delay_jitter={self.delay_jitter!r} s is negative")
+        self.rng = random.Random(self.seed)
+
+    def lost(self) -> bool:
+        return self.loss > 0.0 and self.rng.random() < self.loss
+
+    def mangle(self, frame: bytes) -> bytes:
+        if self.corrupt <= 0.0 or self.rng.random() >= self.corrupt:
+            return frame
+        at = self.rng.randrange(len(frame))
+        flipped = bytearray(frame)
+        flipped[at] ^= 1 << self.rng.randrange(8)
+        return bytes(flipped)
+
+    def jitter(self) -> float:
+        return self.rng.uniform(0.0, self.delay_jitter) if self.delay_jitter else 0.0
+
+
+class SimBus:
+    """Servos on one simulated wire; see the module docstring for time and framing."""
+
+    def __init__(
+        self,
+        servos: Iterable[SimServo] = (),
+        *,
+        protocol: float = 2.0,
+        baudrate: int = 1_000_000,
+        clock: str | Callable[[], float] = "virtual",
+        faults: Faults | None = None,
+    ) -> None:
+        if protocol not in (1.0, 2.0):
+            raise SimError(f"protocol {protocol!r} is not 1.0 or 2.0")
+        if not isinstance(baudrate, int | float) or baudrate <= 0:
+            raise SimError(f"baud rate {baudrate!r} is not a positive number")
+        self.protocol, self.baudrate = float(protocol), baudrate
+        self.faults = faults if faults is not None else Faults()
+        self.lock = threading.RLock()
+        self._now = 0.0
+        self._clock = self._make_clock(clock)
+        self._servos: list[SimServo] = []
+        self._inbox = bytearray()
+        self._last_byte = 0.0
+        self._flight: deque[tuple[float, bytes]] = deque()
+        self._arrived = bytearray()
+        self.traffic = 0  # bytes that went over the wire, both ways
+        for servo in servos:
+            self.add(servo)
+
+    def _make_clock(self, clock: str | Callable[[], float]) -> Callable[[], float] | None:
+        if clock == "virtual":
+            return None
+        if clock == "real":
+            start = time.monotonic()
+            return lambda: time.monotonic() - start
+        if callable(clock):
+            return clock
+        raise SimError(f"clock {clock!r} is not 'virtual', 'real' or a callable")
+
+    # ---- servos ---------------------------------------------------------------------
+
+    @property
+    def servos(self) -> tuple[SimServo, ...]:
+        """The plugged-in servos, by ID."""
+        with self.lock:
+            return tuple(sorted(self._servos, key=lambda servo: servo.id))
+
+    def servo(self, id: int) -> SimServo:
+        with self.lock:
+            for servo in self._servos:
+                if servo.id == id:
+                    return servo
+        raise SimError(f"no servo with ID {id} on the bus")
+
+    def add(self, servo: SimServo) -> None:
+        """Plug a servo in (a servo plugged in again powers up afresh)."""
+        if not isinstance(servo, SimServo):
+            raise SimError(f"{servo!r} is not a SimServo")
+        with self.lock:
+            if any(other.id == servo.id for other in self._servos):
+                raise SimError(f"duplicate servo ID {servo.id} on the bus")
+            self._configure(servo)
+            servo.attach(self.lock, self.now)
+            self._servos.append(servo)
+
+    def _configure(self, servo: SimServo) -> None:
+        """A servo whose Baud Rate (or Protocol Type) was not given follows the bus."""
+        spec = servo.spec
+        if not servo.baud_given:
+            value = spec.baud_value(self.baudrate)
+            if abs(spec.baud_rate(value) - self.baudrate) > 0.03 * self.baudrate:
+                raise SimError(f"{spec.name} cannot run at {self.baudrate} bps")
+            servo.table.set("baud_rate", value)
+        if spec.protocol == 2.0 and "protocol_type" not in servo._initial:
+            if self.protocol == 1.0 and spec.by_name["protocol_type"].lo != 1:
+                raise SimError(f"{spec.name} does not speak Protocol 1.0")
+            servo.table.set("protocol_type", int(self.protocol))
+
+    def remove(self, id: int) -> SimServo:
+        """Unplug the servo with this ID and return it."""
+        with self.lock:
+            servo = self.servo(id)
+            self._servos.remove(servo)
+            servo.detach()
+            return servo
+
+    # ---- time -----------------------------------------------------------------------
+
+    @property
+    def virtual(self) -> bool:
+        return self._clock is None
+
+    def now(self) -> float:
+        """Sim time, seconds."""
+        return self._now if self._clock is None else self._clock()
+
+    def advance(self, dt: float) -> None:
+        """Let dt seconds pass on the virtual clock."""
+        if self._clock is not None:
+            raise SimError("advance() needs the virtual clock; this bus runs on another")
+        if dt < 0:
+            raise SimError(f"cannot advance by a negative time ({dt} s)")
+        with self.lock:
+            self._now += dt
+
+    def jump_to(self, t: float) -> None:
+        """Virtual clock: move forward to time t (s), never back."""
+        with self.lock:
+            if self._clock is None and t > self._now:
+                self._now = t
+
+    # ---- the host's end of the wire -------------------------------------------------
+
+    def transmit(self, data: bytes, baudrate: float) -> None:
+        """Bytes from the host at `baudrate` (bps); servos act on every whole packet."""
+        with self.lock:
+            byte_time = 10.0 / baudrate
+            if self._clock is None:
+                if self._inbox and self._now - self._last_byte > GAP_S:
+                    self._inbox.clear()  # the servo's inter-byte timeout
+                self._now += len(data) * byte_time
+            self._last_byte = now = self.now()
+            self.traffic += len(data)
+            self._inbox += self.faults.mangle(bytes(data))
+            while (frame := self._take_frame()) is not None:
+                if not self.faults.lost():
+                    self._schedule(self._handle(*frame, baudrate, now), byte_time, now)
+
+    def _take_frame(self) -> tuple[float, bytes] | None:
+        buf = self._inbox
+        while True:
+            start = buf.find(b"\xff\xff")
+            if start < 0:
+                del buf[: max(0, len(buf) - 1)]
+                return None
+            del buf[:start]
+            if len(buf) < 4:
+                return None
+            if buf[2] == 0xFD and buf[3] == 0x00:
+                if len(buf) < 7:
+                    return None
+                length = buf[5] | buf[6] << 8
+                protocol, total = 2.0, 7 + length
+                if not 3 <= length <= MAX_LENGTH2:
+                    del buf[0]
+                    continue
+            else:
+                protocol, total = 1.0, buf[3] + 4
+                if buf[2] == 0xFF or buf[3] < 2:
+                    del buf[0]
+                    continue
+            if len(buf) < total:
+                return None
+            frame = bytes(buf[:total])
+            del buf[:total]
+            return protocol, frame
+
+    def _listeners(self, protocol: float, baudrate: float, now: float) -> dict[int, SimServo]:
+        found: dict[int, SimServo] = {}
+        for servo in self._servos:
+            if servo.protocol != protocol:
+                continue
+            if abs(servo.baudrate - baudrate) > 0.03 * servo.baudrate:
+                continue
+            if servo.hears(now):
+                found.setdefault(servo.id, servo)
+        return found
+
+    def _handle(self, protocol: float, frame: bytes, baudrate: float, now: float) -> list[Reply]:
+        listeners = self._listeners(protocol, baudrate, now)
+        if not listeners:
+            return []
+        if protocol == 2.0:
+            if crc16(frame[:-2]) != (frame[-2] | frame[-1] << 8):
+                return crc_error2(frame[4], listeners)
+            try:
+                return dispatch2(decode2(frame), listeners, now)
+            except ProtocolError:
+                return []
+        if checksum1(frame[2:-1]) != frame[-1]:
+            return checksum_error1(frame[2], listeners)
+        return dispatch1(decode1(frame), listeners, now)
+
+    def _schedule(self, replies: list[Reply], byte_time: float, now: float) -> None:
+        t = now
+        for reply in replies:
+            start = t + reply.servo.return_delay + self.faults.jitter()
+            t = start + len(reply.frame) * byte_time
+            self.traffic += len(reply.frame)
+            if not self.faults.lost():
+                self._flight.append((t, self.faults.mangle(reply.frame)))
+
+    def _land(self) -> None:
+        now = self.now()
+        while self._flight and self._flight[0][0] <= now:
+            self._arrived += self._flight.popleft()[1]
+
+    def receive(self, size: int) -> bytes:
+        """Up to `size` bytes that have reached the host by now."""
+        with self.lock:
+            self._land()
+            data = bytes(self._arrived[:size])
+            del self._arrived[:size]
+            return data
+
+    @property
+    def in_waiting(self) -> int:
+        with self.lock:
+            self._land()
+            return len(self._arrived)
+
+    def next_arrival(self) -> float | None:
+        """When the next status packet still on the wire will have arrived (s)."""
+        with self.lock:
+            return self._flight[0][0] if self._flight else None
+
+    def discard_input(self) -> None:
+        """The host flushes its receive buffer (bytes still on the wire stay there)."""
+        with self.lock:
+            self._land()
+            self._arrived.clear()
+
+    # ---- seams ----------------------------------------------------------------------
+
+    def port_handler(self, port_name: str = "sim"):  # -> dynamixel_sdk.PortHandler
+        """A dynamixel_sdk PortHandler wired to this bus in-process (see sim.port)."""
+        from .port import SimPortHandler
+
+        return SimPortHandler(self, port_name)
+
+    def serve_pty(self) -> AbstractContextManager[str]:
+        """Serve the bus on a pseudo-terminal; the context yields its device path."""
+        from .port import serve_pty
+
+        return serve_pty(self)

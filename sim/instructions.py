@@ -1,0 +1,362 @@
+"""What each instruction packet does on the bus, and which servos answer it.
+
+`dispatch2` / `dispatch1` take one decoded instruction packet and the servos
+that hear it (right protocol, right baud rate, powered) and return the status
+packets, in the order they go on the wire. Replies follow the e-Manual:
+broadcast (ID 0xFE) gets replies only to ping, sync read and bulk read (and
+their fast forms); Status Return Level 0 answers only ping, 1 also reads.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from .protocol import BROADCAST, HEADER2, STATUS, Packet, crc16, encode1, encode2, stuff
+from .refusals import Refusal
+from .servo import SimServo
+
+PING, READ, WRITE, REG_WRITE, ACTION, RESET, REBOOT, CLEAR = 1, 2, 3, 4, 5, 6, 8, 0x10
+SYNC_READ, SYNC_WRITE, FAST_SYNC_READ = 0x82, 0x83, 0x8A
+BULK_READ, BULK_WRITE, FAST_BULK_READ = 0x92, 0x93, 0x9A
+READS = frozenset({READ, SYNC_READ, FAST_SYNC_READ, BULK_READ, FAST_BULK_READ})
+CLEAR_MULTI_TURN = bytes([0x01, 0x44, 0x58, 0x4C, 0x22])
+
+
+@dataclass(frozen=True)
+class Reply:
+    """One status packet (bytes on the wire) and the servo that sends it first."""
+
+    servo: SimServo
+    frame: bytes
+
+
+Servos = dict[int, SimServo]
+
+
+def _word(data: bytes, at: int) -> int:
+    return data[at] | data[at + 1] << 8
+
+
+def _answers(servo: SimServo, instruction: int) -> bool:
+    level = servo.status_return_level
+    return instruction == PING or level == 2 or (level == 1 and instruction in READS)
+
+
+def _status2(servo: SimServo, refusal: Refusal | None, params: bytes = b"") -> bytes:
+    return encode2(Packet(servo.id, STATUS, params, servo.error_byte(refusal)))
+
+
+def _status1(servo: SimServo, refusal: Refusal | None, params: bytes = b"") -> bytes:
+    return encode1(Packet(servo.id, STATUS, params, servo.error_byte(refusal)))
+
+
+# ---- Protocol 2.0 ---------------------------------------------------------------------
+
+
+def dispatch2(packet: Packet, servos: Servos, now: float) -> list[Reply]:
+    """Carry out one Protocol 2.0 instruction; the status packets it earns."""
+    for servo in servos.values() if packet.id == BROADCAST else [servos.get(packet.id)]:
+        if servo is not None:
+            servo.touch(now)
+    if packet.id == BROADCAST:
+        handler = _BROADCAST2.get(packet.instruction)
+        return handler(packet, servos, now) if handler else []
+    servo = servos.get(packet.id)
+    if servo is None:
+        return []
+    handler = _UNICAST2.get(packet.instruction)
+    if handler is None:
+        refusal, params, after = Refusal.INSTRUCTION, b"", None
+    else:
+        refusal, params, after = handler(servo, packet.params, now)
+    replies = []
+    if _answers(servo, packet.instruction):
+        replies.append(Reply(servo, _status2(servo, refusal, params)))
+    if after is not None:
+        after()
+    return replies
+
+
+Outcome = tuple[Refusal | None, bytes, Callable[[], None] | None]
+
+
+def _ping2(servo: SimServo, params: bytes, now: float) -> Outcome:
+    return None, servo.ping_params(), None
+
+
+def _read2(servo: SimServo, params: bytes, now: float) -> Outcome:
+    if len(params) != 4:
+        return Refusal.DATA_LENGTH, b"", None
+    refusal, data = servo.read_request(_word(params, 0), _word(params, 2))
+    return refusal, data, None
+
+
+def _write2(servo: SimServo, params: bytes, now: float) -> Outcome:
+    if len(params) < 3:
+        return Refusal.DATA_LENGTH, b"", None
+    return servo.write_request(_word(params, 0), params[2:], now), b"", None
+
+
+def _reg_write2(servo: SimServo, params: bytes, now: float) -> Outcome:
+    if len(params) < 3:
+        return Refusal.DATA_LENGTH, b"", None
+    return servo.reg_write(_word(params, 0), params[2:]), b"", None
+
+
+def _action2(servo: SimServo, params: bytes, now: float) -> Outcome:
+    return servo.action(now), b"", None
+
+
+def _reset2(servo: SimServo, params: bytes, now: float) -> Outcome:
+    option = params[0] if params else 0xFF
+    if option not in (0x01, 0x02, 0xFF):
+        return Refusal.DATA_RANGE, b"", None
+    return None, b"", lambda: servo.factory_reset(option, now)
+
+
+def _reboot2(servo: SimServo, params: bytes, now: float) -> Outcome:
+    return None, b"", lambda: servo.reboot(now)
+
+
+def _clear2(servo: SimServo, params: bytes, now: float) -> Outcome:
+    if params != CLEAR_MULTI_TURN:
+        return Refusal.DATA_RANGE, b"", None
+    return servo.clear_multi_turn(), b"", None
+
+
+_UNICAST2 = {
+    PING: _ping2,
+    READ: _read2,
+    WRITE: _write2,
+    REG_WRITE: _reg_write2,
+    ACTION: _action2,
+    RESET: _reset2,
+    REBOOT: _reboot2,
+    CLEAR: _clear2,
+}
+
+
+def _broadcast_ping(packet: Packet, servos: Servos, now: float) -> list[Reply]:
+    return [Reply(s, _status2(s, None, s.ping_params())) for _, s in sorted(servos.items())]
+
+
+def _broadcast_each(packet: Packet, servos: Servos, now: float) -> list[Reply]:
+    """Write, reg write, action, reboot, factory reset to everyone; nobody answers."""
+    for servo in servos.values():
+        handler = _UNICAST2[packet.instruction]
+        _, _, after = handler(servo, packet.params, now)
+        if after is not None:
+            after()
+    return []
+
+
+def _sync_targets(params: bytes) -> tuple[int, int, bytes]:
+    return _word(params, 0), _word(params, 2), params[4:]
+
+
+def _sync_read(packet: Packet, servos: Servos, now: float) -> list[Reply]:
+    if len(packet.params) < 5:
+        return []
+    address, length, ids = _sync_targets(packet.params)
+    replies = []
+    for id_ in ids:
+        servo = servos.get(id_)
+        if servo is not None and _answers(servo, SYNC_READ):
+            refusal, data = servo.read_request(address, length)
+            replies.append(Reply(servo, _status2(servo, refusal, data)))
+    return replies
+
+
+def _sync_write(packet: Packet, servos: Servos, now: float) -> list[Reply]:
+    if len(packet.params) < 4:
+        return []
+    address, length, body = _sync_targets(packet.params)
+    stride = length + 1
+    if length == 0 or len(body) % stride:
+        return []  # data length error; a broadcast has no one to tell
+    for at in range(0, len(body), stride):
+        servo = servos.get(body[at])
+        if servo is not None:
+            servo.write_request(address, body[at + 1 : at + stride], now)
+    return []
+
+
+def _bulk_targets(params: bytes) -> list[tuple[int, int, int]]:
+    return [
+        (params[at], _word(params, at + 1), _word(params, at + 3))
+        for at in range(0, len(params) - 4, 5)
+    ]
+
+
+def _bulk_read(packet: Packet, servos: Servos, now: float) -> list[Reply]:
+    replies = []
+    for id_, address, length in _bulk_targets(packet.params):
+        servo = servos.get(id_)
+        if servo is not None and _answers(servo, BULK_READ):
+            refusal, data = servo.read_request(address, length)
+            replies.append(Reply(servo, _status2(servo, refusal, data)))
+    return replies
+
+
+def _bulk_write(packet: Packet, servos: Servos, now: float) -> list[Reply]:
+    params, at = packet.params, 0
+    while at + 5 <= len(params):
+        id_, address, length = params[at], _word(params, at + 1), _word(params, at + 3)
+        data = params[at + 5 : at + 5 + length]
+        servo = servos.get(id_)
+        if servo is not None and len(data) == length:
+            servo.write_request(address, data, now)
+        at += 5 + length
+    return []
+
+
+def _fast_reply(parts: list[tuple[SimServo, int, int]], expected: list[int]) -> list[Reply]:
+    """One status packet from the whole chain: ERR ID DATA CRC per servo, each CRC
+    over the packet so far. The first servo declares the length for all; the chain
+    stops at the first servo that does not answer, so the packet then comes up short."""
+    segments, first = [], None
+    for servo, address, length in parts:
+        refusal, data = servo.read_request(address, length)
+        segments.append(bytes([servo.error_byte(refusal), servo.id]) + data)
+        first = first or servo
+    if first is None:
+        return []
+    declared = 1 + sum(length + 4 for length in expected)
+    head = HEADER2 + bytes([BROADCAST, declared & 0xFF, declared >> 8, STATUS])
+    frame = bytearray(head)
+    for segment in segments:
+        frame += stuff(segment)
+        crc = crc16(bytes(frame))
+        frame += bytes([crc & 0xFF, crc >> 8])
+    return [Reply(first, bytes(frame))]
+
+
+def _fast_chain(targets: list[tuple[int, int, int]], servos: Servos) -> list[Reply]:
+    parts = []
+    for id_, address, length in targets:
+        servo = servos.get(id_)
+        if servo is None or servo.table.value("firmware_version") < servo.spec.fast_read_firmware:
+            break
+        if not _answers(servo, FAST_SYNC_READ):
+            break
+        parts.append((servo, address, length))
+    return _fast_reply(parts, [length for _, _, length in targets])
+
+
+def _fast_sync_read(packet: Packet, servos: Servos, now: float) -> list[Reply]:
+    if len(packet.params) < 5:
+        return []
+    address, length, ids = _sync_targets(packet.params)
+    return _fast_chain([(id_, address, length) for id_ in ids], servos)
+
+
+def _fast_bulk_read(packet: Packet, servos: Servos, now: float) -> list[Reply]:
+    return _fast_chain(_bulk_targets(packet.params), servos)
+
+
+_BROADCAST2 = {
+    PING: _broadcast_ping,
+    WRITE: _broadcast_each,
+    REG_WRITE: _broadcast_each,
+    ACTION: _broadcast_each,
+    RESET: _broadcast_each,
+    REBOOT: _broadcast_each,
+    SYNC_READ: _sync_read,
+    SYNC_WRITE: _sync_write,
+    FAST_SYNC_READ: _fast_sync_read,
+    BULK_READ: _bulk_read,
+    BULK_WRITE: _bulk_write,
+    FAST_BULK_READ: _fast_bulk_read,
+}
+
+
+def crc_error2(packet_id: int, servos: Servos) -> list[Reply]:
+    """A unicast packet with a bad CRC: the addressed servo says so (if it answers all)."""
+    servo = servos.get(packet_id)
+    if servo is None or servo.status_return_level < 2:
+        return []
+    return [Reply(servo, _status2(servo, Refusal.CRC))]
+
+
+# ---- Protocol 1.0 ---------------------------------------------------------------------
+
+
+def dispatch1(packet: Packet, servos: Servos, now: float) -> list[Reply]:
+    """Carry out one Protocol 1.0 instruction; the status packets it earns."""
+    for servo in servos.values() if packet.id == BROADCAST else [servos.get(packet.id)]:
+        if servo is not None:
+            servo.touch(now)
+    inst, params = packet.instruction, packet.params
+    if packet.id == BROADCAST:
+        if inst == SYNC_WRITE and len(params) >= 2:
+            _sync_write1(params, servos, now)
+        elif inst == BULK_READ:
+            return _bulk_read1(params, servos)
+        elif inst in (WRITE, REG_WRITE, ACTION, RESET):
+            for servo in servos.values():
+                _unicast1(servo, inst, params, now)
+        return []
+    servo = servos.get(packet.id)
+    if servo is None:
+        return []
+    refusal, data, after = _unicast1(servo, inst, params, now)
+    replies = []
+    if _answers(servo, inst):
+        replies.append(Reply(servo, _status1(servo, refusal, data)))
+    if after is not None:
+        after()
+    return replies
+
+
+def _unicast1(servo: SimServo, inst: int, params: bytes, now: float) -> Outcome:
+    if inst == PING:
+        return None, b"", None
+    if inst == READ:
+        if len(params) != 2:
+            return Refusal.DATA_LENGTH, b"", None
+        refusal, data = servo.read_request(params[0], params[1])
+        return refusal, data, None
+    if inst in (WRITE, REG_WRITE) and len(params) < 2:
+        return Refusal.DATA_LENGTH, b"", None
+    if inst == WRITE:
+        return servo.write_request(params[0], params[1:], now), b"", None
+    if inst == REG_WRITE:
+        return servo.reg_write(params[0], params[1:]), b"", None
+    if inst == ACTION:
+        return servo.action(now), b"", None
+    if inst == RESET:
+        return None, b"", lambda: servo.factory_reset(0xFF, now)
+    return Refusal.INSTRUCTION, b"", None
+
+
+def _sync_write1(params: bytes, servos: Servos, now: float) -> None:
+    address, length, body = params[0], params[1], params[2:]
+    stride = length + 1
+    if length == 0 or len(body) % stride:
+        return
+    for at in range(0, len(body), stride):
+        servo = servos.get(body[at])
+        if servo is not None:
+            servo.write_request(address, body[at + 1 : at + stride], now)
+
+
+def _bulk_read1(params: bytes, servos: Servos) -> list[Reply]:
+    """MX bulk read: 0x00, then LEN ID ADDR per servo; an AX does not know it."""
+    replies = []
+    for at in range(1, len(params) - 2, 3):
+        length, id_, address = params[at], params[at + 1], params[at + 2]
+        servo = servos.get(id_)
+        if servo is None or servo.model.startswith("AX") or not _answers(servo, BULK_READ):
+            break  # the next servo waits for this one's status packet, which never comes
+        refusal, data = servo.read_request(address, length)
+        replies.append(Reply(servo, _status1(servo, refusal, data)))
+    return replies
+
+
+def checksum_error1(packet_id: int, servos: Servos) -> list[Reply]:
+    """A Protocol 1.0 packet with a bad checksum: the addressed servo reports it."""
+    servo = servos.get(packet_id)
+    if servo is None or servo.status_return_level < 2:
+        return []
+    return [Reply(servo, _status1(servo, Refusal.CRC))]

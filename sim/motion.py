@@ -1,0 +1,84 @@
+"""The horn's motion: a trapezoidal velocity profile toward the goal.
+
+State is the horn position θ (ticks, the encoder's frame, before Homing Offset
+and Drive Mode are applied) and its velocity θ' (ticks/s). Each substep of at
+most 1 ms moves θ' toward
+
+    θ'_want = sign(d) · min(v_max, sqrt(2 a_max |d|)),    d = θ_goal − θ,
+
+by at most a_max·h: full acceleration up to v_max, cruise, then the largest
+velocity from which the servo can still stop at the goal. From rest this is the
+e-Manual's trapezoid (or triangle, when v_max is never reached); a new goal
+mid-motion is joined without a velocity jump, as on the servo.
+"""
+
+from __future__ import annotations
+
+import math
+
+SUBSTEP_S = 0.001
+
+
+class Drive:
+    """Position θ (ticks), velocity (ticks/s) and acceleration (ticks/s²) of one horn."""
+
+    def __init__(self, theta: float, vmax: float, amax: float) -> None:
+        self.theta = float(theta)
+        self.velocity = 0.0
+        self.accel = 0.0
+        self.target = float(theta)
+        self.vmax = vmax
+        self.amax = amax
+
+    @property
+    def settled(self) -> bool:
+        return self.theta == self.target and self.velocity == 0.0
+
+    def plan(self, target: float, vmax: float, amax: float) -> None:
+        """Head for `target` (ticks) with velocity and acceleration limits (ticks/s, ticks/s²)."""
+        self.target, self.vmax, self.amax = float(target), vmax, amax
+
+    def stop(self) -> None:
+        """Decelerate to rest as soon as the acceleration limit allows (Bus Watchdog stop)."""
+        if self.velocity:
+            brake = self.velocity * abs(self.velocity) / (2.0 * self.amax)
+            self.target = self.theta + brake
+        else:
+            self.target = self.theta
+
+    def release(self) -> None:
+        """Torque off: the horn stays where it is, at rest, until moved by hand."""
+        self.velocity = self.accel = 0.0
+        self.target = self.theta
+
+    def place(self, theta: float) -> None:
+        """Move the horn by hand to θ (ticks)."""
+        self.theta = self.target = float(theta)
+        self.velocity = self.accel = 0.0
+
+    def run(self, dt: float, yield_velocity: float = 0.0) -> None:
+        """Advance dt seconds. A nonzero yield_velocity (ticks/s) means an external load
+        overpowers the motor and drags the horn at that speed instead."""
+        if yield_velocity:
+            self.theta += yield_velocity * dt
+            self.velocity, self.accel = yield_velocity, 0.0
+            return
+        while dt > 0.0 and not self.settled:
+            h = min(SUBSTEP_S, dt)
+            self._substep(h)
+            dt -= h
+        if self.settled:
+            self.accel = 0.0
+
+    def _substep(self, h: float) -> None:
+        distance = self.target - self.theta
+        direction = 1.0 if distance > 0 else -1.0
+        want = direction * min(self.vmax, math.sqrt(2.0 * self.amax * abs(distance)))
+        dv = max(-self.amax * h, min(self.amax * h, want - self.velocity))
+        v_new = self.velocity + dv
+        theta_new = self.theta + 0.5 * (self.velocity + v_new) * h
+        self.accel = dv / h
+        if (self.target - theta_new) * direction <= 0.0 and abs(v_new) <= 2.0 * self.amax * h:
+            self.theta, self.velocity = self.target, 0.0
+        else:
+            self.theta, self.velocity = theta_new, v_new

@@ -1,0 +1,505 @@
+"""One simulated servo: its control table, what it refuses, how it moves and heats.
+
+The bus hands each servo the instructions addressed to it (sim.instructions);
+the servo answers in protocol-neutral terms (a Refusal or None, bytes read),
+and the bus frames the status packet. Time is the bus's clock (seconds); a
+servo off the bus stands still in time.
+
+Frames: the horn position θ (ticks) is the encoder's; the control table's
+positions are Present Position = s·θ + Homing Offset, s = −1 when Drive Mode's
+reverse bit is set (Protocol 1.0 models: s = 1, no offset).
+Load is a fraction of stall torque, signed in the Present Position direction.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+from collections import deque
+from collections.abc import Callable
+
+from .control_table import ControlTable, ModelSpec, model_spec
+from .errors import SimError
+from .motion import Drive
+from .refusals import Refusal, check_write
+from .telemetry import profile_limits, publish
+
+AMBIENT_C = 25.0
+HEAT_RISE_C = 60.0  # steady-state rise at stall torque, scaling with load²
+HEAT_TAU_S = 60.0
+OVERLOAD_S = 1.0  # how long the motor may sit at its torque limit before an overload
+BOOT_S = 0.05  # a rebooting servo does not answer for this long
+SATURATION_S = 0.01  # unlimited acceleration: no-load speed reached in this time
+RECEIVED_LEN = 10_000
+
+HARDWARE_BITS = {  # Hardware Error Status (2.0) bits; 1.0 error bits differ
+    "voltage": 0x01,
+    "overheating": 0x04,
+    "encoder": 0x08,
+    "electrical_shock": 0x10,
+    "overload": 0x20,
+}
+STATUS1_BITS = {"voltage": 0x01, "overheating": 0x04, "overload": 0x20}
+FAULTS = (*HARDWARE_BITS, "silent")
+
+
+class SimServo:
+    """A simulated Dynamixel: `SimServo(3, "XM430-W350", return_delay_time=0)`.
+
+    `initial` sets control-table items by snake_case name (raw values); Baud Rate
+    not given means the bus's baud rate. Present and Goal Position start at the
+    centre of the range. Tests may set `external_load` (fraction of stall torque)
+    and `supply_voltage` (V), move the horn by hand (`move_by_hand`) and
+    `inject` faults.
+    """
+
+    def __init__(self, id: int, model: str = "XL330-M288", **initial: int) -> None:
+        self.spec: ModelSpec = model_spec(model)
+        self.table = ControlTable(self.spec)
+        top = 252 if self.spec.protocol == 2.0 else 253
+        if not isinstance(id, int) or not 0 <= id <= top:
+            raise SimError(f"servo ID {id!r} out of range 0-{top} for {model}")
+        for name, value in initial.items():
+            self.table.item(name)  # raises on an unknown item
+            if not isinstance(value, int):
+                raise SimError(f"initial {name}={value!r} is not an int")
+        self._lock: threading.RLock = threading.RLock()
+        self._clock: Callable[[], float] = lambda: 0.0
+        self._initial = {"id": id, **initial}
+        self._plugged_before = False
+        self.baud_given = "baud_rate" in initial
+        self.received: deque[tuple[float, int]] = deque(maxlen=RECEIVED_LEN)
+        self.external_load = 0.0
+        self.supply_voltage = self.spec.voltage
+        self._power_on(self._initial)
+
+    def _power_on(self, items: dict[str, int]) -> None:
+        for name, value in items.items():
+            self.table.set(name, value)
+        self._time = self._clock()
+        theta = self._theta_of(self.table.value("present_position"))
+        self.drive = Drive(theta, self._v_phys, self._a_phys)
+        self._temperature = AMBIENT_C
+        self._overload_s = 0.0
+        self._injected: dict[str, float] = {}  # fault -> sim time it ends (inf: until recover)
+        self._last_comm = self._time
+        self._boot_until = -math.inf
+        self._registered: tuple[int, bytes] | None = None
+        self._p1_latched = 0
+        self._publish()
+
+    # ---- identity, as the bus sees it -------------------------------------------------
+
+    @property
+    def id(self) -> int:
+        return self.table.value("id")
+
+    @property
+    def model(self) -> str:
+        return self.spec.name
+
+    @property
+    def protocol(self) -> float | None:
+        """1.0 or 2.0, the protocol the servo listens to now (None: an RC mode)."""
+        if self.spec.protocol == 1.0:
+            return 1.0
+        return {1: 1.0, 2: 2.0}.get(self.table.value("protocol_type"))
+
+    @property
+    def baudrate(self) -> float:
+        return self.spec.baud_rate(self.table.value("baud_rate"))
+
+    @property
+    def return_delay(self) -> float:
+        """Return Delay Time in seconds."""
+        return self.table.value("return_delay_time") * 2e-6
+
+    @property
+    def status_return_level(self) -> int:
+        return self.table.value("status_return_level")
+
+    def hears(self, now: float) -> bool:
+        """Whether the servo is powered, booted and not silenced right now."""
+        self.update(now)
+        return now >= self._boot_until and "silent" not in self._injected
+
+    # ---- test access (no bus) ---------------------------------------------------------
+
+    @property
+    def control_table(self) -> ControlTable:
+        """Items by e-Manual name, brought up to the present sim time."""
+        with self._lock:
+            self._sync()
+            return self.table
+
+    def read(self, address: int, size: int) -> int:
+        """Raw value at address (signed if it is exactly a signed item), no bus involved."""
+        with self._lock:
+            self._sync()
+            item = self.table.item_at(address)
+            if item is not None and item.size == size:
+                return self.table.value(item.name)
+            return int.from_bytes(self.table.data[address : address + size], "little")
+
+    def write(self, address: int, size: int, value: int) -> None:
+        """Raw write, bypassing every refusal (a test's back door). Writing Present
+        Position moves the horn by hand."""
+        with self._lock:
+            now = self._clock()
+            self.update(now)
+            item = self.table.item_at(address)
+            if item is not None and item.name == "present_position":
+                self.move_by_hand(value)
+                return
+            raw = int(value) & ((1 << (8 * size)) - 1)
+            old = bytes(self.table.data)
+            self.table.poke(address, raw.to_bytes(size, "little"))
+            self._changed(old, address, size, now)
+
+    def move_by_hand(self, position: int) -> None:
+        """Put the horn at a Present Position (ticks), as a hand would; with torque on,
+        the servo then pulls back to its goal."""
+        with self._lock:
+            self.update(self._clock())
+            self.drive.place(self._theta_of(position))
+            if self.torque_on:
+                self._plan(self.table.value("goal_position"))
+            self._publish()
+
+    def inject(self, fault: str, duration: float | None = None) -> None:
+        """Make a fault happen now: "overload", "overheating", "voltage", "encoder",
+        "electrical_shock" or "silent" (stops answering). It lasts `duration` s of sim
+        time, or until recover(); a latched hardware error lasts until reboot."""
+        if fault not in FAULTS:
+            raise SimError(f"unknown fault {fault!r} (known: {', '.join(FAULTS)})")
+        with self._lock:
+            now = self._clock()
+            self.update(now)
+            self._injected[fault] = math.inf if duration is None else now + duration
+            if fault == "overheating":
+                self._temperature = max(
+                    self._temperature, self.table.value("temperature_limit") + 5
+                )
+            self._check_conditions()
+            self._publish()
+
+    def recover(self) -> None:
+        """End every injected condition (latched hardware errors stay until reboot)."""
+        with self._lock:
+            self.update(self._clock())
+            self._injected.clear()
+            self.supply_voltage = self.spec.voltage
+            self._publish()
+
+    # ---- time -------------------------------------------------------------------------
+
+    def _sync(self) -> None:
+        self.update(self._clock())
+        self._publish()
+
+    def attach(self, lock: threading.RLock, clock: Callable[[], float]) -> None:
+        """Plug into a bus: share its lock and clock. A servo plugged in again after
+        being unplugged powers up afresh (RAM defaults, torque off)."""
+        replug = self._plugged_before
+        self._lock, self._clock = lock, clock
+        now = clock()
+        self._rebase(now)
+        self._plugged_before = True
+        if replug:
+            self.reboot(now)
+
+    def detach(self) -> None:
+        """Unplugged: time stands still for the servo until it is plugged in again."""
+        frozen = self._clock()
+        self._lock, self._clock = threading.RLock(), lambda: frozen
+
+    def _rebase(self, now: float) -> None:
+        shift = now - self._time
+        self._time = now
+        self._last_comm += shift
+        self._boot_until += shift
+        self._injected = {fault: until + shift for fault, until in self._injected.items()}
+
+    def update(self, now: float) -> None:
+        """Bring motion, heat, watchdog and faults up to sim time `now` (s)."""
+        if now <= self._time:
+            return
+        trip = self._watchdog_deadline()
+        if trip is not None and trip < now:
+            self._evolve(trip - self._time)
+            self._time = trip
+            self.table.set("bus_watchdog", -1)
+            self.drive.stop()
+        self._evolve(now - self._time)
+        self._time = now
+        for fault, until in list(self._injected.items()):
+            if until <= now:
+                del self._injected[fault]
+
+    def _evolve(self, dt: float) -> None:
+        if dt <= 0.0:
+            return
+        load = 0.0
+        if self.torque_on and (self.external_load or not self.drive.settled):
+            load = self.load
+            self.drive.run(dt, self._yield_velocity())
+            limit = self._torque_available(hardware=True)
+            saturated = abs(self.external_load) >= limit > 0
+            self._overload_s = self._overload_s + dt if saturated else 0.0
+        else:
+            self._overload_s = 0.0
+        if load or self._temperature != AMBIENT_C:
+            steady = AMBIENT_C + HEAT_RISE_C * load * load
+            decay = math.exp(-dt / HEAT_TAU_S)
+            self._temperature = steady + (self._temperature - steady) * decay
+            if abs(self._temperature - AMBIENT_C) < 1e-3 and not load:
+                self._temperature = AMBIENT_C
+        if self._injected or self._overload_s >= OVERLOAD_S or self._out_of_limits():
+            self._check_conditions()
+
+    def _out_of_limits(self) -> bool:
+        table = self.table
+        if self._temperature > table.value("temperature_limit"):
+            return True
+        volts = self.supply_voltage * 10
+        return not table.value("min_voltage_limit") <= volts <= table.value("max_voltage_limit")
+
+    def _watchdog_deadline(self) -> float | None:
+        if self.spec.protocol != 2.0 or not self.torque_on:
+            return None
+        units = self.table.value("bus_watchdog")
+        return self._last_comm + units * 0.02 if units > 0 else None
+
+    def touch(self, now: float) -> None:
+        """An instruction packet for this servo arrived: the Bus Watchdog restarts."""
+        self.update(now)
+        self._last_comm = now
+
+    # ---- physics ----------------------------------------------------------------------
+
+    @property
+    def torque_on(self) -> bool:
+        return self.table.value("torque_enable") == 1
+
+    @property
+    def _sign(self) -> int:
+        reverse = self.spec.protocol == 2.0 and self.table.value("drive_mode") & 1
+        return -1 if reverse else 1
+
+    @property
+    def _offset(self) -> int:
+        return self.table.value("homing_offset") if self.spec.protocol == 2.0 else 0
+
+    def _theta_of(self, position: float) -> float:
+        return self._sign * (position - self._offset)
+
+    def _position_of(self, theta: float) -> float:
+        return self._sign * theta + self._offset
+
+    @property
+    def _ticks_per_s_per_unit(self) -> float:
+        return self.spec.velocity_unit_rpm * self.spec.ticks_per_rev / 60.0
+
+    @property
+    def _v_phys(self) -> float:
+        """No-load speed, ticks/s."""
+        return self.spec.no_load_rpm * self.spec.ticks_per_rev / 60.0
+
+    @property
+    def _a_phys(self) -> float:
+        return self._v_phys / SATURATION_S
+
+    def _torque_available(self, hardware: bool = False) -> float:
+        """Fraction of stall torque the motor may use now (Current/Torque Limit,
+        and Goal Current in current-based position mode)."""
+        table, spec = self.table, self.spec
+        if spec.protocol == 1.0:
+            return table.value("torque_limit") / 1023.0
+        if spec.current_unit_ma is None:
+            return table.value("pwm_limit") / 885.0
+        ma = spec.current_unit_ma
+        available = min(1.0, table.value("current_limit") * ma / spec.stall_current_ma)
+        if not hardware and table.value("operating_mode") == 5:
+            available = min(
+                available, abs(table.value("goal_current")) * ma / spec.stall_current_ma
+            )
+        return available
+
+    def _yield_velocity(self) -> float:
+        excess = abs(self.external_load) - self._torque_available()
+        if excess <= 0.0:
+            return 0.0
+        return math.copysign(min(1.0, excess) * self._v_phys, self._sign * self.external_load)
+
+    @property
+    def load(self) -> float:
+        """Motor torque, fraction of stall torque, signed in Present Position direction."""
+        if not self.torque_on:
+            return 0.0
+        inertia = self._sign * self.drive.accel / self._a_phys
+        limit = self._torque_available()
+        return max(-limit, min(limit, inertia - self.external_load))
+
+    def _conditions(self) -> set[str]:
+        table = self.table
+        found = {f for f in ("encoder", "electrical_shock", "overload") if f in self._injected}
+        if self._overload_s >= OVERLOAD_S:
+            found.add("overload")
+        if self._temperature > table.value("temperature_limit"):
+            found.add("overheating")
+        volts = self.supply_voltage if "voltage" not in self._injected else 0.0
+        lo, hi = table.value("min_voltage_limit") / 10, table.value("max_voltage_limit") / 10
+        if not lo <= volts <= hi:
+            found.add("voltage")
+        return found
+
+    def _check_conditions(self) -> None:
+        """Latch what the Shutdown item selects; cut torque on a shutdown."""
+        found = self._conditions()
+        mask = self.table.value("shutdown")
+        if self.spec.protocol == 2.0:
+            latched = sum(HARDWARE_BITS[f] for f in found) & mask
+            if latched:
+                self.table.set(
+                    "hardware_error_status", self.table.value("hardware_error_status") | latched
+                )
+        else:
+            latched = sum(STATUS1_BITS.get(f, 0) for f in found) & mask
+            self._p1_latched |= latched & STATUS1_BITS["overload"]
+        if latched and self.torque_on:
+            self.table.set("torque_enable", 0)
+            self.drive.release()
+            self._overload_s = 0.0
+
+    @property
+    def hardware_error(self) -> int:
+        """Hardware Error Status bits (2.0) or the live status error bits (1.0)."""
+        if self.spec.protocol == 2.0:
+            return self.table.value("hardware_error_status")
+        live = sum(STATUS1_BITS[f] for f in self._conditions() if f in STATUS1_BITS)
+        return (live & ~STATUS1_BITS["overload"]) | self._p1_latched
+
+    def error_byte(self, refusal: Refusal | None) -> int:
+        """The status packet's error byte (2.0: Alert bit | error number; 1.0: bits)."""
+        if self.spec.protocol == 2.0:
+            alert = 0x80 if self.table.value("hardware_error_status") else 0
+            return alert | (int(refusal) if refusal else 0)
+        return self.hardware_error | (refusal.bit1() if refusal else 0)
+
+    def _publish(self) -> None:
+        """Write the telemetry items from the physical state."""
+        publish(self)
+
+    # ---- instructions (protocol-neutral; sim.instructions frames them) ---------------
+
+    def ping_params(self) -> bytes:
+        number = self.table.value("model_number")
+        if self.spec.protocol == 1.0:
+            return b""
+        return bytes([number & 0xFF, number >> 8, self.table.value("firmware_version")])
+
+    def read_request(self, address: int, length: int) -> tuple[Refusal | None, bytes]:
+        publish(self, address, length)
+        if address + length > len(self.table.data) or length == 0:
+            return Refusal.ACCESS, b""
+        return None, bytes(self.table.data[address : address + length])
+
+    def write_request(self, address: int, data: bytes, now: float) -> Refusal | None:
+        """A write instruction: every touched item is checked before any is changed."""
+        refusal = check_write(self, address, data)
+        if refusal is None:
+            old = bytes(self.table.data)
+            self.table.poke(address, data)
+            self._changed(old, address, len(data), now)
+        return refusal
+
+    def reg_write(self, address: int, data: bytes) -> Refusal | None:
+        refusal = check_write(self, address, data)
+        if refusal is None:
+            self._registered = (address, bytes(data))
+            self._set_registered(1)
+        return refusal
+
+    def action(self, now: float) -> Refusal | None:
+        if self._registered is None:
+            return None
+        address, data = self._registered
+        self._registered = None
+        self._set_registered(0)
+        return self.write_request(address, data, now)
+
+    def _set_registered(self, flag: int) -> None:
+        name = "registered_instruction" if self.spec.protocol == 2.0 else "registered"
+        self.table.set(name, flag)
+
+    def reboot(self, now: float) -> None:
+        """Restart: RAM back to defaults, errors cleared, torque off, multi-turn lost."""
+        keep = tuple(item.name for item in self.spec.items if item.address < self.spec.eeprom_end)
+        position = self.table.value("present_position")
+        self.table.reset(keep=keep)
+        theta = self._theta_of(position) % self.spec.ticks_per_rev
+        self.table.set("present_position", round(self._position_of(theta)))
+        self.table.set("goal_position", round(self._position_of(theta)))
+        self.drive = Drive(theta, self._v_phys, self._a_phys)
+        self._overload_s = 0.0
+        self._p1_latched = 0
+        self._registered = None
+        self._boot_until = now + BOOT_S
+        self._last_comm = now
+        self._check_conditions()
+        self._publish()
+
+    def factory_reset(self, option: int, now: float) -> None:
+        """Factory reset: 0xFF everything, 0x01 all but ID, 0x02 all but ID and Baud Rate."""
+        keep = {0x01: ("id",), 0x02: ("id", "baud_rate")}.get(option, ())
+        kept = {name: self.table.value(name) for name in keep}
+        self.table.reset(keep=("firmware_version",))
+        for name, value in kept.items():
+            self.table.set(name, value)
+        self.reboot(now)
+
+    def clear_multi_turn(self) -> Refusal | None:
+        if self.drive.velocity:
+            return Refusal.RESULT_FAIL
+        self.drive.place(self.drive.theta % self.spec.ticks_per_rev)
+        self._publish()
+        return None
+
+    # ---- side effects of accepted writes ---------------------------------------------
+
+    def _changed(self, old: bytes, address: int, length: int, now: float) -> None:
+        for item in self.table.items_at(address, length):
+            before = int.from_bytes(old[item.address : item.address + item.size], "little")
+            after = int.from_bytes(
+                self.table.data[item.address : item.address + item.size], "little"
+            )
+            if before != after or item.name == "goal_position":
+                self._on_write(item.name, now)
+
+    def _on_write(self, name: str, now: float) -> None:
+        table = self.table
+        if name == "torque_enable":
+            if self.torque_on:
+                self._p1_latched = 0
+                table.set("goal_position", round(self._position_of(self.drive.theta)))
+                self._plan(table.value("goal_position"))
+                self._last_comm = now
+            else:
+                self.drive.release()
+        elif name == "goal_position":
+            goal = table.value("goal_position")
+            self.received.append((now, goal))
+            if self.torque_on:
+                self._plan(goal)
+        elif name == "bus_watchdog":
+            self._last_comm = now
+        elif name in ("homing_offset", "drive_mode"):
+            self.drive.release()
+        self._check_conditions()
+
+    def _plan(self, goal: int) -> None:
+        """A new goal position (table units): set the profile's limits and target."""
+        if self.spec.protocol == 2.0 and self.table.value("operating_mode") not in (3, 4, 5):
+            return  # velocity, current and PWM modes are not simulated: the horn holds
+        vmax, amax = profile_limits(self, goal)
+        self.drive.plan(self._theta_of(goal), vmax, amax)

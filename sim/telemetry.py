@@ -1,0 +1,162 @@
+"""From physics to control table and back: telemetry items and profile limits.
+
+Units on the table side are the e-Manual's: velocity in Profile/Present Velocity
+units (0.229 rpm X-series, 0.111 rpm AX, 0.114 rpm MX), Profile Acceleration in
+214.577 rev/min², current in the model's Present Current unit, load in 0.1 %,
+voltage in 0.1 V, temperature in °C. Protocol 1.0 speed and load are a
+magnitude with bit 10 set for the CW (decreasing) direction.
+"""
+
+from __future__ import annotations
+
+import struct
+from collections.abc import Callable
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from .servo import SimServo
+
+REV_PER_MIN2 = 214.577  # Profile Acceleration unit (X-series), rev/min²
+MX_ACCEL_DEG_S2 = 8.583  # Goal Acceleration unit (MX), deg/s²
+Source = Callable[["SimServo"], float]
+_FORMATS = {
+    (1, False): "<B",
+    (1, True): "<b",
+    (2, False): "<H",
+    (2, True): "<h",
+    (4, False): "<I",
+    (4, True): "<i",
+}
+
+
+_LAYOUT: dict[tuple[str, str], tuple[struct.Struct, int, int, int] | None] = {}
+
+
+def _layout(servo: SimServo, name: str) -> tuple[struct.Struct, int, int, int] | None:
+    item = servo.spec.by_name.get(name)
+    if item is None:
+        return None
+    bits = 8 * item.size
+    lo, hi = (-(1 << (bits - 1)), (1 << (bits - 1)) - 1) if item.signed else (0, (1 << bits) - 1)
+    return struct.Struct(_FORMATS[(item.size, item.signed)]), item.address, lo, hi
+
+
+def _put(servo: SimServo, name: str, value: float) -> None:
+    key = (servo.spec.name, name)
+    if key not in _LAYOUT:
+        _LAYOUT[key] = _layout(servo, name)
+    layout = _LAYOUT[key]
+    if layout is not None:
+        packer, address, lo, hi = layout
+        packer.pack_into(servo.table.data, address, max(lo, min(hi, round(value))))
+
+
+def _direction_bit(value: float) -> int:
+    magnitude = min(1023, round(abs(value)))
+    return magnitude | 0x400 if value < 0 else magnitude
+
+
+def _position(servo: SimServo) -> float:
+    return servo._sign * servo.drive.theta + servo._offset
+
+
+def _velocity(servo: SimServo) -> float:
+    return servo._sign * servo.drive.velocity / servo._ticks_per_s_per_unit
+
+
+def _current(servo: SimServo) -> float:
+    return servo.load * servo.spec.stall_current_ma / servo.spec.current_unit_ma
+
+
+_COMMON: dict[str, Source] = {
+    "present_position": _position,
+    "present_temperature": lambda servo: servo._temperature,
+    "moving": lambda servo: 0 if servo.drive.settled else 1,
+    "realtime_tick": lambda servo: int(servo._time * 1000) % 32768,
+}
+_SOURCES2: dict[str, Source] = {
+    **_COMMON,
+    "present_velocity": _velocity,
+    "velocity_trajectory": _velocity,
+    "position_trajectory": lambda servo: servo._sign * servo.drive.target + servo._offset,
+    "present_pwm": lambda servo: servo.load * 885,
+    "present_load": lambda servo: servo.load * 1000,
+    "present_current": _current,
+    "present_input_voltage": lambda servo: servo.supply_voltage * 10,
+    "moving_status": lambda servo: _moving_status(servo),
+}
+_SOURCES1: dict[str, Source] = {
+    **_COMMON,
+    "present_speed": lambda servo: _direction_bit(_velocity(servo)),
+    "present_load": lambda servo: _direction_bit(servo.load * 1023),
+    "present_voltage": lambda servo: servo.supply_voltage * 10,
+}
+_PLAN: dict[str, list[tuple[int, int, str, Source]]] = {}
+
+
+def _plan_for(servo: SimServo) -> list[tuple[int, int, str, Source]]:
+    plan = _PLAN.get(servo.spec.name)
+    if plan is None:
+        sources = _SOURCES2 if servo.spec.protocol == 2.0 else _SOURCES1
+        plan = [
+            (item.address, item.address + item.size, item.name, sources[item.name])
+            for item in servo.spec.items
+            if item.name in sources
+        ]
+        _PLAN[servo.spec.name] = plan
+    return plan
+
+
+def publish(servo: SimServo, address: int = 0, length: int = 1 << 16) -> None:
+    """Write the telemetry items (present position, velocity, load, voltage,
+    temperature, moving, tick) that overlap [address, address + length)."""
+    end = address + length
+    for start, stop, name, source in _plan_for(servo):
+        if start < end and address < stop:
+            _put(servo, name, source(servo))
+
+
+def _moving_status(servo: SimServo) -> int:
+    """Moving Status: bit 0 in position, bit 1 profile ongoing, bits 4-5 profile type."""
+    table, drive = servo.table, servo.drive
+    in_position = abs(drive.target - drive.theta) <= 1.0
+    velocity, accel = table.value("profile_velocity"), table.value("profile_acceleration")
+    kind = (0b11 if accel else 0b01) if velocity else 0b00
+    return (kind << 4) | (0 if drive.settled else 0b10) | (1 if in_position else 0)
+
+
+def profile_limits(servo: SimServo, goal: int) -> tuple[float, float]:
+    """Velocity (ticks/s) and acceleration (ticks/s²) limits toward a new goal."""
+    spec, table = servo.spec, servo.table
+    unit = servo._ticks_per_s_per_unit
+    v_phys, a_phys = servo._v_phys, servo._a_phys
+    if spec.protocol == 1.0:
+        speed = table.value("moving_speed") & 0x3FF
+        v = min(v_phys, speed * unit) if speed else v_phys
+        accel = table.value("goal_acceleration") if "goal_acceleration" in spec.by_name else 0
+        a = accel * MX_ACCEL_DEG_S2 / 360.0 * spec.ticks_per_rev if accel else a_phys
+        return v, min(a, a_phys)
+    limit = table.value("velocity_limit")
+    v_cap = min(v_phys, limit * unit) if limit else v_phys
+    velocity, accel = table.value("profile_velocity"), table.value("profile_acceleration")
+    if table.value("drive_mode") & 0b100:
+        return _time_based(servo, goal, velocity, accel, v_cap)
+    v = min(v_cap, velocity * unit) if velocity else v_cap
+    a = accel * REV_PER_MIN2 / 3600.0 * spec.ticks_per_rev if accel else a_phys
+    return v, min(a, a_phys)
+
+
+def _time_based(
+    servo: SimServo, goal: int, total_ms: int, accel_ms: int, v_cap: float
+) -> tuple[float, float]:
+    """Drive Mode's time-based profile: reach the goal in Profile Velocity ms,
+    accelerating for Profile Acceleration ms (at most half of it)."""
+    a_phys = servo._a_phys
+    distance = abs(servo._theta_of(goal) - servo.drive.theta)
+    if total_ms == 0 or distance == 0:
+        return v_cap, a_phys
+    total, ramp = total_ms / 1000.0, min(accel_ms, total_ms / 2) / 1000.0
+    if ramp == 0:
+        return min(v_cap, distance / total), a_phys
+    v = distance / (total - ramp)
+    return min(v_cap, v), min(a_phys, v / ramp)
