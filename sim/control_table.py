@@ -422,6 +422,7 @@ class ControlTable(Mapping[str, ItemValue]):
         for item in spec.items:
             self._byte_owner[item.address : item.address + item.size] = [item] * item.size
         self._memo: dict[str, int] = {}  # RW items only: telemetry is written behind its back
+        self.version = 0  # counts changes to items other than Goal Position
         self.reset()
 
     def reset(self, keep: tuple[str, ...] = ()) -> None:
@@ -456,12 +457,16 @@ class ControlTable(Mapping[str, ItemValue]):
         raw = int(value) & ((1 << (8 * item.size)) - 1)
         self.data[item.address : item.address + item.size] = raw.to_bytes(item.size, "little")
         self._memo.pop(name, None)
+        if name != "goal_position":
+            self.version += 1
 
     def poke(self, address: int, data: bytes) -> None:
         """Write raw bytes at an address (every item they touch changes)."""
         self.data[address : address + len(data)] = data
         for item in self.items_at(address, len(data)):
             self._memo.pop(item.name, None)
+            if item.name != "goal_position":
+                self.version += 1
 
     def bounds(self, item: Item) -> tuple[int, int]:
         """The item's range now (raw), resolving bounds that follow other items."""

@@ -4,10 +4,11 @@ State is the horn position θ (ticks, the encoder's frame, before Homing Offset
 and Drive Mode are applied) and its velocity θ' (ticks/s). Each substep of at
 most 1 ms moves θ' toward
 
-    θ'_want = sign(d) · min(v_max, sqrt(2 a_max |d|)),    d = θ_goal − θ,
+    θ'_want = sign(d) · min(v_max, a·h·(sqrt(1/4 + 2|d|/(a·h²)) − 1/2)),   d = θ_goal − θ,
 
-by at most a_max·h: full acceleration up to v_max, cruise, then the largest
-velocity from which the servo can still stop at the goal. From rest this is the
+by at most a_max·h (then θ += θ'·h): full acceleration up to v_max, cruise,
+then the largest velocity from which braking a·h per substep still stops at
+the goal (the discrete form of sqrt(2 a |d|)). From rest this is the
 e-Manual's trapezoid (or triangle, when v_max is never reached); a new goal
 mid-motion is joined without a velocity jump, as on the servo.
 """
@@ -73,12 +74,15 @@ class Drive:
     def _substep(self, h: float) -> None:
         distance = self.target - self.theta
         direction = 1.0 if distance > 0 else -1.0
-        want = direction * min(self.vmax, math.sqrt(2.0 * self.amax * abs(distance)))
-        dv = max(-self.amax * h, min(self.amax * h, want - self.velocity))
+        step = self.amax * h
+        # The largest speed from which braking by a·h per substep stops exactly at the goal.
+        brake = step * (math.sqrt(0.25 + 2.0 * abs(distance) / (step * h)) - 0.5)
+        want = direction * min(self.vmax, brake)
+        dv = max(-step, min(step, want - self.velocity))
         v_new = self.velocity + dv
-        theta_new = self.theta + 0.5 * (self.velocity + v_new) * h
+        theta_new = self.theta + v_new * h
         self.accel = dv / h
-        if (self.target - theta_new) * direction <= 0.0 and abs(v_new) <= 2.0 * self.amax * h:
+        if (self.target - theta_new) * direction <= 0.0 and abs(v_new) <= 1.5 * step:
             self.theta, self.velocity = self.target, 0.0
         else:
             self.theta, self.velocity = theta_new, v_new

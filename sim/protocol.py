@@ -18,6 +18,7 @@ Protocol 1.0 packet:
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 HEADER2 = b"\xff\xff\xfd\x00"
@@ -39,6 +40,7 @@ def _crc_table() -> list[int]:
 _CRC_TABLE = _crc_table()
 
 
+@functools.lru_cache(maxsize=4096)  # status packets repeat while servos hold still
 def crc16(data: bytes) -> int:
     """CRC-16 of Protocol 2.0 (polynomial 0x8005, init 0, no reflection, no final xor)."""
     crc = 0

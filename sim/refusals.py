@@ -52,6 +52,11 @@ def check_write(servo: SimServo, address: int, data: bytes) -> Refusal | None:
         if not item.writable or _eeprom_locked(servo, item):
             return Refusal.ACCESS
     tripped = spec.protocol == 2.0 and table.value("bus_watchdog") == -1
+    if len(items) == 1 and items[0].address == address and items[0].size == len(data):
+        item = items[0]  # the common case: one whole item, checked without a trial write
+        if tripped and item.name in GOAL_ITEMS:
+            return Refusal.DATA_RANGE
+        return _check_value(servo, item, int.from_bytes(data, "little", signed=item.signed))
     old = bytes(table.data[address:end])
     table.poke(address, data)
     try:

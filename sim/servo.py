@@ -17,6 +17,7 @@ import math
 import threading
 from collections import deque
 from collections.abc import Callable
+from dataclasses import dataclass
 
 from .control_table import ControlTable, ModelSpec, model_spec
 from .errors import SimError
@@ -41,6 +42,35 @@ HARDWARE_BITS = {  # Hardware Error Status (2.0) bits; 1.0 error bits differ
 }
 STATUS1_BITS = {"voltage": 0x01, "overheating": 0x04, "overload": 0x20}
 FAULTS = (*HARDWARE_BITS, "silent")
+CONDITION_ITEMS = frozenset(
+    {  # items whose change may start or end a hardware error
+        "torque_enable",
+        "shutdown",
+        "temperature_limit",
+        "min_voltage_limit",
+        "max_voltage_limit",
+        "current_limit",
+        "torque_limit",
+        "pwm_limit",
+    }
+)
+
+
+@dataclass(frozen=True, slots=True)
+class Settings:
+    """Control-table values the bus and the physics consult on every packet, cached
+    until an item other than Goal Position changes."""
+
+    protocol: float | None
+    baudrate: float
+    return_delay: float
+    status_return_level: int
+    torque_on: bool
+    sign: int
+    offset: int
+    watchdog: int
+    temperature_limit: int
+    volt_limits: tuple[float, float]
 
 
 class SimServo:
@@ -67,6 +97,8 @@ class SimServo:
         self._clock: Callable[[], float] = lambda: 0.0
         self._initial = {"id": id, **initial}
         self._plugged_before = False
+        self._settings: Settings | None = None
+        self._settings_version = -1
         self.baud_given = "baud_rate" in initial
         self.received: deque[tuple[float, int]] = deque(maxlen=RECEIVED_LEN)
         self.external_load = 0.0
@@ -99,24 +131,49 @@ class SimServo:
         return self.spec.name
 
     @property
+    def settings(self) -> Settings:
+        if self._settings is None or self._settings_version != self.table.version:
+            self._settings = self._read_settings()
+            self._settings_version = self.table.version
+        return self._settings
+
+    def _read_settings(self) -> Settings:
+        table, spec = self.table, self.spec
+        two = spec.protocol == 2.0
+        protocol = {1: 1.0, 2: 2.0}.get(table.value("protocol_type")) if two else 1.0
+        return Settings(
+            protocol=protocol,
+            baudrate=spec.baud_rate(table.value("baud_rate")),
+            return_delay=table.value("return_delay_time") * 2e-6,
+            status_return_level=table.value("status_return_level"),
+            torque_on=table.value("torque_enable") == 1,
+            sign=-1 if two and table.value("drive_mode") & 1 else 1,
+            offset=table.value("homing_offset") if two else 0,
+            watchdog=table.value("bus_watchdog") if two else 0,
+            temperature_limit=table.value("temperature_limit"),
+            volt_limits=(
+                table.value("min_voltage_limit") / 10,
+                table.value("max_voltage_limit") / 10,
+            ),
+        )
+
+    @property
     def protocol(self) -> float | None:
         """1.0 or 2.0, the protocol the servo listens to now (None: an RC mode)."""
-        if self.spec.protocol == 1.0:
-            return 1.0
-        return {1: 1.0, 2: 2.0}.get(self.table.value("protocol_type"))
+        return self.settings.protocol
 
     @property
     def baudrate(self) -> float:
-        return self.spec.baud_rate(self.table.value("baud_rate"))
+        return self.settings.baudrate
 
     @property
     def return_delay(self) -> float:
         """Return Delay Time in seconds."""
-        return self.table.value("return_delay_time") * 2e-6
+        return self.settings.return_delay
 
     @property
     def status_return_level(self) -> int:
-        return self.table.value("status_return_level")
+        return self.settings.status_return_level
 
     def hears(self, now: float) -> bool:
         """Whether the servo is powered, booted and not silenced right now."""
@@ -258,16 +315,15 @@ class SimServo:
             self._check_conditions()
 
     def _out_of_limits(self) -> bool:
-        table = self.table
-        if self._temperature > table.value("temperature_limit"):
-            return True
-        volts = self.supply_voltage * 10
-        return not table.value("min_voltage_limit") <= volts <= table.value("max_voltage_limit")
+        settings = self.settings
+        low, high = settings.volt_limits
+        return self._temperature > settings.temperature_limit or not low <= self.volts <= high
 
     def _watchdog_deadline(self) -> float | None:
-        if self.spec.protocol != 2.0 or not self.torque_on:
+        settings = self.settings
+        if not settings.torque_on:
             return None
-        units = self.table.value("bus_watchdog")
+        units = settings.watchdog
         return self._last_comm + units * 0.02 if units > 0 else None
 
     def touch(self, now: float) -> None:
@@ -279,16 +335,15 @@ class SimServo:
 
     @property
     def torque_on(self) -> bool:
-        return self.table.value("torque_enable") == 1
+        return self.settings.torque_on
 
     @property
     def _sign(self) -> int:
-        reverse = self.spec.protocol == 2.0 and self.table.value("drive_mode") & 1
-        return -1 if reverse else 1
+        return self.settings.sign
 
     @property
     def _offset(self) -> int:
-        return self.table.value("homing_offset") if self.spec.protocol == 2.0 else 0
+        return self.settings.offset
 
     def _theta_of(self, position: float) -> float:
         return self._sign * (position - self._offset)
@@ -332,6 +387,13 @@ class SimServo:
         return math.copysign(min(1.0, excess) * self._v_phys, self._sign * self.external_load)
 
     @property
+    def volts(self) -> float:
+        """Input voltage (V); an injected voltage fault is a supply 2 V over the limit."""
+        if "voltage" in self._injected:
+            return self.table.value("max_voltage_limit") / 10 + 2.0
+        return self.supply_voltage
+
+    @property
     def load(self) -> float:
         """Motor torque, fraction of stall torque, signed in Present Position direction."""
         if not self.torque_on:
@@ -347,7 +409,7 @@ class SimServo:
             found.add("overload")
         if self._temperature > table.value("temperature_limit"):
             found.add("overheating")
-        volts = self.supply_voltage if "voltage" not in self._injected else 0.0
+        volts = self.volts
         lo, hi = table.value("min_voltage_limit") / 10, table.value("max_voltage_limit") / 10
         if not lo <= volts <= hi:
             found.add("voltage")
@@ -495,7 +557,8 @@ class SimServo:
             self._last_comm = now
         elif name in ("homing_offset", "drive_mode"):
             self.drive.release()
-        self._check_conditions()
+        if name in CONDITION_ITEMS:
+            self._check_conditions()
 
     def _plan(self, goal: int) -> None:
         """A new goal position (table units): set the profile's limits and target."""

@@ -82,14 +82,14 @@ _SOURCES2: dict[str, Source] = {
     "present_pwm": lambda servo: servo.load * 885,
     "present_load": lambda servo: servo.load * 1000,
     "present_current": _current,
-    "present_input_voltage": lambda servo: servo.supply_voltage * 10,
+    "present_input_voltage": lambda servo: servo.volts * 10,
     "moving_status": lambda servo: _moving_status(servo),
 }
 _SOURCES1: dict[str, Source] = {
     **_COMMON,
     "present_speed": lambda servo: _direction_bit(_velocity(servo)),
     "present_load": lambda servo: _direction_bit(servo.load * 1023),
-    "present_voltage": lambda servo: servo.supply_voltage * 10,
+    "present_voltage": lambda servo: servo.volts * 10,
 }
 _PLAN: dict[str, list[tuple[int, int, str, Source]]] = {}
 

@@ -25,6 +25,19 @@ def test_ping_check_value():
     assert encode2(Packet(1, 0x01)) == bytes.fromhex("FF FF FD 00 01 03 00 01 19 4E")
 
 
+@pytest.mark.parametrize(
+    "frame",
+    [
+        "FF FF FD 00 01 07 00 55 00 06 04 26 65 5D",  # ping status: model 1030, firmware 38
+        "FF FF FD 00 01 07 00 02 84 00 04 00 1D 15",  # read Present Position, 4 bytes
+        "FF FF FD 00 01 09 00 03 74 00 00 02 00 00 CA 89",  # write Goal Position 512
+    ],
+)
+def test_crc_of_the_e_manual_example_packets(frame):
+    data = bytes.fromhex(frame)
+    assert crc16(data[:-2]) == data[-2] | data[-1] << 8
+
+
 def test_crc_matches_the_sdk_on_random_frames():
     rng = random.Random(5)
     for _ in range(200):

@@ -1,0 +1,126 @@
+"""CPU cost of one sync write + one sync read through dynamixel-sdk on the simulated bus.
+
+    python bench/sim_cycle.py [--cycles 300] [--repeats 15]
+
+For N = 6, 12 and 24 XL330 servos (Return Delay 0, 1 Mbps, virtual clock) it
+prints the median CPU time of a write+read cycle on the SimBus, the same cycle
+with the SDK alone (the status packets replayed from memory, so only the SDK's
+own packet building, CRC and parsing is left), their ratio, and the wire time
+the cycle would take on a real 1 Mbps bus (measured on the virtual clock).
+Target: <= 0.5 ms for N = 12 on the SimBus.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+import dynamixel_sdk as dxl
+
+import sim
+
+GOAL, PRESENT = 116, 132
+
+
+class ReplaySerial:
+    """A serial port that answers every sync read with bytes recorded from the SimBus."""
+
+    def __init__(self, reply: bytes) -> None:
+        self.reply, self.buffer, self.is_open = reply, b"", True
+
+    def write(self, data) -> int:
+        if data[7] == 0x82:  # sync read
+            self.buffer = self.reply
+        return len(data)
+
+    def read(self, size: int = 1) -> bytes:
+        data, self.buffer = self.buffer[:size], self.buffer[size:]
+        return data
+
+    @property
+    def in_waiting(self) -> int:
+        return len(self.buffer)
+
+    def reset_input_buffer(self) -> None:
+        self.buffer = b""
+
+    def close(self) -> None:
+        self.is_open = False
+
+
+class ReplayPortHandler(dxl.PortHandler):
+    def __init__(self, reply: bytes) -> None:
+        super().__init__("replay")
+        self.reply = reply
+
+    def setupPort(self, cflag_baud: int) -> bool:  # noqa: N802 (the SDK's name)
+        self.ser, self.is_open = ReplaySerial(self.reply), True
+        self.tx_time_per_byte = (1000.0 / self.baudrate) * 10.0
+        return True
+
+
+def groups(port: dxl.PortHandler, n: int):
+    handler = dxl.PacketHandler(2.0)
+    write = dxl.GroupSyncWrite(port, handler, GOAL, 4)
+    read = dxl.GroupSyncRead(port, handler, PRESENT, 4)
+    for id_ in range(1, n + 1):
+        write.addParam(id_, list((2048 + id_).to_bytes(4, "little")))
+        read.addParam(id_)
+    return write, read
+
+
+def cycle_cost(port: dxl.PortHandler, n: int, cycles: int, repeats: int) -> float:
+    """Median CPU seconds per write+read cycle."""
+    write, read = groups(port, n)
+    samples = []
+    for _ in range(repeats):
+        start = time.process_time()
+        for _ in range(cycles):
+            write.txPacket()
+            if read.txRxPacket() != dxl.COMM_SUCCESS:
+                raise RuntimeError("sync read failed")
+        samples.append((time.process_time() - start) / cycles)
+    return statistics.median(samples)
+
+
+def recorded_reply(bus: sim.SimBus, port: dxl.PortHandler, n: int) -> bytes:
+    write, read = groups(port, n)
+    write.txPacket()
+    read.txPacket()
+    bus.jump_to(bus.now() + 1.0)
+    return port.readPort(1 << 16)
+
+
+def measure(n: int, cycles: int, repeats: int) -> dict[str, float]:
+    bus = sim.SimBus([sim.SimServo(i, return_delay_time=0) for i in range(1, n + 1)])
+    port = bus.port_handler()
+    port.openPort()
+    write, read = groups(port, n)
+    start = bus.now()
+    write.txPacket()
+    read.txRxPacket()
+    wire = bus.now() - start
+    ours = cycle_cost(port, n, cycles, repeats)
+    replay = ReplayPortHandler(recorded_reply(bus, port, n))
+    replay.openPort()
+    sdk = cycle_cost(replay, n, cycles, repeats)
+    return {"sim": ours, "sdk": sdk, "wire": wire}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--cycles", type=int, default=300, help="cycles per sample")
+    parser.add_argument("--repeats", type=int, default=15, help="samples per median")
+    args = parser.parse_args()
+    print("N   SimBus ms  SDK alone ms  ratio  wire @1Mbps ms")
+    for n in (6, 12, 24):
+        m = measure(n, args.cycles, args.repeats)
+        print(
+            f"{n:<3} {m['sim'] * 1e3:9.3f}  {m['sdk'] * 1e3:12.3f}  {m['sim'] / m['sdk']:5.2f}"
+            f"  {m['wire'] * 1e3:14.2f}"
+        )
+
+
+if __name__ == "__main__":
+    main()
