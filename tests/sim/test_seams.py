@@ -7,6 +7,7 @@ import signal
 import subprocess
 import sys
 import threading
+import time
 
 import dynamixel_sdk as dxl
 import pytest
@@ -25,6 +26,31 @@ def test_serial_on_the_pty_gets_the_status_packet_byte_for_byte():
         port.write(PING_1)
         reply = port.read(14)
     assert reply == bytes.fromhex("FF FF FD 00 01 07 00 55 00 06 04 26 65 5D")  # the e-Manual's
+
+
+def test_serial_on_the_pty_sync_reads(ph2):
+    bus = sim.SimBus([sim.SimServo(i, present_position=100 * i) for i in (1, 2)], clock="real")
+    body = [0xFF, 0xFF, 0xFD, 0x00, 0xFE, 9, 0, 0x82, 132, 0, 4, 0, 1, 2]
+    crc = ph2.updateCRC(0, body, len(body))
+    with bus.serve_pty() as path, serial.Serial(path, 1_000_000, timeout=1.0) as port:
+        port.write(bytes([*body, crc & 0xFF, crc >> 8]))
+        replies = port.read(2 * 15)
+    assert [replies[4], replies[19]] == [1, 2]
+    assert [int.from_bytes(replies[at : at + 4], "little") for at in (9, 24)] == [100, 200]
+
+
+def test_real_clock_servos_move_in_wall_clock_time(ph2):
+    bus = sim.SimBus([sim.SimServo(1, profile_velocity=100)], clock="real")
+    port = open_port(bus)
+    ph2.write1ByteTxRx(port, 1, 64, 1)
+    ph2.write4ByteTxRx(port, 1, 116, 4000)
+    started = bus.servo(1).received[-1][0]
+    time.sleep(0.3)
+    moved = ph2.read4ByteTxRx(port, 1, 132)[0] - 2048
+    elapsed = bus.now() - started  # at least the 0.3 s slept
+    cruise = 100 * 0.229 / 60 * 4096  # ticks/s; acceleration is unlimited
+    assert elapsed >= 0.3
+    assert moved == pytest.approx(min(1952, cruise * elapsed), rel=0.05)
 
 
 def test_sdk_port_handler_on_the_pty_pings_and_sync_reads(ph2):
