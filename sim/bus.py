@@ -35,6 +35,17 @@ GAP_S = 0.0015
 MAX_LENGTH2 = 1024
 
 
+def _unstuffed_header(buf: bytearray, total: int) -> int:
+    """Where an FF FF FD that byte stuffing should have escaped starts inside the
+    body of the Protocol 2.0 frame buf[:total], or -1."""
+    at = buf.find(b"\xff\xff\xfd", 7, total - 2)
+    while at >= 0:
+        if buf[at + 3] != 0xFD:
+            return at
+        at = buf.find(b"\xff\xff\xfd", at + 4, total - 2)
+    return -1
+
+
 @dataclass
 class Faults:
     """Bus-level fault injection, seeded and reproducible.
@@ -228,6 +239,10 @@ class SimBus:
                     continue
             if len(buf) < total:
                 return None
+            inner = _unstuffed_header(buf, total) if protocol == 2.0 else -1
+            if inner > 0:
+                del buf[:inner]  # a receiver takes an unstuffed FF FF FD for a new packet
+                continue
             frame = bytes(buf[:total])
             del buf[:total]
             return protocol, frame

@@ -175,3 +175,12 @@ def test_stuffing_in_both_directions(model, ph2):
     assert raw[5] | raw[6] << 8 == 9  # LEN counts the added byte
     value, result, _ = ph2.read4ByteTxRx(port, 1, 116)
     assert result == OK and signed(value) == -131073  # and the SDK unstuffs it
+
+
+def test_an_unstuffed_header_in_a_body_breaks_the_packet(model, ph2):
+    """dynamixel-sdk 4.1 sends -131073 (FF FF FD FF) unstuffed: a servo takes the inner
+    FF FF FD for the start of a new packet, and the write is lost."""
+    bus = make_bus(model, operating_mode=4)
+    port = open_port(bus)
+    assert ph2.write4ByteTxRx(port, 1, 116, -131073 & 0xFFFFFFFF)[0] != OK
+    assert bus.servo(1).control_table["goal_position"].value == 2048

@@ -1,0 +1,300 @@
+"""The SDK wrapper: one port, one protocol, and the workarounds for dynamixel-sdk 4.1.0.
+
+- Transmit: `Protocol2PacketHandler.txPacket` drops the result of byte
+  stuffing, so a body containing FF FF FD went out unstuffed; our handler keeps it.
+- Group reads: the SDK's `GroupSyncRead` stops at the first servo that does not
+  answer and then reports every ID unavailable, and it drops each servo's ERR
+  byte. `sync_read` sends the SDK's instruction but receives the status packets
+  itself: every servo that answers is kept, with its ERR byte (the Alert bit),
+  and the whole read waits for at most one timeout.
+- A CRC-error status has no data; the SDK's `readNByteTxRx` would index it anyway.
+- Protocol 1.0 has no sync read: `read_many` reads one by one, or bulk-reads an MX.
+- Values come back unsigned: `Status.value(signed=True)` converts.
+- Linux FTDI adapters: a latency timer above 1 ms is warned about; at 1 ms the
+  SDK's reply timeout (module global LATENCY_TIMER) is lowered to match.
+
+Every public method takes the bus lock, so another thread (an emergency stop)
+can interleave whole transactions, never bytes.
+"""
+
+from __future__ import annotations
+
+import errno
+import os
+import threading
+import warnings
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+
+import dynamixel_sdk as dxl
+import serial
+
+from .errors import BusError
+
+SYSFS_USB_SERIAL = Path("/sys/bus/usb-serial/devices")
+FAST_LATENCY_TIMER_MS = 2
+BROADCAST = dxl.BROADCAST_ID
+
+
+@dataclass(frozen=True)
+class Status:
+    """A status packet's ERR byte and data (bytes, little-endian)."""
+
+    error: int
+    data: bytes
+
+    def value(self, signed: bool = False, offset: int = 0, size: int | None = None) -> int:
+        chunk = self.data[offset : offset + (size or len(self.data) - offset)]
+        return int.from_bytes(chunk, "little", signed=signed)
+
+
+Statuses = dict[int, Status]
+
+
+class StuffingPacketHandler(dxl.Protocol2PacketHandler):
+    """Protocol 2.0 handler whose txPacket really sends the stuffed packet."""
+
+    def addStuffing(self, packet: list[int]) -> list[int]:  # noqa: N802 (the SDK's name)
+        stuffed = super().addStuffing(packet)
+        if stuffed is not packet:
+            packet[:] = stuffed  # the SDK rebinds a new list and its caller never sees it
+        return packet
+
+
+def latency_timer_ms(device: str) -> int | None:
+    """The FTDI latency timer (ms) of a USB serial device path, or None if it has none."""
+    name = os.path.basename(os.path.realpath(device))
+    try:
+        return int((SYSFS_USB_SERIAL / name / "latency_timer").read_text().strip())
+    except (OSError, ValueError):
+        return None
+
+
+def _check_latency(device: str) -> None:
+    timer = latency_timer_ms(device)
+    if timer is None:
+        return
+    if timer > 1:
+        path = SYSFS_USB_SERIAL / os.path.basename(os.path.realpath(device)) / "latency_timer"
+        warnings.warn(
+            f"{device}: the USB latency timer is {timer} ms, so every reply waits that long; "
+            f"set it to 1 ms with: echo 1 | sudo tee {path}",
+            stacklevel=3,
+        )
+    else:
+        dxl.port_handler.LATENCY_TIMER = FAST_LATENCY_TIMER_MS
+
+
+def _open_error(device: str, error: Exception) -> BusError:
+    code = getattr(error, "errno", None)
+    text = str(error)
+    if code == errno.EACCES or "Permission denied" in text:
+        return BusError(
+            f"no permission to open {device}: add yourself to the 'dialout' group "
+            "(sudo usermod -aG dialout $USER) and log in again"
+        )
+    if code == errno.ENOENT or "No such file" in text or "could not open port" in text:
+        return BusError(f"cannot open {device}: no such port (is the adapter plugged in?)")
+    return BusError(f"cannot open {device}: {text}")
+
+
+class Bus:
+    """One serial port speaking one protocol: a device path or a dynamixel_sdk.PortHandler."""
+
+    def __init__(
+        self, port: str | dxl.PortHandler, *, baudrate: int = 1_000_000, protocol: float = 2.0
+    ) -> None:
+        if protocol not in (1.0, 2.0):
+            raise BusError(f"protocol {protocol!r} is not 1.0 or 2.0")
+        if not isinstance(baudrate, int) or baudrate <= 0:
+            raise BusError(f"baud rate {baudrate!r} is not a positive integer")
+        self.baudrate, self.protocol = baudrate, float(protocol)
+        self.lock = threading.RLock()
+        if isinstance(port, dxl.PortHandler):
+            self.port, self.name = port, port.getPortName()
+        elif isinstance(port, str) and port:
+            self.port, self.name = None, port
+        else:
+            raise BusError(f"port {port!r} is neither a device path nor a PortHandler")
+        self.handler = StuffingPacketHandler() if protocol == 2.0 else dxl.Protocol1PacketHandler()
+
+    def __str__(self) -> str:
+        return f"{self.name} at {self.baudrate} bps, Protocol {self.protocol}"
+
+    # ---- the port -------------------------------------------------------------------
+
+    @property
+    def is_open(self) -> bool:
+        return self.port is not None and self.port.is_open
+
+    def open(self) -> None:
+        """Open the port at the bus's baud rate (idempotent); BusError naming the port."""
+        with self.lock:
+            if self.is_open:
+                return
+            if self.port is None:
+                port = dxl.PortHandler(self.name)
+                try:
+                    port.openPort()
+                except (serial.SerialException, OSError) as error:
+                    raise _open_error(self.name, error) from None
+                self.port = port
+                _check_latency(self.name)
+            elif not self.port.is_open:
+                self.port.openPort()
+            self.set_baudrate(self.baudrate)
+
+    def set_baudrate(self, baudrate: int) -> None:
+        with self.lock:
+            try:
+                ok = self.port.setBaudRate(baudrate)
+            except (serial.SerialException, OSError) as error:
+                raise BusError(f"{self.name}: cannot set {baudrate} bps: {error}") from None
+            if not ok:
+                raise BusError(f"{self.name}: dynamixel-sdk cannot use {baudrate} bps")
+            self.baudrate = baudrate
+
+    def close(self) -> None:
+        with self.lock:
+            if self.is_open:
+                self.port.closePort()
+
+    def _port(self) -> dxl.PortHandler:
+        if not self.is_open:
+            raise BusError(f"{self.name} is not open")
+        return self.port
+
+    # ---- single-servo transactions ----------------------------------------------------
+
+    def ping(self, id: int) -> int | None:
+        """The model number of the servo at `id`, or None if nobody answers."""
+        with self.lock:
+            number, result, _ = self.handler.ping(self._port(), id)
+            return number if result == dxl.COMM_SUCCESS else None
+
+    def read(self, id: int, address: int, size: int) -> Status | None:
+        """One read instruction; None if the servo did not answer with `size` bytes."""
+        with self.lock:
+            data, result, error = self.handler.readTxRx(self._port(), id, address, size)
+            if result != dxl.COMM_SUCCESS or len(data) != size:
+                return None
+            return Status(error, bytes(data))
+
+    def write(self, id: int, address: int, size: int, value: int) -> Status | None:
+        """One write instruction (value masked to `size` bytes); None if unanswered."""
+        payload = list((value & ((1 << (8 * size)) - 1)).to_bytes(size, "little"))
+        with self.lock:
+            result, error = self.handler.writeTxRx(self._port(), id, address, size, payload)
+            return Status(error, b"") if result == dxl.COMM_SUCCESS else None
+
+    def reboot(self, id: int) -> Status | None:
+        with self.lock:
+            result, error = self.handler.reboot(self._port(), id)
+            return Status(error, b"") if result == dxl.COMM_SUCCESS else None
+
+    # ---- group transactions -----------------------------------------------------------
+
+    def sync_write(self, address: int, size: int, values: Mapping[int, int]) -> None:
+        """One sync write (a broadcast: no status packets) of `values` by ID."""
+        if not values:
+            return
+        mask = (1 << (8 * size)) - 1
+        params: list[int] = []
+        for id_, value in values.items():
+            params.append(id_)
+            params.extend((value & mask).to_bytes(size, "little"))
+        with self.lock:
+            result = self.handler.syncWriteTxOnly(self._port(), address, size, params, len(params))
+        if result != dxl.COMM_SUCCESS:
+            raise BusError(f"{self.name}: sync write failed ({self.handler.getTxRxResult(result)})")
+
+    def sync_read(
+        self, address: int, size: int, ids: Iterable[int], *, fast: bool = False
+    ) -> dict[int, Status]:
+        """Sync (or fast sync) read; the status of every servo that answered."""
+        wanted = list(ids)
+        if not wanted:
+            return {}
+        if self.protocol == 1.0:
+            return self.read_many([(id_, address, size) for id_ in wanted])
+        with self.lock:
+            port = self._port()
+            result = self.handler.syncReadTx(port, address, size, wanted, len(wanted), fast)
+            if result != dxl.COMM_SUCCESS:
+                port.is_using = False
+                return {}
+            if fast:
+                return self._receive_fast(port, size, wanted)
+            return self._receive_each(port, size, set(wanted))
+
+    def _receive_each(
+        self, port: dxl.PortHandler, size: int, wanted: set[int]
+    ) -> dict[int, Status]:
+        got: dict[int, Status] = {}
+        while len(got) < len(wanted):
+            packet, result = self.handler.rxPacket(port, False)
+            if result != dxl.COMM_SUCCESS:
+                break
+            id_, length = packet[4], packet[5] | packet[6] << 8
+            if id_ in wanted and length == size + 4:
+                got[id_] = Status(packet[8], bytes(packet[9 : 9 + size]))
+        port.is_using = False
+        return got
+
+    def _receive_fast(
+        self, port: dxl.PortHandler, size: int, wanted: list[int]
+    ) -> dict[int, Status]:
+        packet, result = self.handler.rxPacket(port, True)
+        port.is_using = False
+        if result != dxl.COMM_SUCCESS:
+            return {}
+        packet = self.handler.removeStuffing(packet)  # the SDK skips this for fast replies
+        got: dict[int, Status] = {}
+        at = 8
+        for _ in wanted:
+            error, id_ = packet[at], packet[at + 1]
+            if id_ not in wanted:
+                return {}
+            got[id_] = Status(error, bytes(packet[at + 2 : at + 2 + size]))
+            at += size + 4
+        return got
+
+    def read_many(self, requests: list[tuple[int, int, int]]) -> dict[int, Status]:
+        """(id, address, size) reads one by one; the status of every servo that answered."""
+        got: dict[int, Status] = {}
+        for id_, address, size in requests:
+            status = self.read(id_, address, size)
+            if status is not None:
+                got[id_] = status
+        return got
+
+    def bulk_read1(self, requests: list[tuple[int, int, int]]) -> dict[int, Status]:
+        """Protocol 1.0 bulk read (MX only): one instruction, one status per servo."""
+        params: list[int] = []
+        for id_, address, size in requests:
+            params += [size, id_, address]
+        sizes = {id_: size for id_, _, size in requests}
+        got: dict[int, Status] = {}
+        with self.lock:
+            port = self._port()
+            if self.handler.bulkReadTx(port, params, len(params)) != dxl.COMM_SUCCESS:
+                port.is_using = False
+                return got
+            while len(got) < len(requests):
+                packet, result = self.handler.rxPacket(port)
+                if result != dxl.COMM_SUCCESS:
+                    break
+                id_ = packet[2]
+                if id_ in sizes and packet[3] == sizes[id_] + 2:
+                    got[id_] = Status(packet[4], bytes(packet[5 : 5 + sizes[id_]]))
+            port.is_using = False
+        return got
+
+    def broadcast_ping(self) -> dict[int, tuple[int, int]]:
+        """Protocol 2.0: {id: (model number, firmware)} of everyone who answers."""
+        with self.lock:
+            found, result = self.handler.broadcastPing(self._port())
+        if result != dxl.COMM_SUCCESS:
+            return {}
+        return {id_: (number, firmware) for id_, (number, firmware) in found.items()}

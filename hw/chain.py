@@ -1,0 +1,397 @@
+"""ServoChain: the joints of one bus, commanded and read back within their limits.
+
+Safety, enforced here whatever the caller sends:
+- a goal is clipped to [min_angle, max_angle] and to the servo's position
+  limits (also written to its EEPROM, so a stray write elsewhere cannot exceed them);
+- a step is at most velocity_limit · dt, dt from `clock` since the last command
+  (the first command after connect, or after a servo comes back, starts from
+  the measured position), and Profile Velocity caps the servo itself.
+
+Faults: a servo that does not answer is left out of the group read and named
+in `.missing`; every `probe_every` reads one missing servo is pinged, and when
+it answers it is configured again and rejoins. A group read so waits for at
+most one timeout once a dropout is known.
+"""
+
+from __future__ import annotations
+
+import atexit
+import logging
+import math
+import time
+import weakref
+from collections.abc import Callable, Iterable, Mapping, Sequence
+
+import numpy as np
+
+from .bus import Bus, Status
+from .configure import arm_watchdog, configure, read_item, who, write_item
+from .errors import BusError, ServoError, SpecError
+from .mapping import ServoSpec
+from .models import model_name
+from .state import ALERT, BLOCK1, BLOCK2, ServoState, decode1, decode2, error_names
+
+log = logging.getLogger("hw")
+BOOT_WAIT_S = 1.0  # how long reboot() waits for a servo to answer again
+
+
+class ServoChain:
+    """Servos on one Bus driving named joints (see the module docstring)."""
+
+    def __init__(
+        self,
+        bus: Bus,
+        specs: Sequence[ServoSpec],
+        *,
+        clock: Callable[[], float] = time.monotonic,
+        watchdog: float = 0.5,
+        probe_every: int = 3,
+    ) -> None:
+        self.bus, self.specs, self.clock = bus, list(specs), clock
+        self.watchdog, self.probe_every = watchdog, max(1, probe_every)
+        self._check_specs()
+        self.joints = [spec.joint for spec in self.specs]
+        servo = self.specs[0].servo
+        self._goal = servo.items["goal_position"]
+        self._present = servo.items["present_position"]
+        self._sent: dict[str, int] = {}  # ticks last commanded (or measured)
+        self._last_write = 0.0
+        self._missing: dict[str, float] = {}
+        self._probe_turn = 0
+        self._reads = 0
+        self._torque: dict[str, bool] = dict.fromkeys(self.joints, False)
+        self._fast = False
+        self._load_max: dict[str, float] = {}
+        self._rearm: set[str] = set()
+        self._connected = self._closed = False
+        _close_at_exit(self)
+
+    def _check_specs(self) -> None:
+        if not self.specs:
+            raise SpecError("a ServoChain needs at least one ServoSpec")
+        for kind, values in (
+            ("joint", [s.joint for s in self.specs]),
+            ("servo ID", [s.id for s in self.specs]),
+        ):
+            repeated = sorted({v for v in values if values.count(v) > 1}, key=str)
+            if repeated:
+                raise SpecError(f"{kind} {repeated[0]!r} appears twice in the chain")
+        first = self.specs[0].servo
+        for spec in self.specs:
+            if spec.servo.protocol != self.bus.protocol:
+                raise SpecError(
+                    f"joint {spec.joint!r}: the {spec.model} speaks Protocol "
+                    f"{spec.servo.protocol}, the bus {self.bus.protocol}"
+                )
+            for name in ("goal_position", "present_position"):
+                if spec.servo.items[name] != first.items[name]:
+                    raise SpecError(
+                        f"joint {spec.joint!r}: the {spec.model}'s {name} is not "
+                        f"where the {first.name}'s is; one chain, one layout"
+                    )
+
+    def spec(self, joint: str) -> ServoSpec:
+        for spec in self.specs:
+            if spec.joint == joint:
+                return spec
+        raise SpecError(f"no joint {joint!r} in the chain (joints: {', '.join(self.joints)})")
+
+    # ---- connect ----------------------------------------------------------------------
+
+    def connect(self) -> None:
+        """Ping, check models, configure, arm the watchdog, measure (idempotent)."""
+        with self.bus.lock:
+            if self._connected:
+                return
+            if self._closed:
+                raise BusError(f"the chain on {self.bus} was closed")
+            self.bus.open()
+            firmware = [self._identify(spec) for spec in self.specs]
+            self._fast = self.bus.protocol == 2.0 and all(
+                version >= spec.servo.fast_read_firmware
+                for version, spec in zip(firmware, self.specs, strict=True)
+            )
+            for spec in self.specs:
+                self._setup(spec)
+            self._connected = True
+            self._last_write = self.clock()
+
+    def _identify(self, spec: ServoSpec) -> int:
+        """Ping and check the model; the firmware version."""
+        number = self.bus.ping(spec.id)
+        if number is None:
+            raise BusError(
+                f"no servo answers at {who(spec)} on {self.bus}: check power, "
+                "wiring, ID, baud rate and protocol (puppet scan finds them)"
+            )
+        if number != spec.servo.number:
+            raise ServoError(
+                f"{who(spec)} on {self.bus} is a {model_name(number)}, "
+                f"not the {spec.model} it should be",
+                id=spec.id,
+                joint=spec.joint,
+            )
+        return read_item(self.bus, spec, "firmware_version")
+
+    def _setup(self, spec: ServoSpec) -> None:
+        """Configure one servo, arm its watchdog, restore torque, measure its position."""
+        changed = configure(self.bus, spec)
+        if changed:
+            log.info("%s: wrote %s", who(spec), ", ".join(changed))
+        if "current_limit" in spec.servo.items:
+            self._load_max[spec.joint] = float(read_item(self.bus, spec, "current_limit") or 1)
+        ticks = read_item(self.bus, spec, "present_position")
+        low, high = spec.tick_limits
+        self._sent[spec.joint] = min(max(ticks, low), high)
+        arm_watchdog(self.bus, spec, self.watchdog)
+        if self._torque[spec.joint]:
+            write_item(self.bus, spec, "torque_enable", 1)
+
+    def _require(self) -> None:
+        if not self._connected or self._closed:
+            raise BusError(f"the chain on {self.bus} is not connected (call connect())")
+
+    # ---- torque -----------------------------------------------------------------------
+
+    def torque(self, on: bool, joints: Iterable[str] | None = None) -> None:
+        """Torque on or off, for all joints or some; on starts from the measured pose."""
+        with self.bus.lock:
+            self._require()
+            chosen = [self.spec(j) for j in joints] if joints is not None else self.specs
+            present = [spec for spec in chosen if spec.joint not in self._missing]
+            if on:
+                self._measure_into_sent(present)
+            item = self.specs[0].servo.items["torque_enable"]
+            self.bus.sync_write(item.address, item.size, {s.id: int(on) for s in present})
+            for spec in chosen:
+                self._torque[spec.joint] = on
+
+    def _measure_into_sent(self, specs: list[ServoSpec]) -> None:
+        got = self._group_read(specs, self._present.address, self._present.size)
+        for spec in specs:
+            if spec.id in got:
+                low, high = spec.tick_limits
+                ticks = got[spec.id].value(self._present.signed)
+                self._sent[spec.joint] = min(max(ticks, low), high)
+
+    # ---- write ------------------------------------------------------------------------
+
+    def write_angles(self, q: Sequence[float] | Mapping[str, float]) -> np.ndarray:
+        """Send goals (rad, in joint order, or a {joint: angle} mapping; NaN or absent
+        holds): clipped, rate-limited, ONE sync write. The angles sent (NaN: missing)."""
+        with self.bus.lock:
+            self._require()
+            targets = self._targets(q)
+            now = self.clock()
+            dt = max(0.0, now - self._last_write)
+            if self.bus.protocol == 2.0 and (dt > 0.8 * self.watchdog or self._rearm):
+                self._rearm_watchdogs()
+            sent = np.full(len(self.specs), np.nan)
+            goals: dict[int, int] = {}
+            for k, spec in enumerate(self.specs):
+                if spec.joint in self._missing:
+                    continue
+                ticks = self._limited(spec, targets[k], dt)
+                goals[spec.id] = self._sent[spec.joint] = ticks
+                sent[k] = spec.to_angle(ticks)
+            self.bus.sync_write(self._goal.address, self._goal.size, goals)
+            self._last_write = now
+            return sent
+
+    def _targets(self, q: Sequence[float] | Mapping[str, float]) -> np.ndarray:
+        if isinstance(q, Mapping):
+            unknown = set(q) - set(self.joints)
+            if unknown:
+                raise SpecError(f"no joint {sorted(unknown)[0]!r} in the chain")
+            return np.array([q.get(joint, np.nan) for joint in self.joints], dtype=float)
+        targets = np.asarray(q, dtype=float).reshape(-1)
+        if targets.shape != (len(self.specs),):
+            raise SpecError(
+                f"write_angles got {targets.size} angles for "
+                f"{len(self.specs)} joints ({', '.join(self.joints)})"
+            )
+        return targets
+
+    def _limited(self, spec: ServoSpec, target: float, dt: float) -> int:
+        """The goal in ticks: within one velocity step of the last and within limits."""
+        last = self._sent[spec.joint]
+        if not math.isfinite(target):
+            return last
+        low_angle, high_angle = spec.angle_range
+        wanted = round(spec.to_ticks(min(max(target, low_angle), high_angle)))
+        step = math.floor(spec.speed_limit * dt / spec.servo.rad_per_tick)
+        ticks = min(max(wanted, last - step), last + step)
+        low, high = spec.tick_limits
+        return min(max(ticks, low), high)
+
+    def _rearm_watchdogs(self) -> None:
+        item = self.specs[0].servo.items["bus_watchdog"]
+        units = max(1, min(127, round(self.watchdog / 0.02)))
+        present = [s.id for s in self.specs if s.joint not in self._missing]
+        self.bus.sync_write(item.address, item.size, dict.fromkeys(present, 0))
+        self.bus.sync_write(item.address, item.size, dict.fromkeys(present, units))
+        self._rearm.clear()
+
+    # ---- read -------------------------------------------------------------------------
+
+    def read_angles(self) -> np.ndarray:
+        """Present positions (rad, joint order); NaN for a servo that did not answer."""
+        with self.bus.lock:
+            self._require()
+            present = [spec for spec in self.specs if spec.joint not in self._missing]
+            got = self._group_read(present, self._present.address, self._present.size)
+            angles = np.full(len(self.specs), np.nan)
+            now = self.clock()
+            for k, spec in enumerate(self.specs):
+                status = got.get(spec.id)
+                if status is not None:
+                    angles[k] = spec.to_angle(status.value(self._present.signed))
+                elif spec.joint not in self._missing:
+                    self._missing[spec.joint] = now
+                    log.warning("%s stopped answering on %s", who(spec), self.bus)
+            self._reads += 1
+            if self._missing and self._reads % self.probe_every == 0:
+                self._probe()
+            return angles
+
+    def _group_read(self, specs: list[ServoSpec], address: int, size: int) -> dict[int, Status]:
+        """Fast sync read where every servo has it, else sync read; a failed fast read is
+        retried as a sync read (which keeps whoever answers); Protocol 1.0 one by one,
+        or one bulk read when every servo is an MX."""
+        ids = [spec.id for spec in specs]
+        if not ids:
+            return {}
+        if self.bus.protocol == 1.0:
+            if all(spec.model == "MX-28" for spec in specs):
+                got = self.bus.bulk_read1([(i, address, size) for i in ids])
+                lacking = [(i, address, size) for i in ids if i not in got]
+                return got | self.bus.read_many(lacking)
+            return self.bus.read_many([(i, address, size) for i in ids])
+        got = self.bus.sync_read(address, size, ids, fast=self._fast and len(ids) > 1)
+        if len(got) < len(ids) and self._fast:
+            got = self.bus.sync_read(address, size, ids)
+        return got
+
+    @property
+    def missing(self) -> dict[str, float]:
+        """Joints whose servos are not answering now, with since when (clock time)."""
+        return dict(self._missing)
+
+    def _probe(self) -> None:
+        """Ping one missing servo (in turn); if it answers, set it up again."""
+        joints = sorted(self._missing, key=self.joints.index)
+        joint = joints[self._probe_turn % len(joints)]
+        self._probe_turn += 1
+        spec = self.spec(joint)
+        if self.bus.ping(spec.id) != spec.servo.number:
+            return
+        try:
+            self._setup(spec)
+        except BusError as error:
+            log.warning("%s answers again but cannot be set up: %s", who(spec), error)
+            return
+        del self._missing[joint]
+        log.warning("%s is back on %s", who(spec), self.bus)
+
+    # ---- state, errors, reboot ---------------------------------------------------------
+
+    def read_state(self) -> dict[str, ServoState]:
+        """ServoState of every answering servo (missing ones are left out)."""
+        with self.bus.lock:
+            self._require()
+            present = [spec for spec in self.specs if spec.joint not in self._missing]
+            if self.bus.protocol == 1.0:
+                got = self._group_read(present, *BLOCK1)
+                return {s.joint: decode1(s, got[s.id]) for s in present if s.id in got}
+            got = self.bus.sync_read(*BLOCK2, [spec.id for spec in present])
+            states = {}
+            for spec in present:
+                if spec.id not in got:
+                    continue
+                status = got[spec.id]
+                hardware = (
+                    read_item(self.bus, spec, "hardware_error_status")
+                    if (status.error & ALERT)
+                    else 0
+                )
+                state = decode2(spec, status, hardware, self._load_max.get(spec.joint, 1.0))
+                if state.watchdog_tripped:
+                    self._rearm.add(spec.joint)
+                states[spec.joint] = state
+            return states
+
+    def reboot(self, joints: Iterable[str] | None = None) -> list[str]:
+        """Reboot servos in error (or the joints named) and set them up again; returns the
+        joints recovered. Protocol 1.0 has no reboot: torque is re-enabled once the
+        error has cleared (and the log says so)."""
+        with self.bus.lock:
+            self._require()
+            if joints is None:
+                joints = [j for j, s in self.read_state().items() if s.errors]
+            chosen = [self.spec(joint) for joint in joints]
+            for spec in chosen:
+                if self.bus.protocol == 2.0:
+                    self._reboot_one(spec)
+                else:
+                    self._reenable(spec)
+            return [spec.joint for spec in chosen]
+
+    def _reboot_one(self, spec: ServoSpec) -> None:
+        if self.bus.reboot(spec.id) is None:
+            raise BusError(f"{who(spec)} on {self.bus} does not answer the reboot")
+        deadline = self.clock() + BOOT_WAIT_S
+        while self.bus.ping(spec.id) is None:
+            if self.clock() > deadline:
+                raise BusError(f"{who(spec)} did not come back within {BOOT_WAIT_S} s of a reboot")
+            time.sleep(0.005)
+        self._setup(spec)
+        self._missing.pop(spec.joint, None)
+
+    def _reenable(self, spec: ServoSpec) -> None:
+        status = self.bus.read(spec.id, *BLOCK1)
+        errors = error_names(status.error, 1.0) if status else frozenset({"no answer"})
+        if errors:
+            raise ServoError(
+                f"{who(spec)}: Protocol 1.0 has no reboot, and the servo still "
+                f"reports {', '.join(sorted(errors))}; let it clear, then retry",
+                id=spec.id,
+                flags=errors,
+                joint=spec.joint,
+            )
+        log.warning(
+            "%s: Protocol 1.0 has no reboot; torque re-enabled now that the error has cleared",
+            who(spec),
+        )
+        self._setup(spec)
+
+    # ---- close ------------------------------------------------------------------------
+
+    def close(self) -> None:
+        """Torque off and close the port; safe from any thread and more than once."""
+        with self.bus.lock:
+            if self._closed:
+                return
+            self._closed = True
+            try:
+                if self._connected and self.bus.is_open:
+                    item = self.specs[0].servo.items["torque_enable"]
+                    self.bus.sync_write(item.address, item.size, {s.id: 0 for s in self.specs})
+            finally:
+                self.bus.close()
+
+    def __enter__(self) -> ServoChain:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def _close_at_exit(chain: ServoChain) -> None:
+    ref = weakref.ref(chain)
+
+    def close() -> None:
+        alive = ref()
+        if alive is not None:
+            alive.close()
+
+    atexit.register(close)

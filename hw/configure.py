@@ -1,0 +1,120 @@
+"""Bring one servo's control table to what its ServoSpec asks, writing only what differs.
+
+Order matters on the X-series: Drive Mode and Operating Mode first (changing
+the mode resets goals), then Homing Offset, position and velocity limits
+(EEPROM: written with torque off, the only time connect() drops torque), then
+RAM items. Every write is read back; a servo that refuses or does not keep a
+value raises ServoError naming the ID, joint, item and value.
+"""
+
+from __future__ import annotations
+
+from .bus import Bus, Status
+from .errors import BusError, ServoError
+from .mapping import ServoSpec
+from .state import ALERT
+
+REFUSALS2 = {
+    1: "result fail",
+    2: "instruction error",
+    3: "CRC error",
+    4: "data range error",
+    5: "data length error",
+    6: "data limit error",
+    7: "access error",
+}
+REFUSALS1 = {
+    0x02: "angle limit error",
+    0x08: "range error",
+    0x10: "checksum error",
+    0x40: "instruction error",
+}
+WATCHDOG_UNIT_S = 0.02
+
+
+def who(spec: ServoSpec) -> str:
+    return f"ID {spec.id} (joint {spec.joint!r})"
+
+
+def refusal(status: Status, protocol: float) -> str | None:
+    """What the status packet's ERR byte refuses, or None if the instruction was done."""
+    if protocol == 2.0:
+        number = status.error & ~ALERT
+        return REFUSALS2.get(number, f"error {number}") if number else None
+    bits = [name for bit, name in REFUSALS1.items() if status.error & bit]
+    return ", ".join(bits) or None
+
+
+def desired_items(spec: ServoSpec) -> list[tuple[str, int]]:
+    """(item, raw value) pairs in the order they must be written."""
+    settings = dict(spec.settings or {})
+    low, high = spec.tick_limits
+    units = spec.velocity_units
+    if spec.servo.protocol == 1.0:
+        items = [("return_delay_time", 0), ("cw_angle_limit", low), ("ccw_angle_limit", high)]
+        items.append(("moving_speed", settings.pop("moving_speed", units)))
+        return items + sorted(settings.items())
+    mode = settings.pop("operating_mode", 4 if spec.continuous else 3)
+    drive = settings.pop("drive_mode", 0)
+    items = [
+        ("drive_mode", drive),
+        ("operating_mode", mode),
+        ("homing_offset", 0),
+        ("return_delay_time", 0),
+        ("velocity_limit", units),
+    ]
+    if mode == 3:
+        items += [("min_position_limit", low), ("max_position_limit", high)]
+    eeprom = sorted((k, v) for k, v in settings.items() if spec.servo.is_eeprom(k))
+    ram = sorted((k, v) for k, v in settings.items() if not spec.servo.is_eeprom(k))
+    if not drive & 0b100 and "profile_velocity" not in settings:
+        ram.insert(0, ("profile_velocity", units))  # the servo itself never outruns the limit
+    return items + eeprom + ram
+
+
+def read_item(bus: Bus, spec: ServoSpec, name: str) -> int:
+    item = spec.servo.item(name)
+    status = bus.read(spec.id, item.address, item.size)
+    if status is None:
+        raise BusError(f"{who(spec)} on {bus} does not answer a read of {name}")
+    return status.value(item.signed)
+
+
+def write_item(bus: Bus, spec: ServoSpec, name: str, value: int) -> None:
+    """Write one item and read it back; ServoError if refused or not kept."""
+    item = spec.servo.item(name)
+    status = bus.write(spec.id, item.address, item.size, value)
+    if status is None:
+        raise BusError(f"{who(spec)} on {bus} does not answer a write of {name}")
+    reason = refusal(status, bus.protocol)
+    if reason:
+        raise ServoError(
+            f"{who(spec)} refused {name}={value}: {reason}", id=spec.id, joint=spec.joint
+        )
+    kept = read_item(bus, spec, name)
+    if kept != value:
+        raise ServoError(
+            f"{who(spec)} was written {name}={value} but reads {kept}", id=spec.id, joint=spec.joint
+        )
+
+
+def configure(bus: Bus, spec: ServoSpec) -> list[str]:
+    """Write the items that differ from the spec's; returns their names."""
+    changes = [
+        (name, value) for name, value in desired_items(spec) if read_item(bus, spec, name) != value
+    ]
+    eeprom = any(spec.servo.is_eeprom(name) for name, _ in changes)
+    if eeprom and spec.servo.protocol == 2.0 and read_item(bus, spec, "torque_enable"):
+        write_item(bus, spec, "torque_enable", 0)
+    for name, value in changes:
+        write_item(bus, spec, name, value)
+    return [name for name, _ in changes]
+
+
+def arm_watchdog(bus: Bus, spec: ServoSpec, seconds: float) -> None:
+    """Arm the Bus Watchdog (X-series): 0 first, which also clears a tripped one."""
+    if spec.servo.protocol != 2.0 or seconds <= 0:
+        return
+    units = max(1, min(127, round(seconds / WATCHDOG_UNIT_S)))
+    write_item(bus, spec, "bus_watchdog", 0)
+    write_item(bus, spec, "bus_watchdog", units)

@@ -1,0 +1,187 @@
+"""One joint's servo, and the map between its angle (rad) and the servo's ticks.
+
+    ticks = offset + direction · angle / rad_per_tick
+
+`offset` (ticks at angle 0, default the model's centre) and `direction` (+1 /
+−1) are applied on the host: the servo's own Homing Offset and Drive Mode
+reverse bit stay at 0, so what the host reads is the raw encoder. Joint limits
+(rad) become tick limits rounded inward, so a goal inside the tick limits is
+always inside [min_angle, max_angle].
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+from .errors import SpecError
+from .models import ServoModel, servo_model
+
+EXTENDED_TICKS = 1_048_575  # Goal Position range in extended position mode (X-series)
+MANAGED = frozenset(
+    {  # items ServoChain.connect() sets itself
+        "id",
+        "baud_rate",
+        "protocol_type",
+        "return_delay_time",
+        "homing_offset",
+        "min_position_limit",
+        "max_position_limit",
+        "cw_angle_limit",
+        "ccw_angle_limit",
+        "velocity_limit",
+        "torque_enable",
+        "goal_position",
+        "bus_watchdog",
+    }
+)
+
+
+@dataclass(frozen=True)
+class ServoSpec:
+    """Which servo drives a joint and how: see the module docstring for the map.
+
+    min/max_angle: rad (default: the servo's own range; ±inf both: a continuous
+    joint, in extended position mode); velocity_limit: rad/s (default: the
+    model's no-load speed); settings: control-table items (raw values) written on
+    connect, e.g. {"operating_mode": 5, "current_limit": 600, "position_p_gain": 900}.
+    """
+
+    joint: str
+    id: int
+    model: str
+    offset: int | None = None
+    direction: int = 1
+    min_angle: float | None = None
+    max_angle: float | None = None
+    velocity_limit: float | None = None
+    settings: Mapping[str, int] | None = None
+    servo: ServoModel = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        where = f"joint {self.joint!r}"
+        if not isinstance(self.joint, str) or not self.joint:
+            raise SpecError(f"joint name {self.joint!r} is not a non-empty string")
+        try:
+            servo = servo_model(self.model)
+        except SpecError as error:
+            raise SpecError(f"{where}: {error}") from None
+        object.__setattr__(self, "servo", servo)
+        top = 252 if servo.protocol == 2.0 else 253
+        if not isinstance(self.id, int) or not 0 <= self.id <= top:
+            raise SpecError(f"{where}: servo ID {self.id!r} is outside 0-{top}")
+        if self.direction not in (1, -1):
+            raise SpecError(f"{where}: direction {self.direction!r} is not +1 or -1")
+        self._check_offset(where)
+        self._check_range(where)
+        self._check_velocity(where)
+        self._check_settings(where)
+
+    def _check_offset(self, where: str) -> None:
+        lo, hi = (-EXTENDED_TICKS, EXTENDED_TICKS) if self.continuous else self.servo.position_range
+        if self.offset is not None and not (
+            isinstance(self.offset, int) and lo <= self.offset <= hi
+        ):
+            raise SpecError(f"{where}: offset {self.offset!r} ticks is outside {lo}-{hi}")
+
+    def _check_range(self, where: str) -> None:
+        if self.continuous:
+            if not self.servo.extended_position:
+                raise SpecError(
+                    f"{where}: a continuous joint needs extended position mode, "
+                    f"which the {self.model} does not have"
+                )
+            return
+        for angle in (self.min_angle, self.max_angle):
+            if angle is not None and (
+                not isinstance(angle, int | float) or not math.isfinite(angle)
+            ):
+                raise SpecError(
+                    f"{where}: limit {angle!r} rad is not a finite number "
+                    "(both -inf and inf make a continuous joint)"
+                )
+        low, high = self.angle_range
+        full_low, full_high = self._servo_angle_range()
+        if not low < high:
+            raise SpecError(f"{where}: min_angle {low:.4f} rad is not below max_angle {high:.4f}")
+        tolerance = self.servo.rad_per_tick / 2
+        if low < full_low - tolerance or high > full_high + tolerance:
+            raise SpecError(
+                f"{where}: limits [{low:.4f}, {high:.4f}] rad are outside the {self.model}'s "
+                f"range [{full_low:.4f}, {full_high:.4f}] rad at offset {self.ticks_offset}"
+            )
+
+    def _check_velocity(self, where: str) -> None:
+        top = self.servo.no_load_speed
+        if self.velocity_limit is not None and not 0 < self.velocity_limit <= top * (1 + 1e-9):
+            raise SpecError(
+                f"{where}: velocity_limit {self.velocity_limit!r} rad/s is not in "
+                f"(0, {top:.3f}], the {self.model}'s no-load speed"
+            )
+
+    def _check_settings(self, where: str) -> None:
+        for name, value in (self.settings or {}).items():
+            if name in MANAGED:
+                raise SpecError(f"{where}: setting {name!r} is managed by the chain itself")
+            try:
+                self.servo.item(name)
+            except SpecError as error:
+                raise SpecError(f"{where}: setting {name!r}: {error}") from None
+            if not isinstance(value, int) or isinstance(value, bool):
+                raise SpecError(f"{where}: setting {name}={value!r} is not an integer")
+            if name == "drive_mode" and value & 1:
+                raise SpecError(f"{where}: use direction=-1, not Drive Mode's reverse bit")
+
+    # ---- the map --------------------------------------------------------------------
+
+    @property
+    def continuous(self) -> bool:
+        return self.min_angle == -math.inf and self.max_angle == math.inf
+
+    @property
+    def ticks_offset(self) -> int:
+        return self.servo.centre if self.offset is None else self.offset
+
+    def to_ticks(self, angle: float) -> float:
+        """Angle (rad) -> ticks (unrounded)."""
+        return self.ticks_offset + self.direction * angle / self.servo.rad_per_tick
+
+    def to_angle(self, ticks: float) -> float:
+        """Ticks -> angle (rad)."""
+        return self.direction * (ticks - self.ticks_offset) * self.servo.rad_per_tick
+
+    def _servo_angle_range(self) -> tuple[float, float]:
+        lo, hi = self.servo.position_range
+        ends = sorted((self.to_angle(lo), self.to_angle(hi)))
+        return ends[0], ends[1]
+
+    @property
+    def angle_range(self) -> tuple[float, float]:
+        """[min_angle, max_angle] in rad, the servo's own range where not given."""
+        if self.continuous:
+            return -math.inf, math.inf
+        full_low, full_high = self._servo_angle_range()
+        low = full_low if self.min_angle is None else self.min_angle
+        high = full_high if self.max_angle is None else self.max_angle
+        return low, high
+
+    @property
+    def tick_limits(self) -> tuple[int, int]:
+        """Goal limits in ticks, rounded inward and kept within the servo's range."""
+        if self.continuous:
+            return -EXTENDED_TICKS, EXTENDED_TICKS
+        ends = sorted(self.to_ticks(angle) for angle in self.angle_range)
+        lo, hi = self.servo.position_range
+        return max(lo, math.ceil(ends[0] - 1e-9)), min(hi, math.floor(ends[1] + 1e-9))
+
+    @property
+    def speed_limit(self) -> float:
+        """rad/s: velocity_limit, or the model's no-load speed."""
+        return self.servo.no_load_speed if self.velocity_limit is None else self.velocity_limit
+
+    @property
+    def velocity_units(self) -> int:
+        """speed_limit in Velocity Limit / Profile Velocity units, rounded down (>= 1)."""
+        units = math.floor(self.speed_limit / self.servo.rad_s_per_unit + 1e-9)
+        return max(1, min(units, self.servo.velocity_limit_max))

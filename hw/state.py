@@ -1,0 +1,94 @@
+"""What a servo reports, decoded into joint units: hw.ServoState.
+
+Positions and velocities are in the joint's frame (the spec's offset and
+direction applied): rad, rad/s. Load is a fraction of the servo's maximum
+(Current Limit, or 100 % load), signed in the joint's direction.
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+
+from .bus import Status
+from .mapping import ServoSpec
+
+HARDWARE_ERRORS = {  # Protocol 2.0 Hardware Error Status bits
+    0x01: "voltage",
+    0x04: "overheating",
+    0x08: "encoder",
+    0x10: "electrical_shock",
+    0x20: "overload",
+}
+STATUS1_ERRORS = {0x01: "voltage", 0x04: "overheating", 0x20: "overload"}  # 1.0 ERR bits
+ALERT = 0x80
+BLOCK2 = (98, 49)  # Bus Watchdog (98) .. Present Temperature (146), one read
+BLOCK1 = (36, 11)  # Present Position (36) .. Moving (46)
+
+
+@dataclass(frozen=True)
+class ServoState:
+    """One servo now: position (rad), velocity (rad/s), load (fraction, signed),
+    temperature (°C), voltage (V), moving, errors (names; empty when healthy) and
+    watchdog_tripped (kept apart from errors: the next write re-arms it)."""
+
+    position: float
+    velocity: float
+    load: float
+    temperature: float
+    voltage: float
+    moving: bool
+    errors: frozenset[str]
+    watchdog_tripped: bool
+
+
+def error_names(bits: int, protocol: float) -> frozenset[str]:
+    """Names of the hardware error bits (2.0 Hardware Error Status, or 1.0 ERR byte)."""
+    table = HARDWARE_ERRORS if protocol == 2.0 else STATUS1_ERRORS
+    return frozenset(name for bit, name in table.items() if bits & bit)
+
+
+def _direction_value(raw: int) -> int:
+    """Protocol 1.0 speed and load: 10-bit magnitude, bit 10 set for CW (negative)."""
+    magnitude = raw & 0x3FF
+    return -magnitude if raw & 0x400 else magnitude
+
+
+def _field(spec: ServoSpec, status: Status, base: int, name: str) -> int:
+    item = spec.servo.items[name]
+    return status.value(item.signed, item.address - base, item.size)
+
+
+def decode2(spec: ServoSpec, status: Status, hardware_error: int, load_max: float) -> ServoState:
+    """ServoState from the BLOCK2 read of an X-series servo."""
+    field = functools.partial(_field, spec, status, BLOCK2[0])
+    servo = spec.servo
+    load_raw = field(servo.load_item)
+    load = load_raw / load_max if servo.load_item == "present_current" else load_raw / 1000
+    return ServoState(
+        position=spec.to_angle(field("present_position")),
+        velocity=spec.direction * field("present_velocity") * servo.rad_s_per_unit,
+        load=spec.direction * load,
+        temperature=float(field("present_temperature")),
+        voltage=field("present_input_voltage") / 10,
+        moving=bool(field("moving")),
+        errors=error_names(hardware_error, 2.0),
+        watchdog_tripped=field("bus_watchdog") == -1,
+    )
+
+
+def decode1(spec: ServoSpec, status: Status) -> ServoState:
+    """ServoState from the BLOCK1 read of an AX / MX servo (errors from its ERR byte)."""
+    field = functools.partial(_field, spec, status, BLOCK1[0])
+    return ServoState(
+        position=spec.to_angle(field("present_position")),
+        velocity=spec.direction
+        * _direction_value(field("present_speed"))
+        * spec.servo.rad_s_per_unit,
+        load=spec.direction * _direction_value(field("present_load")) / 1023,
+        temperature=float(field("present_temperature")),
+        voltage=field("present_voltage") / 10,
+        moving=bool(field("moving")),
+        errors=error_names(status.error, 1.0),
+        watchdog_tripped=False,
+    )
