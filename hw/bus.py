@@ -19,6 +19,7 @@ can interleave whole transactions, never bytes.
 
 from __future__ import annotations
 
+import contextlib
 import errno
 import os
 import threading
@@ -156,8 +157,12 @@ class Bus:
             self.baudrate = baudrate
 
     def close(self) -> None:
+        """Close the port once every byte written has left (the last may be torque off)."""
         with self.lock:
             if self.is_open:
+                # closing anyway if the flush fails: the adapter may be gone
+                with contextlib.suppress(serial.SerialException, OSError, AttributeError):
+                    self.port.ser.flush()
                 self.port.closePort()
 
     def _port(self) -> dxl.PortHandler:
@@ -167,26 +172,44 @@ class Bus:
 
     # ---- single-servo transactions ----------------------------------------------------
 
-    def ping(self, id: int) -> int | None:
+    def ping(self, id: int, attempts: int = 1) -> int | None:
         """The model number of the servo at `id`, or None if nobody answers."""
-        with self.lock:
-            number, result, _ = self.handler.ping(self._port(), id)
-            return number if result == dxl.COMM_SUCCESS else None
+        for _ in range(attempts):
+            with self.lock:
+                number, result, _ = self.handler.ping(self._port(), id)
+            if result == dxl.COMM_SUCCESS:
+                return number
+        return None
 
-    def read(self, id: int, address: int, size: int) -> Status | None:
-        """One read instruction; None if the servo did not answer with `size` bytes."""
-        with self.lock:
-            data, result, error = self.handler.readTxRx(self._port(), id, address, size)
-            if result != dxl.COMM_SUCCESS or len(data) != size:
-                return None
-            return Status(error, bytes(data))
+    def read(self, id: int, address: int, size: int, attempts: int = 1) -> Status | None:
+        """One read instruction (tried up to `attempts` times); None if the servo did not
+        answer with `size` bytes."""
+        for _ in range(attempts):
+            with self.lock:
+                data, result, error = self.handler.readTxRx(self._port(), id, address, size)
+            if result == dxl.COMM_SUCCESS and len(data) == size:
+                return Status(error, bytes(data))
+        return None
 
-    def write(self, id: int, address: int, size: int, value: int) -> Status | None:
-        """One write instruction (value masked to `size` bytes); None if unanswered."""
+    def write(
+        self, id: int, address: int, size: int, value: int, attempts: int = 1
+    ) -> Status | None:
+        """One write instruction (value masked to `size` bytes), tried up to `attempts`
+        times while unanswered or answered with a CRC error; None if never answered."""
         payload = list((value & ((1 << (8 * size)) - 1)).to_bytes(size, "little"))
-        with self.lock:
-            result, error = self.handler.writeTxRx(self._port(), id, address, size, payload)
-            return Status(error, b"") if result == dxl.COMM_SUCCESS else None
+        status = None
+        for _ in range(attempts):
+            with self.lock:
+                result, error = self.handler.writeTxRx(self._port(), id, address, size, payload)
+            status = Status(error, b"") if result == dxl.COMM_SUCCESS else None
+            if status is not None and not self._crc_error(status):
+                return status
+        return status
+
+    def _crc_error(self, status: Status) -> bool:
+        if self.protocol == 2.0:
+            return status.error & 0x7F == 3
+        return bool(status.error & 0x10)
 
     def reboot(self, id: int) -> Status | None:
         with self.lock:
@@ -249,7 +272,8 @@ class Bus:
         port.is_using = False
         if result != dxl.COMM_SUCCESS:
             return {}
-        packet = self.handler.removeStuffing(packet)  # the SDK skips this for fast replies
+        if b"\xff\xff\xfd\xfd" in bytes(packet):
+            packet = self.handler.removeStuffing(packet)  # the SDK skips this for fast replies
         got: dict[int, Status] = {}
         at = 8
         for _ in wanted:

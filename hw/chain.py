@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import atexit
 import logging
-import math
 import time
 import weakref
 from collections.abc import Callable, Iterable, Mapping, Sequence
@@ -25,9 +24,9 @@ from collections.abc import Callable, Iterable, Mapping, Sequence
 import numpy as np
 
 from .bus import Bus, Status
-from .configure import arm_watchdog, configure, read_item, who, write_item
+from .configure import ATTEMPTS, arm_watchdog, configure, read_item, who, write_item
 from .errors import BusError, ServoError, SpecError
-from .mapping import ServoSpec
+from .mapping import ServoSpec, TickMap
 from .models import model_name
 from .state import ALERT, BLOCK1, BLOCK2, ServoState, decode1, decode2, error_names
 
@@ -54,7 +53,9 @@ class ServoChain:
         servo = self.specs[0].servo
         self._goal = servo.items["goal_position"]
         self._present = servo.items["present_position"]
-        self._sent: dict[str, int] = {}  # ticks last commanded (or measured)
+        self._map = TickMap(self.specs)
+        self._index = {joint: k for k, joint in enumerate(self.joints)}
+        self._sent = np.zeros(len(self.specs), dtype=np.int64)  # last goals (or measured), ticks
         self._last_write = 0.0
         self._missing: dict[str, float] = {}
         self._probe_turn = 0
@@ -118,7 +119,7 @@ class ServoChain:
 
     def _identify(self, spec: ServoSpec) -> int:
         """Ping and check the model; the firmware version."""
-        number = self.bus.ping(spec.id)
+        number = self.bus.ping(spec.id, attempts=ATTEMPTS)
         if number is None:
             raise BusError(
                 f"no servo answers at {who(spec)} on {self.bus}: check power, "
@@ -140,9 +141,7 @@ class ServoChain:
             log.info("%s: wrote %s", who(spec), ", ".join(changed))
         if "current_limit" in spec.servo.items:
             self._load_max[spec.joint] = float(read_item(self.bus, spec, "current_limit") or 1)
-        ticks = read_item(self.bus, spec, "present_position")
-        low, high = spec.tick_limits
-        self._sent[spec.joint] = min(max(ticks, low), high)
+        self._set_sent(spec, read_item(self.bus, spec, "present_position"))
         arm_watchdog(self.bus, spec, self.watchdog)
         if self._torque[spec.joint]:
             write_item(self.bus, spec, "torque_enable", 1)
@@ -170,9 +169,12 @@ class ServoChain:
         got = self._group_read(specs, self._present.address, self._present.size)
         for spec in specs:
             if spec.id in got:
-                low, high = spec.tick_limits
-                ticks = got[spec.id].value(self._present.signed)
-                self._sent[spec.joint] = min(max(ticks, low), high)
+                self._set_sent(spec, got[spec.id].value(self._present.signed))
+
+    def _set_sent(self, spec: ServoSpec, ticks: int) -> None:
+        """Start the rate limit from a measured position (kept within the limits)."""
+        low, high = spec.tick_limits
+        self._sent[self._index[spec.joint]] = min(max(ticks, low), high)
 
     # ---- write ------------------------------------------------------------------------
 
@@ -186,17 +188,14 @@ class ServoChain:
             dt = max(0.0, now - self._last_write)
             if self.bus.protocol == 2.0 and (dt > 0.8 * self.watchdog or self._rearm):
                 self._rearm_watchdogs()
-            sent = np.full(len(self.specs), np.nan)
-            goals: dict[int, int] = {}
-            for k, spec in enumerate(self.specs):
-                if spec.joint in self._missing:
-                    continue
-                ticks = self._limited(spec, targets[k], dt)
-                goals[spec.id] = self._sent[spec.joint] = ticks
-                sent[k] = spec.to_angle(ticks)
-            self.bus.sync_write(self._goal.address, self._goal.size, goals)
+            goals = self._map.limit(targets, self._sent, dt)
+            present = np.array([joint not in self._missing for joint in self.joints])
+            self._sent = np.where(present, goals, self._sent)
+            ids = [spec.id for spec in self.specs]
+            values = {ids[k]: int(goals[k]) for k in np.flatnonzero(present)}
+            self.bus.sync_write(self._goal.address, self._goal.size, values)
             self._last_write = now
-            return sent
+            return np.where(present, self._map.to_angles(goals), np.nan)
 
     def _targets(self, q: Sequence[float] | Mapping[str, float]) -> np.ndarray:
         if isinstance(q, Mapping):
@@ -211,18 +210,6 @@ class ServoChain:
                 f"{len(self.specs)} joints ({', '.join(self.joints)})"
             )
         return targets
-
-    def _limited(self, spec: ServoSpec, target: float, dt: float) -> int:
-        """The goal in ticks: within one velocity step of the last and within limits."""
-        last = self._sent[spec.joint]
-        if not math.isfinite(target):
-            return last
-        low_angle, high_angle = spec.angle_range
-        wanted = round(spec.to_ticks(min(max(target, low_angle), high_angle)))
-        step = math.floor(spec.speed_limit * dt / spec.servo.rad_per_tick)
-        ticks = min(max(wanted, last - step), last + step)
-        low, high = spec.tick_limits
-        return min(max(ticks, low), high)
 
     def _rearm_watchdogs(self) -> None:
         item = self.specs[0].servo.items["bus_watchdog"]
@@ -240,19 +227,19 @@ class ServoChain:
             self._require()
             present = [spec for spec in self.specs if spec.joint not in self._missing]
             got = self._group_read(present, self._present.address, self._present.size)
-            angles = np.full(len(self.specs), np.nan)
+            ticks = np.full(len(self.specs), np.nan)
             now = self.clock()
             for k, spec in enumerate(self.specs):
                 status = got.get(spec.id)
                 if status is not None:
-                    angles[k] = spec.to_angle(status.value(self._present.signed))
+                    ticks[k] = status.value(self._present.signed)
                 elif spec.joint not in self._missing:
                     self._missing[spec.joint] = now
                     log.warning("%s stopped answering on %s", who(spec), self.bus)
             self._reads += 1
             if self._missing and self._reads % self.probe_every == 0:
                 self._probe()
-            return angles
+            return self._map.to_angles(ticks)
 
     def _group_read(self, specs: list[ServoSpec], address: int, size: int) -> dict[int, Status]:
         """Fast sync read where every servo has it, else sync read; a failed fast read is
@@ -348,7 +335,10 @@ class ServoChain:
         self._missing.pop(spec.joint, None)
 
     def _reenable(self, spec: ServoSpec) -> None:
-        status = self.bus.read(spec.id, *BLOCK1)
+        """Protocol 1.0: torque on again; if the servo still reports the error, say so."""
+        item = spec.servo.items["torque_enable"]
+        self.bus.write(spec.id, item.address, item.size, 1, attempts=ATTEMPTS)
+        status = self.bus.read(spec.id, *BLOCK1, attempts=ATTEMPTS)
         errors = error_names(status.error, 1.0) if status else frozenset({"no answer"})
         if errors:
             raise ServoError(

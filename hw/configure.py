@@ -30,6 +30,7 @@ REFUSALS1 = {
     0x40: "instruction error",
 }
 WATCHDOG_UNIT_S = 0.02
+ATTEMPTS = 3  # a lost or corrupted packet during set-up is retried, not fatal
 
 
 def who(spec: ServoSpec) -> str:
@@ -74,7 +75,7 @@ def desired_items(spec: ServoSpec) -> list[tuple[str, int]]:
 
 def read_item(bus: Bus, spec: ServoSpec, name: str) -> int:
     item = spec.servo.item(name)
-    status = bus.read(spec.id, item.address, item.size)
+    status = bus.read(spec.id, item.address, item.size, attempts=ATTEMPTS)
     if status is None:
         raise BusError(f"{who(spec)} on {bus} does not answer a read of {name}")
     return status.value(item.signed)
@@ -83,7 +84,7 @@ def read_item(bus: Bus, spec: ServoSpec, name: str) -> int:
 def write_item(bus: Bus, spec: ServoSpec, name: str, value: int) -> None:
     """Write one item and read it back; ServoError if refused or not kept."""
     item = spec.servo.item(name)
-    status = bus.write(spec.id, item.address, item.size, value)
+    status = bus.write(spec.id, item.address, item.size, value, attempts=ATTEMPTS)
     if status is None:
         raise BusError(f"{who(spec)} on {bus} does not answer a write of {name}")
     reason = refusal(status, bus.protocol)

@@ -15,6 +15,8 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from .errors import SpecError
 from .models import ServoModel, servo_model
 
@@ -185,3 +187,34 @@ class ServoSpec:
         """speed_limit in Velocity Limit / Profile Velocity units, rounded down (>= 1)."""
         units = math.floor(self.speed_limit / self.servo.rad_s_per_unit + 1e-9)
         return max(1, min(units, self.servo.velocity_limit_max))
+
+
+class TickMap:
+    """The maps and limits of a chain's specs as arrays, for whole-chain commands.
+
+    `limit` does for every joint at once what the module docstring says: clip to
+    [min_angle, max_angle], round to ticks, stay within speed_limit·dt of the last
+    goal (ticks), then within the tick limits.
+    """
+
+    def __init__(self, specs: list[ServoSpec]) -> None:
+        self.offset = np.array([s.ticks_offset for s in specs], dtype=float)
+        self.scale = np.array([s.direction / s.servo.rad_per_tick for s in specs])
+        ranges = np.array([s.angle_range for s in specs], dtype=float)
+        self.low_angle, self.high_angle = ranges[:, 0], ranges[:, 1]
+        ticks = np.array([s.tick_limits for s in specs], dtype=np.int64)
+        self.low_tick, self.high_tick = ticks[:, 0], ticks[:, 1]
+        self.ticks_per_s = np.array([s.speed_limit / s.servo.rad_per_tick for s in specs])
+
+    def to_angles(self, ticks: np.ndarray) -> np.ndarray:
+        """Ticks -> rad, per joint."""
+        return (ticks - self.offset) / self.scale
+
+    def limit(self, targets: np.ndarray, last: np.ndarray, dt: float) -> np.ndarray:
+        """Goals (int ticks) for target angles (rad; NaN holds the last goal)."""
+        hold = ~np.isfinite(targets)
+        angles = np.clip(np.where(hold, 0.0, targets), self.low_angle, self.high_angle)
+        wanted = np.rint(self.offset + self.scale * angles).astype(np.int64)
+        step = np.floor(self.ticks_per_s * dt + 1e-9).astype(np.int64)
+        goals = np.clip(np.where(hold, last, wanted), last - step, last + step)
+        return np.clip(goals, self.low_tick, self.high_tick)

@@ -1,0 +1,96 @@
+"""hw.scan, the pty seam, port errors and the FTDI latency check."""
+
+from __future__ import annotations
+
+import math
+import time
+import warnings
+
+import dynamixel_sdk as dxl
+import pytest
+
+import hw
+import hw.bus
+import sim
+
+
+def test_scan_finds_servos_on_two_baud_rates_and_both_protocols():
+    bus = sim.SimBus(
+        [
+            sim.SimServo(1, "XL330-M288", baud_rate=1),  # 57600
+            sim.SimServo(2, "XM430-W350", baud_rate=3),  # 1 Mbps
+            sim.SimServo(5, "XL430-W250", baud_rate=3, protocol_type=1),
+            sim.SimServo(7, "AX-12A", baud_rate=1),  # 1 Mbps in Protocol 1.0 numbering
+        ]
+    )
+    calls = []
+    found = hw.scan(
+        bus.port_handler(),
+        baudrates=(57600, 1_000_000),
+        ids=range(10),
+        progress=lambda done, total: calls.append((done, total)),
+    )
+    assert [(f.id, f.model, f.baudrate, f.protocol) for f in found] == [
+        (1, "XL330-M288", 57600, 2.0),
+        (2, "XM430-W350", 1_000_000, 2.0),
+        (5, "XL430-W250", 1_000_000, 1.0),
+        (7, "AX-12A", 1_000_000, 1.0),
+    ]
+    assert found[0].model_number == 1200 and found[0].firmware == 46
+    assert found[3].firmware == 24
+    assert calls[-1] == (22, 22) and [done for done, _ in calls] == list(range(1, 23))
+
+
+def test_chain_over_the_pty_smoke():
+    bus = sim.SimBus([sim.SimServo(i) for i in (1, 2)], clock="real")
+    with bus.serve_pty() as path:
+        specs = [hw.ServoSpec("a", 1, "XL330-M288"), hw.ServoSpec("b", 2, "XL330-M288")]
+        with hw.ServoChain(hw.Bus(path), specs) as chain:
+            chain.connect()
+            chain.torque(True)
+            sent = chain.write_angles([0.01, -0.01])
+            assert chain.read_angles() == pytest.approx([0.0, 0.0], abs=0.02)
+            assert not any(math.isnan(angle) for angle in sent)
+        deadline = time.monotonic() + 10  # the pty thread handles the last bytes on its own
+        while any(s.control_table["torque_enable"].value for s in bus.servos):
+            assert time.monotonic() < deadline, "torque-off never reached the servos"
+            time.sleep(0.01)
+
+
+def test_a_port_that_does_not_exist_is_one_clear_sentence():
+    with pytest.raises(hw.BusError, match=r"cannot open /dev/ttyNOPE0: no such port"):
+        hw.Bus("/dev/ttyNOPE0").open()
+
+
+def test_permission_denied_says_how_to_fix_it():
+    error = hw.bus._open_error("/dev/ttyUSB0", PermissionError(13, "Permission denied"))
+    assert "no permission to open /dev/ttyUSB0" in str(error) and "dialout" in str(error)
+
+
+def test_nothing_answering_at_this_baud_names_port_id_and_baud():
+    bus = sim.SimBus([sim.SimServo(1, baud_rate=1)])  # at 57600
+    chain = hw.ServoChain(hw.Bus(bus.port_handler()), [hw.ServoSpec("neck", 1, "XL330-M288")])
+    with pytest.raises(hw.BusError, match=r"ID 1 \(joint 'neck'\) on sim at 1000000 bps"):
+        chain.connect()
+
+
+def test_latency_timer_warning_and_lowered_sdk_timeout(tmp_path, monkeypatch):
+    monkeypatch.setattr(hw.bus, "SYSFS_USB_SERIAL", tmp_path)
+    monkeypatch.setattr(dxl.port_handler, "LATENCY_TIMER", 16)
+    bus = sim.SimBus([sim.SimServo(1)], clock="real")
+    with bus.serve_pty() as path:
+        timer = tmp_path / path.rsplit("/", 1)[1] / "latency_timer"
+        timer.parent.mkdir()
+        timer.write_text("16\n")
+        with pytest.warns(UserWarning, match="latency timer is 16 ms.*echo 1 | sudo tee"):
+            port = hw.Bus(path)
+            port.open()
+        port.close()
+        assert dxl.port_handler.LATENCY_TIMER == 16
+        timer.write_text("1\n")
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            port = hw.Bus(path)
+            port.open()
+        port.close()
+        assert dxl.port_handler.LATENCY_TIMER == hw.bus.FAST_LATENCY_TIMER_MS
