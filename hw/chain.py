@@ -64,7 +64,7 @@ class ServoChain:
         self._fast = False
         self._load_max: dict[str, float] = {}
         self._rearm: set[str] = set()
-        self._connected = self._closed = False
+        self._connected = self._closed = self._read_only = False
         _close_at_exit(self)
 
     def _check_specs(self) -> None:
@@ -99,8 +99,11 @@ class ServoChain:
 
     # ---- connect ----------------------------------------------------------------------
 
-    def connect(self) -> None:
-        """Ping, check models, configure, arm the watchdog, measure (idempotent)."""
+    def connect(self, configure: bool = True) -> None:
+        """Ping, check models, configure, arm the watchdog, measure (idempotent).
+
+        configure=False only looks: no writes, no watchdog, and afterwards only reads
+        and torque off are allowed (for `puppet pose` and calibration)."""
         with self.bus.lock:
             if self._connected:
                 return
@@ -113,7 +116,11 @@ class ServoChain:
                 for version, spec in zip(firmware, self.specs, strict=True)
             )
             for spec in self.specs:
-                self._setup(spec)
+                if configure:
+                    self._setup(spec)
+                else:
+                    self._observe(spec)
+            self._read_only = not configure
             self._connected = True
             self._last_write = self.clock()
 
@@ -139,23 +146,31 @@ class ServoChain:
         changed = configure(self.bus, spec)
         if changed:
             log.info("%s: wrote %s", who(spec), ", ".join(changed))
-        if "current_limit" in spec.servo.items:
-            self._load_max[spec.joint] = float(read_item(self.bus, spec, "current_limit") or 1)
-        self._set_sent(spec, read_item(self.bus, spec, "present_position"))
+        self._observe(spec)
         arm_watchdog(self.bus, spec, self.watchdog)
         if self._torque[spec.joint]:
             write_item(self.bus, spec, "torque_enable", 1)
 
-    def _require(self) -> None:
+    def _observe(self, spec: ServoSpec) -> None:
+        """Read what the chain needs to know of a servo: load scale, position."""
+        if "current_limit" in spec.servo.items:
+            self._load_max[spec.joint] = float(read_item(self.bus, spec, "current_limit") or 1)
+        self._set_sent(spec, read_item(self.bus, spec, "present_position"))
+
+    def _require(self, writing: bool = False) -> None:
         if not self._connected or self._closed:
             raise BusError(f"the chain on {self.bus} is not connected (call connect())")
+        if writing and self._read_only:
+            raise BusError(
+                f"the chain on {self.bus} was connected with configure=False: it only reads"
+            )
 
     # ---- torque -----------------------------------------------------------------------
 
     def torque(self, on: bool, joints: Iterable[str] | None = None) -> None:
         """Torque on or off, for all joints or some; on starts from the measured pose."""
         with self.bus.lock:
-            self._require()
+            self._require(writing=on)
             chosen = [self.spec(j) for j in joints] if joints is not None else self.specs
             present = [spec for spec in chosen if spec.joint not in self._missing]
             if on:
@@ -182,7 +197,7 @@ class ServoChain:
         """Send goals (rad, in joint order, or a {joint: angle} mapping; NaN or absent
         holds): clipped, rate-limited, ONE sync write. The angles sent (NaN: missing)."""
         with self.bus.lock:
-            self._require()
+            self._require(writing=True)
             targets = self._targets(q)
             now = self.clock()
             dt = max(0.0, now - self._last_write)
@@ -282,11 +297,13 @@ class ServoChain:
 
     # ---- state, errors, reboot ---------------------------------------------------------
 
-    def read_state(self) -> dict[str, ServoState]:
-        """ServoState of every answering servo (missing ones are left out)."""
+    def read_state(self, joints: Iterable[str] | None = None) -> dict[str, ServoState]:
+        """ServoState of every answering servo, or of the joints named (missing ones
+        are left out); a loop can spread the reads over ticks this way."""
         with self.bus.lock:
             self._require()
-            present = [spec for spec in self.specs if spec.joint not in self._missing]
+            chosen = self.specs if joints is None else [self.spec(j) for j in joints]
+            present = [spec for spec in chosen if spec.joint not in self._missing]
             if self.bus.protocol == 1.0:
                 got = self._group_read(present, *BLOCK1)
                 return {s.joint: decode1(s, got[s.id]) for s in present if s.id in got}
@@ -312,7 +329,7 @@ class ServoChain:
         joints recovered. Protocol 1.0 has no reboot: torque is re-enabled once the
         error has cleared (and the log says so)."""
         with self.bus.lock:
-            self._require()
+            self._require(writing=True)
             if joints is None:
                 joints = [j for j, s in self.read_state().items() if s.errors]
             chosen = [self.spec(joint) for joint in joints]

@@ -190,6 +190,11 @@ class PinDragSolver:
         """Name of the dragged link, or None."""
         return None if self._drag is None else self._drag.name
 
+    @property
+    def drag_target(self) -> np.ndarray | None:
+        """The dragged link's target pose (4x4, world frame), or None; a copy."""
+        return None if self._drag is None else self._drag.target.copy()
+
     def drag(self, link: str, position, orientation=None, point=None) -> None:
         """Drag `point` (link frame, m; default the origin) of `link` to a world target.
 

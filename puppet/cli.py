@@ -1,0 +1,307 @@
+"""The `puppet` command: check, scan, calibrate, sim, pose.
+
+Every command that touches servos takes --port: a device path, or "sim" (the
+in-process simulated bus on its real-time clock; the default where a puppet's
+description says so). Bad input is one line naming the problem and exit code 2;
+--debug shows tracebacks.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import logging
+import math
+import select
+import shutil
+import signal
+import sys
+import threading
+from collections.abc import Iterator
+from pathlib import Path
+
+from rich.console import Console
+from rich.progress import Progress
+from rich.table import Table
+
+import hw
+import ik
+import sim
+from hw.scan import BAUDRATES
+from sim.__main__ import parse_ids
+
+from . import calibrate as calibration
+from .description import DescriptionError, Puppet, bundled, load
+from .wiring import open_chain, sim_bus
+
+USER_ERRORS = (
+    DescriptionError,
+    hw.BusError,
+    hw.SpecError,
+    sim.SimError,
+    ik.ModelError,
+    ik.SolverError,
+)
+out = Console(highlight=False, width=shutil.get_terminal_size((120, 24)).columns)
+
+
+def _ids(text: str) -> list[int]:
+    try:
+        return parse_ids(text)
+    except sim.SimError as error:
+        raise argparse.ArgumentTypeError(str(error)) from None
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="puppet", description=__doc__.splitlines()[0])
+    parser.add_argument("--debug", action="store_true", help="show tracebacks and debug logs")
+    commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    puppets = f"a description TOML, or one of {', '.join(bundled())} (default marionette)"
+
+    check = commands.add_parser("check", help="validate a description; table of joints and servos")
+    check.add_argument("puppet", nargs="?", default="marionette", help=puppets)
+
+    scan = commands.add_parser(
+        "scan", help="list the servos on a port, over baud rates and protocols"
+    )
+    scan.add_argument("--port", required=True, help='device path, or "sim" (with --puppet)')
+    scan.add_argument("--baud", type=int, nargs="+", default=list(BAUDRATES))
+    scan.add_argument("--protocol", type=float, nargs="+", choices=(1.0, 2.0), default=[2.0, 1.0])
+    scan.add_argument("--ids", type=_ids, default=list(range(253)), help="e.g. 0-252 or 1,3,5-7")
+    scan.add_argument("--puppet", default="marionette", help="whose servos --port sim simulates")
+
+    cal = commands.add_parser("calibrate", help="guided calibration: offsets and ranges by hand")
+    cal.add_argument("puppet", help=puppets)
+    cal.add_argument("--port", help="default: the description's")
+    cal.add_argument("-o", "--output", type=Path, help="new TOML (default NAME-calibrated.toml)")
+    cal.add_argument("--margin", type=float, default=0.05, help="rad taken off each end of a sweep")
+    cal.add_argument("--force", action="store_true", help="replace --output if it exists")
+
+    serve = commands.add_parser("sim", help="serve a simulated bus for the puppet on a pty")
+    serve.add_argument("puppet", nargs="?", default="marionette", help=puppets)
+
+    pose = commands.add_parser("pose", help="print measured joint angles and telemetry")
+    pose.add_argument("puppet", nargs="?", default="marionette", help=puppets)
+    pose.add_argument("--port", help="default: the description's")
+    pose.add_argument("--watch", action="store_true", help="repeat until Ctrl-C")
+    pose.add_argument("--interval", type=float, default=0.5, help="s between --watch readings")
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    logging.basicConfig(
+        level=logging.DEBUG if args.debug else logging.WARNING,
+        format="%(levelname)s %(name)s: %(message)s",
+    )
+    run = {
+        "check": cmd_check,
+        "scan": cmd_scan,
+        "calibrate": cmd_calibrate,
+        "sim": cmd_sim,
+        "pose": cmd_pose,
+    }[args.command]
+    try:
+        return run(args)
+    except USER_ERRORS as error:
+        if args.debug:
+            raise
+        print(f"puppet {args.command}: error: {error}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        return 130
+
+
+@contextlib.contextmanager
+def stop_on_signals() -> Iterator[threading.Event]:
+    """SIGINT / SIGTERM set the event instead of raising (the main thread owns signals)."""
+    stop = threading.Event()
+    previous = {s: signal.signal(s, lambda *_: stop.set()) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield stop
+    finally:
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
+
+
+# ---- check ------------------------------------------------------------------------------
+
+
+def cmd_check(args: argparse.Namespace) -> int:
+    puppet = load(args.puppet)
+    table = Table(title=f"{puppet.name} ({puppet.path})")
+    for column in ("joint", "ID", "model", "min rad", "max rad", "rad/s", "offset", "dir", "notes"):
+        table.add_column(column, justify="right" if column in ("ID", "offset", "dir") else "left")
+    model = puppet.model
+    for spec in puppet.servos:
+        if spec.joint in puppet.extra:
+            (low, high), speed, note = spec.angle_range, spec.speed_limit, "outside the IK chain"
+        else:
+            i = model.joint_index(spec.joint)
+            low, high, speed, note = model.lower[i], model.upper[i], model.velocity_limit[i], ""
+        if spec.settings:
+            note = ", ".join(filter(None, [note, *(f"{k}={v}" for k, v in spec.settings.items())]))
+        table.add_row(
+            spec.joint,
+            str(spec.id),
+            spec.model,
+            f"{low:+.3f}",
+            f"{high:+.3f}",
+            f"{speed:.2f}",
+            str(spec.ticks_offset),
+            f"{spec.direction:+d}",
+            note,
+        )
+    for joint in puppet.passive:
+        table.add_row(joint, "-", "-", "", "", "", "", "", "passive: held at its reference")
+    out.print(table)
+    out.print(
+        f"bus: {puppet.bus.port} at {puppet.bus.baudrate} bps, Protocol "
+        f"{puppet.bus.protocol}; pins: {', '.join(puppet.default_pins) or 'none'}"
+    )
+    out.print(
+        f"ok: {len(puppet.servos)} servos, {model.nq} IK joints, {len(model.link_names)} links"
+    )
+    return 0
+
+
+# ---- scan -------------------------------------------------------------------------------
+
+
+def cmd_scan(args: argparse.Namespace) -> int:
+    port: object = args.port
+    if args.port == "sim":
+        port = sim_bus(load(args.puppet)).port_handler()
+    with Progress(console=Console(stderr=True), transient=True) as progress:
+        task = progress.add_task(f"scanning {args.port}", total=None)
+        found = hw.scan(
+            port,
+            baudrates=args.baud,
+            protocols=args.protocol,
+            ids=args.ids,
+            progress=lambda done, total: progress.update(task, completed=done, total=total),
+        )
+    if not found:
+        print(
+            f"puppet scan: no servo answered on {args.port} at {args.baud} bps, Protocol "
+            f"{args.protocol}",
+            file=sys.stderr,
+        )
+        return 1
+    table = Table(title=f"servos on {args.port}")
+    for column in ("ID", "model", "model number", "firmware", "baud rate", "protocol"):
+        table.add_column(column)
+    for servo in found:
+        table.add_row(
+            str(servo.id),
+            servo.model,
+            str(servo.model_number),
+            str(servo.firmware),
+            str(servo.baudrate),
+            str(servo.protocol),
+        )
+    out.print(table)
+    return 0
+
+
+# ---- sim ----------------------------------------------------------------------------------
+
+
+def cmd_sim(args: argparse.Namespace) -> int:
+    puppet = load(args.puppet)
+    bus = sim_bus(puppet)
+    with stop_on_signals() as stop, bus.serve_pty() as path:
+        print(path, flush=True)
+        print(
+            f"{puppet.name}: {len(puppet.servos)} simulated servos at {puppet.bus.baudrate} bps, "
+            f"Protocol {puppet.bus.protocol}; use --port {path}; Ctrl-C stops",
+            file=sys.stderr,
+            flush=True,
+        )
+        while not stop.wait(0.2):
+            pass
+    return 0
+
+
+# ---- pose ---------------------------------------------------------------------------------
+
+
+def _looking_chain(puppet: Puppet, port: str | None) -> hw.ServoChain:
+    chain, _ = open_chain(puppet, port)
+    chain.connect(configure=False)
+    return chain
+
+
+def pose_table(puppet: Puppet, chain: hw.ServoChain) -> Table:
+    angles = dict(zip(chain.joints, chain.read_angles(), strict=True))
+    states = chain.read_state()
+    table = Table(title=f"{puppet.name} on {chain.bus}")
+    for column in ("joint", "deg", "rad", "rad/s", "load", "°C", "V", "errors"):
+        table.add_column(column, justify="left" if column in ("joint", "errors") else "right")
+    for joint in chain.joints:
+        angle, state = angles[joint], states.get(joint)
+        if state is None or not math.isfinite(angle):
+            table.add_row(joint, "-", "-", "-", "-", "-", "-", "not answering")
+            continue
+        errors = ", ".join(sorted(state.errors)) + (" watchdog" if state.watchdog_tripped else "")
+        table.add_row(
+            joint,
+            f"{math.degrees(angle):+7.1f}",
+            f"{angle:+.3f}",
+            f"{state.velocity:+.2f}",
+            f"{state.load:+.2f}",
+            f"{state.temperature:.0f}",
+            f"{state.voltage:.1f}",
+            errors.strip() or "ok",
+        )
+    return table
+
+
+def cmd_pose(args: argparse.Namespace) -> int:
+    puppet = load(args.puppet)
+    with _looking_chain(puppet, args.port) as chain, stop_on_signals() as stop:
+        out.print(pose_table(puppet, chain))
+        while args.watch and not stop.wait(args.interval):
+            out.print(pose_table(puppet, chain))
+    return 0
+
+
+# ---- calibrate ----------------------------------------------------------------------------
+
+
+def _enter_pressed(timeout: float = 0.02) -> bool:
+    """True once a line arrives on stdin (Enter), or at end of input."""
+    ready, _, _ = select.select([sys.stdin], [], [], timeout)
+    if ready:
+        sys.stdin.readline()
+    return bool(ready)
+
+
+def cmd_calibrate(args: argparse.Namespace) -> int:
+    puppet = load(args.puppet)
+    output = args.output or Path(f"{puppet.name}-calibrated.toml")
+    if output.exists() and not args.force:
+        raise DescriptionError(f"{output} exists; choose another -o, or --force to replace it")
+    with _looking_chain(puppet, args.port) as chain:
+        chain.torque(False)
+        print("Torque is off. Move the puppet to its zero pose, then press Enter.", flush=True)
+        while not _enter_pressed(0.2):
+            pass
+        zero = calibration.raw_ticks(chain)
+        sweeps = {}
+        for joint in chain.joints:
+            print(f"Sweep {joint} through its whole range, then press Enter.", flush=True)
+            sweeps[joint] = calibration.sweep(chain, joint, _enter_pressed)
+    data, notes = calibration.calibrated(puppet, zero, sweeps, args.margin)
+    written = calibration.write(data, puppet, output, force=args.force)
+    for note in notes:
+        print(f"  {note}")
+    print(
+        f"wrote {output} ({written.name}, {len(written.servos)} servos); the original's "
+        "comments are not carried over"
+    )
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

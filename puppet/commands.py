@@ -1,0 +1,70 @@
+"""What a UI (or a recording, or a script) asks of the controller: small frozen records.
+
+The controller checks a command when it is posted (so a bad link name fails in
+the caller's thread, with a clear message) and applies it at the next tick.
+Being plain data, commands can be logged, recorded and replayed as they are.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Drag:
+    """Drag `link`'s origin to `position` (world, m); `orientation` (3x3) or None (free)."""
+
+    link: str
+    position: tuple[float, float, float]
+    orientation: tuple[tuple[float, ...], ...] | None = None
+
+    def arrays(self) -> tuple[np.ndarray, np.ndarray | None]:
+        rotation = None if self.orientation is None else np.array(self.orientation, float)
+        return np.array(self.position, float), rotation
+
+
+@dataclass(frozen=True)
+class Release:
+    """Stop dragging; the pose holds."""
+
+
+@dataclass(frozen=True)
+class Pin:
+    """Hold `link`'s pose where it is at the next tick."""
+
+    link: str
+
+
+@dataclass(frozen=True)
+class Unpin:
+    link: str
+
+
+@dataclass(frozen=True)
+class SetJoint:
+    """Move one joint (of the IK chain or outside it) to `angle` (rad) at its speed limit."""
+
+    joint: str
+    angle: float
+
+
+@dataclass(frozen=True)
+class SetPriority:
+    """ "drag_first" (the drag wins, pins give way) or "pins_first" (pins never slip)."""
+
+    mode: str
+
+
+@dataclass(frozen=True)
+class Home:
+    """Release the drag and go to the home pose at the controller's safe speed."""
+
+
+@dataclass(frozen=True)
+class Resume:
+    """After an emergency stop: start from the measured pose, torque on again."""
+
+
+Command = Drag | Release | Pin | Unpin | SetJoint | SetPriority | Home | Resume

@@ -1,0 +1,342 @@
+"""A puppet description: a TOML file next to a URDF (format: README, "Puppet description").
+
+The URDF gives the kinematics; the TOML the bus, one servo per actuated joint
+(or the joint is listed as passive), servos outside the IK chain (`ik = false`),
+default pins, the reference posture and the home pose. Every mistake raises
+DescriptionError naming the file and the entry.
+
+The returned model's joint ranges and velocity limits are narrowed to what the
+servos allow (tighter `min`/`max`, the servo's own range, `velocity_limit`), so
+the IK never plans what the hardware would clip; passive joints are held at
+their reference angle.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+import hw
+import ik
+
+TOP_KEYS = {"name", "urdf", "bus", "servo", "pins", "passive", "reference", "home"}
+SERVO_KEYS = {
+    "joint",
+    "id",
+    "model",
+    "offset",
+    "direction",
+    "min",
+    "max",
+    "velocity_limit",
+    "settings",
+    "ik",
+}
+BUS_KEYS = {"port", "baudrate", "protocol"}
+
+
+class DescriptionError(ValueError):
+    """A puppet description that cannot work; the message names the file and the entry."""
+
+
+@dataclass(frozen=True)
+class BusConfig:
+    """port: a device path or "sim"; baudrate (bps); protocol 1.0 or 2.0."""
+
+    port: str = "sim"
+    baudrate: int = 1_000_000
+    protocol: float = 2.0
+
+
+@dataclass(frozen=True)
+class Puppet:
+    """A loaded puppet. home and reference are q (rad, model.joint_names order);
+    `extra` names the servos outside the IK chain, `extra_home` their home angles."""
+
+    name: str
+    path: Path
+    model: ik.Model
+    servos: list[hw.ServoSpec]
+    bus: BusConfig
+    home: np.ndarray
+    reference: np.ndarray
+    default_pins: tuple[str, ...] = ()
+    passive: tuple[str, ...] = ()
+    extra: tuple[str, ...] = ()
+    extra_home: dict[str, float] = field(default_factory=dict)
+
+    def servo(self, joint: str) -> hw.ServoSpec:
+        for spec in self.servos:
+            if spec.joint == joint:
+                return spec
+        raise DescriptionError(f"{self.path}: no servo drives joint {joint!r}")
+
+
+def bundled() -> list[str]:
+    """Names of the puppets that ship with the package."""
+    folder = resources.files("puppet") / "models"
+    return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
+
+
+def locate(path_or_name: str | Path) -> Path:
+    """A description's path: an existing file, or the name of a bundled puppet."""
+    candidate = Path(path_or_name)
+    if candidate.is_file():
+        return candidate
+    name = str(path_or_name)
+    if name in bundled():
+        return Path(str(resources.files("puppet") / "models" / f"{name}.toml"))
+    raise DescriptionError(
+        f"no puppet {name!r}: no such file, and the bundled puppets are {', '.join(bundled())}"
+    )
+
+
+def load(path_or_name: str | Path = "marionette") -> Puppet:
+    """Load and validate a puppet description (a path, or a bundled puppet's name)."""
+    path = locate(path_or_name)
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except tomllib.TOMLDecodeError as error:
+        raise DescriptionError(f"{path}: invalid TOML: {error}") from None
+    except (OSError, UnicodeDecodeError) as error:
+        raise DescriptionError(f"{path}: cannot read it: {error}") from None
+    return _Loader(path, data).puppet()
+
+
+def _kind(value: Any) -> str:
+    return {
+        bool: "a boolean",
+        int: "an integer",
+        float: "a number",
+        str: "a string",
+        list: "a list",
+        dict: "a table",
+    }.get(type(value), type(value).__name__)
+
+
+class _Loader:
+    """Turns the parsed TOML into a Puppet, one checked entry at a time."""
+
+    def __init__(self, path: Path, data: dict[str, Any]) -> None:
+        self.path, self.data = path, data
+
+    def fail(self, where: str, message: str) -> DescriptionError:
+        return DescriptionError(f"{self.path}: {where}: {message}")
+
+    def get(
+        self,
+        table: dict,
+        key: str,
+        types: tuple[type, ...],
+        where: str,
+        default: Any = None,
+        required: bool = False,
+    ) -> Any:
+        if key not in table:
+            if required:
+                raise self.fail(where, f"'{key}' is missing")
+            return default
+        value = table[key]
+        if isinstance(value, bool) and bool not in types or not isinstance(value, types):
+            wanted = " or ".join(_kind(t()) for t in types)
+            raise self.fail(where, f"'{key}' must be {wanted}, not {_kind(value)} {value!r}")
+        return value
+
+    def unknown(self, table: dict, allowed: set[str], where: str) -> None:
+        extra = sorted(set(table) - allowed)
+        if extra:
+            raise self.fail(
+                where, f"unknown key '{extra[0]}' (allowed: {', '.join(sorted(allowed))})"
+            )
+
+    def puppet(self) -> Puppet:
+        data = self.data
+        self.unknown(data, TOP_KEYS, "top level")
+        name = self.get(data, "name", (str,), "top level", required=True)
+        model = self._model()
+        bus = self._bus()
+        entries = self.get(data, "servo", (list,), "top level", required=True)
+        servos, extra = self._servos(entries, model, bus)
+        passive = tuple(self.get(data, "passive", (list,), "top level", default=[]))
+        self._check_coverage(model, servos, passive)
+        self._narrow(model, servos)
+        reference, _ = self._pose("reference", model, servos, extra)
+        home, extra_home = self._pose("home", model, servos, extra)
+        for joint in passive:
+            i = model.joint_index(joint)
+            model.lower[i] = model.upper[i] = reference[i]
+        pins = tuple(self._pins(model))
+        return Puppet(
+            name,
+            self.path,
+            model,
+            servos,
+            bus,
+            home,
+            reference,
+            pins,
+            passive,
+            tuple(extra),
+            extra_home,
+        )
+
+    def _model(self) -> ik.Model:
+        urdf = self.get(self.data, "urdf", (str,), "top level", required=True)
+        source = (self.path.parent / urdf).resolve()
+        if not source.is_file():
+            raise self.fail("urdf", f"{urdf!r} does not exist (looked for {source})")
+        try:
+            return ik.load_urdf(source)
+        except ik.ModelError as error:
+            raise self.fail("urdf", str(error)) from None
+
+    def _bus(self) -> BusConfig:
+        table = self.get(self.data, "bus", (dict,), "top level", default={})
+        self.unknown(table, BUS_KEYS, "[bus]")
+        port = self.get(table, "port", (str,), "[bus]", "sim")
+        baudrate = self.get(table, "baudrate", (int,), "[bus]", 1_000_000)
+        protocol = float(self.get(table, "protocol", (int, float), "[bus]", 2.0))
+        if protocol not in (1.0, 2.0) or baudrate <= 0:
+            raise self.fail(
+                "[bus]",
+                f"protocol must be 1.0 or 2.0 and baudrate > 0, not {protocol} and {baudrate}",
+            )
+        return BusConfig(port, baudrate, protocol)
+
+    def _servos(self, entries: list, model: ik.Model, bus: BusConfig):
+        servos: list[hw.ServoSpec] = []
+        extra: list[str] = []
+        seen_ids: dict[int, str] = {}
+        for k, entry in enumerate(entries, start=1):
+            where = f"servo #{k}"
+            if not isinstance(entry, dict):
+                raise self.fail(where, f"must be a table, not {_kind(entry)}")
+            self.unknown(entry, SERVO_KEYS, where)
+            joint = self.get(entry, "joint", (str,), where, required=True)
+            where = f"servo #{k} (joint {joint!r})"
+            in_ik = self.get(entry, "ik", (bool,), where, True)
+            known = joint in model.joint_names
+            if in_ik and not known:
+                raise self.fail(
+                    where,
+                    f"the URDF {model.name!r} has no actuated joint {joint!r} "
+                    "(a servo outside the IK chain needs ik = false)",
+                )
+            if not in_ik and known:
+                raise self.fail(
+                    where,
+                    "the joint is in the URDF, so it is part of the IK chain; drop ik = false",
+                )
+            if joint in [s.joint for s in servos]:
+                raise self.fail(where, "a second servo for the same joint")
+            spec = self._spec(entry, joint, where)
+            if spec.servo.protocol != bus.protocol:
+                raise self.fail(
+                    where,
+                    f"the {spec.model} speaks Protocol {spec.servo.protocol}, "
+                    f"the bus {bus.protocol}",
+                )
+            if spec.id in seen_ids:
+                raise self.fail(
+                    where, f"ID {spec.id} is also the ID of joint {seen_ids[spec.id]!r}"
+                )
+            seen_ids[spec.id] = joint
+            servos.append(spec)
+            if not in_ik:
+                extra.append(joint)
+        return servos, extra
+
+    def _spec(self, entry: dict, joint: str, where: str) -> hw.ServoSpec:
+        number = (int, float)
+        settings = self.get(entry, "settings", (dict,), where, None)
+        try:
+            return hw.ServoSpec(
+                joint=joint,
+                id=self.get(entry, "id", (int,), where, required=True),
+                model=self.get(entry, "model", (str,), where, required=True),
+                offset=self.get(entry, "offset", (int,), where),
+                direction=self.get(entry, "direction", (int,), where, 1),
+                min_angle=_float(self.get(entry, "min", number, where)),
+                max_angle=_float(self.get(entry, "max", number, where)),
+                velocity_limit=_float(self.get(entry, "velocity_limit", number, where)),
+                settings=settings,
+            )
+        except hw.SpecError as error:
+            raise self.fail(where, str(error).removeprefix(f"joint {joint!r}: ")) from None
+
+    def _check_coverage(self, model: ik.Model, servos: list[hw.ServoSpec], passive) -> None:
+        driven = {spec.joint for spec in servos}
+        for joint in passive:
+            if not isinstance(joint, str) or joint not in model.joint_names:
+                raise self.fail("passive", f"{joint!r} is not an actuated joint of the URDF")
+            if joint in driven:
+                raise self.fail("passive", f"joint {joint!r} has a servo, so it is not passive")
+        for joint in model.joint_names:
+            if joint not in driven and joint not in passive:
+                raise self.fail(
+                    "servo",
+                    f"actuated joint {joint!r} has no servo "
+                    "(list it in passive = [...] if it has none on purpose)",
+                )
+
+    def _pose(self, key: str, model: ik.Model, servos: list[hw.ServoSpec], extra: list[str]):
+        table = self.get(self.data, key, (dict,), "top level", default={})
+        q = np.clip(np.zeros(model.nq), model.lower, model.upper)
+        extra_angles = {
+            joint: float(np.clip(0.0, *self._extra_range(servos, joint))) for joint in extra
+        }
+        for joint, value in table.items():
+            where = f"[{key}] {joint}"
+            if isinstance(value, bool) or not isinstance(value, int | float):
+                raise self.fail(where, f"must be an angle in rad, not {_kind(value)} {value!r}")
+            if joint in extra:
+                low, high = self._extra_range(servos, joint)
+                extra_angles[joint] = self._within(where, float(value), low, high)
+                continue
+            if joint not in model.joint_names:
+                raise self.fail(where, f"no joint {joint!r} in the URDF or the servos")
+            i = model.joint_index(joint)
+            q[i] = self._within(where, float(value), model.lower[i], model.upper[i])
+        return q, extra_angles
+
+    def _within(self, where: str, value: float, low: float, high: float) -> float:
+        if not low - 1e-9 <= value <= high + 1e-9:
+            raise self.fail(
+                where, f"{value} rad is outside the joint's range [{low:.4f}, {high:.4f}]"
+            )
+        return value
+
+    @staticmethod
+    def _extra_range(servos: list[hw.ServoSpec], joint: str) -> tuple[float, float]:
+        return next(spec.angle_range for spec in servos if spec.joint == joint)
+
+    def _narrow(self, model: ik.Model, servos: list[hw.ServoSpec]) -> None:
+        """Joint ranges and velocity limits: the URDF's, narrowed to the servos'."""
+        for spec in servos:
+            if spec.joint not in model.joint_names:
+                continue
+            i = model.joint_index(spec.joint)
+            low, high = spec.angle_range
+            model.lower[i] = max(model.lower[i], low)
+            model.upper[i] = min(model.upper[i], high)
+            if model.lower[i] > model.upper[i]:
+                raise self.fail(
+                    f"servo (joint {spec.joint!r})", "its range and the URDF's do not overlap"
+                )
+            model.velocity_limit[i] = min(model.velocity_limit[i], spec.speed_limit)
+
+    def _pins(self, model: ik.Model) -> list[str]:
+        pins = self.get(self.data, "pins", (list,), "top level", default=[])
+        for link in pins:
+            if not isinstance(link, str) or link not in model.link_names:
+                raise self.fail("pins", f"{link!r} is not a link of the URDF {model.name!r}")
+        return pins
+
+
+def _float(value: int | float | None) -> float | None:
+    return None if value is None else float(value)

@@ -1,0 +1,96 @@
+"""The controller's per-tick snapshot: immutable, so any thread may keep and read it."""
+
+from __future__ import annotations
+
+from collections import deque
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from types import MappingProxyType
+
+import numpy as np
+
+import hw
+
+
+@dataclass(frozen=True)
+class Fault:
+    """Something wrong with one joint's servo: what ("not answering", "stalled",
+    "overload", ...) and since when (controller clock, s)."""
+
+    joint: str
+    what: str
+    since: float
+
+
+@dataclass(frozen=True)
+class Timing:
+    """period: mean tick period (s) over the last ticks; jitter: 99th percentile of
+    |period - nominal| (s); overruns: ticks that ended after the next was due."""
+
+    nominal: float
+    period: float = float("nan")
+    jitter: float = float("nan")
+    overruns: int = 0
+    ticks: int = 0
+
+
+def frozen(array: np.ndarray) -> np.ndarray:
+    copy = np.array(array, dtype=float)
+    copy.flags.writeable = False
+    return copy
+
+
+@dataclass(frozen=True)
+class State:
+    """One tick of the controller.
+
+    commanded / measured: rad, in model.joint_names order (measured NaN where a
+    servo is missing or not read this tick). extra_commanded / extra_measured: the
+    servos outside the IK chain, by joint. drag_error and pin_errors: m (the
+    position error of the drag and of each pin, at this tick's input).
+    servos: the latest hw.ServoState per joint (read every few ticks).
+    """
+
+    time: float
+    tick: int
+    commanded: np.ndarray
+    measured: np.ndarray
+    extra_commanded: Mapping[str, float] = field(default_factory=dict)
+    extra_measured: Mapping[str, float] = field(default_factory=dict)
+    dragging: str | None = None
+    drag_target: np.ndarray | None = None
+    drag_error: float = float("nan")
+    pins: tuple[str, ...] = ()
+    pin_errors: Mapping[str, float] = field(default_factory=dict)
+    priority: str = "drag_first"
+    servos: Mapping[str, hw.ServoState] = field(default_factory=dict)
+    faults: tuple[Fault, ...] = ()
+    timing: Timing = field(default_factory=lambda: Timing(float("nan")))
+    torque: bool = False
+    estopped: bool = False
+    homing: bool = False
+
+    def __post_init__(self) -> None:
+        for name in ("extra_commanded", "extra_measured", "pin_errors", "servos"):
+            object.__setattr__(self, name, MappingProxyType(dict(getattr(self, name))))
+
+
+class TickClock:
+    """Tick start times -> Timing (the last `window` periods)."""
+
+    def __init__(self, nominal: float, window: int = 200) -> None:
+        self.nominal = nominal
+        self.starts: deque[float] = deque(maxlen=window + 1)
+        self.overruns = 0
+        self.ticks = 0
+
+    def record(self, start: float) -> None:
+        self.starts.append(start)
+        self.ticks += 1
+
+    def timing(self) -> Timing:
+        if len(self.starts) < 2:
+            return Timing(self.nominal, overruns=self.overruns, ticks=self.ticks)
+        periods = np.diff(np.array(self.starts))
+        jitter = float(np.percentile(np.abs(periods - self.nominal), 99))
+        return Timing(self.nominal, float(periods.mean()), jitter, self.overruns, self.ticks)
