@@ -344,3 +344,18 @@ print([s.control_table["torque_enable"].value for s in bus.servos])
     )
     assert done.returncode == 0, done.stderr
     assert done.stdout.split() == ["[1,", "1]", "[0,", "0]"]
+
+
+def test_connect_without_configure_only_looks():
+    bus = sim.SimBus([sim.SimServo(1, return_delay_time=250)])
+    chain = hw.ServoChain(
+        hw.Bus(bus.port_handler()), [hw.ServoSpec("a", 1, XL, max_angle=1.0)], clock=bus.now
+    )
+    chain.connect(configure=False)
+    table = bus.servo(1).control_table
+    assert table["return_delay_time"].value == 250 and table["max_position_limit"].value == 4095
+    assert chain.read_angles() == pytest.approx([0.0])
+    with pytest.raises(hw.BusError, match="connected with configure=False: it only reads"):
+        chain.write_angles([0.1])
+    chain.torque(False)  # allowed: it only makes things safer
+    assert not bus.servo(1).received

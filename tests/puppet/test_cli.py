@@ -1,0 +1,128 @@
+"""The `puppet` command end to end (subprocesses, the pty), and calibration in-process."""
+
+from __future__ import annotations
+
+import math
+import os
+import signal
+import subprocess
+import sys
+
+import pytest
+
+import hw
+import puppet
+from puppet import calibrate
+
+from .conftest import marionette_text, write_description
+
+PUPPET = [sys.executable, "-m", "puppet.cli"]
+
+
+def cli(*args: str, stdin: str | None = None, timeout: float = 120):
+    return subprocess.run(
+        [*PUPPET, *args],
+        input=stdin,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        env=os.environ | {"COLUMNS": "160"},
+    )
+
+
+def test_help_lists_every_command():
+    done = cli("--help")
+    for command in ("check", "scan", "calibrate", "sim", "pose"):
+        assert command in done.stdout
+
+
+def test_check_prints_the_table():
+    done = cli("check")
+    assert done.returncode == 0, done.stderr
+    assert "r_shoulder_pitch" in done.stdout and "ok: 18 servos, 17 IK joints" in done.stdout
+
+
+def test_bad_input_is_one_line_exit_2_and_debug_shows_the_traceback(tmp_path):
+    path = write_description(tmp_path, marionette_text(**{"id = 2\n": "id = 1\n"}))
+    done = cli("check", str(path))
+    assert done.returncode == 2
+    assert done.stderr.strip().splitlines() == [
+        f"puppet check: error: {path}: servo #2 (joint 'l_knee'): ID 1 is also the ID of "
+        "joint 'l_ankle'"
+    ]
+    debug = cli("--debug", "check", str(path))
+    assert debug.returncode != 0 and "Traceback" in debug.stderr
+    missing = cli("pose", "--port", "/dev/ttyNOPE0")
+    assert missing.returncode == 2 and "cannot open /dev/ttyNOPE0: no such port" in missing.stderr
+    assert "Traceback" not in missing.stderr
+
+
+def test_sim_in_one_process_pose_in_another_through_the_pty():
+    server = subprocess.Popen(
+        [*PUPPET, "sim", "arm7"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
+    try:
+        path = server.stdout.readline().strip()
+        assert path.startswith("/dev/")
+        done = cli("pose", "arm7", "--port", path)
+        assert done.returncode == 0, done.stderr
+        rows = [line for line in done.stdout.splitlines() if "joint" in line and "ok" in line]
+        assert len(rows) == 7  # joint1 .. joint7, each answering
+        scanned = cli(
+            "scan", "--port", path, "--baud", "1000000", "--protocol", "2.0", "--ids", "0-10"
+        )
+        assert scanned.returncode == 0 and scanned.stdout.count("XL430-W250") == 2
+    finally:
+        server.send_signal(signal.SIGINT)
+        _, stderr = server.communicate(timeout=20)
+    assert server.returncode == 0 and "Traceback" not in stderr
+
+
+def test_scan_on_the_in_process_simulated_bus():
+    done = cli(
+        "scan", "--port", "sim", "--baud", "57600", "1000000", "--protocol", "2.0", "--ids", "0-30"
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.count("XL330-M288") == 18
+
+
+def test_calibrate_writes_a_new_description_and_never_overwrites(tmp_path):
+    out = tmp_path / "mine.toml"
+    enter = "\n" * 30
+    done = cli("calibrate", "marionette", "--port", "sim", "-o", str(out), stdin=enter)
+    assert done.returncode == 0, done.stderr
+    assert "not swept, range kept" in done.stdout
+    written = puppet.load(out)
+    assert written.servo("l_knee").offset == 2048
+    again = cli("calibrate", "marionette", "--port", "sim", "-o", str(out), stdin=enter)
+    assert again.returncode == 2 and "exists; choose another -o, or --force" in again.stderr
+
+
+def test_calibration_records_offsets_and_swept_ranges(tmp_path):
+    description = puppet.load("marionette")
+    bus = puppet.sim_bus(description, clock="virtual")
+    chain = hw.ServoChain(hw.Bus(bus.port_handler()), description.servos, clock=bus.now)
+    chain.connect(configure=False)
+    elbow = bus.servo(description.servo("l_elbow").id)
+    elbow.move_by_hand(2100)  # its zero pose is 52 ticks off centre
+    zero = calibrate.raw_ticks(chain)
+    sweep_ticks = iter([2100, 1800, 1200, 900, 1500, 2130])
+
+    def moved_on() -> bool:
+        ticks = next(sweep_ticks, None)
+        if ticks is not None:
+            elbow.move_by_hand(ticks)
+        return ticks is None
+
+    sweeps = {"l_elbow": calibrate.sweep(chain, "l_elbow", moved_on)}
+    data, notes = calibrate.calibrated(description, zero, sweeps, margin=0.05)
+    written = calibrate.write(data, description, tmp_path / "cal.toml")
+    spec = written.servo("l_elbow")
+    tick = spec.servo.rad_per_tick
+    assert spec.offset == 2100
+    assert spec.min_angle == pytest.approx((900 - 2100) * tick + 0.05, abs=1e-4)
+    assert spec.max_angle == pytest.approx((2130 - 2100) * tick - 0.05, abs=1e-4)
+    assert any("l_knee: not swept" in note for note in notes)
+    assert math.isclose(written.servo("l_knee").ticks_offset, 2048)
+    with pytest.raises(puppet.DescriptionError, match="exists"):
+        calibrate.write(data, description, tmp_path / "cal.toml")

@@ -1,0 +1,187 @@
+"""The controller on the simulated bus (virtual clock), read back through the SDK."""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+import pytest
+
+import ik
+import puppet
+
+from .conftest import run, virtual_controller
+
+
+def measured_q(description: puppet.Puppet, bus) -> np.ndarray:
+    """The simulated servos' present positions, read as a host would, in model order."""
+    import hw
+
+    chain = hw.ServoChain(hw.Bus(bus.port_handler()), description.servos, clock=bus.now)
+    chain.connect(configure=False)
+    angles = dict(zip(chain.joints, chain.read_angles(), strict=True))
+    return np.array([angles[joint] for joint in description.model.joint_names])
+
+
+def test_drag_a_hand_with_both_feet_pinned_moves_the_servos_there():
+    controller, bus = virtual_controller()
+    description, model = controller.puppet, controller.model
+    start = controller.tick().commanded
+    feet = {link: model.link_pose(start, link)[:3, 3] for link in ("l_foot", "r_foot")}
+    hand = model.link_pose(start, "l_hand")[:3, 3]
+    target = hand + np.array([0.04, 0.02, 0.05])
+    state = run(
+        controller,
+        bus,
+        300,
+        lambda k: controller.drag("l_hand", hand + (target - hand) * min(1.0, k / 150)),
+    )
+    assert state.dragging == "l_hand" and state.drag_error < 1e-3
+    bus.advance(0.5)
+    q = measured_q(description, bus)
+    assert np.linalg.norm(model.link_pose(q, "l_hand")[:3, 3] - target) < 0.002
+    for link, where in feet.items():
+        assert np.linalg.norm(model.link_pose(q, link)[:3, 3] - where) < 0.002
+    assert not state.faults
+
+
+def test_start_up_from_an_arbitrary_measured_pose_does_not_jump():
+    rng = np.random.default_rng(4)
+    description = puppet.load("marionette")
+    model = description.model
+    q = rng.uniform(model.lower * 0.8, model.upper * 0.8)
+    items = {}
+    for spec in description.servos:
+        if spec.joint in model.joint_names:
+            ticks = round(spec.to_ticks(q[model.joint_index(spec.joint)]))
+            items[spec.id] = {"present_position": ticks}
+    controller, bus = virtual_controller(bus_items=items)
+    state = run(controller, bus, 5)
+    assert state.commanded == pytest.approx(q, abs=0.003)
+    for servo in bus.servos:
+        goals = [goal for _, goal in servo.received]
+        present = items.get(servo.id, {}).get("present_position")
+        if present is not None:
+            assert max(abs(goal - present) for goal in goals) <= 2
+
+
+def test_estop_leaves_every_servo_torque_off_until_resume():
+    controller, bus = virtual_controller()
+    hand = controller.model.link_pose(controller.tick().commanded, "l_hand")[:3, 3]
+    run(controller, bus, 20, lambda k: controller.drag("l_hand", hand + [0.0, 0.0, 0.002 * k]))
+    controller.estop()
+    assert all(s.control_table["torque_enable"].value == 0 for s in bus.servos)
+    received = [len(s.received) for s in bus.servos]
+    state = run(controller, bus, 20, lambda k: controller.drag("l_hand", hand + [0.03, 0, 0]))
+    assert state.estopped and not state.torque
+    assert [len(s.received) for s in bus.servos] == received  # no goals while stopped
+    controller.resume()
+    state = run(controller, bus, 5)
+    assert not state.estopped and state.torque
+    assert all(s.control_table["torque_enable"].value == 1 for s in bus.servos)
+
+
+def test_a_faulty_servo_is_reported_while_the_others_keep_following():
+    controller, bus = virtual_controller(state_every=5)
+    start = controller.tick().commanded
+    hand = controller.model.link_pose(start, "l_hand")[:3, 3]
+    bus.servo(8).inject("overload")  # head_pan
+    bus.remove(9)  # head_tilt unplugged
+    state = run(controller, bus, 150, lambda k: controller.drag("l_hand", hand + [0, 0, 0.03]))
+    faults = {(f.joint, f.what) for f in state.faults}
+    assert ("head_pan", "overload") in faults and ("head_tilt", "not answering") in faults
+    arm = [controller.model.joint_index(j) for j in ("l_shoulder_pitch", "l_elbow")]
+    assert state.measured[arm] == pytest.approx(state.commanded[arm], abs=0.02)
+    assert state.drag_error < 1e-3
+
+
+def test_a_blocked_servo_is_reported_as_stalled():
+    controller, bus = virtual_controller(stall_time=0.3)
+    controller.tick()
+    bus.servo(12).external_load = 3.0  # l_elbow pushed far beyond its stall torque
+    controller.set_joint("l_elbow", -1.5)
+    state = run(controller, bus, 60)
+    stalled = [f for f in state.faults if f.what == "stalled"]
+    assert [f.joint for f in stalled] == ["l_elbow"]
+
+
+def test_home_moves_at_the_safe_speed_and_set_joint_drives_the_jaw():
+    controller, bus = virtual_controller(home_speed=0.5)
+    controller.tick()
+    controller.set_joint("l_elbow", -1.5)
+    controller.set_joint("jaw", 0.4)
+    state = run(controller, bus, 100)
+    i = controller.model.joint_index("l_elbow")
+    assert state.commanded[i] == pytest.approx(-1.5)
+    assert state.extra_commanded["jaw"] == pytest.approx(0.4)
+    assert state.extra_measured["jaw"] == pytest.approx(0.4, abs=0.01)
+    controller.home()
+    previous = state.commanded
+    for _ in range(300):
+        state = controller.tick()
+        bus.advance(controller.period)
+        assert np.max(np.abs(state.commanded - previous)) <= 0.5 * controller.period + 1e-12
+        previous = state.commanded
+    assert not state.homing
+    assert state.commanded == pytest.approx(controller.puppet.home)
+    assert state.extra_commanded["jaw"] == pytest.approx(0.0)
+
+
+def test_commands_are_checked_in_the_callers_thread():
+    controller, _ = virtual_controller()
+    with pytest.raises(ik.ModelError, match="unknown link 'l_hnd'"):
+        controller.drag("l_hnd", [0, 0, 0])
+    with pytest.raises(ValueError, match="not a finite position"):
+        controller.drag("l_hand", [0, math.nan, 0])
+    with pytest.raises(puppet.DescriptionError, match="no joint 'tail'"):
+        controller.set_joint("tail", 0.1)
+    with pytest.raises(ValueError, match="priority must be one of"):
+        controller.set_priority("hand_first")
+
+
+def test_state_is_immutable_and_subscribers_get_every_tick():
+    controller, bus = virtual_controller()
+    seen = []
+    unsubscribe = controller.subscribe(seen.append)
+    controller.subscribe(lambda state: 1 / 0)  # a broken UI must not stop the loop
+    run(controller, bus, 5)
+    unsubscribe()
+    run(controller, bus, 2)
+    assert [s.tick for s in seen] == [0, 1, 2, 3, 4]
+    state = seen[-1]
+    with pytest.raises(ValueError):
+        state.commanded[0] = 1.0
+    with pytest.raises(TypeError):
+        state.servos["l_knee"] = None
+    assert state.timing.ticks == 5 and state.timing.period == pytest.approx(
+        controller.period, rel=0.5
+    )
+
+
+def test_priority_and_pins_change_at_the_next_tick():
+    controller, bus = virtual_controller()
+    controller.tick()
+    controller.set_priority("pins_first")
+    controller.pin("head")
+    controller.unpin("l_foot")
+    state = controller.tick()
+    assert state.priority == "pins_first"
+    assert set(state.pins) == {"r_foot", "head"}
+
+
+def test_threaded_loop_on_the_real_clock_stops_torque_off():
+    description = puppet.load("arm7")
+    chain, bus = puppet.open_chain(description, "sim")
+    controller = puppet.Controller(description, chain)
+    controller.start()
+    tool = description.model.link_pose(controller.state.commanded, "tool")[:3, 3]
+    controller.drag("tool", tool + [0.0, 0.02, -0.02])
+    deadline = time.monotonic() + 10
+    while controller.state.tick < 50:
+        assert time.monotonic() < deadline and controller.running
+        time.sleep(0.01)
+    controller.stop()
+    assert not controller.running and controller.error is None
+    assert all(s.control_table["torque_enable"].value == 0 for s in bus.servos)
+    chain.close()

@@ -1,0 +1,107 @@
+"""Both bundled puppets load; every broken description names its file and entry."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import puppet
+
+from .conftest import marionette_text, write_description
+
+
+@pytest.mark.parametrize("name", ["marionette", "arm7"])
+def test_bundled_puppets_load(name):
+    description = puppet.load(name)
+    model = description.model
+    assert description.name == name
+    assert {s.joint for s in description.servos} >= set(model.joint_names)
+    assert np.all(model.lower <= description.home) and np.all(description.home <= model.upper)
+    assert np.all(model.lower <= description.reference)
+    for spec in description.servos:  # ranges narrowed to what the servos allow
+        if spec.joint in model.joint_names:
+            low, high = spec.angle_range
+            i = model.joint_index(spec.joint)
+            assert low - 1e-9 <= model.lower[i] and model.upper[i] <= high + 1e-9
+            assert model.velocity_limit[i] <= spec.speed_limit + 1e-9
+
+
+def test_marionette_has_the_links_the_uis_use():
+    description = puppet.load("marionette")
+    for link in ("torso", "head", "l_hand", "r_hand", "l_foot", "r_foot"):
+        description.model.link_index(link)
+    assert len(description.model.joint_names) == 17
+    assert description.extra == ("jaw",)
+    assert description.default_pins == ("l_foot", "r_foot")
+    assert puppet.load("arm7").model.link_names[-1] == "tool"
+
+
+def test_a_description_loads_from_a_path(tmp_path):
+    path = write_description(tmp_path, marionette_text(), "mine.toml")
+    assert puppet.load(path).name == "marionette"
+    assert puppet.load(str(path)).path == path
+
+
+BROKEN = [
+    (
+        {'joint = "l_knee"': 'joint = "l_kne"'},
+        "servo #2 (joint 'l_kne'): the URDF 'marionette' has no actuated joint 'l_kne'",
+    ),
+    ({"id = 2\n": "id = 1\n"}, "servo #2 (joint 'l_knee'): ID 1 is also the ID of joint 'l_ankle'"),
+    (
+        {'id = 2\nmodel = "XL330-M288"': 'id = 2\nmodel = "XL331"'},
+        "servo #2 (joint 'l_knee'): unknown servo model 'XL331'",
+    ),
+    (
+        {"min = -0.6\nmax = 0.6": "min = -3.6\nmax = 0.6"},
+        "servo #9 (joint 'head_tilt'): limits [-3.6000, 0.6000] rad are outside the XL330-M288's",
+    ),
+    (
+        {"velocity_limit = 3.0": "velocity_limit = 3.0\noffset = 9000"},
+        "servo #7 (joint 'torso_yaw'): offset 9000 ticks is outside 0-4095",
+    ),
+    (
+        {"id = 2\n": 'id = "two"\n'},
+        "servo #2 (joint 'l_knee'): 'id' must be an integer, not a string",
+    ),
+    (
+        {"l_elbow = -0.5\nr_elbow": "l_elbow = 3.0\nr_elbow"},
+        "[reference] l_elbow: 3.0 rad is outside the joint's range",
+    ),
+    ({'pins = ["l_foot", "r_foot"]': 'pins = ["l_fot"]'}, "pins: 'l_fot' is not a link"),
+    ({"baudrate = 1000000": "baudrate = 1000000\nparity = 1"}, "[bus]: unknown key 'parity'"),
+    ({"ik = false\n": ""}, "servo #18 (joint 'jaw'): the URDF 'marionette' has no actuated joint"),
+    ({"protocol = 2.0": "protocol = 1.0"}, "the XL330-M288 speaks Protocol 2.0, the bus 1.0"),
+    ({'name = "marionette"': 'name = "marionette"\nnmae = 3'}, "top level: unknown key 'nmae'"),
+    ({'name = "marionette"': 'name = "marionette'}, "invalid TOML"),
+]
+
+
+@pytest.mark.parametrize(("replace", "message"), BROKEN)
+def test_broken_descriptions_name_the_file_and_the_entry(tmp_path, replace, message):
+    path = write_description(tmp_path, marionette_text(**replace))
+    with pytest.raises(puppet.DescriptionError) as raised:
+        puppet.load(path)
+    assert str(raised.value).startswith(str(path))
+    assert message in str(raised.value)
+    assert "\n" not in str(raised.value)
+
+
+def test_an_actuated_joint_without_a_servo_must_be_passive(tmp_path):
+    text = marionette_text(**{'[[servo]]\njoint = "l_wrist"\nid = 13\nmodel = "XL330-M288"\n': ""})
+    with pytest.raises(puppet.DescriptionError, match="actuated joint 'l_wrist' has no servo"):
+        puppet.load(write_description(tmp_path, text))
+    text = text.replace(
+        'pins = ["l_foot", "r_foot"]', 'pins = ["l_foot", "r_foot"]\npassive = ["l_wrist"]'
+    )
+    description = puppet.load(write_description(tmp_path, text, "passive.toml"))
+    i = description.model.joint_index("l_wrist")
+    assert description.model.lower[i] == description.model.upper[i] == description.reference[i]
+
+
+def test_missing_urdf_and_unknown_puppet(tmp_path):
+    text = marionette_text().replace('urdf = "@marionette"', 'urdf = "nowhere.urdf"')
+    with pytest.raises(puppet.DescriptionError, match="urdf: 'nowhere.urdf' does not exist"):
+        puppet.load(write_description(tmp_path, text))
+    with pytest.raises(puppet.DescriptionError, match="no puppet 'sparrow'"):
+        puppet.load("sparrow")
