@@ -101,6 +101,28 @@ class ModelSpec:
         return min(candidates, key=lambda v: abs(self.baud_rate(v) - bps))
 
 
+_X_RAM = (  # RAM items every X-series model has alike
+    # -1 (raw 0xFF) is the tripped state; only 0 ~ 127 may be written.
+    Item("bus_watchdog", 98, 1, "RW", 0, 0, 127, signed=True),
+    Item("goal_pwm", 100, 2, "RW", 0, "-pwm_limit", "pwm_limit", signed=True),
+    Item("goal_velocity", 104, 4, "RW", 0, "-velocity_limit", "velocity_limit", signed=True),
+    Item("profile_acceleration", 108, 4, "RW", 0, 0, 32767),
+    Item("profile_velocity", 112, 4, "RW", 0, 0, 32767),
+    Item("goal_position", 116, 4, "RW", 2048, -1_048_575, 1_048_575, signed=True),
+    Item("realtime_tick", 120, 2, "R"),
+    Item("moving", 122, 1, "R"),
+    Item("moving_status", 123, 1, "R"),
+    Item("present_pwm", 124, 2, "R", signed=True),
+    Item("present_velocity", 128, 4, "R", signed=True),
+    Item("present_position", 132, 4, "R", 2048, signed=True),
+    Item("velocity_trajectory", 136, 4, "R", signed=True),
+    Item("position_trajectory", 140, 4, "R", signed=True),
+    Item("present_input_voltage", 144, 2, "R"),
+    Item("present_temperature", 146, 1, "R"),
+    Item("backup_ready", 147, 1, "R"),
+)
+
+
 def _x_series(
     name: str,
     number: int,
@@ -152,31 +174,16 @@ def _x_series(
         Item("position_p_gain", 84, 2, "RW", gains[3], 0, 16383),
         Item("feedforward_2nd_gain", 88, 2, "RW", 0, 0, 16383),
         Item("feedforward_1st_gain", 90, 2, "RW", 0, 0, 16383),
-        # -1 (raw 0xFF) is the tripped state; only 0 ~ 127 may be written.
-        Item("bus_watchdog", 98, 1, "RW", 0, 0, 127, signed=True),
-        Item("goal_pwm", 100, 2, "RW", 0, "-pwm_limit", "pwm_limit", signed=True),
-        Item("goal_velocity", 104, 4, "RW", 0, "-velocity_limit", "velocity_limit", signed=True),
-        Item("profile_acceleration", 108, 4, "RW", 0, 0, 32767),
-        Item("profile_velocity", 112, 4, "RW", 0, 0, 32767),
-        Item("goal_position", 116, 4, "RW", 2048, -1_048_575, 1_048_575, signed=True),
-        Item("realtime_tick", 120, 2, "R"),
-        Item("moving", 122, 1, "R"),
-        Item("moving_status", 123, 1, "R"),
-        Item("present_pwm", 124, 2, "R", signed=True),
-        Item("present_current" if current else "present_load", 126, 2, "R", signed=True),
-        Item("present_velocity", 128, 4, "R", signed=True),
-        Item("present_position", 132, 4, "R", 2048, signed=True),
-        Item("velocity_trajectory", 136, 4, "R", signed=True),
-        Item("position_trajectory", 140, 4, "R", signed=True),
-        Item("present_input_voltage", 144, 2, "R"),
-        Item("present_temperature", 146, 1, "R"),
-        Item("backup_ready", 147, 1, "R"),
+        *_X_RAM,
     ]
     if current:
         items += [
+            Item("present_current", 126, 2, "R", signed=True),
             Item("current_limit", 38, 2, "RW", current, 0, current),
             Item("goal_current", 102, 2, "RW", 0, "-current_limit", "current_limit", signed=True),
         ]
+    else:
+        items.append(Item("present_load", 126, 2, "R", signed=True))
     if pwm_slope:
         items.append(Item("pwm_slope", 62, 1, "RW", 140, 1, 255))
     return tuple(sorted(items, key=lambda item: item.address))
