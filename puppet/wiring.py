@@ -1,10 +1,15 @@
 """From a Puppet to a connected-ready hw.ServoChain, on a real port or a simulated bus.
 
-Motion between ticks: X-series servos get the time-based profile with the goal
-reached in 1.5 tick periods (accelerating for half a period), so each 100 Hz goal
-blends into the next instead of starting and stopping; a step is still never
-faster than the velocity limit, since hw limits each step to velocity_limit · dt
-and the servo spreads it over more than dt. Settings a description gives win.
+Motion between ticks: X-series servos get the time-based profile with each goal
+reached in two tick periods, accelerating for half a period. A stream of goals
+then never lets the horn brake: it lags the command by about 1.5 periods, more
+than the half-period braking distance, so each goal blends into the next.
+On the simulated XL330 at 100 Hz and 6 rad/s the horn's speed stays within
++-1 % between goals; reaching each goal in 1.5 periods leaves +-12 %, and the
+velocity-based profile hw sets by default 4.4-8.7 rad/s (stop and go).
+A step is still never faster than the velocity limit: hw limits each step to
+velocity_limit · dt and the servo spreads it over more than dt. Settings a
+description gives win.
 """
 
 from __future__ import annotations
@@ -29,7 +34,7 @@ def matched_profile(spec: hw.ServoSpec, rate_hz: float) -> hw.ServoSpec:
     period_ms = 1000.0 / rate_hz
     settings |= {
         "drive_mode": TIME_BASED,
-        "profile_velocity": round(1.5 * period_ms),
+        "profile_velocity": round(2 * period_ms),
         "profile_acceleration": round(0.5 * period_ms),
     }
     return dataclasses.replace(spec, settings=settings)

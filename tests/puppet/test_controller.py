@@ -185,3 +185,24 @@ def test_threaded_loop_on_the_real_clock_stops_torque_off():
     assert not controller.running and controller.error is None
     assert all(s.control_table["torque_enable"].value == 0 for s in bus.servos)
     chain.close()
+
+
+def test_a_stream_of_goals_moves_the_servo_smoothly_between_ticks():
+    """The time-based profile matched to the tick: inside each 10 ms tick the simulated
+    horn keeps moving, at about the commanded speed, instead of stopping and starting."""
+    controller, bus = virtual_controller()
+    controller.tick()
+    controller.set_joint("l_elbow", -1.8)
+    horn = bus.servo(controller.puppet.servo("l_elbow").id)
+    speeds = []
+    start = bus.now()
+    for tick in range(1, 22):
+        controller.tick()
+        while bus.now() < start + tick * controller.period:  # ticks every 10 ms of sim time
+            bus.advance(min(0.001, start + tick * controller.period - bus.now()))
+            horn.update(bus.now())
+            if 5 <= tick < 20:
+                speeds.append(abs(horn.drive.velocity) / horn.spec.ticks_per_rev * 2 * math.pi)
+    commanded = controller.model.velocity_limit[controller.model.joint_index("l_elbow")]
+    assert min(speeds) > 0.9 * commanded  # never slows down between goals
+    assert max(speeds) < 1.1 * commanded  # nor lurches to catch up
