@@ -1,4 +1,4 @@
-"""The `puppet` command: check, scan, calibrate, sim, pose.
+"""The `puppet` command: check, scan, calibrate, sim, pose, home.
 
 Every command that touches servos takes --port: a device path, or "sim" (the
 in-process simulated bus on its real-time clock; the default where a puppet's
@@ -17,6 +17,7 @@ import shutil
 import signal
 import sys
 import threading
+import time
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -31,6 +32,7 @@ from hw.scan import BAUDRATES
 from sim.__main__ import parse_ids
 
 from . import calibrate as calibration
+from .controller import Controller
 from .description import DescriptionError, Puppet, bundled, load
 from .wiring import open_chain, sim_bus
 
@@ -79,6 +81,18 @@ def _parser() -> argparse.ArgumentParser:
 
     serve = commands.add_parser("sim", help="serve a simulated bus for the puppet on a pty")
     serve.add_argument("puppet", nargs="?", default="marionette", help=puppets)
+    serve.add_argument(
+        "--pose",
+        choices=("home", "neutral"),
+        default="home",
+        help="where the simulated servos stand at first",
+    )
+
+    home = commands.add_parser("home", help="move to the home pose at a safe speed, then stop")
+    home.add_argument("puppet", nargs="?", default="marionette", help=puppets)
+    home.add_argument("--port", help="default: the description's")
+    home.add_argument("--speed", type=float, default=0.5, help="rad/s (default 0.5)")
+    home.add_argument("--timeout", type=float, default=60.0, help="s to give up after")
 
     pose = commands.add_parser("pose", help="print measured joint angles and telemetry")
     pose.add_argument("puppet", nargs="?", default="marionette", help=puppets)
@@ -100,6 +114,7 @@ def main(argv: list[str] | None = None) -> int:
         "calibrate": cmd_calibrate,
         "sim": cmd_sim,
         "pose": cmd_pose,
+        "home": cmd_home,
     }[args.command]
     try:
         return run(args)
@@ -209,7 +224,7 @@ def cmd_scan(args: argparse.Namespace) -> int:
 
 def cmd_sim(args: argparse.Namespace) -> int:
     puppet = load(args.puppet)
-    bus = sim_bus(puppet)
+    bus = sim_bus(puppet, pose=args.pose)
     with stop_on_signals() as stop, bus.serve_pty() as path:
         print(path, flush=True)
         print(
@@ -263,6 +278,37 @@ def cmd_pose(args: argparse.Namespace) -> int:
         out.print(pose_table(puppet, chain))
         while args.watch and not stop.wait(args.interval):
             out.print(pose_table(puppet, chain))
+    return 0
+
+
+# ---- home ---------------------------------------------------------------------------------
+
+
+def cmd_home(args: argparse.Namespace) -> int:
+    """Run the controller until the home pose is reached; Ctrl-C stops it torque-off."""
+    puppet = load(args.puppet)
+    chain, _ = open_chain(puppet, args.port)
+    controller = Controller(puppet, chain, home_speed=args.speed)
+    with chain, stop_on_signals() as stop:
+        controller.start()
+        controller.home()
+        print(f"homing {puppet.name} at {args.speed} rad/s; Ctrl-C stops", file=sys.stderr,
+              flush=True)
+        deadline = time.monotonic() + args.timeout
+        while not stop.wait(0.05):
+            state = controller.state
+            if controller.error is not None:
+                raise hw.BusError(f"the control loop stopped: {controller.error}")
+            if state.tick > 2 and not state.homing:
+                break
+            if time.monotonic() > deadline:
+                controller.stop()
+                print(f"puppet home: not home after {args.timeout} s", file=sys.stderr)
+                return 1
+        controller.stop()
+    for fault in controller.state.faults:
+        print(f"  {fault.joint}: {fault.what}")
+    print("home" if not stop.is_set() else "stopped (torque off)")
     return 0
 
 

@@ -40,14 +40,18 @@ def matched_profile(spec: hw.ServoSpec, rate_hz: float) -> hw.ServoSpec:
     return dataclasses.replace(spec, settings=settings)
 
 
-def sim_servos(puppet: Puppet) -> list[sim.SimServo]:
-    """One simulated servo per servo of the puppet, standing at the home pose."""
+def sim_servos(puppet: Puppet, pose: str = "home") -> list[sim.SimServo]:
+    """One simulated servo per servo of the puppet, standing at the home pose (or at
+    "neutral": every joint at 0 rad, clipped into its range)."""
+    if pose not in ("home", "neutral"):
+        raise DescriptionError(f"pose {pose!r} is not 'home' or 'neutral'")
+    q = puppet.home if pose == "home" else puppet.model.neutral()
     servos = []
     for spec in puppet.servos:
         if spec.joint in puppet.extra:
-            angle = puppet.extra_home.get(spec.joint, 0.0)
+            angle = puppet.extra_home.get(spec.joint, 0.0) if pose == "home" else 0.0
         else:
-            angle = float(puppet.home[puppet.model.joint_index(spec.joint)])
+            angle = float(q[puppet.model.joint_index(spec.joint)])
         ticks = round(spec.to_ticks(angle))
         servos.append(
             sim.SimServo(spec.id, spec.model, present_position=ticks, goal_position=ticks)

@@ -78,6 +78,40 @@ def test_sim_in_one_process_pose_in_another_through_the_pty():
     assert server.returncode == 0 and "Traceback" not in stderr
 
 
+def test_home_moves_a_puppet_served_on_a_pty_and_stops_on_sigint():
+    server = subprocess.Popen(
+        [*PUPPET, "sim", "arm7", "--pose", "neutral"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        path = server.stdout.readline().strip()
+        done = cli("home", "arm7", "--port", path, "--speed", "2.0")
+        assert done.returncode == 0 and done.stdout.strip().endswith("home"), done.stderr
+        pose = cli("pose", "arm7", "--port", path)
+        rows = {
+            line.split()[1]: float(line.split()[5])
+            for line in pose.stdout.splitlines()
+            if line.startswith("│ joint")
+        }
+        assert rows["joint4"] == pytest.approx(-1.2, abs=0.01)  # the home pose
+        slow = subprocess.Popen(
+            [*PUPPET, "home", "arm7", "--port", path, "--speed", "0.05"],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        assert slow.stderr.readline().startswith("homing arm7")  # its handlers are in place
+        slow.send_signal(signal.SIGINT)
+        out, err = slow.communicate(timeout=60)
+        assert slow.returncode == 0 and "Traceback" not in err
+        assert out.strip().endswith("stopped (torque off)")
+    finally:
+        server.send_signal(signal.SIGINT)
+        server.communicate(timeout=20)
+
+
 def test_scan_on_the_in_process_simulated_bus():
     done = cli(
         "scan", "--port", "sim", "--baud", "57600", "1000000", "--protocol", "2.0", "--ids", "0-30"
