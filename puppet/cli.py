@@ -125,6 +125,15 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     except KeyboardInterrupt:
         return 130
+    except Exception as error:  # a bug: one line, unless --debug asks for the traceback
+        if args.debug:
+            raise
+        print(
+            f"puppet {args.command}: internal error: {type(error).__name__}: {error} "
+            "(run with --debug for the traceback)",
+            file=sys.stderr,
+        )
+        return 1
 
 
 @contextlib.contextmanager
@@ -292,8 +301,9 @@ def cmd_home(args: argparse.Namespace) -> int:
     with chain, stop_on_signals() as stop:
         controller.start()
         controller.home()
-        print(f"homing {puppet.name} at {args.speed} rad/s; Ctrl-C stops", file=sys.stderr,
-              flush=True)
+        print(
+            f"homing {puppet.name} at {args.speed} rad/s; Ctrl-C stops", file=sys.stderr, flush=True
+        )
         deadline = time.monotonic() + args.timeout
         while not stop.wait(0.05):
             state = controller.state

@@ -59,9 +59,13 @@ def sim_servos(puppet: Puppet, pose: str = "home") -> list[sim.SimServo]:
     return servos
 
 
-def sim_bus(puppet: Puppet, *, clock: str = "real") -> sim.SimBus:
+def sim_bus(puppet: Puppet, *, clock: str = "real", pose: str = "home") -> sim.SimBus:
+    """The puppet's servos on a simulated bus ("real" or "virtual" clock)."""
     return sim.SimBus(
-        sim_servos(puppet), protocol=puppet.bus.protocol, baudrate=puppet.bus.baudrate, clock=clock
+        sim_servos(puppet, pose),
+        protocol=puppet.bus.protocol,
+        baudrate=puppet.bus.baudrate,
+        clock=clock,
     )
 
 
@@ -75,6 +79,8 @@ def open_chain(
 ) -> tuple[hw.ServoChain, sim.SimBus | None]:
     """A ServoChain for the puppet on `port` (default: the description's; "sim": an
     in-process simulated bus on the real-time clock, returned too, or `bus` if given)."""
+    if port == "":
+        raise DescriptionError("--port is empty: give a device path or 'sim'")
     port = port or puppet.bus.port
     specs = [matched_profile(spec, rate_hz) for spec in puppet.servos]
     simulated = None

@@ -63,7 +63,7 @@ def test_sim_in_one_process_pose_in_another_through_the_pty():
     )
     try:
         path = server.stdout.readline().strip()
-        assert path.startswith("/dev/")
+        assert path.startswith("/dev/"), server.stderr.read()
         done = cli("pose", "arm7", "--port", path)
         assert done.returncode == 0, done.stderr
         rows = [line for line in done.stdout.splitlines() if "joint" in line and "ok" in line]
@@ -87,6 +87,9 @@ def test_home_moves_a_puppet_served_on_a_pty_and_stops_on_sigint():
     )
     try:
         path = server.stdout.readline().strip()
+        assert path.startswith("/dev/"), server.stderr.read()
+        before = cli("pose", "arm7", "--port", path)
+        assert "-1.200" not in before.stdout  # neutral: not at home yet
         done = cli("home", "arm7", "--port", path, "--speed", "2.0")
         assert done.returncode == 0 and done.stdout.strip().endswith("home"), done.stderr
         pose = cli("pose", "arm7", "--port", path)
