@@ -250,9 +250,10 @@ class SimBus:
     def _listeners(self, protocol: float, baudrate: float, now: float) -> dict[int, SimServo]:
         found: dict[int, SimServo] = {}
         for servo in self._servos:
-            if servo.protocol != protocol:
+            settings = servo.settings
+            if settings.protocol != protocol:
                 continue
-            if abs(servo.baudrate - baudrate) > 0.03 * servo.baudrate:
+            if abs(settings.baudrate - baudrate) > 0.03 * settings.baudrate:
                 continue
             if servo.hears(now):
                 found.setdefault(servo.id, servo)

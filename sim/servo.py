@@ -281,7 +281,7 @@ class SimServo:
         """Bring motion, heat, watchdog and faults up to sim time `now` (s)."""
         if now <= self._time:
             return
-        trip = self._watchdog_deadline()
+        trip = self._watchdog_deadline() if self.settings.watchdog > 0 else None
         if trip is not None and trip < now:
             self._evolve(trip - self._time)
             self._time = trip
@@ -297,7 +297,8 @@ class SimServo:
         if dt <= 0.0:
             return
         load = 0.0
-        if self.torque_on and (self.external_load or not self.drive.settled):
+        settings = self.settings
+        if settings.torque_on and (self.external_load or not self.drive.settled):
             load = self.load
             self.drive.run(dt, self._yield_velocity())
             limit = self._torque_available(hardware=True)
@@ -311,11 +312,10 @@ class SimServo:
             self._temperature = steady + (self._temperature - steady) * decay
             if abs(self._temperature - AMBIENT_C) < 1e-3 and not load:
                 self._temperature = AMBIENT_C
-        if self._injected or self._overload_s >= OVERLOAD_S or self._out_of_limits():
+        if self._injected or self._overload_s >= OVERLOAD_S or self._out_of_limits(settings):
             self._check_conditions()
 
-    def _out_of_limits(self) -> bool:
-        settings = self.settings
+    def _out_of_limits(self, settings: Settings) -> bool:
         low, high = settings.volt_limits
         return self._temperature > settings.temperature_limit or not low <= self.volts <= high
 
