@@ -13,24 +13,13 @@ the cycle's bytes (measured on the virtual clock; Return Delay 0, as connect() s
 from __future__ import annotations
 
 import argparse
-import statistics
-import time
 
 import dynamixel_sdk as dxl
 import numpy as np
+from cpu_timing import interleaved_medians
 
 import hw
 import sim
-
-
-def median_cpu(cycle, cycles: int, repeats: int) -> float:
-    samples = []
-    for _ in range(repeats):
-        start = time.process_time()
-        for _ in range(cycles):
-            cycle()
-        samples.append((time.process_time() - start) / cycles)
-    return statistics.median(samples)
 
 
 def chain_cycle(n: int):
@@ -87,8 +76,7 @@ def main() -> None:
         bus, ours = chain_cycle(n)
         _, bare = sdk_cycle(n)
         wire = wire_time(bus, ours)
-        mine = median_cpu(ours, args.cycles, args.repeats)
-        sdk = median_cpu(bare, args.cycles, args.repeats)
+        mine, sdk = interleaved_medians(ours, bare, args.cycles, args.repeats)
         print(f"{n:<3} {mine * 1e3:6.3f}  {sdk * 1e3:11.3f}  {mine / sdk:5.2f}  {wire * 1e3:14.2f}")
 
 

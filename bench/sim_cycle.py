@@ -13,10 +13,9 @@ Target: <= 0.5 ms for N = 12 on the SimBus.
 from __future__ import annotations
 
 import argparse
-import statistics
-import time
 
 import dynamixel_sdk as dxl
+from cpu_timing import interleaved_medians
 
 import sim
 
@@ -70,18 +69,16 @@ def groups(port: dxl.PortHandler, n: int):
     return write, read
 
 
-def cycle_cost(port: dxl.PortHandler, n: int, cycles: int, repeats: int) -> float:
-    """Median CPU seconds per write+read cycle."""
+def cycle(port: dxl.PortHandler, n: int):
+    """One sync write + one sync read through the SDK, as a function."""
     write, read = groups(port, n)
-    samples = []
-    for _ in range(repeats):
-        start = time.process_time()
-        for _ in range(cycles):
-            write.txPacket()
-            if read.txRxPacket() != dxl.COMM_SUCCESS:
-                raise RuntimeError("sync read failed")
-        samples.append((time.process_time() - start) / cycles)
-    return statistics.median(samples)
+
+    def run() -> None:
+        write.txPacket()
+        if read.txRxPacket() != dxl.COMM_SUCCESS:
+            raise RuntimeError("sync read failed")
+
+    return run
 
 
 def recorded_reply(bus: sim.SimBus, port: dxl.PortHandler, n: int) -> bytes:
@@ -89,7 +86,9 @@ def recorded_reply(bus: sim.SimBus, port: dxl.PortHandler, n: int) -> bytes:
     write.txPacket()
     read.txPacket()
     bus.jump_to(bus.now() + 1.0)
-    return port.readPort(1 << 16)
+    reply = port.readPort(1 << 16)
+    port.is_using = False  # txPacket holds the port until a reception, done by hand here
+    return reply
 
 
 def measure(n: int, cycles: int, repeats: int) -> dict[str, float]:
@@ -101,10 +100,9 @@ def measure(n: int, cycles: int, repeats: int) -> dict[str, float]:
     write.txPacket()
     read.txRxPacket()
     wire = bus.now() - start
-    ours = cycle_cost(port, n, cycles, repeats)
     replay = ReplayPortHandler(recorded_reply(bus, port, n))
     replay.openPort()
-    sdk = cycle_cost(replay, n, cycles, repeats)
+    ours, sdk = interleaved_medians(cycle(port, n), cycle(replay, n), cycles, repeats)
     return {"sim": ours, "sdk": sdk, "wire": wire}
 
 

@@ -258,8 +258,9 @@ class ServoChain:
 
     def _group_read(self, specs: list[ServoSpec], address: int, size: int) -> dict[int, Status]:
         """Fast sync read where every servo has it, else sync read; a failed fast read is
-        retried as a sync read (which keeps whoever answers); Protocol 1.0 one by one,
-        or one bulk read when every servo is an MX."""
+        retried as a sync read (which keeps whoever answers), then whoever is still
+        lacking is read one by one. Protocol 1.0: one by one, or one bulk read when
+        every servo is an MX."""
         ids = [spec.id for spec in specs]
         if not ids:
             return {}
@@ -272,6 +273,8 @@ class ServoChain:
         got = self.bus.sync_read(address, size, ids, fast=self._fast and len(ids) > 1)
         if len(got) < len(ids) and self._fast:
             got = self.bus.sync_read(address, size, ids)
+        if len(got) < len(ids):  # one by one: a lost packet should not cost a servo its place
+            got |= self.bus.read_many([(i, address, size) for i in ids if i not in got])
         return got
 
     @property
