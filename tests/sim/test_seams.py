@@ -12,6 +12,8 @@ import time
 import dynamixel_sdk as dxl
 import pytest
 import serial
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import sim
 
@@ -206,3 +208,25 @@ def test_control_table_items_say_where_and_what():
     assert servo.read(116, 4) == 2048 and servo.read(0, 2) == 1020
     servo.write(116, 4, 2500)
     assert servo.received[-1] == (0.0, 2500)
+
+
+@settings(max_examples=60, deadline=None)
+@given(chunks=st.lists(st.binary(min_size=1, max_size=64), min_size=1, max_size=20))
+def test_any_bytes_on_the_wire_leave_the_bus_working(chunks):
+    """Garbage, half packets and wrong headers from any program: no exception, and
+    after the servos' inter-byte timeout a proper ping is answered in both protocols."""
+    servos = [sim.SimServo(1), sim.SimServo(2, "AX-12A")]
+    bus = sim.SimBus(servos)
+    port = open_port(bus)
+    line = ("id", "baud_rate", "status_return_level")
+    before = [{item: s.control_table[item].value for item in line} for s in servos]
+    for chunk in chunks:
+        port.writePort(chunk)
+        bus.advance(0.0001)
+    bus.advance(0.1)  # past any inter-byte timeout, and a reboot the garbage may have asked
+    port.clearPort()
+    for servo, handler, was in zip(
+        servos, (dxl.PacketHandler(2.0), dxl.PacketHandler(1.0)), before, strict=True
+    ):
+        if {item: servo.control_table[item].value for item in line} == was:
+            assert handler.ping(port, servo.id)[1] == OK  # unless a valid packet re-set it
