@@ -22,9 +22,10 @@ from __future__ import annotations
 import contextlib
 import errno
 import os
+import termios
 import threading
 import warnings
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -34,6 +35,7 @@ import serial
 from .errors import BusError
 
 SYSFS_USB_SERIAL = Path("/sys/bus/usb-serial/devices")
+PORT_ERRORS = (serial.SerialException, OSError, termios.error)  # a port that went away
 FAST_LATENCY_TIMER_MS = 2
 BROADCAST = dxl.BROADCAST_ID
 
@@ -161,9 +163,24 @@ class Bus:
         with self.lock:
             if self.is_open:
                 # closing anyway if the flush fails: the adapter may be gone
-                with contextlib.suppress(serial.SerialException, OSError, AttributeError):
+                with contextlib.suppress(*PORT_ERRORS, AttributeError):
                     self.port.ser.flush()
-                self.port.closePort()
+                with contextlib.suppress(*PORT_ERRORS):
+                    self.port.closePort()
+
+    @contextlib.contextmanager
+    def _transaction(self) -> Iterator[None]:
+        """Hold the bus lock for one transaction; a port that fails under it (an adapter
+        pulled out, a pty closed) becomes a BusError naming the port."""
+        with self.lock:
+            try:
+                yield
+            except PORT_ERRORS as error:
+                if self.port is not None:
+                    self.port.is_using = False  # the SDK set it and never got to clear it
+                raise BusError(
+                    f"{self.name} failed: {error} (is the adapter still plugged in?)"
+                ) from None
 
     def _port(self) -> dxl.PortHandler:
         if not self.is_open:
@@ -175,7 +192,7 @@ class Bus:
     def ping(self, id: int, attempts: int = 1) -> int | None:
         """The model number of the servo at `id`, or None if nobody answers."""
         for _ in range(attempts):
-            with self.lock:
+            with self._transaction():
                 number, result, _ = self.handler.ping(self._port(), id)
             if result == dxl.COMM_SUCCESS:
                 return number
@@ -185,7 +202,7 @@ class Bus:
         """One read instruction (tried up to `attempts` times); None if the servo did not
         answer with `size` bytes."""
         for _ in range(attempts):
-            with self.lock:
+            with self._transaction():
                 data, result, error = self.handler.readTxRx(self._port(), id, address, size)
             if result == dxl.COMM_SUCCESS and len(data) == size:
                 return Status(error, bytes(data))
@@ -199,7 +216,7 @@ class Bus:
         payload = list((value & ((1 << (8 * size)) - 1)).to_bytes(size, "little"))
         status = None
         for _ in range(attempts):
-            with self.lock:
+            with self._transaction():
                 result, error = self.handler.writeTxRx(self._port(), id, address, size, payload)
             status = Status(error, b"") if result == dxl.COMM_SUCCESS else None
             if status is not None and not self._crc_error(status):
@@ -212,7 +229,7 @@ class Bus:
         return bool(status.error & 0x10)
 
     def reboot(self, id: int) -> Status | None:
-        with self.lock:
+        with self._transaction():
             result, error = self.handler.reboot(self._port(), id)
             return Status(error, b"") if result == dxl.COMM_SUCCESS else None
 
@@ -227,7 +244,7 @@ class Bus:
         for id_, value in values.items():
             params.append(id_)
             params.extend((value & mask).to_bytes(size, "little"))
-        with self.lock:
+        with self._transaction():
             result = self.handler.syncWriteTxOnly(self._port(), address, size, params, len(params))
         if result != dxl.COMM_SUCCESS:
             raise BusError(f"{self.name}: sync write failed ({self.handler.getTxRxResult(result)})")
@@ -241,7 +258,7 @@ class Bus:
             return {}
         if self.protocol == 1.0:
             return self.read_many([(id_, address, size) for id_ in wanted])
-        with self.lock:
+        with self._transaction():
             port = self._port()
             result = self.handler.syncReadTx(port, address, size, wanted, len(wanted), fast)
             if result != dxl.COMM_SUCCESS:
@@ -300,7 +317,7 @@ class Bus:
             params += [size, id_, address]
         sizes = {id_: size for id_, _, size in requests}
         got: dict[int, Status] = {}
-        with self.lock:
+        with self._transaction():
             port = self._port()
             if self.handler.bulkReadTx(port, params, len(params)) != dxl.COMM_SUCCESS:
                 port.is_using = False
@@ -317,7 +334,7 @@ class Bus:
 
     def broadcast_ping(self) -> dict[int, tuple[int, int]]:
         """Protocol 2.0: {id: (model number, firmware)} of everyone who answers."""
-        with self.lock:
+        with self._transaction():
             found, result = self.handler.broadcastPing(self._port())
         if result != dxl.COMM_SUCCESS:
             return {}

@@ -377,7 +377,8 @@ class ServoChain:
     # ---- close ------------------------------------------------------------------------
 
     def close(self) -> None:
-        """Torque off and close the port; safe from any thread and more than once."""
+        """Torque off and close the port; safe from any thread and more than once, and
+        when the port has already gone (the failure is logged)."""
         with self.bus.lock:
             if self._closed:
                 return
@@ -386,6 +387,8 @@ class ServoChain:
                 if self._connected and self.bus.is_open:
                     item = self.specs[0].servo.items["torque_enable"]
                     self.bus.sync_write(item.address, item.size, {s.id: 0 for s in self.specs})
+            except BusError as error:
+                log.error("could not turn torque off on %s: %s", self.bus, error)
             finally:
                 self.bus.close()
 

@@ -94,3 +94,16 @@ def test_latency_timer_warning_and_lowered_sdk_timeout(tmp_path, monkeypatch):
             port.open()
         port.close()
         assert dxl.port_handler.LATENCY_TIMER == hw.bus.FAST_LATENCY_TIMER_MS
+
+
+def test_a_port_that_goes_away_mid_run_is_a_bus_error():
+    bus = sim.SimBus([sim.SimServo(1)], clock="real")
+    with bus.serve_pty() as path:
+        chain = hw.ServoChain(hw.Bus(path), [hw.ServoSpec("a", 1, "XL330-M288")])
+        chain.connect()
+    # the pty's other end is gone now, as when a USB adapter is pulled out
+    with pytest.raises(hw.BusError, match=f"{path} failed: .*still plugged in"):
+        for _ in range(3):
+            chain.write_angles([0.0])
+            chain.read_angles()
+    chain.close()  # still safe
