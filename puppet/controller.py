@@ -212,6 +212,7 @@ class Controller:
         with self._lock:
             if self._started:
                 self._torque_off()
+                self._started = False  # a later start() or tick() measures and torques up again
 
     def _torque_off(self) -> None:
         try:

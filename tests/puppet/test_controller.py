@@ -206,3 +206,16 @@ def test_a_stream_of_goals_moves_the_servo_smoothly_between_ticks():
     commanded = controller.model.velocity_limit[controller.model.joint_index("l_elbow")]
     assert min(speeds) > 0.9 * commanded  # never slows down between goals
     assert max(speeds) < 1.1 * commanded  # nor lurches to catch up
+
+
+def test_stop_then_tick_starts_again_from_the_measured_pose():
+    controller, bus = virtual_controller()
+    run(controller, bus, 3)
+    controller.stop()
+    assert all(s.control_table["torque_enable"].value == 0 for s in bus.servos)
+    elbow = bus.servo(controller.puppet.servo("l_elbow").id)
+    elbow.move_by_hand(elbow.read(132, 4) - 200)  # moved by hand while stopped
+    state = run(controller, bus, 2)
+    assert state.torque and all(s.control_table["torque_enable"].value == 1 for s in bus.servos)
+    i = controller.model.joint_index("l_elbow")
+    assert state.commanded[i] == pytest.approx(state.measured[i], abs=0.01)
