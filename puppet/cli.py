@@ -194,8 +194,8 @@ def cmd_check(args: argparse.Namespace) -> int:
 
 def cmd_scan(args: argparse.Namespace) -> int:
     port: object = args.port
-    if args.port == "sim":
-        port = sim_bus(load(args.puppet)).port_handler()
+    if args.port == "sim":  # the virtual clock: silent IDs cost no waiting
+        port = sim_bus(load(args.puppet), clock="virtual").port_handler()
     with Progress(console=Console(stderr=True), transient=True) as progress:
         task = progress.add_task(f"scanning {args.port}", total=None)
         found = hw.scan(
