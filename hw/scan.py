@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import dynamixel_sdk as dxl
 
 from .bus import Bus
-from .models import BY_NUMBER, model_name
+from .models import model_name
 
 BAUDRATES = (57600, 1_000_000, 115200, 2_000_000, 3_000_000, 4_000_000, 9600)
 FIRMWARE1 = 2  # Firmware Version address on AX / MX
@@ -81,6 +81,6 @@ def _scan1(bus: Bus, id_: int) -> list[FoundServo]:
     number = bus.ping(id_)
     if number is None:
         return []
-    status = bus.read(id_, FIRMWARE1, 1) if BY_NUMBER.get(number, None) else None
+    status = bus.read(id_, FIRMWARE1, 1)
     firmware = status.data[0] if status else 0
     return [FoundServo(id_, model_name(number), number, firmware, bus.baudrate, 1.0)]

@@ -81,6 +81,7 @@ class Controller:
         self._tick = 0
         self._clock = TickClock(self.period)
         self._measured = np.full(model.nq, np.nan)
+        self._sent = np.full(len(chain.joints), np.nan)  # what hw sent at the last tick (rad)
         self._extra_measured: dict[str, float] = {}
         self._servos: dict[str, hw.ServoState] = {}
         self._since: dict[tuple[str, str], float] = {}
@@ -268,7 +269,7 @@ class Controller:
                 self._apply(self._commands.get_nowait())
             if not self._estopped:
                 self._advance(self.period)
-                self.chain.write_angles(self._chain_vector())
+                self._sent = self.chain.write_angles(self._chain_vector())
             if self._tick % self.read_every == 0:
                 self._measured = self._to_model(self.chain.read_angles())
             self._read_some_states()
@@ -350,7 +351,7 @@ class Controller:
         for joint, servo in self._servos.items():
             current += [(joint, error) for error in sorted(servo.errors)]
         if not self._estopped:
-            sent = dict(zip(self.chain.joints, self._chain_vector(), strict=True))
+            sent = dict(zip(self.chain.joints, self._sent, strict=True))
             measured = dict(zip(self.model.joint_names, self._measured, strict=True))
             measured |= self._extra_measured
             for joint, angle in measured.items():

@@ -111,7 +111,6 @@ class SimBus:
         self._last_byte = 0.0
         self._flight: deque[tuple[float, bytes]] = deque()
         self._arrived = bytearray()
-        self.traffic = 0  # bytes that went over the wire, both ways
         for servo in servos:
             self.add(servo)
 
@@ -208,7 +207,6 @@ class SimBus:
                     self._inbox.clear()  # the servo's inter-byte timeout
                 self._now += len(data) * byte_time
             self._last_byte = now = self.now()
-            self.traffic += len(data)
             self._inbox += self.faults.mangle(bytes(data))
             while (frame := self._take_frame()) is not None:
                 if not self.faults.lost():
@@ -279,7 +277,6 @@ class SimBus:
         for reply in replies:
             start = t + reply.servo.return_delay + self.faults.jitter()
             t = start + len(reply.frame) * byte_time
-            self.traffic += len(reply.frame)
             if not self.faults.lost():
                 self._flight.append((t, self.faults.mangle(reply.frame)))
 

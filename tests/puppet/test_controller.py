@@ -154,9 +154,8 @@ def test_state_is_immutable_and_subscribers_get_every_tick():
         state.commanded[0] = 1.0
     with pytest.raises(TypeError):
         state.servos["l_knee"] = None
-    assert state.timing.ticks == 5 and state.timing.period == pytest.approx(
-        controller.period, rel=0.5
-    )
+    assert state.timing.ticks == 5
+    assert state.timing.period == pytest.approx(np.mean(np.diff([s.time for s in seen])))
 
 
 def test_priority_and_pins_change_at_the_next_tick():
