@@ -30,6 +30,7 @@ import ik
 import sim
 from hw.scan import BAUDRATES
 from sim.__main__ import parse_ids
+from sim.port import serve_until_signalled
 
 from . import calibrate as calibration
 from .controller import Controller
@@ -234,16 +235,12 @@ def cmd_scan(args: argparse.Namespace) -> int:
 def cmd_sim(args: argparse.Namespace) -> int:
     puppet = load(args.puppet)
     bus = sim_bus(puppet, pose=args.pose)
-    with stop_on_signals() as stop, bus.serve_pty() as path:
-        print(path, flush=True)
-        print(
-            f"{puppet.name}: {len(puppet.servos)} simulated servos at {puppet.bus.baudrate} bps, "
-            f"Protocol {puppet.bus.protocol}; use --port {path}; Ctrl-C stops",
-            file=sys.stderr,
-            flush=True,
-        )
-        while not stop.wait(0.2):
-            pass
+    serve_until_signalled(
+        bus,
+        f"{puppet.name}: {len(puppet.servos)} simulated servos at "
+        f"{puppet.bus.baudrate} bps, Protocol {puppet.bus.protocol}; "
+        "use --port {path}; Ctrl-C stops",
+    )
     return 0
 
 

@@ -9,13 +9,12 @@ Prints the device path on the first line of stdout, so any Dynamixel program
 from __future__ import annotations
 
 import argparse
-import signal
 import sys
-import threading
 
 from .bus import SimBus
 from .control_table import MODELS
 from .errors import SimError
+from .port import serve_until_signalled
 from .servo import SimServo
 
 
@@ -57,19 +56,11 @@ def main(argv: list[str] | None = None) -> int:
     except SimError as error:
         print(f"python -m sim: error: {error}", file=sys.stderr)
         return 2
-    stop = threading.Event()
-    for signum in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(signum, lambda *_: stop.set())
-    with bus.serve_pty() as path:
-        print(path, flush=True)
-        print(
-            f"{len(servos)} x {args.model}, IDs {args.ids}, Protocol {args.protocol}, "
-            f"{args.baud} bps; Ctrl-C stops",
-            file=sys.stderr,
-            flush=True,
-        )
-        while not stop.wait(0.2):
-            pass
+    banner = (
+        f"{len(servos)} x {args.model}, IDs {args.ids}, Protocol {args.protocol}, "
+        f"{args.baud} bps, on {{path}}; Ctrl-C stops"
+    )
+    serve_until_signalled(bus, banner)
     return 0
 
 

@@ -155,17 +155,22 @@ def _sync_targets(params: bytes) -> tuple[int, int, bytes]:
     return _word(params, 0), _word(params, 2), params[4:]
 
 
+def _read_each(targets: list[tuple[int, int, int]], servos: Servos, inst: int) -> list[Reply]:
+    """Sync and bulk read: each listed servo answers in turn with its own status packet."""
+    replies = []
+    for id_, address, length in targets:
+        servo = servos.get(id_)
+        if servo is not None and _answers(servo, inst):
+            refusal, data = servo.read_request(address, length)
+            replies.append(Reply(servo, _status2(servo, refusal, data)))
+    return replies
+
+
 def _sync_read(packet: Packet, servos: Servos, now: float) -> list[Reply]:
     if len(packet.params) < 5:
         return []
     address, length, ids = _sync_targets(packet.params)
-    replies = []
-    for id_ in ids:
-        servo = servos.get(id_)
-        if servo is not None and _answers(servo, SYNC_READ):
-            refusal, data = servo.read_request(address, length)
-            replies.append(Reply(servo, _status2(servo, refusal, data)))
-    return replies
+    return _read_each([(id_, address, length) for id_ in ids], servos, SYNC_READ)
 
 
 def _sync_write(packet: Packet, servos: Servos, now: float) -> list[Reply]:
@@ -190,13 +195,7 @@ def _bulk_targets(params: bytes) -> list[tuple[int, int, int]]:
 
 
 def _bulk_read(packet: Packet, servos: Servos, now: float) -> list[Reply]:
-    replies = []
-    for id_, address, length in _bulk_targets(packet.params):
-        servo = servos.get(id_)
-        if servo is not None and _answers(servo, BULK_READ):
-            refusal, data = servo.read_request(address, length)
-            replies.append(Reply(servo, _status2(servo, refusal, data)))
-    return replies
+    return _read_each(_bulk_targets(packet.params), servos, BULK_READ)
 
 
 def _bulk_write(packet: Packet, servos: Servos, now: float) -> list[Reply]:

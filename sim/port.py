@@ -15,6 +15,8 @@ from __future__ import annotations
 import contextlib
 import os
 import select
+import signal
+import sys
 import termios
 import threading
 import time
@@ -168,3 +170,19 @@ def serve_pty(bus: SimBus) -> Iterator[str]:
         thread.join()
         os.close(master)
         os.close(slave)
+
+
+def serve_until_signalled(bus: SimBus, banner: str) -> None:
+    """Serve `bus` on a pty until SIGINT or SIGTERM (call from the main thread): the
+    path goes to stdout as the first line, `banner` (with {path}) to stderr."""
+    stop = threading.Event()
+    previous = {s: signal.signal(s, lambda *_: stop.set()) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        with serve_pty(bus) as path:
+            print(path, flush=True)
+            print(banner.format(path=path), file=sys.stderr, flush=True)
+            while not stop.wait(0.2):
+                pass
+    finally:
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
