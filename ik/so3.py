@@ -5,7 +5,6 @@ the unit axis u. All functions take and return plain numpy arrays.
 """
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 
 def hat(v: np.ndarray) -> np.ndarray:
@@ -32,8 +31,15 @@ def log(R: np.ndarray) -> np.ndarray:
     if c > -0.99:
         theta = np.arccos(c)
         return w * (theta / np.sin(theta))
-    # Near pi the antisymmetric part vanishes; scipy reads the axis off the diagonal.
-    return Rotation.from_matrix(R).as_rotvec()
+    # Near pi the antisymmetric part vanishes: read the axis off the symmetric part,
+    # (R + R^T) / 2 - c I = (1 - c) u u^T, and take its sign from w = sin(theta) u.
+    S = 0.5 * (R + R.T) - c * np.eye(3)
+    k = int(np.argmax(np.diag(S)))
+    u = S[:, k] / np.sqrt(max(S[k, k], 1e-300))
+    u /= np.linalg.norm(u)
+    if u @ w < 0:
+        u = -u
+    return u * np.arctan2(np.linalg.norm(w), c)
 
 
 _DIAG = np.arange(3)

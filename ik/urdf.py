@@ -15,7 +15,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import yourdfpy
 from lxml import etree
 
 from .errors import ModelError
@@ -62,6 +61,8 @@ def read_urdf(source: str | os.PathLike) -> RobotRecord:
         raise ModelError(f"{where}: the root element is <{root_el.tag}>, not <robot>")
     lines = {el.get("name"): el.sourceline for el in root_el.iterchildren("joint", "link")}
     _check_elements(root_el, where)
+    import yourdfpy  # here, not at the top: it pulls in trimesh, half a second of start-up
+
     logger = logging.getLogger("yourdfpy")
     level = logger.level
     logger.setLevel(logging.CRITICAL)  # its warnings are about meshes we never load
