@@ -22,6 +22,7 @@ from collections.abc import Iterator
 from pathlib import Path
 
 from rich.console import Console
+from rich.live import Live
 from rich.progress import Progress
 from rich.table import Table
 
@@ -281,9 +282,14 @@ def pose_table(puppet: Puppet, chain: hw.ServoChain) -> Table:
 def cmd_pose(args: argparse.Namespace) -> int:
     puppet = load(args.puppet)
     with _looking_chain(puppet, args.port) as chain, stop_on_signals() as stop:
-        out.print(pose_table(puppet, chain))
-        while args.watch and not stop.wait(args.interval):
+        if not (args.watch and out.is_terminal):
             out.print(pose_table(puppet, chain))
+            while args.watch and not stop.wait(args.interval):  # a pipe gets every reading
+                out.print(pose_table(puppet, chain))
+            return 0
+        with Live(pose_table(puppet, chain), console=out, auto_refresh=False) as live:
+            while not stop.wait(args.interval):  # a terminal sees one table, updated in place
+                live.update(pose_table(puppet, chain), refresh=True)
     return 0
 
 
