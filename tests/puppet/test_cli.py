@@ -163,3 +163,20 @@ def test_calibration_records_offsets_and_swept_ranges(tmp_path):
     assert math.isclose(written.servo("l_knee").ticks_offset, 2048)
     with pytest.raises(puppet.DescriptionError, match="exists"):
         calibrate.write(data, description, tmp_path / "cal.toml")
+
+
+def test_pose_watch_repeats_until_sigint():
+    watcher = subprocess.Popen(
+        [*PUPPET, "pose", "arm7", "--port", "sim", "--watch", "--interval", "0.05"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    titles = 0
+    while titles < 2:  # two readings printed: it is repeating
+        line = watcher.stdout.readline()
+        assert line, watcher.stderr.read()
+        titles += "arm7 on sim" in line
+    watcher.send_signal(signal.SIGINT)
+    watcher.communicate(timeout=20)
+    assert watcher.returncode == 0
