@@ -36,6 +36,8 @@ class Controller:
 
     home_speed: rad/s of a home() move; stall_angle (rad) and stall_time (s): a servo
     that stays further than stall_angle from its command for stall_time is "stalled".
+    bus_grace (s): how long the threaded loop rides out failing bus transactions (a
+    "bus" fault meanwhile) before it stops, torque-off, with the error in `.error`.
     solver_options: ik.SolverOptions fields.
     """
 
@@ -52,6 +54,7 @@ class Controller:
         home_speed: float = 0.5,
         stall_angle: float = 0.15,
         stall_time: float = 0.5,
+        bus_grace: float = 0.5,
         solver_options: dict | None = None,
     ) -> None:
         if rate_hz <= 0 or read_every < 1 or state_every < 1 or steps_per_tick < 1:
@@ -61,6 +64,7 @@ class Controller:
         self.period = 1.0 / rate_hz
         self.read_every, self.state_every, self.steps = read_every, state_every, steps_per_tick
         self.home_speed, self.stall_angle, self.stall_time = home_speed, stall_angle, stall_time
+        self.bus_grace = bus_grace
         self.solver = ik.PinDragSolver(model, **(solver_options or {}))
         self.solver.reference = puppet.reference
         for link in puppet.default_pins:
@@ -88,6 +92,7 @@ class Controller:
         self._thread: threading.Thread | None = None
         self._stop = threading.Event()
         self.error: BaseException | None = None
+        self._bus_error: Fault | None = None
         self._state = State(clock(), 0, frozen(self._q), frozen(self._measured))
 
     # ---- commands (any thread) --------------------------------------------------------
@@ -223,9 +228,20 @@ class Controller:
 
     def _run(self) -> None:
         deadline = self.clock()
+        failing_since = None
         try:
             while not self._stop.is_set():
-                self.tick()
+                try:
+                    self.tick()
+                    failing_since = self._bus_error = None
+                except hw.BusError as error:  # one bad transaction must not drop the puppet
+                    now = self.clock()
+                    if failing_since is None:
+                        failing_since = now
+                        log.warning("tick failed: %s", error)
+                    self._bus_error = Fault("bus", f"error: {error}", failing_since)
+                    if now - failing_since > self.bus_grace:
+                        raise
                 deadline += self.period
                 late = self.clock() - deadline
                 if late > 0:
@@ -367,6 +383,8 @@ class Controller:
                     faults.append(Fault(joint, "stalled", start))
             else:
                 faults.append(Fault(joint, what, self.chain.missing.get(joint, start)))
+        if self._bus_error is not None:
+            faults.append(self._bus_error)
         return tuple(faults)
 
     def _snapshot(self, now: float) -> State:

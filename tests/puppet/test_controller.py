@@ -218,3 +218,24 @@ def test_stop_then_tick_starts_again_from_the_measured_pose():
     assert state.torque and all(s.control_table["torque_enable"].value == 1 for s in bus.servos)
     i = controller.model.joint_index("l_elbow")
     assert state.commanded[i] == pytest.approx(state.measured[i], abs=0.01)
+
+
+def test_a_bus_that_goes_away_stops_the_loop_torque_off_after_the_grace():
+    import hw
+
+    description = puppet.load("arm7")
+    serving = puppet.sim_bus(description).serve_pty()
+    path = serving.__enter__()
+    chain, _ = puppet.open_chain(description, path)
+    controller = puppet.Controller(description, chain, bus_grace=0.2)
+    controller.start()
+    deadline = time.monotonic() + 10
+    while controller.state.tick < 10:
+        assert time.monotonic() < deadline
+        time.sleep(0.01)
+    serving.__exit__(None, None, None)  # the adapter is pulled out
+    while controller.running:
+        assert time.monotonic() < deadline, "the loop did not give up on a dead port"
+        time.sleep(0.01)
+    assert isinstance(controller.error, hw.BusError) and path in str(controller.error)
+    chain.close()
