@@ -193,20 +193,66 @@ class Bus:
         """The model number of the servo at `id`, or None if nobody answers."""
         for _ in range(attempts):
             with self._transaction():
-                number, result, _ = self.handler.ping(self._port(), id)
-            if result == dxl.COMM_SUCCESS:
+                number = self._ping_once(id)
+            if number is not None:
                 return number
         return None
+
+    def _ping_once(self, id: int) -> int | None:
+        """The SDK's ping reads the model number out of any status packet, even a
+        CRC-error one without parameters; this one checks the length first."""
+        if self.protocol == 2.0:
+            packet = [0xFF, 0xFF, 0xFD, 0, id, 3, 0, dxl.INST_PING, 0, 0]
+            status, result, _ = self.handler.txRxPacket(self._port(), packet)
+            if result != dxl.COMM_SUCCESS or (status[5] | status[6] << 8) != 7:
+                return None
+            return status[9] | status[10] << 8
+        packet = [0xFF, 0xFF, id, 2, dxl.INST_PING, 0]
+        _, result, _ = self.handler.txRxPacket(self._port(), packet)
+        if result != dxl.COMM_SUCCESS:
+            return None
+        model = self._read_once(id, 0, 2)  # Protocol 1.0 ping carries no model number
+        return None if model is None else model.value()
 
     def read(self, id: int, address: int, size: int, attempts: int = 1) -> Status | None:
         """One read instruction (tried up to `attempts` times); None if the servo did not
         answer with `size` bytes."""
         for _ in range(attempts):
             with self._transaction():
-                data, result, error = self.handler.readTxRx(self._port(), id, address, size)
-            if result == dxl.COMM_SUCCESS and len(data) == size:
-                return Status(error, bytes(data))
+                status = self._read_once(id, address, size)
+            if status is not None:
+                return status
         return None
+
+    def _read_once(self, id: int, address: int, size: int) -> Status | None:
+        """One read, checking that the status packet really carries `size` bytes: the
+        SDK's readTxRx slices a CRC-error status (which has no data) into its CRC."""
+        if self.protocol == 2.0:
+            packet = [
+                0xFF,
+                0xFF,
+                0xFD,
+                0,
+                id,
+                7,
+                0,
+                dxl.INST_READ,
+                address & 0xFF,
+                address >> 8,
+                size & 0xFF,
+                size >> 8,
+                0,
+                0,
+            ]
+            status, result, _ = self.handler.txRxPacket(self._port(), packet)
+            if result != dxl.COMM_SUCCESS or (status[5] | status[6] << 8) != size + 4:
+                return None
+            return Status(status[8], bytes(status[9 : 9 + size]))
+        packet = [0xFF, 0xFF, id, 4, dxl.INST_READ, address, size, 0]
+        status, result, _ = self.handler.txRxPacket(self._port(), packet)
+        if result != dxl.COMM_SUCCESS or status[3] != size + 2:
+            return None
+        return Status(status[4], bytes(status[5 : 5 + size]))
 
     def write(
         self, id: int, address: int, size: int, value: int, attempts: int = 1

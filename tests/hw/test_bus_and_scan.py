@@ -107,3 +107,22 @@ def test_a_port_that_goes_away_mid_run_is_a_bus_error():
             chain.write_angles([0.0])
             chain.read_angles()
     chain.close()  # still safe
+
+
+@pytest.mark.parametrize("protocol", [2.0, 1.0])
+def test_corrupted_traffic_never_yields_a_wrong_value(protocol):
+    """A corrupted request earns a CRC-error status with no data; the SDK's readTxRx and
+    ping would read its CRC bytes as the value. hw must answer None, or the truth."""
+    model = "XL330-M288" if protocol == 2.0 else "AX-12A"
+    servo = sim.SimServo(3, model, return_delay_time=123)
+    bus = sim.SimBus([servo], protocol=protocol, faults=sim.Faults(corrupt=0.3, seed=5))
+    port = hw.Bus(bus.port_handler(), protocol=protocol)
+    port.open()
+    address = 9 if protocol == 2.0 else 5  # Return Delay Time
+    number = 1200 if protocol == 2.0 else 12
+    answers = {"read": set(), "ping": set()}
+    for _ in range(300):
+        status = port.read(3, address, 1)
+        answers["read"].add(None if status is None else status.value())
+        answers["ping"].add(port.ping(3))
+    assert answers == {"read": {None, 123}, "ping": {None, number}}

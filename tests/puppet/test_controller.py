@@ -239,3 +239,34 @@ def test_a_bus_that_goes_away_stops_the_loop_torque_off_after_the_grace():
         time.sleep(0.01)
     assert isinstance(controller.error, hw.BusError) and path in str(controller.error)
     chain.close()
+
+
+def test_the_whole_stack_under_bus_faults_keeps_every_goal_within_limits():
+    import sim
+
+    description = puppet.load("marionette")
+    bus = sim.SimBus(
+        puppet.wiring.sim_servos(description),
+        faults=sim.Faults(loss=0.02, corrupt=0.02, delay_jitter=0.0002, seed=7),
+    )
+    chain, _ = puppet.open_chain(description, "sim", bus=bus, clock=bus.now)
+    controller = puppet.Controller(description, chain, clock=bus.now)
+    hand = description.model.link_pose(controller.tick().commanded, "l_hand")[:3, 3]
+    state = run(
+        controller,
+        bus,
+        1500,
+        lambda k: controller.drag(
+            "l_hand", hand + 0.03 * np.array([0, math.sin(k / 60), 1 - math.cos(k / 60)])
+        ),
+    )
+    assert state.tick == 1500 and controller.error is None
+    for spec in chain.specs:
+        low, high = spec.tick_limits
+        received = bus.servo(spec.id).received
+        goals = np.array([goal for _, goal in received])
+        times = np.array([t for t, _ in received])
+        assert low <= goals.min() and goals.max() <= high
+        steps = np.abs(np.diff(goals)) * spec.servo.rad_per_tick
+        assert np.all(steps <= spec.speed_limit * np.diff(times) + spec.servo.rad_per_tick)
+    assert len(chain.missing) <= 1  # lost packets do not leave servos marked missing
