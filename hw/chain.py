@@ -148,8 +148,14 @@ class ServoChain:
             log.info("%s: wrote %s", who(spec), ", ".join(changed))
         self._observe(spec)
         arm_watchdog(self.bus, spec, self.watchdog)
-        if self._torque[spec.joint]:
-            write_item(self.bus, spec, "torque_enable", 1)
+        if not self._torque[spec.joint]:
+            return
+        if spec.servo.protocol == 2.0 and read_item(self.bus, spec, "hardware_error_status"):
+            # A shut-down servo refuses torque until rebooted: it is back, but in error
+            # (read_state names the flags), not missing.
+            log.warning("%s is in a hardware error: torque stays off until reboot()", who(spec))
+            return
+        write_item(self.bus, spec, "torque_enable", 1)
 
     def _observe(self, spec: ServoSpec) -> None:
         """Read what the chain needs to know of a servo: load scale, position."""
@@ -344,15 +350,29 @@ class ServoChain:
             return [spec.joint for spec in chosen]
 
     def _reboot_one(self, spec: ServoSpec) -> None:
-        if self.bus.reboot(spec.id) is None:
-            raise BusError(f"{who(spec)} on {self.bus} does not answer the reboot")
+        """Reboot until the hardware error is gone (a lost status packet does not tell
+        whether the reboot happened: the error register does), then set it up again."""
+        for _ in range(ATTEMPTS):
+            self.bus.reboot(spec.id)
+            self._wait_for(spec)
+            if not read_item(self.bus, spec, "hardware_error_status"):
+                break
+        else:
+            raise ServoError(
+                f"{who(spec)} still reports a hardware error after {ATTEMPTS} reboots",
+                id=spec.id,
+                joint=spec.joint,
+            )
+        self._setup(spec)
+        self._missing.pop(spec.joint, None)
+
+    def _wait_for(self, spec: ServoSpec) -> None:
+        """Ping until the servo answers again (it does not while it boots)."""
         deadline = self.clock() + BOOT_WAIT_S
         while self.bus.ping(spec.id) is None:
             if self.clock() > deadline:
                 raise BusError(f"{who(spec)} did not come back within {BOOT_WAIT_S} s of a reboot")
             time.sleep(0.005)
-        self._setup(spec)
-        self._missing.pop(spec.joint, None)
 
     def _reenable(self, spec: ServoSpec) -> None:
         """Protocol 1.0: torque on again; if the servo still reports the error, say so."""

@@ -359,3 +359,25 @@ def test_connect_without_configure_only_looks():
         chain.write_angles([0.1])
     chain.torque(False)  # allowed: it only makes things safer
     assert not bus.servo(1).received
+
+
+def test_a_servo_that_answers_again_in_error_rejoins_and_reboot_recovers_it():
+    bus, chain = sim_chain([XL, XL, XL])
+    chain.torque(True)
+    bus.servo(2).inject("overload", duration=0.05)  # latched: torque off until a reboot
+    bus.servo(2).inject("silent", duration=5.0)
+    for _ in range(10):
+        chain.write_angles([0.1, 0.1, 0.1])
+        bus.advance(0.01)
+        chain.read_angles()
+    assert "j2" in chain.missing
+    bus.advance(5.0)
+    for _ in range(10):
+        chain.write_angles([0.1, 0.1, 0.1])
+        bus.advance(0.01)
+        chain.read_angles()
+    assert not chain.missing  # back, though in error: not "missing"
+    assert chain.read_state()["j2"].errors == {"overload"}
+    assert chain.reboot() == ["j2"]
+    assert bus.servo(2).control_table["torque_enable"].value == 1
+    assert not chain.read_state()["j2"].errors
