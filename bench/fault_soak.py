@@ -6,9 +6,10 @@ Per seed (virtual clock, deterministic): a circling drag of l_hand with both fee
 pinned, seeded packet loss, corruption and reply jitter, servos unplugged and
 plugged back at random, overloads injected, reboot() called now and then. Then
 every servo is plugged in again and the bus is clean for 3 s. It prints, per
-seed, the goals that broke a joint limit or the speed limit, the servos still
-missing, and the faults left (the overloads nobody rebooted), and exits 1 if any
-goal broke a limit or any servo is still missing.
+seed, the goals the servos received outside a joint limit, how often a horn
+moved faster than its joint's speed limit (sampled every tick), the servos still
+missing, and the faults left (the overloads nobody rebooted); it exits 1 if any
+of the first three is not zero.
 """
 
 from __future__ import annotations
@@ -27,18 +28,41 @@ import sim
 from sim.__main__ import parse_ids
 
 
-def broken_goals(chain: hw.ServoChain, bus: sim.SimBus) -> int:
-    """Goals the servos received outside the tick limits or faster than the limit."""
+def goals_out_of_limits(chain: hw.ServoChain, bus: sim.SimBus) -> int:
+    """Goals the servos received outside their joint's tick limits."""
     broken = 0
     for spec in chain.specs:
         low, high = spec.tick_limits
-        received = bus.servo(spec.id).received
-        goals = np.array([goal for _, goal in received])
-        times = np.array([t for t, _ in received])
+        goals = np.array([goal for _, goal in bus.servo(spec.id).received])
         broken += int(np.sum((goals < low) | (goals > high)))
-        steps = np.abs(np.diff(goals)) * spec.servo.rad_per_tick
-        broken += int(np.sum(steps > spec.speed_limit * np.diff(times) + spec.servo.rad_per_tick))
     return broken
+
+
+class HornWatch:
+    """Each servo's present position after every tick, and how often a horn moved
+    faster than its joint's speed limit. (Goal to goal is the wrong yardstick: after a
+    servo rejoins or is rebooted, the next goal jumps back to where it already is.)"""
+
+    def __init__(self, chain: hw.ServoChain, bus: sim.SimBus) -> None:
+        self.chain, self.bus = chain, bus
+        self.last: dict[int, tuple[float, int]] = {}
+        self.too_fast = 0
+
+    def sample(self) -> None:
+        now = self.bus.now()
+        plugged = {servo.id: servo for servo in self.bus.servos}
+        for spec in self.chain.specs:
+            servo = plugged.get(spec.id)
+            if servo is None:
+                self.last.pop(spec.id, None)
+                continue
+            ticks = servo.control_table["present_position"].value
+            if spec.id in self.last:
+                then, before = self.last[spec.id]
+                moved = abs(ticks - before) * spec.servo.rad_per_tick
+                if moved > spec.speed_limit * (now - then) * 1.02 + spec.servo.rad_per_tick:
+                    self.too_fast += 1
+            self.last[spec.id] = (now, ticks)
 
 
 def soak(seed: int, ticks: int, loss: float, corrupt: float) -> int:
@@ -50,6 +74,7 @@ def soak(seed: int, ticks: int, loss: float, corrupt: float) -> int:
     rng = random.Random(seed)
     hand = description.model.link_pose(controller.tick().commanded, "l_hand")[:3, 3]
     unplugged: dict[int, sim.SimServo] = {}
+    watch = HornWatch(chain, bus)
     for k in range(ticks):
         phase = k / 60
         controller.drag("l_hand", hand + 0.03 * np.array([0, math.sin(phase), 1 - math.cos(phase)]))
@@ -68,18 +93,21 @@ def soak(seed: int, ticks: int, loss: float, corrupt: float) -> int:
                 print(f"  reboot: {error}")
         controller.tick()
         bus.advance(controller.period)
+        watch.sample()
     for servo in unplugged.values():
         bus.add(servo)
     bus.faults = sim.Faults()  # a clean bus again: everything must come back
     for _ in range(300):
         state = controller.tick()
         bus.advance(controller.period)
-    broken = broken_goals(chain, bus)
+        watch.sample()
+    broken = goals_out_of_limits(chain, bus)
     faults_left = sorted({(f.joint, f.what) for f in state.faults})
     print(
-        f"seed {seed}: broken goals {broken}, missing {sorted(chain.missing)}, faults {faults_left}"
+        f"seed {seed}: goals out of limits {broken}, horns too fast {watch.too_fast}, "
+        f"missing {sorted(chain.missing)}, faults {faults_left}"
     )
-    return broken + len(chain.missing)
+    return broken + watch.too_fast + len(chain.missing)
 
 
 def main() -> int:
@@ -93,8 +121,7 @@ def main() -> int:
     seeds = parse_ids(args.seeds)
     bad = sum(soak(seed, args.ticks, args.loss, args.corrupt) for seed in seeds)
     print(
-        f"{len(seeds)} seeds x {args.ticks} ticks: {bad} goals broke a limit or servos "
-        "stayed missing"
+        f"{len(seeds)} seeds x {args.ticks} ticks: {bad} limits broken or servos missing"
     )
     return 1 if bad else 0
 
