@@ -120,9 +120,7 @@ def main() -> int:
     logging.basicConfig(level=logging.ERROR)
     seeds = parse_ids(args.seeds)
     bad = sum(soak(seed, args.ticks, args.loss, args.corrupt) for seed in seeds)
-    print(
-        f"{len(seeds)} seeds x {args.ticks} ticks: {bad} limits broken or servos missing"
-    )
+    print(f"{len(seeds)} seeds x {args.ticks} ticks: {bad} limits broken or servos missing")
     return 1 if bad else 0
 
 
