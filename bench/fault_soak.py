@@ -1,9 +1,10 @@
 """The whole stack under faults: the marionette's controller on a lossy simulated bus.
 
     python bench/fault_soak.py [--seeds 0-9] [--ticks 3000] [--loss 0.03] [--corrupt 0.03]
+                               [--puppet marionette|arm7]
 
-Per seed (virtual clock, deterministic): a circling drag of l_hand with both feet
-pinned, seeded packet loss, corruption and reply jitter, servos unplugged and
+Per seed (virtual clock, deterministic): a circling drag of l_hand (arm7: tool)
+with the default pins, seeded packet loss, corruption and reply jitter, servos unplugged and
 plugged back at random, overloads injected, reboot() called now and then. Then
 every servo is plugged in again and the bus is clean for 3 s. It prints, per
 seed, the goals the servos received outside a joint limit, how often a horn
@@ -65,19 +66,20 @@ class HornWatch:
             self.last[spec.id] = (now, ticks)
 
 
-def soak(seed: int, ticks: int, loss: float, corrupt: float) -> int:
-    description = puppet.load("marionette")
+def soak(seed: int, ticks: int, loss: float, corrupt: float, name: str = "marionette") -> int:
+    description = puppet.load(name)
     faults = sim.Faults(loss=loss, corrupt=corrupt, delay_jitter=0.001, seed=seed)
     bus = sim.SimBus(puppet.wiring.sim_servos(description), faults=faults)
     chain, _ = puppet.open_chain(description, "sim", bus=bus, clock=bus.now)
     controller = puppet.Controller(description, chain, clock=bus.now)
     rng = random.Random(seed)
-    hand = description.model.link_pose(controller.tick().commanded, "l_hand")[:3, 3]
+    link = "l_hand" if "l_hand" in description.model.link_names else "tool"
+    hand = description.model.link_pose(controller.tick().commanded, link)[:3, 3]
     unplugged: dict[int, sim.SimServo] = {}
     watch = HornWatch(chain, bus)
     for k in range(ticks):
         phase = k / 60
-        controller.drag("l_hand", hand + 0.03 * np.array([0, math.sin(phase), 1 - math.cos(phase)]))
+        controller.drag(link, hand + 0.03 * np.array([0, math.sin(phase), 1 - math.cos(phase)]))
         if rng.random() < 0.005:
             id_ = rng.randint(1, len(description.servos))
             if id_ in unplugged:
@@ -116,10 +118,11 @@ def main() -> int:
     parser.add_argument("--ticks", type=int, default=3000)
     parser.add_argument("--loss", type=float, default=0.03)
     parser.add_argument("--corrupt", type=float, default=0.03)
+    parser.add_argument("--puppet", default="marionette", help="marionette or arm7")
     args = parser.parse_args()
     logging.basicConfig(level=logging.ERROR)
     seeds = parse_ids(args.seeds)
-    bad = sum(soak(seed, args.ticks, args.loss, args.corrupt) for seed in seeds)
+    bad = sum(soak(seed, args.ticks, args.loss, args.corrupt, args.puppet) for seed in seeds)
     print(f"{len(seeds)} seeds x {args.ticks} ticks: {bad} limits broken or servos missing")
     return 1 if bad else 0
 
