@@ -64,7 +64,12 @@ class Home:
 
 @dataclass(frozen=True)
 class Resume:
-    """After an emergency stop: start from the measured pose, torque on again."""
+    """After an emergency stop: start from the measured pose, torque on again.
+
+    `estop` is the count of emergency stops when the resume was asked for: an
+    emergency stop that comes after it (before the next tick) cancels it."""
+
+    estop: int | None = None
 
 
 Command = Drag | Release | Pin | Unpin | SetJoint | SetPriority | Home | Resume

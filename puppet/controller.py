@@ -78,6 +78,7 @@ class Controller:
         self._jog: dict[str, float] = {}
         self._homing = False
         self._estopped = False
+        self._estops = 0
         self._started = False
         self._commands: queue.SimpleQueue[cmd.Command] = queue.SimpleQueue()
         self._subscribers: list[Subscriber] = []
@@ -128,11 +129,12 @@ class Controller:
         self.post(cmd.Home())
 
     def resume(self) -> None:
-        self.post(cmd.Resume())
+        self.post(cmd.Resume(self._estops))
 
     def estop(self) -> None:
         """Torque off now, from the calling thread; no motion until resume()."""
         self._estopped = True
+        self._estops += 1  # cancels a resume still waiting for its tick
         with self.chain.bus.lock:
             if self._started:
                 self.chain.torque(False)
@@ -182,7 +184,8 @@ class Controller:
                 self._jog.clear()
                 self._homing = True
             case cmd.Resume():
-                self._resume()
+                if command.estop is None or command.estop == self._estops:
+                    self._resume()
 
     # ---- the loop -----------------------------------------------------------------------
 

@@ -270,3 +270,15 @@ def test_the_whole_stack_under_bus_faults_keeps_every_goal_within_limits():
         steps = np.abs(np.diff(goals)) * spec.servo.rad_per_tick
         assert np.all(steps <= spec.speed_limit * np.diff(times) + spec.servo.rad_per_tick)
     assert len(chain.missing) <= 1  # lost packets do not leave servos marked missing
+
+
+def test_an_estop_after_a_resume_request_wins():
+    controller, bus = virtual_controller()
+    run(controller, bus, 2)
+    controller.estop()
+    controller.resume()
+    controller.estop()  # pressed again before the resume reached a tick
+    state = run(controller, bus, 3)
+    assert state.estopped and all(s.control_table["torque_enable"].value == 0 for s in bus.servos)
+    controller.resume()
+    assert not run(controller, bus, 2).estopped
