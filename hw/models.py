@@ -172,63 +172,33 @@ def _p1_items(mx: bool) -> dict[str, Item]:
     return items
 
 
+def _x_model(
+    name: str, number: int, no_load_rpm: float, current: bool, velocity_limit_max: int
+) -> ServoModel:
+    """An X-series model: 4096 ticks a turn, Protocol 2.0, extended position mode."""
+    return ServoModel(
+        name,
+        number,
+        2.0,
+        4096,
+        (0, 4095),
+        no_load_rpm,
+        0.229,
+        "present_current" if current else "present_load",
+        _x_items(current),
+        64,
+        extended_position=True,
+        velocity_limit_max=velocity_limit_max,
+    )
+
+
 MODELS: dict[str, ServoModel] = {
     model.name: model
     for model in (
-        ServoModel(
-            "XL330-M288",
-            1200,
-            2.0,
-            4096,
-            (0, 4095),
-            103.0,
-            0.229,
-            "present_current",
-            _x_items(True),
-            64,
-            extended_position=True,
-            velocity_limit_max=2047,
-        ),
-        ServoModel(
-            "XC330-M288",
-            1240,
-            2.0,
-            4096,
-            (0, 4095),
-            81.0,
-            0.229,
-            "present_current",
-            _x_items(True),
-            64,
-            extended_position=True,
-            velocity_limit_max=2047,
-        ),
-        ServoModel(
-            "XL430-W250",
-            1060,
-            2.0,
-            4096,
-            (0, 4095),
-            57.0,
-            0.229,
-            "present_load",
-            _x_items(False),
-            64,
-            extended_position=True,
-        ),
-        ServoModel(
-            "XM430-W350",
-            1020,
-            2.0,
-            4096,
-            (0, 4095),
-            46.0,
-            0.229,
-            "present_current",
-            _x_items(True),
-            64,
-            extended_position=True,
-        ),
+        _x_model("XL330-M288", 1200, 103.0, current=True, velocity_limit_max=2047),
+        _x_model("XC330-M288", 1240, 81.0, current=True, velocity_limit_max=2047),
+        _x_model("XL430-W250", 1060, 57.0, current=False, velocity_limit_max=1023),
+        _x_model("XM430-W350", 1020, 46.0, current=True, velocity_limit_max=1023),
         ServoModel(
             "AX-12A",
             12,
