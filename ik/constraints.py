@@ -164,6 +164,34 @@ class LinkTaskSet:
         return LinkRows(J[self.held], v[self.held], self.counts, errors)
 
 
+@dataclass(frozen=True)
+class JointTargets:
+    """Joints driven to target angles: qdot_i = clip((target_i - q_i) / dt, +-rate_i).
+
+    The rows are selection rows of the identity like the posture's, but they are
+    a task: the solver stacks them with the drag, so the priority mode decides
+    whether a jogged joint or a pin wins when they conflict. Dead-beat (the whole
+    error in one step) once within rate_i dt of the target.
+    index: coordinates; target: rad (or m); rate: rad/s (or m/s), > 0.
+    """
+
+    index: np.ndarray
+    target: np.ndarray
+    rate: np.ndarray
+    weight: float = 1.0
+
+    def rows(self, q: np.ndarray, dt: float) -> Rows:
+        v = np.clip((self.target - q[self.index]) / dt, -self.rate, self.rate)
+        J = np.zeros((len(self.index), len(q)))
+        J[np.arange(len(self.index)), self.index] = 1.0
+        w = np.sqrt(self.weight)
+        return Rows(J * w, v * w)
+
+    def errors(self, q: np.ndarray) -> np.ndarray:
+        """|target - q| per joint (rad or m)."""
+        return np.abs(self.target - q[self.index])
+
+
 @dataclass
 class Posture:
     """Joints pulled toward the reference posture: qdot_D = K_D (q_ref - q).

@@ -4,71 +4,67 @@ SR inverse (Nakamura & Hanafusa): A* = A^T (A A^T + k I)^-1, which minimises
 |A x - b|^2 + k |x|^2, so near a singularity it trades a little error for a
 bounded solution instead of exploding.
 
-Damping schedule: with sigma the smallest singular value of the (scaled,
-dimensionless) task Jacobian, k = floor + k0 (1 - sigma / w0)^2 when
-sigma < w0, else k = floor. The largest gain sigma / (sigma^2 + k) therefore
-stays below 1 / (2 sqrt(k0)) at a singularity.
+Damping schedule: with sigma a singular value of the (scaled, dimensionless)
+task Jacobian, k(sigma) = floor + k0 (1 - sigma / w0)^2 when sigma < w0, else
+k = floor. The largest gain sigma / (sigma^2 + k) therefore stays below
+1 / (2 sqrt(k0)) at a singularity.
+
+Level 1 is damped *per direction*: A A^T = U diag(sigma^2) U^T is inverted as
+U diag(1 / (sigma_i^2 + k(sigma_i))) U^T, so only the weak directions (those
+with sigma_i < w0) are damped, and its null-space projector W = I - A^T (A A^T
++ floor I)^-1 A carries the floor alone. A damped projector leaks: level 2 then
+moves level 1's links along every damped direction. Damping every direction
+by the weakest one's k (the classic SR inverse, in x1 and W alike) let the
+pinned feet of the marionette slip 43 mm in `pins_first`, and damping the weak
+directions of W still let a 90-DOF tree's feet slip 19 mm; with the floor alone
+a direction leaks only where sigma is below about sqrt(floor), where the link
+barely moves with it.
+Level 2 keeps one k for the block (its solution is not projected further).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.linalg import lapack
 
 
-@dataclass
+@dataclass(frozen=True)
 class Damping:
-    """Damping schedule of one level: k0 (peak), w0 (threshold on sigma), floor.
-
-    Keeps the last smallest-eigenvector estimate, so that a few steps of
-    inverse iteration per control step track it as the pose changes.
-    """
+    """Damping schedule of one level: k0 (peak), w0 (threshold on sigma), floor."""
 
     k0: float = 0.05
     w0: float = 0.1
     floor: float = 1e-6
-    iterations: int = 2
-    _x: np.ndarray | None = field(default=None, init=False, repr=False)
+
+    def of(self, sigma: np.ndarray) -> np.ndarray:
+        """k for each singular value sigma (dimensionless)."""
+        weak = np.clip(1.0 - sigma / self.w0, 0.0, None)
+        return self.floor + self.k0 * weak * weak
 
     def __call__(self, gram: np.ndarray) -> tuple[float, float]:
-        """(k, sigma) for the Gram matrix A A^T of a task block."""
-        m = gram.shape[0]
-        if m == 0:
+        """(k, sigma) for the Gram matrix A A^T of a block: sigma its smallest singular
+        value, k the schedule's damping there (one k for the whole block)."""
+        if gram.shape[0] == 0:
             return self.floor, np.inf
-        if self._x is None or len(self._x) != m:
-            self._x = np.resize(_START, m)
-        lam, self._x = smallest_eigenvalue(gram, self._x, self.iterations)
+        lam = lapack.dsyevd(gram, compute_v=0)[0][0]
         sigma = float(np.sqrt(max(lam, 0.0)))
-        if sigma >= self.w0:
-            return self.floor, sigma
-        return self.floor + self.k0 * (1.0 - sigma / self.w0) ** 2, sigma
+        return float(self.of(np.array(sigma))), sigma
 
-
-_START = np.random.default_rng(7).uniform(0.5, 1.5, 64) * np.resize([1.0, -1.0, 1.0], 64)
-
-
-def smallest_eigenvalue(G: np.ndarray, x: np.ndarray, iterations: int = 2):
-    """(smallest eigenvalue, its eigenvector estimate) of symmetric PSD G.
-
-    Small blocks: LAPACK directly. Larger ones: inverse iteration on a
-    Cholesky factor from x (the caller's last estimate). It converges fastest
-    exactly when it matters (one eigenvalue far below the rest), and the
-    Rayleigh quotient never undershoots, so damping is never over-estimated.
-    """
-    m = G.shape[0]
-    if m <= 6:
-        return float(lapack.dsyevd(G, compute_v=0)[0][0]), x
-    H = G.copy()
-    H.ravel()[:: m + 1] += 1e-12 * (H.ravel()[:: m + 1].sum() + 1.0)
-    c, info = lapack.dpotrf(H, lower=0, clean=0, overwrite_a=1)
-    if info != 0:
-        return 0.0, np.resize(_START, m)
-    for _ in range(iterations):
-        x = lapack.dpotrs(c, x, lower=0)[0]
-        x /= np.sqrt(x @ x)
-    return float(x @ G @ x), x
+    def inverses(self, gram: np.ndarray) -> tuple[np.ndarray, np.ndarray, float, float]:
+        """(task inverse, null-space inverse, largest k, smallest sigma) of a Gram
+        matrix A A^T = U diag(sigma^2) U^T: the task inverse damps each direction by
+        its own k(sigma_i), the null-space one by the floor alone."""
+        lam, U, info = lapack.dsyevd(gram, compute_v=1)
+        if info != 0 or not np.all(np.isfinite(lam)):
+            raise np.linalg.LinAlgError("eigendecomposition of a task block failed")
+        lam = np.maximum(lam, 0.0)
+        sigma = np.sqrt(lam)
+        k = self.of(sigma)
+        task = (U / (lam + k)) @ U.T
+        null = (U / (lam + self.floor)) @ U.T
+        return task, null, float(k.max()), float(sigma[0])
 
 
 def spd_solve(A: np.ndarray, B: np.ndarray) -> np.ndarray:
@@ -101,8 +97,9 @@ def prioritized_solve(
 ) -> LevelSolution:
     """Two-level solve of Yamane & Nakamura, damped at both levels.
 
-        qdot = x1 + W y,   x1 = J1* v1,   W = I - J1* J1,
+        qdot = x1 + W y,   x1 = J1* v1,   W = I - J1^T (J1 J1^T + floor I)^-1 J1,
 
+    J1* damped per direction (see the module docstring),
     and y minimises, with S = J2 W and delta = v2 - J2 x1,
 
         |S y - delta|^2 + sum_i d_i ((W y)_i - (r_i - x1_i))^2 + k2 |y|^2,
@@ -116,12 +113,9 @@ def prioritized_solve(
     """
     n = J1.shape[1]
     if J1.shape[0]:
-        G = J1 @ J1.T
-        k1, s1 = damping1(G)
-        G.ravel()[:: G.shape[0] + 1] += k1
-        X = spd_solve(G, np.concatenate((v1[:, None], J1), axis=1))
-        x1 = J1.T @ X[:, 0]
-        W = -(J1.T @ X[:, 1:])
+        task, null, k1, s1 = damping1.inverses(J1 @ J1.T)
+        x1 = J1.T @ (task @ v1)
+        W = -(J1.T @ (null @ J1))
         W.ravel()[:: n + 1] += 1.0
     else:
         k1, s1, x1, W = damping1.floor, np.inf, np.zeros(n), None

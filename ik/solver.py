@@ -1,8 +1,11 @@
 """PinDragSolver: Yamane & Nakamura's pin-and-drag IK, one control step at a time.
 
-Each step (see ../shared/notes/pin-drag-ik.md):
+Each step (K. Yamane and Y. Nakamura, "Natural Motion Animation through
+Constraining and Deconstraining at Will", IEEE TVCG 2003, with damping at
+both levels):
 
-    level 1   the dragged link (drag_first) or the pins (pins_first)
+    level 1   the dragged link and the joint targets (drag_first), or the pins
+              (pins_first)
     level 2   the other of the two, the reference posture (only while something
               is dragged) and the joint-limit rows
     qdot      = J1* v1 + W S* (v2 - J2 J1* v1)           (ik.linalg)
@@ -15,6 +18,20 @@ Each step (see ../shared/notes/pin-drag-ik.md):
 
 The solver integrates the *commanded* configuration it is given; feeding it
 measured servo angles makes a chain sag and drift.
+
+What each mode promises (tests/ik/test_pins_first.py measures it):
+- pins_first: pins hold to well under 1 mm and 0.1 degree whatever the drag asks,
+  as long as the pins agree with each other (0.00 mm on the marionette's feet
+  with a hand dragged into its own pelvis or thigh, and on a 90-DOF tree with
+  six pose pins); the dragged link stops where the pins allow.
+- drag_first: the dragged link follows wherever it can reach; pins give way by
+  weight when the drag needs them to (2 mm at the marionette's feet in the
+  same drags), and pull back once the drag is released.
+
+State kept between steps (so step(q, dt) is a function of q, dt and this):
+- the drag's previous target, for its feed-forward (reset by a new drag);
+- which joint-limit rows are on (the hysteresis);
+- pin targets captured at the first step after pin(link) without a target.
 """
 
 from __future__ import annotations
@@ -31,6 +48,7 @@ from .constraints import (
     DiagonalRows,
     Drag,
     JointLimits,
+    JointTargets,
     LinkTask,
     LinkTaskSet,
     Posture,
@@ -41,6 +59,8 @@ from .linalg import Damping, prioritized_solve, priority_scale
 from .model import Model
 
 PRIORITIES = ("drag_first", "pins_first")
+ROTATION_TOLERANCE = 1e-6  # max |R R^T - I| of an accepted rotation matrix
+POSITION_BOUND = 1e4  # targets beyond this many model lengths from the origin are refused
 
 
 @dataclass(frozen=True)
@@ -111,6 +131,7 @@ class StepReport:
 
     drag_error (m) and drag_orientation_error (rad): NaN when nothing is dragged.
     pin_errors: link -> (position m, orientation rad) on the pin's held axes.
+    joint_errors: joint -> |target - q| (rad or m) of each joint target.
     active_limits: joints whose limit rows were on; clamped: joints locked at a
     bound. damping: (k1, k2) used; sigma: smallest singular values per level.
     scale: how much of level 2 the speed limits let through (1 = not limited;
@@ -120,6 +141,7 @@ class StepReport:
     drag_error: float = float("nan")
     drag_orientation_error: float = float("nan")
     pin_errors: dict = field(default_factory=dict)
+    joint_errors: dict = field(default_factory=dict)
     active_limits: tuple[str, ...] = ()
     clamped: tuple[str, ...] = ()
     damping: tuple[float, float] = (0.0, 0.0)
@@ -145,6 +167,7 @@ class PinDragSolver:
         self.priority = priority
         self._drag: Drag | None = None
         self._pins: dict[str, LinkTask] = {}
+        self._joint_targets: dict[str, tuple[int, float, float]] = {}  # joint -> (i, rad, rad/s)
         self._task_set: LinkTaskSet | None = None  # built from drag and pins, see _levels
         self._reference = model.neutral()
         o = self.options
@@ -203,9 +226,9 @@ class PinDragSolver:
         """
         index = self.model.link_index(link)
         target = np.eye(4)
-        target[:3, 3] = _finite(position, (3,), "drag position")
+        target[:3, 3] = check_position(self.model, position, "drag position")
         if orientation is not None:
-            target[:3, :3] = _rotation(orientation, "drag orientation")
+            target[:3, :3] = check_rotation(orientation, "drag orientation")
         pt = None if point is None else _finite(point, (3,), "drag point")
         axes = "position" if orientation is None else "pose"
         same = self._drag is not None and self._drag.link == index and self._drag.axes == axes
@@ -249,6 +272,32 @@ class PinDragSolver:
         self.model.link_index(link)
         if self._pins.pop(link, None) is not None:
             self._task_set = None
+
+    def move_joint(self, joint: str, angle: float, speed: float | None = None) -> float:
+        """Drive `joint` to `angle` (rad or m; clipped into its range) at up to `speed`
+        (rad/s; default and cap: its velocity limit), as a task beside the drag.
+        Returns the clipped target. The target stays until stop_joint(joint)."""
+        i = self.model.joint_index(joint)
+        if isinstance(angle, bool) or not np.isfinite(angle):
+            raise SolverError(f"joint target for '{joint}' must be a finite number, not {angle!r}")
+        rate = self._vmax[i] if speed is None else float(speed)
+        if not (np.isfinite(rate) and rate > 0):
+            raise SolverError(f"joint speed for '{joint}' must be > 0 rad/s, not {speed!r}")
+        target = float(np.clip(angle, self.model.lower[i], self.model.upper[i]))
+        self._joint_targets[joint] = (i, target, min(rate, self._vmax[i]))
+        return target
+
+    def stop_joint(self, joint: str | None = None) -> None:
+        """Drop the target of `joint` (or of every joint); the joint then holds."""
+        if joint is None:
+            self._joint_targets.clear()
+        else:
+            self._joint_targets.pop(joint, None)
+
+    @property
+    def joint_targets(self) -> MappingProxyType:
+        """Read-only view: joint -> target (rad or m)."""
+        return MappingProxyType({j: t for j, (_, t, _) in self._joint_targets.items()})
 
     @property
     def pins(self) -> MappingProxyType:
@@ -307,6 +356,7 @@ class PinDragSolver:
         o, model, q = self.options, self.model, kin.q
         empty = Rows(np.zeros((0, model.nv)), np.zeros(0))
         drag, pins, errors = empty, empty, np.zeros((0, 2))
+        joints = self._joint_task()
         if self._drag or self._pins:
             if self._task_set is None:
                 tasks = ([self._drag] if self._drag else []) + list(self._pins.values())
@@ -317,20 +367,30 @@ class PinDragSolver:
         self._limits.update(q)
         names = list(self._pins)
         pin_err = errors[1:] if self._drag else errors
+        joint_err = joints.errors(q) if joints else np.zeros(0)
         report = dict(
             drag_error=float(errors[0, 0]) if self._drag else np.nan,
             drag_orientation_error=float(errors[0, 1]) if self._drag else np.nan,
             pin_errors=dict(zip(names, map(tuple, pin_err.tolist()), strict=True)),
+            joint_errors=dict(zip(self._joint_targets, joint_err.tolist(), strict=True)),
             active_limits=tuple(model.joint_names[i] for i in np.flatnonzero(self._limits.active)),
         )
-        if not (self._drag or o.idle_posture or np.any(pin_err > 1e-12)):
+        moving = self._drag or o.idle_posture or np.any(joint_err > 0)
+        if not (moving or np.any(pin_err > 1e-12)):
             return None, report  # an untouched puppet holds still
         diagonal = [self._limits.rows(q, dt, o.gain_limit)]
         if self._drag or o.idle_posture:
             diagonal.append(self._posture.rows(q, dt, o.gain_posture))
+        driven = [drag, joints.rows(q, dt)] if joints else [drag]
         if self.priority == "drag_first":
-            return ([drag], [pins], diagonal), report
-        return ([pins], [drag], diagonal), report
+            return (driven, [pins], diagonal), report
+        return ([pins], driven, diagonal), report
+
+    def _joint_task(self) -> JointTargets | None:
+        if not self._joint_targets:
+            return None
+        i, target, rate = (np.array(c) for c in zip(*self._joint_targets.values(), strict=True))
+        return JointTargets(i.astype(int), target.astype(float), rate.astype(float))
 
     def _velocity(self, q, levels, dt):
         """Solve, scale to the speed limits, and lock joints that would leave range."""
@@ -409,11 +469,30 @@ def _finite(x, shape, what: str) -> np.ndarray:
     return arr
 
 
-def _rotation(R, what: str) -> np.ndarray:
+def check_position(model: Model, position, what: str = "position") -> np.ndarray:
+    """position as a (3,) array (m, world), or SolverError: not three finite numbers,
+    or further than POSITION_BOUND model lengths from the origin."""
+    p = _finite(position, (3,), what)
+    bound = POSITION_BOUND * model.characteristic_length
+    if np.max(np.abs(p)) > bound:
+        raise SolverError(f"{what} {p.tolist()} is further than {bound:g} m from the origin")
+    return p
+
+
+def check_rotation(R, what: str = "orientation") -> np.ndarray:
+    """R as a (3, 3) array, or SolverError unless it is a proper rotation: orthonormal
+    within ROTATION_TOLERANCE and det +1 (a mirror is refused)."""
     R = _finite(R, (3, 3), what)
-    if np.max(np.abs(R @ R.T - np.eye(3))) > 1e-6 or np.linalg.det(R) < 0:
-        raise SolverError(f"{what} is not a rotation matrix")
+    off = float(np.max(np.abs(R @ R.T - np.eye(3))))
+    if off > ROTATION_TOLERANCE:
+        raise SolverError(
+            f"{what} is not a rotation matrix: R R^T is {off:.1e} off the identity "
+            f"(tolerance {ROTATION_TOLERANCE:g})"
+        )
+    if np.linalg.det(R) < 0:
+        raise SolverError(f"{what} is a mirror (det -1), not a rotation")
     return R
+
 
 
 def _pin_target(target, axes: str) -> np.ndarray | None:
@@ -423,11 +502,11 @@ def _pin_target(target, axes: str) -> np.ndarray | None:
     T = np.eye(4)
     if arr.shape == (4, 4):
         T[:3, 3] = _finite(arr[:3, 3], (3,), "pin target")
-        T[:3, :3] = _rotation(arr[:3, :3], "pin target rotation")
+        T[:3, :3] = check_rotation(arr[:3, :3], "pin target rotation")
     elif arr.shape == (3,) and axes == "position":
         T[:3, 3] = _finite(arr, (3,), "pin target")
     elif arr.shape == (3, 3) and axes == "orientation":
-        T[:3, :3] = _rotation(arr, "pin target")
+        T[:3, :3] = check_rotation(arr, "pin target")
     else:
         raise SolverError(
             f"a pin target for axes {axes!r} must be a (4, 4) pose"
