@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import atexit
 import logging
+import threading
 import time
 import weakref
 from collections.abc import Callable, Iterable, Mapping, Sequence
@@ -28,7 +29,7 @@ from .configure import ATTEMPTS, arm_watchdog, configure, read_item, who, write_
 from .errors import BusError, ServoError, SpecError
 from .mapping import ServoSpec, TickMap
 from .models import model_name
-from .state import ALERT, BLOCK1, BLOCK2, ServoState, decode1, decode2, error_names
+from .state import BLOCK1, BLOCK2, ServoState, decode1, decode2, error_names
 
 log = logging.getLogger("hw")
 BOOT_WAIT_S = 1.0  # how long reboot() waits for a servo to answer again
@@ -65,6 +66,8 @@ class ServoChain:
         self._load_max: dict[str, float] = {}
         self._rearm: set[str] = set()
         self._connected = self._closed = self._read_only = False
+        self._connecting = threading.Lock()  # connect() runs once; the bus lock per servo
+        self._wrong_model: dict[str, int] = {}
         _close_at_exit(self)
 
     def _check_specs(self) -> None:
@@ -103,26 +106,31 @@ class ServoChain:
         """Ping, check models, configure, arm the watchdog, measure (idempotent).
 
         configure=False only looks: no writes, no watchdog, and afterwards only reads
-        and torque off are allowed (for `puppet pose` and calibration)."""
-        with self.bus.lock:
+        and torque off are allowed (for `puppet pose` and calibration).
+        The bus lock is taken servo by servo, so that emergency_stop() from another
+        thread waits for one servo's transactions, not for the whole chain."""
+        with self._connecting:
             if self._connected:
                 return
             if self._closed:
                 raise BusError(f"the chain on {self.bus} was closed")
-            self.bus.open()
-            firmware = [self._identify(spec) for spec in self.specs]
+            with self.bus.lock:
+                self.bus.open()
+            firmware = []
+            for spec in self.specs:
+                with self.bus.lock:
+                    firmware.append(self._identify(spec))
             self._fast = self.bus.protocol == 2.0 and all(
                 version >= spec.servo.fast_read_firmware
                 for version, spec in zip(firmware, self.specs, strict=True)
             )
             for spec in self.specs:
-                if configure:
-                    self._setup(spec)
-                else:
-                    self._observe(spec)
-            self._read_only = not configure
-            self._connected = True
-            self._last_write = self.clock()
+                with self.bus.lock:
+                    (self._setup if configure else self._observe)(spec)
+            with self.bus.lock:
+                self._read_only = not configure
+                self._connected = True
+                self._last_write = self.clock()
 
     def _identify(self, spec: ServoSpec) -> int:
         """Ping and check the model; the firmware version."""
@@ -185,6 +193,29 @@ class ServoChain:
             self.bus.sync_write(item.address, item.size, {s.id: int(on) for s in present})
             for spec in chosen:
                 self._torque[spec.joint] = on
+
+    def emergency_stop(self) -> None:
+        """Torque Enable 0 to every servo of the chain at once, whatever the chain is
+        doing: before connect, between the servos of a connect, while closed-loop
+        writes run in another thread. Later setups leave torque off until torque(True)."""
+        with self.bus.lock:
+            for joint in self.joints:
+                self._torque[joint] = False
+            if self._closed:
+                return
+            self.bus.open()
+            item = self.specs[0].servo.items["torque_enable"]
+            self.bus.sync_write(item.address, item.size, {s.id: 0 for s in self.specs})
+
+    def read_torque(self, joints: Iterable[str] | None = None) -> dict[str, bool]:
+        """Torque Enable as each answering servo reports it (missing ones left out)."""
+        with self.bus.lock:
+            self._require()
+            chosen = self.specs if joints is None else [self.spec(j) for j in joints]
+            present = [spec for spec in chosen if spec.joint not in self._missing]
+            item = self.specs[0].servo.items["torque_enable"]
+            got = self._group_read(present, item.address, item.size)
+            return {s.joint: bool(got[s.id].value()) for s in present if s.id in got}
 
     def _measure_into_sent(self, specs: list[ServoSpec]) -> None:
         got = self._group_read(specs, self._present.address, self._present.size)
@@ -288,14 +319,25 @@ class ServoChain:
         """Joints whose servos are not answering now, with since when (clock time)."""
         return dict(self._missing)
 
+    @property
+    def wrong_models(self) -> dict[str, str]:
+        """Missing joints at whose ID another model answers: joint -> that model's name."""
+        return {j: model_name(n) for j, n in self._wrong_model.items() if j in self._missing}
+
     def _probe(self) -> None:
         """Ping one missing servo (in turn); if it answers, set it up again."""
         joints = sorted(self._missing, key=self.joints.index)
         joint = joints[self._probe_turn % len(joints)]
         self._probe_turn += 1
         spec = self.spec(joint)
-        if self.bus.ping(spec.id) != spec.servo.number:
+        number = self.bus.ping(spec.id)
+        if number is not None and number != spec.servo.number:
+            if self._wrong_model.get(joint) != number:
+                log.warning("%s: a %s answers there now", who(spec), model_name(number))
+            self._wrong_model[joint] = number
+        if number != spec.servo.number:
             return
+        self._wrong_model.pop(joint, None)
         try:
             self._setup(spec)
         except BusError as error:
@@ -321,13 +363,7 @@ class ServoChain:
             for spec in present:
                 if spec.id not in got:
                     continue
-                status = got[spec.id]
-                hardware = (
-                    read_item(self.bus, spec, "hardware_error_status")
-                    if (status.error & ALERT)
-                    else 0
-                )
-                state = decode2(spec, status, hardware, self._load_max.get(spec.joint, 1.0))
+                state = decode2(spec, got[spec.id], self._load_max.get(spec.joint, 1.0))
                 if state.watchdog_tripped:
                     self._rearm.add(spec.joint)
                 states[spec.joint] = state

@@ -22,15 +22,16 @@ HARDWARE_ERRORS = {  # Protocol 2.0 Hardware Error Status bits
 }
 STATUS1_ERRORS = {0x01: "voltage", 0x04: "overheating", 0x20: "overload"}  # 1.0 ERR bits
 ALERT = 0x80
-BLOCK2 = (98, 49)  # Bus Watchdog (98) .. Present Temperature (146), one read
-BLOCK1 = (36, 11)  # Present Position (36) .. Moving (46)
+BLOCK2 = (64, 83)  # Torque Enable (64) .. Present Temperature (146), one read
+BLOCK1 = (24, 23)  # Torque Enable (24) .. Moving (46)
 
 
 @dataclass(frozen=True)
 class ServoState:
     """One servo now: position (rad), velocity (rad/s), load (fraction, signed),
-    temperature (°C), voltage (V), moving, errors (names; empty when healthy) and
-    watchdog_tripped (kept apart from errors: the next write re-arms it)."""
+    temperature (°C), voltage (V), moving, errors (names; empty when healthy),
+    watchdog_tripped (kept apart from errors: the next write re-arms it) and torque
+    (Torque Enable as the servo reports it)."""
 
     position: float
     velocity: float
@@ -40,6 +41,7 @@ class ServoState:
     moving: bool
     errors: frozenset[str]
     watchdog_tripped: bool
+    torque: bool = True
 
 
 def error_names(bits: int, protocol: float) -> frozenset[str]:
@@ -59,7 +61,7 @@ def _field(spec: ServoSpec, status: Status, base: int, name: str) -> int:
     return status.value(item.signed, item.address - base, item.size)
 
 
-def decode2(spec: ServoSpec, status: Status, hardware_error: int, load_max: float) -> ServoState:
+def decode2(spec: ServoSpec, status: Status, load_max: float) -> ServoState:
     """ServoState from the BLOCK2 read of an X-series servo."""
     field = functools.partial(_field, spec, status, BLOCK2[0])
     servo = spec.servo
@@ -72,8 +74,9 @@ def decode2(spec: ServoSpec, status: Status, hardware_error: int, load_max: floa
         temperature=float(field("present_temperature")),
         voltage=field("present_input_voltage") / 10,
         moving=bool(field("moving")),
-        errors=error_names(hardware_error, 2.0),
+        errors=error_names(field("hardware_error_status"), 2.0),
         watchdog_tripped=field("bus_watchdog") == -1,
+        torque=bool(field("torque_enable")),
     )
 
 
@@ -91,4 +94,5 @@ def decode1(spec: ServoSpec, status: Status) -> ServoState:
         moving=bool(field("moving")),
         errors=error_names(status.error, 1.0),
         watchdog_tripped=False,
+        torque=bool(field("torque_enable")),
     )

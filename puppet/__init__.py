@@ -10,7 +10,10 @@ controller.drag("l_hand", [0.05, 0.06, 0.16])
 from .commands import Command, Drag, Home, Pin, Release, Resume, SetJoint, SetPriority, Unpin
 from .controller import Controller
 from .description import BusConfig, DescriptionError, Puppet, bundled, load
-from .state import Fault, State, Timing
+from .faults import FaultTracker
+from .joints import JointLayout
+from .motion import Motion
+from .state import Fault, Jog, State, Timing
 from .wiring import open_chain, sim_bus
 
 __all__ = [
@@ -20,7 +23,11 @@ __all__ = [
     "DescriptionError",
     "Drag",
     "Fault",
+    "FaultTracker",
     "Home",
+    "Jog",
+    "JointLayout",
+    "Motion",
     "Pin",
     "Puppet",
     "Release",

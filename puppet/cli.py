@@ -160,7 +160,7 @@ def cmd_check(args: argparse.Namespace) -> int:
         table.add_column(column, justify="right" if column in ("ID", "offset", "dir") else "left")
     model = puppet.model
     for spec in puppet.servos:
-        if spec.joint in puppet.extra:
+        if spec.joint in puppet.direct:
             (low, high), speed, note = spec.angle_range, spec.speed_limit, "outside the IK chain"
         else:
             i = model.joint_index(spec.joint)

@@ -20,6 +20,13 @@ class Drag:
     position: tuple[float, float, float]
     orientation: tuple[tuple[float, ...], ...] | None = None
 
+    @classmethod
+    def of(cls, link: str, position, orientation=None) -> Drag:
+        """From array-likes: a (3,) position (m) and a (3, 3) rotation or None."""
+        p = _numbers(position, (3,), "drag target (m)")
+        R = None if orientation is None else _numbers(orientation, (3, 3), "drag orientation")
+        return cls(link, tuple(p.tolist()), None if R is None else tuple(map(tuple, R.tolist())))
+
     def arrays(self) -> tuple[np.ndarray, np.ndarray | None]:
         rotation = None if self.orientation is None else np.array(self.orientation, float)
         return np.array(self.position, float), rotation
@@ -70,6 +77,16 @@ class Resume:
     emergency stop that comes after it (before the next tick) cancels it."""
 
     estop: int | None = None
+
+
+def _numbers(value, shape: tuple[int, ...], what: str) -> np.ndarray:
+    try:
+        array = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{what} must be numbers, not {value!r}") from None
+    if array.shape != shape:
+        raise ValueError(f"{what} must have shape {shape}, not {array.shape}")
+    return array
 
 
 Command = Drag | Release | Pin | Unpin | SetJoint | SetPriority | Home | Resume

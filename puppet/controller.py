@@ -1,13 +1,24 @@
-"""The control loop: commands in, IK on the commanded model, goals out, state published.
+"""The control loop: commands in, the motion step, goals out, state published.
 
 One tick (default 100 Hz):
-    apply queued commands -> ik.PinDragSolver.step on the commanded q (or a
-    home move, or joint jogs) -> hw write_angles -> read_angles (every
-    `read_every` ticks), read_state (every `state_every`) -> State to subscribers.
+    apply queued commands -> Motion.step on the commanded servo vector ->
+    hw write_angles -> read_angles -> telemetry for a share of the servos ->
+    State to subscribers.
 
-The IK integrates on the commanded model; measured angles are for display and
-fault detection only. UIs never touch the solver or the bus: they post commands
-(checked at once in their own thread) and read immutable snapshots.
+Who owns what:
+- puppet.motion.Motion: the targets and the pure step (drag, pins, jogs, home);
+- puppet.joints.JointLayout: the servo vector and its mapping onto the model;
+- puppet.faults.FaultTracker: what is wrong with which servo;
+- Controller (here): the thread, emergency stop and resume, bus I/O, the snapshot.
+
+The motion step integrates the *commanded* vector; measured angles are for
+display and fault detection only. UIs never touch the solver or the bus: they
+post commands (checked at once, in their own thread) and read snapshots.
+
+Torque: estop() cuts it from the calling thread at once, whatever the loop is
+doing (even before the first tick, or during connect); the loop then reads
+Torque Enable back and repeats the cut until every servo confirms it. A
+resume() posted before an estop() is cancelled by it: the last one wins.
 """
 
 from __future__ import annotations
@@ -21,14 +32,16 @@ from collections.abc import Callable
 import numpy as np
 
 import hw
-import ik
 
 from . import commands as cmd
-from .description import DescriptionError, Puppet
+from .description import Puppet
+from .faults import FaultTracker
+from .motion import Motion
 from .state import Fault, State, TickClock, frozen
 
 log = logging.getLogger("puppet")
 Subscriber = Callable[[State], None]
+ESTOP_ATTEMPTS = 3  # torque-off sync writes per tick until every servo confirms
 
 
 class Controller:
@@ -38,6 +51,8 @@ class Controller:
     that stays further than stall_angle from its command for stall_time is "stalled".
     bus_grace (s): how long the threaded loop rides out failing bus transactions (a
     "bus" fault meanwhile) before it stops, torque-off, with the error in `.error`.
+    read_every: ticks between position reads; state_every: ticks over which the whole
+    chain's telemetry is read once; steps_per_tick: solver steps per tick.
     solver_options: ik.SolverOptions fields.
     """
 
@@ -57,58 +72,53 @@ class Controller:
         bus_grace: float = 0.5,
         solver_options: dict | None = None,
     ) -> None:
-        if rate_hz <= 0 or read_every < 1 or state_every < 1 or steps_per_tick < 1:
-            raise ValueError("rate_hz must be > 0 and read_every, state_every, steps_per_tick >= 1")
+        if not rate_hz > 0 or read_every < 1 or state_every < 1:
+            raise ValueError("rate_hz must be > 0 and read_every, state_every >= 1")
         self.puppet, self.chain, self.clock = puppet, chain, clock
-        self.model = model = puppet.model
+        self.model = puppet.model
         self.period = 1.0 / rate_hz
-        self.read_every, self.state_every, self.steps = read_every, state_every, steps_per_tick
-        self.home_speed, self.stall_angle, self.stall_time = home_speed, stall_angle, stall_time
-        self.bus_grace = bus_grace
-        self.solver = ik.PinDragSolver(model, **(solver_options or {}))
-        self.solver.reference = puppet.reference
-        for link in puppet.default_pins:
-            self.solver.pin(link)
-        self._slots = [
-            (k, model.joint_index(j)) for k, j in enumerate(chain.joints) if j in model.joint_names
-        ]
-        self._extra_slots = [(k, j) for k, j in enumerate(chain.joints) if j in puppet.extra]
-        self._q = puppet.reference.copy()
-        self._extra = dict(puppet.extra_home)
-        self._jog: dict[str, float] = {}
-        self._homing = False
-        self._estopped = False
-        self._estops = 0
-        self._started = False
+        self.read_every, self.state_every, self.bus_grace = read_every, state_every, bus_grace
+        self.motion = Motion(
+            puppet, home_speed=home_speed, steps=steps_per_tick, solver_options=solver_options
+        )
+        self.layout = layout = self.motion.layout
+        if tuple(chain.joints) != layout.joints:
+            raise ValueError(f"the chain's joints {chain.joints} are not the puppet's servos")
+        self.faults = FaultTracker(stall_angle, stall_time)
+        self.solver = self.motion.solver
+        self._commanded = layout.from_model(np.zeros(len(layout.joints)), puppet.reference)
+        self._measured = np.full(len(layout.joints), np.nan)
+        self._sent = np.full(len(layout.joints), np.nan)  # what hw sent at the last tick (rad)
         self._commands: queue.SimpleQueue[cmd.Command] = queue.SimpleQueue()
         self._subscribers: list[Subscriber] = []
-        self._lock = threading.RLock()
+        self._lock = threading.RLock()  # one tick at a time
+        self._torque_lock = threading.Lock()  # estop, resume and torque-on, in order
+        self._estopped = self._torque_on = self._started = False
+        self._estops = 0
+        self._servo_torque: dict[str, bool] = {}
+        self._servos: dict[str, hw.ServoState] = {}
         self._tick = 0
         self._clock = TickClock(self.period)
-        self._measured = np.full(model.nq, np.nan)
-        self._sent = np.full(len(chain.joints), np.nan)  # what hw sent at the last tick (rad)
-        self._extra_measured: dict[str, float] = {}
-        self._servos: dict[str, hw.ServoState] = {}
-        self._since: dict[tuple[str, str], float] = {}
         self._thread: threading.Thread | None = None
         self._stop = threading.Event()
-        self.error: BaseException | None = None
+        self.error: BaseException | None = None  # why the threaded loop stopped
+        self._step_error: str | None = None
         self._bus_error: Fault | None = None
-        self._state = State(clock(), 0, frozen(self._q), frozen(self._measured))
+        self._state = State(clock(), 0, frozen(puppet.reference), frozen(self._measured_q()))
 
     # ---- commands (any thread) --------------------------------------------------------
 
     def post(self, command: cmd.Command) -> None:
-        """Queue a command for the next tick (after checking it)."""
-        self._check(command)
+        """Queue a command for the next tick, after checking it (ValueError naming what
+        is wrong): nothing that is accepted can fail in the loop."""
+        if not isinstance(command, cmd.Command):
+            raise TypeError(f"{command!r} is not a puppet command")
+        self.motion.check(command)
         self._commands.put(command)
 
     def drag(self, link: str, position, orientation=None) -> None:
         """Drag `link` to `position` (world, m), with `orientation` (3x3) or free."""
-        rotation = None if orientation is None else tuple(map(tuple, np.asarray(orientation)))
-        self.post(
-            cmd.Drag(link, tuple(float(v) for v in np.asarray(position).reshape(3)), rotation)
-        )
+        self.post(cmd.Drag.of(link, position, orientation))
 
     def release(self) -> None:
         self.post(cmd.Release())
@@ -120,6 +130,8 @@ class Controller:
         self.post(cmd.Unpin(link))
 
     def set_joint(self, joint: str, angle: float) -> None:
+        """Move one joint (IK or direct) to `angle` (rad) at its speed limit; state.jog
+        tells whether it got there."""
         self.post(cmd.SetJoint(joint, float(angle)))
 
     def set_priority(self, mode: str) -> None:
@@ -129,63 +141,19 @@ class Controller:
         self.post(cmd.Home())
 
     def resume(self) -> None:
+        """After estop(): start again from the measured pose, torque on (next tick)."""
         self.post(cmd.Resume(self._estops))
 
     def estop(self) -> None:
         """Torque off now, from the calling thread; no motion until resume()."""
-        self._estopped = True
-        self._estops += 1  # cancels a resume still waiting for its tick
-        with self.chain.bus.lock:
-            if self._started:
-                self.chain.torque(False)
+        with self._torque_lock:
+            self._estops += 1  # cancels a resume still waiting for its tick
+            self._estopped, self._torque_on = True, False
+            try:
+                self.chain.emergency_stop()
+            except hw.BusError as error:  # the loop repeats it until confirmed
+                log.error("emergency stop: %s", error)
         log.warning("emergency stop: torque off")
-
-    def _check(self, command: cmd.Command) -> None:
-        model = self.model
-        if isinstance(command, cmd.Drag | cmd.Pin | cmd.Unpin):
-            model.link_index(command.link)  # ModelError naming an unknown link
-        if isinstance(command, cmd.Drag):
-            position, rotation = command.arrays()
-            if not np.all(np.isfinite(position)):
-                raise ValueError(f"drag target {command.position} is not a finite position (m)")
-            if rotation is not None and not np.allclose(
-                rotation @ rotation.T, np.eye(3), atol=1e-6
-            ):
-                raise ValueError("drag orientation is not a rotation matrix")
-        if isinstance(command, cmd.SetJoint):
-            if command.joint not in model.joint_names and command.joint not in self.puppet.extra:
-                raise DescriptionError(f"no joint {command.joint!r} in puppet {self.puppet.name!r}")
-            if not np.isfinite(command.angle):
-                raise ValueError(f"joint angle {command.angle!r} is not a finite number (rad)")
-        if isinstance(command, cmd.SetPriority) and command.mode not in ik.solver.PRIORITIES:
-            raise ValueError(
-                f"priority must be one of {', '.join(ik.solver.PRIORITIES)}, not {command.mode!r}"
-            )
-
-    def _apply(self, command: cmd.Command) -> None:
-        solver = self.solver
-        match command:
-            case cmd.Drag():
-                position, rotation = command.arrays()
-                solver.drag(command.link, position, rotation)
-                self._homing = False
-            case cmd.Release():
-                solver.release()
-            case cmd.Pin():
-                solver.pin(command.link)
-            case cmd.Unpin():
-                solver.unpin(command.link)
-            case cmd.SetJoint():
-                self._jog[command.joint] = command.angle
-            case cmd.SetPriority():
-                solver.priority = command.mode
-            case cmd.Home():
-                solver.release()
-                self._jog.clear()
-                self._homing = True
-            case cmd.Resume():
-                if command.estop is None or command.estop == self._estops:
-                    self._resume()
 
     # ---- the loop -----------------------------------------------------------------------
 
@@ -206,6 +174,7 @@ class Controller:
     def start(self) -> None:
         """Connect (idempotent), start from the measured pose, run the loop in a thread."""
         with self._lock:
+            self.error = None
             self._startup()
             if self.running:
                 return
@@ -221,13 +190,16 @@ class Controller:
         with self._lock:
             if self._started:
                 self._torque_off()
-                self._started = False  # a later start() or tick() measures and torques up again
 
     def _torque_off(self) -> None:
-        try:
-            self.chain.torque(False)
-        except hw.BusError as error:
-            log.error("could not turn torque off: %s", error)
+        """Torque off and forget the start: a later start() or tick() measures the pose
+        and turns torque on again."""
+        with self._torque_lock:
+            self._torque_on = self._started = False
+            try:
+                self.chain.emergency_stop()
+            except hw.BusError as error:
+                log.error("could not turn torque off: %s", error)
 
     def _run(self) -> None:
         deadline = self.clock()
@@ -245,38 +217,55 @@ class Controller:
                     self._bus_error = Fault("bus", f"error: {error}", failing_since)
                     if now - failing_since > self.bus_grace:
                         raise
-                deadline += self.period
-                late = self.clock() - deadline
-                if late > 0:
-                    self._clock.overruns += 1
-                    deadline += late  # start again from now rather than catch up in a burst
-                else:
-                    _sleep_until(self.clock, deadline, self._stop)
-        except BaseException as error:  # the loop must never die with torque on
+                except Exception as error:  # a bug: report it and keep the loop going
+                    self._report(error, "tick failed")
+                deadline = self._wait(deadline)
+        except BaseException as error:  # the loop must never end with torque on
             self.error = error
-            log.exception("control loop stopped")
+            log.error("control loop stopped: %s", error)
+            log.debug("control loop stopped", exc_info=error)
             self._torque_off()
+
+    def _wait(self, deadline: float) -> float:
+        deadline += self.period
+        late = self.clock() - deadline
+        if late > 0:
+            self._clock.overruns += 1
+            return deadline + late  # start again from now rather than catch up in a burst
+        _sleep_until(self.clock, deadline, self._stop)
+        return deadline
 
     def _startup(self) -> None:
         if self._started:
             return
         self.chain.connect()
-        measured = self._to_model(self.chain.read_angles())
-        q = np.where(np.isfinite(measured), measured, self.puppet.reference)
-        self._q = np.clip(q, self.model.lower, self.model.upper)
-        self._extra.update({j: a for j, a in self._extra_measured.items() if np.isfinite(a)})
-        self.chain.torque(True)
+        self._commanded = self._from_measured(self._commanded)
+        self.motion.restart()
+        with self._torque_lock:
+            if not self._estopped:
+                self._torque_up()
         self._started = True
 
-    def _resume(self) -> None:
-        measured = self._to_model(self.chain.read_angles())
-        self._q = np.clip(
-            np.where(np.isfinite(measured), measured, self._q), self.model.lower, self.model.upper
-        )
-        for link in list(self.solver.pins):
-            self.solver.pin(link)  # hold where the links are now, not where they were
+    def _torque_up(self) -> None:
+        """Torque on (the torque lock held) and read it back."""
         self.chain.torque(True)
-        self._estopped = False
+        self._servo_torque = self.chain.read_torque()
+        self._torque_on = True
+
+    def _from_measured(self, fallback: np.ndarray) -> np.ndarray:
+        """The measured servo vector, `fallback` where a servo does not answer. Out of
+        range angles are kept: limit_step brings them back at the joint's speed."""
+        self._measured = self.chain.read_angles()
+        return np.where(np.isfinite(self._measured), self._measured, fallback)
+
+    def _resume(self, command: cmd.Resume) -> None:
+        with self._torque_lock:
+            if not self._estopped or command.estop not in (None, self._estops):
+                return
+            self._commanded = self._from_measured(self._commanded)
+            self.motion.restart()
+            self._torque_up()
+            self._estopped = False
 
     def tick(self) -> State:
         """One tick, synchronously (the loop calls it; tests and soaks may too)."""
@@ -284,14 +273,15 @@ class Controller:
             self._startup()
             now = self.clock()
             self._clock.record(now)
-            while not self._commands.empty():
-                self._apply(self._commands.get_nowait())
+            self._apply_commands()
             if not self._estopped:
-                self._advance(self.period)
-                self._sent = self.chain.write_angles(self._chain_vector())
+                self._move()
+                self._sent = self.chain.write_angles(self._commanded)
             if self._tick % self.read_every == 0:
-                self._measured = self._to_model(self.chain.read_angles())
+                self._measured = self.chain.read_angles()
             self._read_some_states()
+            if self._estopped:
+                self._confirm_estop()
             state = self._snapshot(now)
             self._state = state
             self._tick += 1
@@ -301,6 +291,41 @@ class Controller:
             except Exception:  # a UI bug must not stop the puppet
                 log.exception("state subscriber failed")
         return state
+
+    def _apply_commands(self) -> None:
+        while not self._commands.empty():
+            command = self._commands.get_nowait()
+            self._step_error = None
+            if isinstance(command, cmd.Resume):
+                self._resume(command)
+            else:
+                self.motion.apply(command)
+
+    def _move(self) -> None:
+        """The motion step; if it fails, the pose holds and the state says why."""
+        try:
+            self._commanded = self.motion.step(self._commanded, self.period)
+        except Exception as error:  # a bug must not drop the puppet: hold, report, go on
+            self._report(error, "motion step failed, holding the pose")
+
+    def _report(self, error: Exception, what: str) -> None:
+        """Log an unexpected error once (until it changes) and put it in the state."""
+        message = f"{type(error).__name__}: {error}"
+        if message != self._step_error:
+            log.error("%s: %s", what, message)
+            log.debug(what, exc_info=error)
+        self._step_error = message
+
+    def _confirm_estop(self) -> None:
+        """Read Torque Enable back; cut again until every answering servo says off."""
+        for _ in range(ESTOP_ATTEMPTS):
+            self._servo_torque = self.chain.read_torque()
+            if not any(self._servo_torque.values()):
+                return
+            with self._torque_lock:
+                if self._estopped:
+                    self.chain.emergency_stop()
+        log.error("emergency stop: %s still report torque on", _on(self._servo_torque))
 
     def _read_some_states(self) -> None:
         """Telemetry for a share of the servos each tick: all of them every state_every
@@ -314,111 +339,59 @@ class Controller:
             for joint in chosen:
                 if joint in fresh:
                     self._servos[joint] = fresh[joint]
+                    self._servo_torque[joint] = fresh[joint].torque
                 else:
                     self._servos.pop(joint, None)
 
-    # ---- one tick's motion --------------------------------------------------------------
-
-    def _advance(self, dt: float) -> None:
-        model = self.model
-        if self._homing:
-            step = self.home_speed * dt
-            self._q = self._q + np.clip(self.puppet.home - self._q, -step, step)
-            for joint, target in self.puppet.extra_home.items():
-                self._extra[joint] = _toward(self._extra.get(joint, target), target, step)
-            at_home = np.allclose(self._q, self.puppet.home, atol=1e-9) and all(
-                abs(self._extra.get(j, t) - t) < 1e-9 for j, t in self.puppet.extra_home.items()
-            )
-            self._homing = not at_home
-            return
-        for joint, target in list(self._jog.items()):
-            if joint in self.puppet.extra:
-                spec = self.puppet.servo(joint)
-                low, high = spec.angle_range
-                goal = min(max(target, low), high)
-                now = _toward(self._extra.get(joint, goal), goal, spec.speed_limit * dt)
-                self._extra[joint] = now
-            else:
-                i = model.joint_index(joint)
-                goal = min(max(target, model.lower[i]), model.upper[i])
-                now = _toward(self._q[i], goal, model.velocity_limit[i] * dt)
-                self._q[i] = now
-            if now == goal:
-                del self._jog[joint]
-        for _ in range(self.steps):
-            self._q = self.solver.step(self._q, dt / self.steps)
-
-    def _chain_vector(self) -> np.ndarray:
-        vector = np.full(len(self.chain.joints), np.nan)
-        for k, i in self._slots:
-            vector[k] = self._q[i]
-        for k, joint in self._extra_slots:
-            vector[k] = self._extra.get(joint, np.nan)
-        return vector
-
-    def _to_model(self, chain_angles: np.ndarray) -> np.ndarray:
-        q = np.full(self.model.nq, np.nan)
-        for k, i in self._slots:
-            q[i] = chain_angles[k]
-        self._extra_measured = {joint: float(chain_angles[k]) for k, joint in self._extra_slots}
-        return q
-
     # ---- the snapshot -------------------------------------------------------------------
 
-    def _faults(self, now: float) -> tuple[Fault, ...]:
-        current: list[tuple[str, str]] = [(j, "not answering") for j in self.chain.missing]
-        for joint, servo in self._servos.items():
-            current += [(joint, error) for error in sorted(servo.errors)]
-        if not self._estopped:
-            sent = dict(zip(self.chain.joints, self._sent, strict=True))
-            measured = dict(zip(self.model.joint_names, self._measured, strict=True))
-            measured |= self._extra_measured
-            for joint, angle in measured.items():
-                far = np.isfinite(angle) and abs(angle - sent.get(joint, angle)) > self.stall_angle
-                if far:
-                    current.append((joint, "far from command"))
-        since = {key: self._since.get(key, now) for key in current}
-        self._since = since
-        faults = []
-        for (joint, what), start in since.items():
-            if what == "far from command":
-                if now - start >= self.stall_time:
-                    faults.append(Fault(joint, "stalled", start))
-            else:
-                faults.append(Fault(joint, what, self.chain.missing.get(joint, start)))
-        if self._bus_error is not None:
-            faults.append(self._bus_error)
-        return tuple(faults)
+    def _measured_q(self) -> np.ndarray:
+        q = np.full(self.model.nq, np.nan)
+        q[self.layout.ik_coords] = self._measured[self.layout.ik_slots]
+        return q
 
     def _snapshot(self, now: float) -> State:
-        report = self.solver.report
-        dragging = self.solver.dragging
-        pose = self.solver.drag_target
-        target = None if pose is None else frozen(pose[:3, 3])
+        motion, solver, layout = self.motion, self.solver, self.layout
+        report = solver.report
+        pose = solver.drag_target
+        driving = self._torque_on and not self._estopped
+        joints = layout.joints
+        faults = self.faults.update(
+            now,
+            self.chain,
+            self._servos,
+            dict(zip(joints, self._sent, strict=True)),
+            dict(zip(joints, self._measured, strict=True)),
+            driving,
+        )
+        if self._bus_error is not None:
+            faults += (self._bus_error,)
         return State(
             time=now,
             tick=self._tick,
-            commanded=frozen(self._q),
-            measured=frozen(self._measured),
-            extra_commanded=dict(self._extra),
-            extra_measured=dict(self._extra_measured),
-            dragging=dragging,
-            drag_target=target,
+            commanded=frozen(layout.to_model(self._commanded)),
+            measured=frozen(self._measured_q()),
+            direct_commanded=layout.direct(self._commanded),
+            direct_measured=layout.direct(self._measured),
+            dragging=solver.dragging,
+            drag_target=None if pose is None else frozen(pose[:3, 3]),
             drag_error=report.drag_error,
-            pins=tuple(self.solver.pins),
+            pins=motion.pins,
             pin_errors={link: err[0] for link, err in report.pin_errors.items()},
-            priority=self.solver.priority,
+            priority=solver.priority,
             servos=dict(self._servos),
-            faults=self._faults(now),
+            faults=faults,
             timing=self._clock.timing(),
-            torque=self._started and not self._estopped,
+            torque=driving and any(self._servo_torque.get(j, False) for j in joints),
             estopped=self._estopped,
-            homing=self._homing,
+            homing=motion.homing,
+            jog=motion.jog,
+            error=self._step_error,
         )
 
 
-def _toward(value: float, target: float, step: float) -> float:
-    return target if abs(target - value) <= step else value + np.copysign(step, target - value)
+def _on(torque: dict[str, bool]) -> str:
+    return ", ".join(joint for joint, on in torque.items() if on)
 
 
 def _sleep_until(clock: Callable[[], float], deadline: float, stop: threading.Event) -> None:

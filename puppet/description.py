@@ -13,6 +13,8 @@ their reference angle.
 
 from __future__ import annotations
 
+import dataclasses
+
 import tomllib
 from dataclasses import dataclass, field
 from importlib import resources
@@ -56,7 +58,8 @@ class BusConfig:
 @dataclass(frozen=True)
 class Puppet:
     """A loaded puppet. home and reference are q (rad, model.joint_names order);
-    `extra` names the servos outside the IK chain, `extra_home` their home angles."""
+    `direct` names the servos outside the IK chain (driven directly by joint name),
+    `direct_home` their home angles."""
 
     name: str
     path: Path
@@ -67,8 +70,8 @@ class Puppet:
     reference: np.ndarray
     default_pins: tuple[str, ...] = ()
     passive: tuple[str, ...] = ()
-    extra: tuple[str, ...] = ()
-    extra_home: dict[str, float] = field(default_factory=dict)
+    direct: tuple[str, ...] = ()
+    direct_home: dict[str, float] = field(default_factory=dict)
 
     def servo(self, joint: str) -> hw.ServoSpec:
         for spec in self.servos:
@@ -161,12 +164,12 @@ class _Loader:
         model = self._model()
         bus = self._bus()
         entries = self.get(data, "servo", (list,), "top level", required=True)
-        servos, extra = self._servos(entries, model, bus)
+        servos, direct = self._servos(entries, model, bus)
         passive = tuple(self.get(data, "passive", (list,), "top level", default=[]))
         self._check_coverage(model, servos, passive)
-        self._narrow(model, servos)
-        reference, _ = self._pose("reference", model, servos, extra)
-        home, extra_home = self._pose("home", model, servos, extra)
+        servos = self._narrow(model, servos)
+        reference, _ = self._pose("reference", model, servos, direct)
+        home, direct_home = self._pose("home", model, servos, direct)
         for joint in passive:
             i = model.joint_index(joint)
             model.lower[i] = model.upper[i] = reference[i]
@@ -181,8 +184,8 @@ class _Loader:
             reference,
             pins,
             passive,
-            tuple(extra),
-            extra_home,
+            tuple(direct),
+            direct_home,
         )
 
     def _model(self) -> ik.Model:
@@ -210,7 +213,7 @@ class _Loader:
 
     def _servos(self, entries: list, model: ik.Model, bus: BusConfig):
         servos: list[hw.ServoSpec] = []
-        extra: list[str] = []
+        direct: list[str] = []
         seen_ids: dict[int, str] = {}
         for k, entry in enumerate(entries, start=1):
             where = f"servo #{k}"
@@ -248,8 +251,8 @@ class _Loader:
             seen_ids[spec.id] = joint
             servos.append(spec)
             if not in_ik:
-                extra.append(joint)
-        return servos, extra
+                direct.append(joint)
+        return servos, direct
 
     def _spec(self, entry: dict, joint: str, where: str) -> hw.ServoSpec:
         number = (int, float)
@@ -284,25 +287,25 @@ class _Loader:
                     "(list it in passive = [...] if it has none on purpose)",
                 )
 
-    def _pose(self, key: str, model: ik.Model, servos: list[hw.ServoSpec], extra: list[str]):
+    def _pose(self, key: str, model: ik.Model, servos: list[hw.ServoSpec], direct: list[str]):
         table = self.get(self.data, key, (dict,), "top level", default={})
         q = np.clip(np.zeros(model.nq), model.lower, model.upper)
-        extra_angles = {
-            joint: float(np.clip(0.0, *self._extra_range(servos, joint))) for joint in extra
+        direct_angles = {
+            joint: float(np.clip(0.0, *self._direct_range(servos, joint))) for joint in direct
         }
         for joint, value in table.items():
             where = f"[{key}] {joint}"
             if isinstance(value, bool) or not isinstance(value, int | float):
                 raise self.fail(where, f"must be an angle in rad, not {_kind(value)} {value!r}")
-            if joint in extra:
-                low, high = self._extra_range(servos, joint)
-                extra_angles[joint] = self._within(where, float(value), low, high)
+            if joint in direct:
+                low, high = self._direct_range(servos, joint)
+                direct_angles[joint] = self._within(where, float(value), low, high)
                 continue
             if joint not in model.joint_names:
                 raise self.fail(where, f"no joint {joint!r} in the URDF or the servos")
             i = model.joint_index(joint)
             q[i] = self._within(where, float(value), model.lower[i], model.upper[i])
-        return q, extra_angles
+        return q, direct_angles
 
     def _within(self, where: str, value: float, low: float, high: float) -> float:
         if not low - 1e-9 <= value <= high + 1e-9:
@@ -312,13 +315,16 @@ class _Loader:
         return value
 
     @staticmethod
-    def _extra_range(servos: list[hw.ServoSpec], joint: str) -> tuple[float, float]:
+    def _direct_range(servos: list[hw.ServoSpec], joint: str) -> tuple[float, float]:
         return next(spec.angle_range for spec in servos if spec.joint == joint)
 
-    def _narrow(self, model: ik.Model, servos: list[hw.ServoSpec]) -> None:
-        """Joint ranges and velocity limits: the URDF's, narrowed to the servos'."""
+    def _narrow(self, model: ik.Model, servos: list[hw.ServoSpec]) -> list[hw.ServoSpec]:
+        """Joint ranges and velocity limits: the URDF's, narrowed to the servos'; and
+        the specs narrowed to the URDF's, so that hw clips to the tighter of the two."""
+        narrowed = []
         for spec in servos:
             if spec.joint not in model.joint_names:
+                narrowed.append(spec)
                 continue
             i = model.joint_index(spec.joint)
             low, high = spec.angle_range
@@ -329,6 +335,17 @@ class _Loader:
                     f"servo (joint {spec.joint!r})", "its range and the URDF's do not overlap"
                 )
             model.velocity_limit[i] = min(model.velocity_limit[i], spec.speed_limit)
+            low, high = float(model.lower[i]), float(model.upper[i])
+            continuous = not (np.isfinite(low) or np.isfinite(high))
+            narrowed.append(
+                dataclasses.replace(
+                    spec,
+                    min_angle=None if continuous else low,
+                    max_angle=None if continuous else high,
+                    velocity_limit=float(model.velocity_limit[i]),
+                )
+            )
+        return narrowed
 
     def _pins(self, model: ik.Model) -> list[str]:
         pins = self.get(self.data, "pins", (list,), "top level", default=[])

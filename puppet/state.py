@@ -23,6 +23,18 @@ class Fault:
 
 
 @dataclass(frozen=True)
+class Jog:
+    """A set_joint in progress or just ended: the joint, its target (rad, clipped into
+    the joint's range), reached (within REACHED of it) and blocked (it cannot get
+    closer: the pins, the drag or a limit hold it; the jog was dropped short)."""
+
+    joint: str
+    target: float
+    reached: bool = False
+    blocked: bool = False
+
+
+@dataclass(frozen=True)
 class Timing:
     """period: mean tick period (s) over the last ticks; jitter: 99th percentile of
     |period - nominal| (s); overruns: ticks that ended after the next was due."""
@@ -45,18 +57,22 @@ class State:
     """One tick of the controller.
 
     commanded / measured: rad, in model.joint_names order (measured NaN where a
-    servo is missing or not read this tick). extra_commanded / extra_measured: the
-    servos outside the IK chain, by joint. drag_error and pin_errors: m (the
-    position error of the drag and of each pin, at this tick's input).
-    servos: the latest hw.ServoState per joint (read every few ticks).
+    servo is missing or not read this tick). direct_commanded / direct_measured: the
+    servos outside the IK chain (`ik = false`), by joint. drag_error and
+    pin_errors: m (the position error of the drag and of each pin, at this tick's
+    input). servos: the latest hw.ServoState per joint (read every few ticks).
+    torque: the servos were last told torque on, and those that answer confirm it.
+    jog: the latest set_joint (None once it has been reached, or after another
+    command). error: the last exception of the motion step (the pose then holds),
+    cleared by the next command that moves the puppet, or by resume.
     """
 
     time: float
     tick: int
     commanded: np.ndarray
     measured: np.ndarray
-    extra_commanded: Mapping[str, float] = field(default_factory=dict)
-    extra_measured: Mapping[str, float] = field(default_factory=dict)
+    direct_commanded: Mapping[str, float] = field(default_factory=dict)
+    direct_measured: Mapping[str, float] = field(default_factory=dict)
     dragging: str | None = None
     drag_target: np.ndarray | None = None
     drag_error: float = float("nan")
@@ -69,9 +85,11 @@ class State:
     torque: bool = False
     estopped: bool = False
     homing: bool = False
+    jog: Jog | None = None
+    error: str | None = None
 
     def __post_init__(self) -> None:
-        for name in ("extra_commanded", "extra_measured", "pin_errors", "servos"):
+        for name in ("direct_commanded", "direct_measured", "pin_errors", "servos"):
             object.__setattr__(self, name, MappingProxyType(dict(getattr(self, name))))
 
 

@@ -48,8 +48,8 @@ def sim_servos(puppet: Puppet, pose: str = "home") -> list[sim.SimServo]:
     q = puppet.home if pose == "home" else puppet.model.neutral()
     servos = []
     for spec in puppet.servos:
-        if spec.joint in puppet.extra:
-            angle = puppet.extra_home.get(spec.joint, 0.0) if pose == "home" else 0.0
+        if spec.joint in puppet.direct:
+            angle = puppet.direct_home.get(spec.joint, 0.0) if pose == "home" else 0.0
         else:
             angle = float(q[puppet.model.joint_index(spec.joint)])
         ticks = round(spec.to_ticks(angle))

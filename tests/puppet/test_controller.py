@@ -114,8 +114,8 @@ def test_home_moves_at_the_safe_speed_and_set_joint_drives_the_jaw():
     state = run(controller, bus, 100)
     i = controller.model.joint_index("l_elbow")
     assert state.commanded[i] == pytest.approx(-1.5)
-    assert state.extra_commanded["jaw"] == pytest.approx(0.4)
-    assert state.extra_measured["jaw"] == pytest.approx(0.4, abs=0.01)
+    assert state.direct_commanded["jaw"] == pytest.approx(0.4)
+    assert state.direct_measured["jaw"] == pytest.approx(0.4, abs=0.01)
     controller.home()
     previous = state.commanded
     for _ in range(300):
@@ -125,16 +125,16 @@ def test_home_moves_at_the_safe_speed_and_set_joint_drives_the_jaw():
         previous = state.commanded
     assert not state.homing
     assert state.commanded == pytest.approx(controller.puppet.home)
-    assert state.extra_commanded["jaw"] == pytest.approx(0.0)
+    assert state.direct_commanded["jaw"] == pytest.approx(0.0)
 
 
 def test_commands_are_checked_in_the_callers_thread():
     controller, _ = virtual_controller()
     with pytest.raises(ik.ModelError, match="unknown link 'l_hnd'"):
         controller.drag("l_hnd", [0, 0, 0])
-    with pytest.raises(ValueError, match="not a finite position"):
+    with pytest.raises(ValueError, match="drag target is not finite"):
         controller.drag("l_hand", [0, math.nan, 0])
-    with pytest.raises(puppet.DescriptionError, match="no joint 'tail'"):
+    with pytest.raises(puppet.DescriptionError, match="no servo joint 'tail'"):
         controller.set_joint("tail", 0.1)
     with pytest.raises(ValueError, match="priority must be one of"):
         controller.set_priority("hand_first")

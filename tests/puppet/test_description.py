@@ -31,7 +31,7 @@ def test_marionette_has_the_links_the_uis_use():
     for link in ("torso", "head", "l_hand", "r_hand", "l_foot", "r_foot"):
         description.model.link_index(link)
     assert len(description.model.joint_names) == 17
-    assert description.extra == ("jaw",)
+    assert description.direct == ("jaw",)
     assert description.default_pins == ("l_foot", "r_foot")
     assert puppet.load("arm7").model.link_names[-1] == "tool"
 

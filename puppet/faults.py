@@ -1,0 +1,73 @@
+"""Which servo is wrong, and since when: the controller's fault report.
+
+Kinds (Fault.what):
+- "not answering": the chain lists the servo as missing;
+- "wrong model: <name> answers": missing, and another model answers at its ID
+  (replugged as the wrong servo);
+- hardware errors as the servo reports them ("overload", "overheating", ...);
+- "torque off": torque should be on, and the servo says Torque Enable is 0
+  (cut from outside, or a shutdown);
+- "stalled": the servo has stayed further than stall_angle from what hw sent
+  it for stall_time while it should be driving;
+- "bus": the last bus transaction failed (the controller adds it).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+
+import hw
+
+from .state import Fault
+
+FAR = "far from command"
+
+
+class FaultTracker:
+    """Turns one tick's observations into faults, each with the time it began.
+
+    stall_angle: rad; stall_time: s (controller clock).
+    """
+
+    def __init__(self, stall_angle: float = 0.15, stall_time: float = 0.5) -> None:
+        self.stall_angle, self.stall_time = stall_angle, stall_time
+        self._since: dict[tuple[str, str], float] = {}
+
+    def update(
+        self,
+        now: float,
+        chain: hw.ServoChain,
+        servos: Mapping[str, hw.ServoState],
+        sent: Mapping[str, float],
+        measured: Mapping[str, float],
+        driving: bool,
+    ) -> tuple[Fault, ...]:
+        """Faults at `now`. servos: latest telemetry by joint; sent / measured: rad by
+        joint (NaN: unknown); driving: torque should be on and goals are being sent."""
+        missing, wrong = chain.missing, chain.wrong_models
+        current = [
+            (j, f"wrong model: {wrong[j]} answers" if j in wrong else "not answering")
+            for j in missing
+        ]
+        for joint, servo in servos.items():
+            if joint in missing:
+                continue
+            current += [(joint, error) for error in sorted(servo.errors)]
+            if driving and not servo.torque:
+                current.append((joint, "torque off"))
+        if driving:
+            for joint, angle in measured.items():
+                commanded = sent.get(joint, np.nan)
+                torque = servos[joint].torque if joint in servos else True
+                if torque and abs(angle - commanded) > self.stall_angle:  # NaN: never far
+                    current.append((joint, FAR))
+        self._since = {key: self._since.get(key, now) for key in current}
+        faults = []
+        for (joint, what), start in self._since.items():
+            if what != FAR:
+                faults.append(Fault(joint, what, missing.get(joint, start)))
+            elif now - start >= self.stall_time:
+                faults.append(Fault(joint, "stalled", start))
+        return tuple(faults)

@@ -1,0 +1,242 @@
+"""The pure motion step: what the puppet is asked to do, and one step of it.
+
+`Motion` holds the targets (the drag, the pins, joint jogs, home) and turns a
+commanded servo vector into the next one:
+
+    step(servo vector, dt) -> servo vector
+
+with no bus, no thread and no clock, so it is tested on its own. Every IK
+motion goes through ik.PinDragSolver, as one of its tasks:
+- the drag and the pins, by priority mode;
+- a jog of an IK joint (`SetJoint`) is a joint target beside the drag, so in
+  drag_first the jog wins and the pins give way, in pins_first the pins hold
+  and the jog stops where they let it (`Jog.blocked`);
+- home releases the drag and drives every joint to its home angle at the
+  safe speed, with the pins set aside; at the end the pins are taken again
+  where home put their links, so the puppet stays at home.
+Direct joints (`ik = false`) move toward their targets at their speed limit.
+The result passes JointLayout.limit_step: one speed limit for the sum.
+
+`check` is the one place where commands are validated, in the caller's
+thread: whatever it accepts, `apply` and `step` take without raising.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+import ik
+
+from . import commands as cmd
+from .description import DescriptionError, Puppet
+from .joints import JointLayout
+from .state import Jog
+
+REACHED = 1e-5  # rad: a jog or home closer than this has arrived
+STUCK_STEPS = 25  # steps without REACHED of progress before a jog counts as blocked
+
+
+@dataclass
+class _JogProgress:
+    target: float
+    best: float = np.inf  # closest it has come (rad)
+    stuck: int = 0  # steps since it last came REACHED closer
+
+
+class Motion:
+    """Targets, and the step toward them (module docstring).
+
+    home_speed: rad/s of a home move (capped by each joint's limit).
+    steps: solver steps per call of step(). solver_options: ik.SolverOptions fields.
+    """
+
+    def __init__(
+        self,
+        puppet: Puppet,
+        *,
+        home_speed: float = 0.5,
+        steps: int = 1,
+        solver_options: dict | None = None,
+    ) -> None:
+        if not (np.isfinite(home_speed) and home_speed > 0) or steps < 1:
+            raise ValueError("home_speed must be > 0 rad/s and steps >= 1")
+        self.puppet, self.model = puppet, puppet.model
+        self.layout = JointLayout.of(puppet)
+        self.home_speed, self.steps = home_speed, steps
+        self.solver = ik.PinDragSolver(self.model, **(solver_options or {}))
+        self.solver.reference = puppet.reference
+        for link in puppet.default_pins:
+            self.solver.pin(link)
+        self.homing = False
+        self.jog: Jog | None = None
+        self._jogs: dict[str, _JogProgress] = {}
+        self._direct_targets: dict[int, float] = {}  # servo-vector slot -> rad
+        self._set_aside: dict[str, ik.PinView] = {}  # pins during home
+        self._home = self.layout.from_model(np.zeros(len(self.layout.joints)), puppet.home)
+        for joint, angle in puppet.direct_home.items():
+            self._home[self.layout.slot(joint)] = angle
+
+    # ---- commands ---------------------------------------------------------------------
+
+    @property
+    def pins(self) -> tuple[str, ...]:
+        """Pinned links, including those set aside while homing."""
+        return tuple(self.solver.pins) + tuple(self._set_aside)
+
+    def check(self, command: cmd.Command) -> None:
+        """ValueError (ik.ModelError, ik.SolverError, DescriptionError) naming what is
+        wrong with `command`; nothing that passes can fail later in the loop."""
+        model = self.model
+        if isinstance(command, cmd.Drag | cmd.Pin | cmd.Unpin):
+            model.link_index(command.link)
+        if isinstance(command, cmd.Drag):
+            ik.check_position(model, command.position, "drag target")
+            if command.orientation is not None:
+                ik.check_rotation(command.orientation, "drag orientation")
+        if isinstance(command, cmd.SetJoint):
+            self.layout.slot(command.joint)
+            if isinstance(command.angle, bool) or not np.isfinite(command.angle):
+                raise DescriptionError(
+                    f"joint angle {command.angle!r} for {command.joint!r} is not a finite "
+                    "number (rad)"
+                )
+        if isinstance(command, cmd.SetPriority) and command.mode not in ik.solver.PRIORITIES:
+            raise DescriptionError(
+                f"priority must be one of {', '.join(ik.solver.PRIORITIES)}, not {command.mode!r}"
+            )
+
+    def apply(self, command: cmd.Command) -> None:
+        """Take a checked command (Resume is the controller's, not a motion)."""
+        solver = self.solver
+        if self.jog is not None and (self.jog.reached or self.jog.blocked):
+            self.jog = None  # an ended jog is reported until the next command
+        match command:
+            case cmd.Drag():
+                self._end_home()
+                position, rotation = command.arrays()
+                solver.drag(command.link, position, rotation)
+            case cmd.Release():
+                solver.release()
+            case cmd.Pin():
+                self._set_aside.pop(command.link, None)
+                if self.homing:
+                    self._set_aside[command.link] = ik.PinView(command.link, None, "pose", 1.0)
+                else:
+                    solver.pin(command.link)
+            case cmd.Unpin():
+                self._set_aside.pop(command.link, None)
+                solver.unpin(command.link)
+            case cmd.SetJoint():
+                self._end_home()
+                self._start_jog(command.joint, command.angle)
+            case cmd.SetPriority():
+                solver.priority = command.mode
+            case cmd.Home():
+                self._start_home()
+
+    def restart(self) -> None:
+        """After an emergency stop: drop the drag, jogs and home; pins are taken again
+        where their links are now."""
+        self.solver.release()
+        self._end_home()
+        self._stop_jogs()
+        self.jog = None
+        self._retake_pins()
+
+    def _start_jog(self, joint: str, angle: float) -> None:
+        slot = self.layout.slot(joint)
+        target = float(np.clip(angle, self.layout.lower[slot], self.layout.upper[slot]))
+        if slot in self.layout.direct_slots:
+            self._direct_targets[slot] = target
+        else:
+            target = self.solver.move_joint(joint, target)
+        self._jogs[joint] = _JogProgress(target)
+        self.jog = Jog(joint, target)
+
+    def _stop_jogs(self) -> None:
+        self.solver.stop_joint()
+        self._jogs.clear()
+        self._direct_targets.clear()
+
+    def _start_home(self) -> None:
+        self.solver.release()
+        self._stop_jogs()
+        self.jog = None
+        if not self.homing:
+            self._set_aside = dict(self.solver.pins)
+            for link in self._set_aside:
+                self.solver.unpin(link)
+        for k in self.layout.ik_slots:
+            self.solver.move_joint(self.layout.joints[k], self._home[k], self.home_speed)
+        for k in self.layout.direct_slots:
+            self._direct_targets[k] = self._home[k]
+        self.homing = True
+
+    def _end_home(self) -> None:
+        """Stop homing where the puppet is; the set-aside pins are taken there."""
+        if not self.homing:
+            return
+        self.homing = False
+        self._stop_jogs()
+        self._retake_pins()
+
+    def _retake_pins(self) -> None:
+        pins = dict(self.solver.pins) | self._set_aside
+        self._set_aside = {}
+        for link, view in pins.items():
+            self.solver.pin(link, axes=view.axes, weight=view.weight)
+
+    # ---- the step ---------------------------------------------------------------------
+
+    def step(self, vector: np.ndarray, dt: float) -> np.ndarray:
+        """The next commanded servo vector (rad) after `dt` s from `vector`."""
+        layout = self.layout
+        if self.jog is not None and self.jog.reached:
+            self.jog = None  # published once as reached; then no jog is active
+        q = layout.to_model(vector)
+        for _ in range(self.steps):
+            q = self.solver.step(q, dt / self.steps)
+        wanted = layout.from_model(vector, q)
+        for k, target in self._direct_targets.items():
+            speed = min(self.home_speed, layout.speed[k]) if self.homing else layout.speed[k]
+            wanted[k] = vector[k] + np.clip(target - vector[k], -speed * dt, speed * dt)
+        out = layout.limit_step(vector, wanted, dt)
+        if self.homing:
+            return self._finish_home(vector, out, dt)
+        self._follow_jogs(out)
+        return out
+
+    def _finish_home(self, previous: np.ndarray, vector: np.ndarray, dt: float) -> np.ndarray:
+        """Home ends exactly at home: the last micro-radians are taken at once, when
+        that step is within the home speed too."""
+        if np.max(np.abs(vector - self._home), initial=0.0) > REACHED:
+            return vector
+        speed = np.minimum(self.home_speed, self.layout.speed)
+        if np.any(np.abs(self._home - previous) > speed * dt):
+            return vector
+        self._end_home()
+        return self._home.copy()
+
+    def _follow_jogs(self, vector: np.ndarray) -> None:
+        for joint, progress in list(self._jogs.items()):
+            error = abs(progress.target - vector[self.layout.slot(joint)])
+            if error < progress.best - REACHED:
+                progress.best, progress.stuck = error, 0
+            else:
+                progress.stuck += 1
+            reached = error <= REACHED
+            blocked = not reached and progress.stuck >= STUCK_STEPS
+            if reached or blocked:
+                self._end_jog(joint, reached, blocked)
+
+    def _end_jog(self, joint: str, reached: bool, blocked: bool) -> None:
+        progress = self._jogs.pop(joint)
+        slot = self.layout.slot(joint)
+        self._direct_targets.pop(slot, None)
+        self.solver.stop_joint(joint)
+        if self.jog is not None and self.jog.joint == joint:
+            self.jog = Jog(joint, progress.target, reached, blocked)
+        if not self._jogs:
+            self._retake_pins()  # the pose the jog left is the one the pins now hold
