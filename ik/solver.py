@@ -494,7 +494,6 @@ def check_rotation(R, what: str = "orientation") -> np.ndarray:
     return R
 
 
-
 def _pin_target(target, axes: str) -> np.ndarray | None:
     if target is None:
         return None

@@ -14,7 +14,6 @@ their reference angle.
 from __future__ import annotations
 
 import dataclasses
-
 import tomllib
 from dataclasses import dataclass, field
 from importlib import resources
