@@ -319,7 +319,10 @@ class _Loader:
 
     def _narrow(self, model: ik.Model, servos: list[hw.ServoSpec]) -> list[hw.ServoSpec]:
         """Joint ranges and velocity limits: the URDF's, narrowed to the servos'; and
-        the specs narrowed to the URDF's, so that hw clips to the tighter of the two."""
+        each servo's velocity limit narrowed to its joint's, so that hw caps every step
+        at the tighter of the two. The servos' own ranges (their EEPROM limits) stay
+        as the description gives them: a joint pushed past its URDF range by hand
+        must be able to come back at its speed, not jump to the range's end."""
         narrowed = []
         for spec in servos:
             if spec.joint not in model.joint_names:
@@ -334,16 +337,8 @@ class _Loader:
                     f"servo (joint {spec.joint!r})", "its range and the URDF's do not overlap"
                 )
             model.velocity_limit[i] = min(model.velocity_limit[i], spec.speed_limit)
-            low, high = float(model.lower[i]), float(model.upper[i])
-            continuous = not (np.isfinite(low) or np.isfinite(high))
-            narrowed.append(
-                dataclasses.replace(
-                    spec,
-                    min_angle=None if continuous else low,
-                    max_angle=None if continuous else high,
-                    velocity_limit=float(model.velocity_limit[i]),
-                )
-            )
+            speed = float(model.velocity_limit[i])
+            narrowed.append(dataclasses.replace(spec, velocity_limit=speed))
         return narrowed
 
     def _pins(self, model: ik.Model) -> list[str]:

@@ -23,7 +23,8 @@ thread: whatever it accepts, `apply` and `step` take without raising.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections import deque
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -35,14 +36,14 @@ from .joints import JointLayout
 from .state import Jog
 
 REACHED = 1e-5  # rad: a jog or home closer than this has arrived
-STUCK_STEPS = 25  # steps without REACHED of progress before a jog counts as blocked
+STUCK_STEPS = 25  # a jog is blocked when over this many steps it came closer by less
+CREEP = 0.02  # than this share of what the joint's speed limit allows (or REACHED)
 
 
 @dataclass
 class _JogProgress:
     target: float
-    best: float = np.inf  # closest it has come (rad)
-    stuck: int = 0  # steps since it last came REACHED closer
+    errors: deque[float] = field(default_factory=lambda: deque(maxlen=STUCK_STEPS + 1))
 
 
 class Motion:
@@ -205,7 +206,7 @@ class Motion:
         out = layout.limit_step(vector, wanted, dt)
         if self.homing:
             return self._finish_home(vector, out, dt)
-        self._follow_jogs(out)
+        self._follow_jogs(out, dt)
         return out
 
     def _finish_home(self, previous: np.ndarray, vector: np.ndarray, dt: float) -> np.ndarray:
@@ -219,15 +220,15 @@ class Motion:
         self._end_home()
         return self._home.copy()
 
-    def _follow_jogs(self, vector: np.ndarray) -> None:
+    def _follow_jogs(self, vector: np.ndarray, dt: float) -> None:
         for joint, progress in list(self._jogs.items()):
-            error = abs(progress.target - vector[self.layout.slot(joint)])
-            if error < progress.best - REACHED:
-                progress.best, progress.stuck = error, 0
-            else:
-                progress.stuck += 1
-            reached = error <= REACHED
-            blocked = not reached and progress.stuck >= STUCK_STEPS
+            slot = self.layout.slot(joint)
+            error = abs(progress.target - vector[slot])
+            progress.errors.append(error)
+            reached = bool(error <= REACHED)
+            creep = max(REACHED, CREEP * self.layout.speed[slot] * dt * STUCK_STEPS)
+            full = len(progress.errors) == progress.errors.maxlen
+            blocked = not reached and full and progress.errors[0] - error < creep
             if reached or blocked:
                 self._end_jog(joint, reached, blocked)
 

@@ -1,0 +1,295 @@
+"""One test per fault that trying the controller as a user, and fuzzing it, found.
+
+Each ran red on the controller before the redesign around one servo vector and
+a pure motion step (puppet.motion). Judged by what the simulated servos hold or
+received, read through the real dynamixel-sdk.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import ik
+import puppet
+import sim
+
+from .conftest import run, virtual_controller
+
+
+def torque_values(bus) -> list[int]:
+    return [s.control_table["torque_enable"].value for s in bus.servos]
+
+
+def goal_steps(controller, bus):
+    """Per servo joint: (largest goal step between consecutive goals, rad, and its
+    allowance: the joint's speed limit times the time between them, plus one tick)."""
+    out = {}
+    layout = controller.layout
+    for k, joint in enumerate(layout.joints):
+        spec = controller.puppet.servo(joint)
+        received = bus.servo(spec.id).received
+        t = np.array([when for when, _ in received])
+        goals = np.array([goal for _, goal in received], dtype=float)
+        if len(goals) < 2:
+            continue
+        step = np.abs(np.diff(goals)) * spec.servo.rad_per_tick
+        allowed = layout.speed[k] * np.diff(t) + spec.servo.rad_per_tick
+        out[joint] = float(np.max(step - allowed))
+    return out
+
+
+# ---- emergency stop ----------------------------------------------------------------------
+
+
+def test_estop_before_the_first_tick_keeps_every_servo_torque_off():
+    controller, bus = virtual_controller()
+    controller.estop()
+    state = run(controller, bus, 1)
+    assert state.estopped and not state.torque
+    assert torque_values(bus) == [0] * len(bus.servos)
+    assert all(not s.received for s in bus.servos)  # no goal was ever sent
+    controller.resume()
+    state = run(controller, bus, 2)
+    assert state.torque and not state.estopped
+    assert torque_values(bus) == [1] * len(bus.servos)
+
+
+def test_estop_during_start_on_the_real_clock_cuts_torque_before_start_returns():
+    description = puppet.load("marionette")
+    chain, bus = puppet.open_chain(description, "sim")
+    controller = puppet.Controller(description, chain)
+    starting = threading.Thread(target=controller.start)
+    starting.start()
+    time.sleep(0.05)
+    controller.estop()
+    still_starting = starting.is_alive()  # the estop did not wait for the whole connect
+    starting.join()
+    try:
+        deadline = time.monotonic() + 10
+        while controller.state.tick < 5:
+            assert time.monotonic() < deadline
+            time.sleep(0.01)
+        assert still_starting
+        assert controller.state.estopped and not controller.state.torque
+        assert torque_values(bus) == [0] * len(bus.servos)
+    finally:
+        controller.stop()
+        chain.close()
+
+
+def test_an_estop_right_after_a_resume_always_wins_on_the_real_clock():
+    description = puppet.load("arm7")
+    chain, bus = puppet.open_chain(description, "sim")
+    controller = puppet.Controller(description, chain)
+    controller.start()
+    rng = np.random.default_rng(3)
+    try:
+        for _ in range(40):
+            controller.estop()
+            controller.resume()
+            time.sleep(rng.uniform(0.0, 0.012))
+            controller.estop()
+            tick = controller.state.tick
+            deadline = time.monotonic() + 5
+            while controller.state.tick < tick + 2:
+                assert time.monotonic() < deadline
+                time.sleep(0.002)
+            assert controller.state.estopped and not controller.state.torque
+            assert torque_values(bus) == [0] * len(bus.servos)
+    finally:
+        controller.stop()
+        chain.close()
+
+
+def test_a_lost_estop_packet_is_sent_again_until_the_servos_confirm():
+    controller, bus = virtual_controller()
+    run(controller, bus, 2)
+    bus.faults = sim.Faults(loss=1.0, seed=1)  # the torque-off sync write is lost
+    controller.estop()
+    bus.faults = sim.Faults()
+    assert 1 in torque_values(bus)
+    state = run(controller, bus, 1)
+    assert state.estopped and torque_values(bus) == [0] * len(bus.servos)
+
+
+# ---- commands that passed post() and crashed the loop ------------------------------------
+
+
+@pytest.mark.parametrize(
+    "position, rotation, message",
+    [
+        ([0.0, 0.05, 0.15], np.diag([1.0, 1.0, -1.0]), "mirror"),
+        ([0.0, 0.05, 0.15], np.eye(3) + 3e-6, "not a rotation matrix"),
+        ([1e308] * 3, None, "further than"),
+    ],
+)
+def test_bad_drags_are_refused_when_posted_and_by_the_solver(position, rotation, message):
+    controller, _ = virtual_controller()
+    with pytest.raises(ValueError, match=message):
+        controller.drag("l_hand", position, rotation)
+    solver = ik.PinDragSolver(controller.model)
+    with pytest.raises(ik.SolverError, match=message):
+        solver.drag("l_hand", position, rotation)
+
+
+def test_an_error_in_the_motion_step_holds_the_pose_and_the_loop_goes_on():
+    controller, bus = virtual_controller()
+    run(controller, bus, 2)
+
+    def broken(vector, dt):
+        raise RuntimeError("a bug in a new task")
+
+    controller.motion.step = broken
+    held = controller.state.commanded.copy()
+    state = run(controller, bus, 5)
+    assert state.error == "RuntimeError: a bug in a new task"
+    assert np.array_equal(state.commanded, held) and state.torque
+    assert np.all(np.isfinite(state.measured[controller.layout.ik_coords]))
+
+
+def test_start_after_the_loop_gave_up_turns_torque_on_and_clears_the_error():
+    import hw
+
+    description = puppet.load("arm7")
+    chain, bus = puppet.open_chain(description, "sim")
+    controller = puppet.Controller(description, chain, bus_grace=0.1)
+    controller.start()
+    deadline = time.monotonic() + 10
+    while controller.state.tick < 5:
+        assert time.monotonic() < deadline
+        time.sleep(0.01)
+    chain.bus.port.closePort()  # every transaction now fails
+    while controller.running:
+        assert time.monotonic() < deadline
+        time.sleep(0.01)
+    assert isinstance(controller.error, hw.BusError)
+    chain.bus.open()
+    controller.start()
+    try:
+        tick = controller.state.tick
+        while controller.state.tick < tick + 5:
+            assert time.monotonic() < deadline
+            time.sleep(0.01)
+        assert controller.error is None and controller.state.torque
+        assert torque_values(bus) == [1] * len(bus.servos)
+        assert not [f for f in controller.state.faults if f.what == "stalled"]
+    finally:
+        controller.stop()
+        chain.close()
+
+
+# ---- speed -------------------------------------------------------------------------------
+
+
+def test_a_jog_during_a_drag_never_adds_up_past_the_joint_speed_limit():
+    controller, bus = virtual_controller()
+    start = controller.tick().commanded
+    hand = controller.model.link_pose(start, "l_hand")[:3, 3]
+    knee = controller.model.joint_index("l_knee")
+    controller.set_joint("l_knee", start[knee] - 0.8)
+
+    def drag(k):
+        controller.drag("l_hand", hand + [0.0, 0.04 * np.sin(k / 10), 0.03])
+
+    run(controller, bus, 80, drag)
+    over = goal_steps(controller, bus)
+    assert max(over.values()) <= 1e-9, over
+
+
+def test_resume_with_a_joint_pushed_past_its_limit_brings_it_back_at_its_speed():
+    controller, bus = virtual_controller()
+    run(controller, bus, 2)
+    controller.estop()
+    spec = controller.puppet.servo("l_elbow")  # URDF range [-2.0, 0.1], 6 rad/s
+    elbow = bus.servo(spec.id)
+    elbow.move_by_hand(round(spec.to_ticks(0.9)))  # 0.8 rad past the URDF's upper limit
+    for servo in bus.servos:
+        servo.received.clear()
+    controller.resume()
+    state = run(controller, bus, 40)
+    i = controller.model.joint_index("l_elbow")
+    assert state.commanded[i] <= controller.model.upper[i] + 1e-12
+    first = elbow.received[0][1] * spec.servo.rad_per_tick
+    step = controller.model.velocity_limit[i] * controller.period + spec.servo.rad_per_tick
+    assert abs(first - round(spec.to_ticks(0.9)) * spec.servo.rad_per_tick) <= step
+    over = goal_steps(controller, bus)
+    assert max(over.values()) <= 1e-9, over
+
+
+# ---- home and jogs through the solver ----------------------------------------------------
+
+
+def test_home_is_not_undone_by_a_pin_taken_before_it():
+    controller, bus = virtual_controller(home_speed=2.0)
+    start = controller.tick().commanded
+    hand = controller.model.link_pose(start, "l_hand")[:3, 3]
+    run(controller, bus, 80, lambda k: controller.drag("l_hand", hand + [0.0, 0.02, 0.04]))
+    controller.release()
+    controller.pin("l_hand")
+    controller.home()
+    state = run(controller, bus, 300)
+    assert not state.homing and "l_hand" in state.pins
+    home = controller.puppet.home
+    assert np.max(np.abs(state.commanded - home)) < 1e-3
+    state = run(controller, bus, 100)
+    assert np.max(np.abs(state.commanded - home)) < 1e-3  # and it stays there
+
+
+def test_a_jog_that_cannot_arrive_says_blocked_and_one_that_can_says_reached():
+    controller, bus = virtual_controller()
+    controller.set_priority("pins_first")
+    controller.pin("pelvis")  # with the feet: the left leg cannot bend at all
+    start = run(controller, bus, 2).commanded
+    knee = controller.model.joint_index("l_knee")
+    target = start[knee] - 0.4
+    controller.set_joint("l_knee", target)
+    seen = []
+    run(controller, bus, 200, lambda k: seen.append(controller.state.jog))
+    jog = controller.state.jog
+    assert jog is not None and jog.joint == "l_knee" and jog.target == pytest.approx(target)
+    assert jog.blocked and not jog.reached
+    assert abs(controller.state.commanded[knee] - target) > 1e-3
+    assert not any(j is not None and j.reached for j in seen)
+
+    controller.set_priority("drag_first")  # the jog wins; the pins give way
+    controller.set_joint("l_knee", target)
+    assert run(controller, bus, 1).jog == puppet.Jog("l_knee", target)  # a new jog, active
+    reached = []
+    run(controller, bus, 200, lambda k: reached.append(controller.state))
+    done = [s for s in reached if s.jog is not None and s.jog.reached]
+    assert done and abs(done[0].commanded[knee] - target) <= 1e-3
+    assert controller.state.jog is None  # an arrived jog is no longer active
+
+
+# ---- faults reported as what they are ----------------------------------------------------
+
+
+def test_a_servo_replugged_as_another_model_says_which_model_answers():
+    controller, bus = virtual_controller()
+    run(controller, bus, 2)
+    spec = controller.puppet.servo("head_pan")
+    bus.remove(spec.id)
+    run(controller, bus, 5)
+    bus.add(sim.SimServo(spec.id, "XL430-W250"))
+    state = run(controller, bus, 20)
+    faults = {(f.joint, f.what) for f in state.faults}
+    assert ("head_pan", "wrong model: XL430-W250 answers") in faults
+
+
+def test_torque_cut_from_outside_is_reported_as_torque_off():
+    controller, bus = virtual_controller()
+    run(controller, bus, 2)
+    spec = controller.puppet.servo("l_elbow")
+    item = bus.servo(spec.id).control_table["torque_enable"]
+    bus.servo(spec.id).write(item.address, item.size, 0)  # another program on the bus
+    state = run(controller, bus, 2 * controller.state_every)
+    assert ("l_elbow", "torque off") in {(f.joint, f.what) for f in state.faults}
+    assert state.torque  # the others still drive
+    for servo in bus.servos:
+        servo.write(item.address, item.size, 0)
+    state = run(controller, bus, 2 * controller.state_every)
+    assert not state.torque
