@@ -189,6 +189,7 @@ class ServoChain:
             present = [spec for spec in chosen if spec.joint not in self._missing]
             if on:
                 self._measure_into_sent(present)
+                self._last_write = self.clock()  # the next step starts from here and now
             item = self.specs[0].servo.items["torque_enable"]
             self.bus.sync_write(item.address, item.size, {s.id: int(on) for s in present})
             for spec in chosen:

@@ -194,7 +194,10 @@ class TickMap:
 
     `limit` does for every joint at once what the module docstring says: clip to
     [min_angle, max_angle], round to ticks, stay within speed_limit·dt of the last
-    goal (ticks), then within the tick limits.
+    goal (ticks), then within the tick limits. With the time-based profile (Drive
+    Mode bit 2) a servo takes Profile Velocity ms for any step, so dt counts up to
+    that long only: after a pause of the host, a long dt would otherwise allow a
+    big step that the servo then takes in one profile time, far too fast.
     """
 
     def __init__(self, specs: list[ServoSpec]) -> None:
@@ -205,6 +208,7 @@ class TickMap:
         ticks = np.array([s.tick_limits for s in specs], dtype=np.int64)
         self.low_tick, self.high_tick = ticks[:, 0], ticks[:, 1]
         self.ticks_per_s = np.array([s.speed_limit / s.servo.rad_per_tick for s in specs])
+        self.move_time = np.array([_move_time(s) for s in specs])
 
     def to_angles(self, ticks: np.ndarray) -> np.ndarray:
         """Ticks -> rad, per joint."""
@@ -215,6 +219,16 @@ class TickMap:
         hold = ~np.isfinite(targets)
         angles = np.clip(np.where(hold, 0.0, targets), self.low_angle, self.high_angle)
         wanted = np.rint(self.offset + self.scale * angles).astype(np.int64)
-        step = np.floor(self.ticks_per_s * dt + 1e-9).astype(np.int64)
+        step = np.floor(self.ticks_per_s * np.minimum(dt, self.move_time) + 1e-9)
+        step = step.astype(np.int64)
         goals = np.clip(np.where(hold, last, wanted), last - step, last + step)
         return np.clip(goals, self.low_tick, self.high_tick)
+
+
+def _move_time(spec: ServoSpec) -> float:
+    """How long the servo takes for any goal step (s): its time-based profile's
+    Profile Velocity (ms), or inf with the velocity-based profile."""
+    settings = spec.settings or {}
+    if settings.get("drive_mode", 0) & 0b100 and settings.get("profile_velocity", 0) > 0:
+        return settings["profile_velocity"] / 1000.0
+    return np.inf
