@@ -247,7 +247,7 @@ class ServoChain:
             ids = [spec.id for spec in self.specs]
             values = {ids[k]: int(goals[k]) for k in np.flatnonzero(present)}
             self.bus.sync_write(self._goal.address, self._goal.size, values)
-            self._last_write = now
+            self._last_write = self.clock()  # after the send: a delayed send shortens the next dt
             return np.where(present, self._map.to_angles(goals), np.nan)
 
     def _targets(self, q: Sequence[float] | Mapping[str, float]) -> np.ndarray:

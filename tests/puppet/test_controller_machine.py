@@ -17,6 +17,8 @@ moves of torque-off servos, and bad commands. After every step it checks:
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, settings
@@ -52,9 +54,8 @@ class ControllerMachine(RuleBasedStateMachine):
         self.since = {}  # servo id -> (time, ticks) of the last goal, or of a measurement
         self.stopped = False
         self.home_held = False  # a home ended and nothing has moved the puppet since
-        self.c.tick()
-        self.bus.advance(self.c.period)
-        self._mark_measured()
+        self._mark_measured()  # before the first goal
+        self.ticks(1)
 
     # ---- helpers ------------------------------------------------------------------------
 
@@ -224,7 +225,10 @@ class ControllerMachine(RuleBasedStateMachine):
 
 
 ControllerMachine.TestCase.settings = settings(
-    max_examples=25,
+    # Derandomized, so that CI judges the same sequences every run; more and fresh
+    # ones with PUPPET_FUZZ=200 (for instance) in the environment.
+    derandomize="PUPPET_FUZZ" not in os.environ,
+    max_examples=int(os.environ.get("PUPPET_FUZZ", 25)),
     stateful_step_count=25,
     deadline=None,
     suppress_health_check=[HealthCheck.too_slow],
