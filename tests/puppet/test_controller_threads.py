@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import sys
 import threading
 import time
 
@@ -82,5 +83,9 @@ def test_drags_pins_estops_and_resumes_from_several_threads():
         low, high = spec.tick_limits
         assert low <= goals.min() and goals.max() <= high
         steps = np.abs(np.diff(goals)) * spec.servo.rad_per_tick
-        allowed = spec.speed_limit * np.diff(times) + spec.servo.rad_per_tick
+        # The simulated servo stamps a goal when it arrives, and any thread may hold
+        # the GIL for a switch interval between the host timing a step and sending it
+        # (the virtual-clock state machine holds the bound without this allowance).
+        late = sys.getswitchinterval()
+        allowed = spec.speed_limit * (np.diff(times) + late) + spec.servo.rad_per_tick
         assert np.all(steps <= allowed), spec.joint
