@@ -121,6 +121,7 @@ class Bus:
         else:
             raise BusError(f"port {port!r} is neither a device path nor a PortHandler")
         self.handler = StuffingPacketHandler() if protocol == 2.0 else dxl.Protocol1PacketHandler()
+        self.garbled = False  # the last ping got an answer that was not a status packet
 
     def __str__(self) -> str:
         return f"{self.name} at {self.baudrate} bps, Protocol {self.protocol}"
@@ -200,15 +201,19 @@ class Bus:
 
     def _ping_once(self, id: int) -> int | None:
         """The SDK's ping reads the model number out of any status packet, even a
-        CRC-error one without parameters; this one checks the length first."""
+        CRC-error one without parameters; this one checks the length first.
+        `garbled` tells afterwards whether an answer came that was not a status packet
+        (a CRC or checksum error: noise, or two servos answering to one ID)."""
         if self.protocol == 2.0:
             packet = [0xFF, 0xFF, 0xFD, 0, id, 3, 0, dxl.INST_PING, 0, 0]
             status, result, _ = self.handler.txRxPacket(self._port(), packet)
+            self.garbled = result == dxl.COMM_RX_CORRUPT
             if result != dxl.COMM_SUCCESS or (status[5] | status[6] << 8) != 7:
                 return None
             return status[9] | status[10] << 8
         packet = [0xFF, 0xFF, id, 2, dxl.INST_PING, 0]
         _, result, _ = self.handler.txRxPacket(self._port(), packet)
+        self.garbled = result == dxl.COMM_RX_CORRUPT
         if result != dxl.COMM_SUCCESS:
             return None
         model = self._read_once(id, 0, 2)  # Protocol 1.0 ping carries no model number

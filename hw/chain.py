@@ -33,6 +33,7 @@ from .state import BLOCK1, BLOCK2, ServoState, decode1, decode2, error_names
 
 log = logging.getLogger("hw")
 BOOT_WAIT_S = 1.0  # how long reboot() waits for a servo to answer again
+GARBLED_IN_A_ROW = 3  # garbled probe answers before a collision is suspected (not noise)
 
 
 class ServoChain:
@@ -68,6 +69,7 @@ class ServoChain:
         self._connected = self._closed = self._read_only = False
         self._connecting = threading.Lock()  # connect() runs once; the bus lock per servo
         self._wrong_model: dict[str, int] = {}
+        self._garbled: dict[str, int] = {}  # joint -> garbled probe answers in a row
         _close_at_exit(self)
 
     def _check_specs(self) -> None:
@@ -323,6 +325,16 @@ class ServoChain:
         return dict(self._missing)
 
     @property
+    def garbled(self) -> dict[str, int]:
+        """Missing joints whose ID answers, but garbled, GARBLED_IN_A_ROW probes in a row
+        (two servos answering to one ID collide): joint -> ID."""
+        return {
+            j: self.spec(j).id
+            for j, n in self._garbled.items()
+            if n >= GARBLED_IN_A_ROW and j in self._missing
+        }
+
+    @property
     def wrong_models(self) -> dict[str, str]:
         """Missing joints at whose ID another model answers: joint -> that model's name."""
         return {j: model_name(n) for j, n in self._wrong_model.items() if j in self._missing}
@@ -334,6 +346,11 @@ class ServoChain:
         self._probe_turn += 1
         spec = self.spec(joint)
         number = self.bus.ping(spec.id)
+        self._garbled[joint] = self._garbled.get(joint, 0) + 1 if self.bus.garbled else 0
+        if self._garbled[joint] == GARBLED_IN_A_ROW:
+            log.warning(
+                "%s: its answers are garbled; do two servos share ID %d?", who(spec), spec.id
+            )
         if number is not None and number != spec.servo.number:
             if self._wrong_model.get(joint) != number:
                 log.warning("%s: a %s answers there now", who(spec), model_name(number))

@@ -4,6 +4,8 @@ Kinds (Fault.what):
 - "not answering": the chain lists the servo as missing;
 - "wrong model: <name> answers": missing, and another model answers at its ID
   (replugged as the wrong servo);
+- "garbled answers: two servos on ID <n>?": missing, and its ID answers only
+  with garbled status packets (two servos sharing an ID collide);
 - hardware errors as the servo reports them ("overload", "overheating", ...);
 - "torque off": torque should be on, and the servo says Torque Enable is 0
   (cut from outside, or a shutdown);
@@ -46,11 +48,8 @@ class FaultTracker:
     ) -> tuple[Fault, ...]:
         """Faults at `now`. servos: latest telemetry by joint; sent / measured: rad by
         joint (NaN: unknown); driving: torque should be on and goals are being sent."""
-        missing, wrong = chain.missing, chain.wrong_models
-        current = [
-            (j, f"wrong model: {wrong[j]} answers" if j in wrong else "not answering")
-            for j in missing
-        ]
+        missing, wrong, garbled = chain.missing, chain.wrong_models, chain.garbled
+        current = [(j, _missing(j, wrong, garbled)) for j in missing]
         for joint, servo in servos.items():
             if joint in missing:
                 continue
@@ -71,3 +70,11 @@ class FaultTracker:
             elif now - start >= self.stall_time:
                 faults.append(Fault(joint, "stalled", start))
         return tuple(faults)
+
+
+def _missing(joint: str, wrong: Mapping[str, str], garbled: Mapping[str, int]) -> str:
+    if joint in wrong:
+        return f"wrong model: {wrong[joint]} answers"
+    if joint in garbled:
+        return f"garbled answers: two servos on ID {garbled[joint]}?"
+    return "not answering"

@@ -245,8 +245,10 @@ class SimBus:
             del buf[:total]
             return protocol, frame
 
-    def _listeners(self, protocol: float, baudrate: float, now: float) -> dict[int, SimServo]:
-        found: dict[int, SimServo] = {}
+    def _listeners(self, protocol: float, baudrate: float, now: float) -> list[dict[int, SimServo]]:
+        """The servos that hear this packet, by ID: one dict per layer, so that servos
+        that share an ID (an ID item rewritten) each act on it."""
+        layers: list[dict[int, SimServo]] = []
         for servo in self._servos:
             settings = servo.settings
             if settings.protocol != protocol:
@@ -254,13 +256,20 @@ class SimBus:
             if abs(settings.baudrate - baudrate) > 0.03 * settings.baudrate:
                 continue
             if servo.hears(now):
-                found.setdefault(servo.id, servo)
-        return found
+                layer = next((d for d in layers if servo.id not in d), None)
+                if layer is None:
+                    layer = {}
+                    layers.append(layer)
+                layer[servo.id] = servo
+        return layers
 
     def _handle(self, protocol: float, frame: bytes, baudrate: float, now: float) -> list[Reply]:
-        listeners = self._listeners(protocol, baudrate, now)
-        if not listeners:
-            return []
+        layers = self._listeners(protocol, baudrate, now)
+        replies = [r for layer in layers for r in self._dispatch(protocol, frame, layer, now)]
+        return _collide(replies) if len(layers) > 1 else replies
+
+    @staticmethod
+    def _dispatch(protocol: float, frame: bytes, listeners: dict, now: float) -> list[Reply]:
         if protocol == 2.0:
             if crc16(frame[:-2]) != (frame[-2] | frame[-1] << 8):
                 return crc_error2(frame[4], listeners)
@@ -323,3 +332,23 @@ class SimBus:
         from .port import serve_pty
 
         return serve_pty(self)
+
+
+def _collide(replies: list[Reply]) -> list[Reply]:
+    """Servos that share an ID answer in the same slot: their status packets overlap
+    on the wire, and the host receives one garbled packet. Two servos' UART clocks
+    never agree to the bit, so even identical packets do not line up: the second
+    is ANDed in one bit late, as two drivers pulling one line low would leave it."""
+    by_id: dict[int, Reply] = {}
+    for reply in replies:
+        first = by_id.get(reply.servo.id)
+        if first is None:
+            by_id[reply.servo.id] = reply
+            continue
+        size = max(len(first.frame), len(reply.frame))
+        a, b = first.frame.ljust(size, b"\xff"), reply.frame.ljust(size, b"\xff")
+        late = bytes(((y << 1) | 1) & 0xFF for y in b)
+        by_id[reply.servo.id] = Reply(
+            first.servo, bytes(x & y for x, y in zip(a, late, strict=True))
+        )
+    return list(by_id.values())

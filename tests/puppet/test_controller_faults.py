@@ -293,3 +293,18 @@ def test_torque_cut_from_outside_is_reported_as_torque_off():
         servo.write(item.address, item.size, 0)
     state = run(controller, bus, 2 * controller.state_every)
     assert not state.torque
+
+
+def test_two_servos_answering_to_one_id_are_named_as_such():
+    controller, bus = virtual_controller()
+    run(controller, bus, 2)
+    controller.estop()
+    moved = controller.puppet.servo("head_pan")
+    other = controller.puppet.servo("head_tilt")
+    item = bus.servo(moved.id).control_table["id"]
+    bus.servo(moved.id).write(item.address, item.size, other.id)  # ID rewritten by hand
+    controller.resume()
+    state = run(controller, bus, 60)
+    faults = {(f.joint, f.what) for f in state.faults}
+    assert ("head_pan", "not answering") in faults
+    assert ("head_tilt", f"garbled answers: two servos on ID {other.id}?") in faults

@@ -197,3 +197,16 @@ def test_bus_faults_are_seeded_and_reproducible(kind):
     failures = sum(result != OK for result in first)
     assert 10 < failures < 190
     assert seeded_run(sim.Faults(seed=3)).count(OK) == 200
+
+
+def test_two_servos_on_one_id_both_act_and_their_answers_collide(ph2):
+    bus = sim.SimBus([sim.SimServo(1), sim.SimServo(2)])
+    port = open_port(bus)
+    ph2.write1ByteTxOnly(port, 2, 7, 1)  # ID 2 becomes 1: two servos at ID 1
+    bus.advance(0.01)
+    _, result, _ = ph2.ping(port, 1)
+    assert result == dxl.COMM_RX_CORRUPT  # identical packets, but never bit-aligned
+    ph2.write1ByteTxOnly(port, 1, 65, 1)  # LED on: both hear it and act
+    bus.advance(0.01)
+    assert [s.control_table["led"].value for s in bus.servos] == [1, 1]
+    assert ph2.ping(port, 2)[1] == dxl.COMM_RX_TIMEOUT
