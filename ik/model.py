@@ -101,6 +101,11 @@ class Kinematics:
         i = self.model.link_index(link) if isinstance(link, str) else link
         return self.frames[self.model._tree.link_frame[i]] @ self.model._tree.link_offset[i]
 
+    def poses(self) -> np.ndarray:
+        """(n_links, 4, 4) world poses of every link, in model.link_names order."""
+        tree = self.model._tree
+        return self.frames[tree.link_frame] @ tree.link_offset
+
     def jacobian(self, link: str | int, point: np.ndarray | None = None) -> np.ndarray:
         """(6, n_v) velocity Jacobian of `point` (link frame, m) of `link`.
 

@@ -1,4 +1,4 @@
-"""The `puppet` command: check, scan, calibrate, sim, pose, home.
+"""The `puppet` command: teleop, check, scan, calibrate, sim, pose, home.
 
 Every command that touches servos takes --port: a device path, or "sim" (the
 in-process simulated bus on its real-time clock; the default where a puppet's
@@ -36,6 +36,7 @@ from sim.port import serve_until_signalled
 from . import calibrate as calibration
 from .controller import Controller
 from .description import DescriptionError, Puppet, bundled, load
+from .teleop import UIS, TeleopOptions, teleop
 from .wiring import open_chain, sim_bus
 
 USER_ERRORS = (
@@ -61,6 +62,19 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument("--debug", action="store_true", help="show tracebacks and debug logs")
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     puppets = f"a description TOML, or one of {', '.join(bundled())} (default marionette)"
+
+    tele = commands.add_parser(
+        "teleop",
+        help="drag the puppet: a 3-D view in the browser, or the keyboard in a terminal",
+        description="Drag the puppet's links with the mouse (web) or the keyboard; "
+        "Ctrl-C (or q in the keyboard UI) stops it, torque off.",
+    )
+    tele.add_argument("puppet", nargs="?", default="marionette", help=puppets)
+    tele.add_argument("--port", help='device path, or "sim" (default: the description\'s)')
+    tele.add_argument("--ui", choices=UIS, default="web", help="web (default), keyboard or both")
+    tele.add_argument("--host", default="127.0.0.1", help="where the web UI listens")
+    tele.add_argument("--http-port", type=int, default=8080, help="the web UI's TCP port")
+    tele.add_argument("--rate", type=float, default=100.0, help="control loop rate, Hz")
 
     check = commands.add_parser("check", help="validate a description; table of joints and servos")
     check.add_argument("puppet", nargs="?", default="marionette", help=puppets)
@@ -111,6 +125,7 @@ def main(argv: list[str] | None = None) -> int:
         format="%(levelname)s %(name)s: %(message)s",
     )
     run = {
+        "teleop": cmd_teleop,
         "check": cmd_check,
         "scan": cmd_scan,
         "calibrate": cmd_calibrate,
@@ -148,6 +163,23 @@ def stop_on_signals() -> Iterator[threading.Event]:
     finally:
         for signum, handler in previous.items():
             signal.signal(signum, handler)
+
+
+# ---- teleop -----------------------------------------------------------------------------
+
+
+def cmd_teleop(args: argparse.Namespace) -> int:
+    """The main job: the controller with the web UI, the keyboard UI or both."""
+    options = TeleopOptions(args.ui, args.host, args.http_port, args.rate)
+    if options.ui != "web" and not sys.stdin.isatty():
+        raise DescriptionError(f"--ui {options.ui} needs a terminal on standard input")
+    puppet = load(args.puppet)
+    with stop_on_signals() as stop:
+        controller = teleop(puppet, args.port, options, stop)
+    if controller.error is not None:
+        raise hw.BusError(f"the control loop stopped: {controller.error}")
+    print("puppet teleop: stopped, torque off", file=sys.stderr)
+    return 0
 
 
 # ---- check ------------------------------------------------------------------------------

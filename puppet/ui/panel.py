@@ -1,0 +1,171 @@
+"""The web UI's panel: controls that post commands, and live telemetry.
+
+Controls: the selected link, pin / unpin (button and hotkey P), drag
+orientation, priority, torque, e-stop, resume, home, and a slider per servo
+joint (IK joints jog through the solver; direct joints move as they are).
+Telemetry, refreshed a few times a second: tick rate and jitter, the selected
+link's target and position, drag and pin errors, and per servo temperature,
+load, voltage and faults.
+
+A slider follows the commanded angle, except for a second after the user last
+moved it, so that the browser and the state never fight over it.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import TYPE_CHECKING
+
+import ik
+
+from .. import commands as cmd
+from ..state import State
+
+if TYPE_CHECKING:
+    from .web import WebTeleop
+
+HANDS_OFF_S = 1.0  # how long a slider the user moved is left alone
+
+
+class Panel:
+    """The GUI controls of one WebTeleop (module docstring)."""
+
+    def __init__(self, ui: WebTeleop) -> None:
+        self.ui = ui
+        gui = ui.server.gui
+        controller = ui.controller
+        model = controller.model
+        links = list(model.link_names)
+        self._link = gui.add_dropdown("Link", links, initial_value=ui.selected)
+        self._link.on_update(lambda e: e.client and ui.select(self._link.value))
+        pin = gui.add_button("Pin / unpin  (P)")
+        pin.on_click(lambda _: ui.toggle_pin())
+        gui.add_command("Pin or unpin the selected link", hotkey="P").on_trigger(
+            lambda _: ui.toggle_pin()
+        )
+        self._orientation = gui.add_checkbox("Drag orientation", False)
+        self._priority = gui.add_dropdown(
+            "Priority", ik.solver.PRIORITIES, initial_value=controller.solver.priority
+        )
+        self._priority.on_update(
+            lambda e: e.client and ui.post(cmd.SetPriority(self._priority.value))
+        )
+        self._torque = gui.add_checkbox("Torque", True)
+        self._torque.on_update(lambda e: e.client and self._set_torque(self._torque.value))
+        estop = gui.add_button("E-STOP", color="red")
+        estop.on_click(lambda _: controller.estop())
+        gui.add_button("Resume").on_click(lambda _: controller.resume())
+        gui.add_button("Home").on_click(lambda _: ui.post(cmd.Home()))
+        gui.add_button("Release drag").on_click(lambda _: ui.post(cmd.Release()))
+        self._message = gui.add_markdown("")
+        self._telemetry = gui.add_markdown("")
+        self._sliders = {}
+        self._touched: dict[str, float] = {}
+        with gui.add_folder("Joints", expand_by_default=False):
+            layout = controller.layout
+            for k, joint in enumerate(layout.joints):
+                slider = gui.add_slider(
+                    joint,
+                    min=float(layout.lower[k]),
+                    max=float(layout.upper[k]),
+                    step=0.01,
+                    initial_value=float(min(max(0.0, layout.lower[k]), layout.upper[k])),
+                )
+                slider.on_update(lambda e, joint=joint: e.client and self._jog(joint))
+                self._sliders[joint] = slider
+        with gui.add_folder("Servos", expand_by_default=False):
+            self._servos = gui.add_markdown("")
+
+    @property
+    def orientation(self) -> bool:
+        return bool(self._orientation.value)
+
+    def selected(self, link: str) -> None:
+        if self._link.value != link:
+            self._link.value = link
+
+    def say(self, message: str) -> None:
+        self._message.content = message
+
+    def _set_torque(self, on: bool) -> None:
+        if on:
+            self.ui.controller.resume()
+        else:
+            self.ui.controller.estop()
+
+    def _jog(self, joint: str) -> None:
+        self._touched[joint] = time.monotonic()
+        self.ui.post(cmd.SetJoint(joint, float(self._sliders[joint].value)))
+
+    def show(self, state: State) -> None:
+        """Refresh the telemetry and the controls that mirror the state."""
+        if self._torque.value != state.torque:
+            self._torque.value = state.torque
+        if self._priority.value != state.priority:
+            self._priority.value = state.priority
+        now = time.monotonic()
+        vector = self.ui.controller.layout.from_model(
+            list(state.direct_commanded.get(j, 0.0) for j in self.ui.controller.layout.joints),
+            state.commanded,
+        )
+        for k, (joint, slider) in enumerate(self._sliders.items()):
+            if now - self._touched.get(joint, -math.inf) > HANDS_OFF_S:
+                value = round(float(vector[k]), 2)
+                if abs(slider.value - value) >= 0.01:
+                    slider.value = min(max(value, slider.min), slider.max)
+        self._telemetry.content = telemetry(self.ui, state)
+        self._servos.content = servo_table(state)
+
+
+def telemetry(ui: WebTeleop, state: State) -> str:
+    """The panel's live numbers, as Markdown."""
+    timing = state.timing
+    rate = 1.0 / timing.period if timing.period > 0 else math.nan
+    link = ui.selected
+    here = ui.model.link_pose(state.commanded, link)[:3, 3]
+    measured_q = state.measured
+    lines = [
+        f"**{rate:.1f} Hz**, jitter p99 {1000 * timing.jitter:.2f} ms, {timing.overruns} overruns",
+        f"torque **{'on' if state.torque else 'OFF'}**"
+        + (" · **E-STOP**" if state.estopped else "")
+        + (" · homing" if state.homing else ""),
+        f"**{link}** at {_xyz(here)} m",
+    ]
+    if all(map(math.isfinite, measured_q)):
+        lines.append(f"measured {_xyz(ui.model.link_pose(measured_q, link)[:3, 3])} m")
+    if state.dragging is not None and state.drag_target is not None:
+        lines.append(
+            f"dragging {state.dragging} to {_xyz(state.drag_target)} m, "
+            f"error {1000 * state.drag_error:.1f} mm"
+        )
+    if state.pins:
+        errors = ", ".join(f"{p} {1000 * state.pin_errors.get(p, 0.0):.1f} mm" for p in state.pins)
+        lines.append(f"pins: {errors}")
+    if state.jog is not None:
+        jog = state.jog
+        how = "reached" if jog.reached else "blocked" if jog.blocked else "moving"
+        lines.append(f"jog {jog.joint} → {jog.target:.3f} rad: {how}")
+    if state.error:
+        lines.append(f"**error:** {state.error}")
+    for fault in state.faults:
+        lines.append(f"**fault:** {fault.joint}: {fault.what}")
+    return "  \n".join(lines)
+
+
+def servo_table(state: State) -> str:
+    """Per servo: temperature, load, voltage and faults, as a Markdown table."""
+    faults: dict[str, list[str]] = {}
+    for fault in state.faults:
+        faults.setdefault(fault.joint, []).append(fault.what)
+    rows = ["| joint | °C | load | V | faults |", "|---|---|---|---|---|"]
+    for joint, servo in state.servos.items():
+        rows.append(
+            f"| {joint} | {servo.temperature:.0f} | {100 * servo.load:+.0f} % | "
+            f"{servo.voltage:.1f} | {', '.join(faults.get(joint, [])) or '-'} |"
+        )
+    return "\n".join(rows)
+
+
+def _xyz(p) -> str:
+    return "(" + ", ".join(f"{float(v):+.3f}" for v in p) + ")"

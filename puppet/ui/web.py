@@ -1,0 +1,238 @@
+"""The browser UI: a viser server that shows the puppet and posts commands.
+
+It never touches the solver or the bus: mouse and panel events become
+puppet commands (Controller.post), and a thread of its own redraws the scene
+from the latest State at SCENE_HZ, never once per tick, so neither the
+browser's rate (viser sends drag events about 20 times a second) nor a slow or
+gone browser reaches the control loop. The loop chases the latest target at
+its own rate, within the speed limits.
+
+Dragging: press on a link and move (viser's scene-node drag): the link's
+origin follows the pointer on a camera-facing plane through the grab point,
+and the drag is released when the button is. The transform gizmo on the
+selected link drags it too, with its orientation when "Drag orientation" is
+on. P (or the button) pins or unpins the selected link; W/A/S/D/Q/E and the
+arrows stay the camera's.
+
+Every tab sees the same puppet (the scene is the server's), and a reload shows
+the current state. Nothing from the browser is evaluated: events carry
+numbers and names, and names are checked against the model.
+"""
+
+from __future__ import annotations
+
+import ipaddress
+import logging
+import socket
+import threading
+import time
+
+import numpy as np
+import viser
+import viser.transforms as vtf
+
+from .. import commands as cmd
+from ..controller import Controller
+from ..description import DescriptionError
+from ..state import State
+from .panel import Panel
+from .scene import PuppetScene, load_geometry
+
+log = logging.getLogger("puppet.web")
+SCENE_HZ = 30.0
+
+
+class WebTeleop:
+    """A viser server on host:port for `controller` (module docstring)."""
+
+    def __init__(self, controller: Controller, *, host: str = "127.0.0.1", port: int = 8080):
+        check_http_port(host, port)
+        if not _loopback(host):
+            log.warning(
+                "the web UI listens on %s: anyone who can reach it can move the puppet", host
+            )
+        self.controller, self.host, self.port = controller, host, port
+        self.model = model = controller.model
+        self.server = viser.ViserServer(host=host, port=port, verbose=False)
+        self.server.gui.set_panel_label(f"puppet: {controller.puppet.name}")
+        scene = self.server.scene
+        scene.set_up_direction("+z")
+        scene.configure_default_lights(True, cast_shadow=False)
+        scene.configure_environment_map(None)  # light for software rendering: no HDRI
+        scene.add_light_hemisphere("/fill", ground_color=(90, 90, 100), intensity=2.0)
+        self.scene = PuppetScene(self.server, model, load_geometry(model.source))
+        self.selected = _first_link(controller)
+        self._grab: dict | None = None  # the drag in progress: link, grab point, origin
+        self._gizmo_held = False
+        size = model.characteristic_length
+        self.gizmo = scene.add_transform_controls("/gizmo", scale=0.35 * size, depth_test=False)
+        self.gizmo.on_drag_start(lambda _: self._hold_gizmo(True))
+        self.gizmo.on_drag_end(lambda _: self._hold_gizmo(False))
+        self.gizmo.on_update(self._gizmo_moved)
+        self.panel = Panel(self)
+        self._frame_camera()
+        self._bind_links()
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._redraw, name="puppet-web", daemon=True)
+
+    @property
+    def url(self) -> str:
+        host = f"[{self.host}]" if ":" in self.host else self.host
+        return f"http://{host}:{self.port}"
+
+    def start(self) -> None:
+        self._thread.start()
+
+    def stop(self) -> None:
+        self._stop.set()
+        if self._thread.is_alive():
+            self._thread.join()
+        self.server.stop()
+
+    # ---- commands from the browser ----------------------------------------------------
+
+    def post(self, command: cmd.Command) -> None:
+        """Post, and show a refusal in the panel instead of raising in viser's thread."""
+        try:
+            self.controller.post(command)
+        except ValueError as error:
+            self.panel.say(f"refused: {error}")
+
+    def select(self, link: str) -> None:
+        if link in self.model.link_names:
+            self.selected = link
+            self.panel.selected(link)
+
+    def toggle_pin(self) -> None:
+        link = self.selected
+        pinned = link in self.controller.state.pins
+        self.post(cmd.Unpin(link) if pinned else cmd.Pin(link))
+
+    def _bind_links(self) -> None:
+        for link, parts in self.scene.handles.items():
+            for handle, _ in parts:
+                handle.on_click(lambda _, link=link: self.select(link))
+                handle.on_drag(self._link_drag(link))
+
+    def _link_drag(self, link: str):
+        async def on_drag(event: viser.SceneNodeDragEvent) -> None:  # async: in order
+            if event.phase == "start":
+                self.select(link)
+                pose = self.model.link_pose(self.controller.state.commanded, link)
+                self._grab = {
+                    "link": link,
+                    "grab": np.array(event.start_position, float),
+                    "origin": pose[:3, 3].copy(),
+                    "rotation": pose[:3, :3].copy(),
+                }
+            elif self._grab is not None and self._grab["link"] == link:
+                if event.phase == "end":
+                    self._grab = None
+                    self.post(cmd.Release())
+                    return
+                moved = np.array(event.end_position, float) - self._grab["grab"]
+                rotation = self._grab["rotation"] if self.panel.orientation else None
+                self.post(cmd.Drag.of(link, self._grab["origin"] + moved, rotation))
+
+        return on_drag
+
+    def _hold_gizmo(self, held: bool) -> None:
+        self._gizmo_held = held
+        if not held:
+            self.post(cmd.Release())
+
+    def _gizmo_moved(self, _event) -> None:
+        if not self._gizmo_held:
+            return
+        rotation = vtf.SO3(np.asarray(self.gizmo.wxyz)).as_matrix()
+        self.post(
+            cmd.Drag.of(
+                self.selected,
+                np.asarray(self.gizmo.position),
+                rotation if self.panel.orientation else None,
+            )
+        )
+
+    # ---- the view ---------------------------------------------------------------------
+
+    def _frame_camera(self) -> None:
+        """The whole puppet in view, centred in the part the panel leaves free."""
+        poses = self.model.kinematics(self.controller.state.commanded).poses()
+        points = poses[:, :3, 3]
+        low, high = points.min(axis=0), points.max(axis=0)
+        centre = (low + high) / 2
+        radius = max(float(np.linalg.norm(high - low)) / 2, 0.5 * self.model.characteristic_length)
+        distance = radius / np.tan(np.radians(25)) * 1.05
+        direction = np.array([1.0, -1.2, 0.5])
+        direction /= np.linalg.norm(direction)
+        right = np.cross(-direction, [0.0, 0.0, 1.0])
+        right /= np.linalg.norm(right)
+        # The panel covers about the right quarter of a laptop-sized view: aim right of
+        # the centre so that the puppet sits in the middle of what is left.
+        look_at = centre + right * 0.25 * distance * np.tan(np.radians(25)) * 1.6
+        self.server.initial_camera.look_at = tuple(look_at)
+        self.server.initial_camera.position = tuple(look_at + direction * distance)
+        self.server.initial_camera.up = (0.0, 0.0, 1.0)
+
+    def _redraw(self) -> None:
+        period = 1.0 / SCENE_HZ
+        last_tick, next_panel = -1, 0.0
+        while not self._stop.wait(period):
+            state = self.controller.state
+            try:
+                if state.tick != last_tick:
+                    last_tick = state.tick
+                    self._show(state)
+                now = time.monotonic()
+                if now >= next_panel:
+                    next_panel = now + 0.2
+                    self.panel.show(state)
+            except Exception:  # a drawing bug must not end the UI
+                log.exception("web UI redraw failed")
+
+    def _show(self, state: State) -> None:
+        faulted = {
+            self.scene.joint_links[self.model.joint_index(f.joint)]
+            for f in state.faults
+            if f.joint in self.model.joint_names
+        }
+        self.scene.show(state, faulted)
+        if not self._gizmo_held and self._grab is None:
+            pose = vtf.SE3.from_matrix(self.model.link_pose(state.commanded, self.selected))
+            self.gizmo.position = pose.translation()
+            self.gizmo.wxyz = pose.rotation().wxyz
+
+
+def _first_link(controller: Controller) -> str:
+    """A hand if the puppet has one, else its last link (an arm's tool)."""
+    names = controller.model.link_names
+    for name in ("l_hand", "r_hand", "tool"):
+        if name in names:
+            return name
+    return names[-1]
+
+
+def _loopback(host: str) -> bool:
+    if host == "localhost":
+        return True
+    try:
+        return ipaddress.ip_address(host).is_loopback
+    except ValueError:
+        return False
+
+
+def check_http_port(host: str, port: int) -> None:
+    """DescriptionError naming the port (and --http-port) when it cannot be listened on."""
+    if not 0 < port < 65536:
+        raise DescriptionError(f"--http-port {port} is not a TCP port (1-65535)")
+    family = socket.AF_INET6 if ":" in host else socket.AF_INET
+    with socket.socket(family, socket.SOCK_STREAM) as probe:
+        # As the server will: a port left in TIME_WAIT by a last run is free to listen on.
+        probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        try:
+            probe.bind((host, port))
+        except OSError as error:
+            raise DescriptionError(
+                f"cannot listen on {host}:{port} ({error.strerror or error}); "
+                "choose another port with --http-port"
+            ) from None
