@@ -36,7 +36,7 @@ from sim.port import serve_until_signalled
 from . import calibrate as calibration
 from .controller import Controller
 from .description import DescriptionError, Puppet, bundled, load
-from .teleop import UIS, TeleopOptions, teleop
+from .teleop import UIS, Teleop, TeleopOptions
 from .wiring import open_chain, sim_bus
 
 USER_ERRORS = (
@@ -174,8 +174,9 @@ def cmd_teleop(args: argparse.Namespace) -> int:
     if options.ui != "web" and not sys.stdin.isatty():
         raise DescriptionError(f"--ui {options.ui} needs a terminal on standard input")
     puppet = load(args.puppet)
-    with stop_on_signals() as stop:
-        controller = teleop(puppet, args.port, options, stop)
+    with stop_on_signals() as stop, Teleop(puppet, args.port, options) as session:
+        session.run(stop)
+    controller = session.controller
     if controller.error is not None:
         raise hw.BusError(f"the control loop stopped: {controller.error}")
     print("puppet teleop: stopped, torque off", file=sys.stderr)

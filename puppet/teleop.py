@@ -54,49 +54,70 @@ class FaultPrinter:
         self.seen = now
 
 
-def teleop(
-    puppet: Puppet,
-    port: str | None,
-    options: TeleopOptions,
-    stop: threading.Event,
-    *,
-    out: TextIO = sys.stdout,
-    keyboard_fd: int | None = None,
-) -> Controller:
-    """Run until `stop` is set (or q in the keyboard UI); returns the stopped controller."""
-    from .ui.web import check_http_port
+class Teleop:
+    """A teleop session: the controller on its chain, and the UIs the options ask for.
 
-    web_wanted = options.ui in ("web", "both")
-    if web_wanted:
-        check_http_port(options.host, options.http_port)  # before any servo moves
-    chain, _ = open_chain(puppet, port, rate_hz=options.rate)
-    controller = Controller(puppet, chain, rate_hz=options.rate)
-    web = None
-    try:
-        controller.start()
-        if web_wanted:
-            from .ui.web import WebTeleop
+    bus: a sim.SimBus to use for port "sim" (tests read its servos back).
+    Use as a context manager: leaving it stops the loop, torque off, and closes all.
+    """
 
-            web = WebTeleop(controller, host=options.host, port=options.http_port)
-            web.start()
-            print(f"puppet teleop: {puppet.name} on {web.url}", file=out, flush=True)
-        if options.ui == "web":
-            _watch(controller, stop, FaultPrinter(out))
-        else:
-            from .ui.keyboard import KeyboardTeleop
+    def __init__(
+        self,
+        puppet: Puppet,
+        port: str | None,
+        options: TeleopOptions,
+        *,
+        out: TextIO = sys.stdout,
+        bus=None,
+    ) -> None:
+        from .ui.web import check_http_port
 
-            fd = sys.stdin.fileno() if keyboard_fd is None else keyboard_fd
-            KeyboardTeleop(controller, fd, out, stop=stop).run()
-    finally:
-        controller.stop()
-        chain.close()
-        if web is not None:
-            web.stop()
-    return controller
+        self.puppet, self.options, self.out = puppet, options, out
+        self.web_wanted = options.ui in ("web", "both")
+        if self.web_wanted:
+            check_http_port(options.host, options.http_port)  # before any servo moves
+        self.chain, self.bus = open_chain(puppet, port, rate_hz=options.rate, bus=bus)
+        self.controller = Controller(puppet, self.chain, rate_hz=options.rate)
+        self.web = None
 
+    def __enter__(self) -> Teleop:
+        try:
+            self.controller.start()
+            if self.web_wanted:
+                from .ui.web import WebTeleop
 
-def _watch(controller: Controller, stop: threading.Event, faults: FaultPrinter) -> None:
-    while not stop.wait(0.2):
-        faults(controller.state)
-        if controller.error is not None:
-            raise controller.error
+                self.web = WebTeleop(
+                    self.controller, host=self.options.host, port=self.options.http_port
+                )
+                self.web.start()
+                print(f"puppet teleop: {self.puppet.name} on {self.web.url}", file=self.out)
+                self.out.flush()
+        except BaseException:
+            self.close()
+            raise
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def close(self) -> None:
+        self.controller.stop()
+        self.chain.close()
+        if self.web is not None:
+            self.web.stop()
+            self.web = None
+
+    def run(self, stop: threading.Event, keyboard_fd: int | None = None) -> None:
+        """Until `stop` is set, or q in the keyboard UI. Faults are printed as they
+        appear, unless the keyboard UI owns the terminal (it shows them itself)."""
+        if self.options.ui == "web":
+            printer = FaultPrinter(self.out)
+            while not stop.wait(0.2):
+                printer(self.controller.state)
+                if self.controller.error is not None:
+                    return
+            return
+        from .ui.keyboard import KeyboardTeleop
+
+        fd = sys.stdin.fileno() if keyboard_fd is None else keyboard_fd
+        KeyboardTeleop(self.controller, fd, self.out, stop=stop).run()

@@ -44,11 +44,14 @@ class Visual:
 
 @dataclass(frozen=True)
 class Geometry:
-    """What the scene draws of a URDF: its visual primitives, and which link each joint
-    moves (joint -> child link)."""
+    """What the scene draws of a URDF: its visual primitives, which link each joint
+    moves (joint -> child link), and for each link the link a press on it drags: a
+    link bolted to it by a fixed joint with nothing to draw (a hand point at the end
+    of a palm) is the handle meant, else the link itself."""
 
     visuals: list[Visual]
     joint_child: dict[str, str]
+    handle: dict[str, str]
 
 
 def load_geometry(urdf: str | Path) -> Geometry:
@@ -58,6 +61,11 @@ def load_geometry(urdf: str | Path) -> Geometry:
 
     robot = yourdfpy.URDF.load(str(urdf), build_scene_graph=False, load_meshes=False)
     children = {joint.name: joint.child for joint in robot.robot.joints}
+    drawn = {link.name for link in robot.robot.links if link.visuals}
+    handle = {link.name: link.name for link in robot.robot.links}
+    for joint in robot.robot.joints:
+        if joint.type == "fixed" and joint.child not in drawn and joint.parent in drawn:
+            handle[joint.parent] = joint.child
     out = []
     for link in robot.robot.links:
         for visual in link.visuals:
@@ -72,7 +80,7 @@ def load_geometry(urdf: str | Path) -> Geometry:
                 out.append(Visual(link.name, "cylinder", size, origin, color))
             elif g.sphere is not None:
                 out.append(Visual(link.name, "sphere", (float(g.sphere.radius),), origin, color))
-    return Geometry(out, children)
+    return Geometry(out, children, handle)
 
 
 def _add(scene: viser.SceneApi, name: str, visual: Visual, opacity: float | None):
@@ -104,6 +112,7 @@ class PuppetScene:
         self.server, self.model = server, model
         parts = geometry.visuals
         self.joint_links = [geometry.joint_child.get(j, "") for j in model.joint_names]
+        self.handle = geometry.handle
         scene = server.scene
         self.frames: dict[str, viser.FrameHandle] = {}
         self.ghosts: dict[str, viser.FrameHandle] = {}

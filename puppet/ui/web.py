@@ -8,8 +8,9 @@ gone browser reaches the control loop. The loop chases the latest target at
 its own rate, within the speed limits.
 
 Dragging: press on a link and move (viser's scene-node drag): the link's
-origin follows the pointer on a camera-facing plane through the grab point,
-and the drag is released when the button is. The transform gizmo on the
+origin follows the pointer on a camera-facing plane through the grab point.
+The target stays where the button was let go, so the loop finishes the move at
+its own speed; "Release drag" (or a home) lets go. The transform gizmo on the
 selected link drags it too, with its orientation when "Drag orientation" is
 on. P (or the button) pins or unpins the selected link; W/A/S/D/Q/E and the
 arrows stay the camera's.
@@ -66,8 +67,6 @@ class WebTeleop:
         self._gizmo_held = False
         size = model.characteristic_length
         self.gizmo = scene.add_transform_controls("/gizmo", scale=0.35 * size, depth_test=False)
-        self.gizmo.on_drag_start(lambda _: self._hold_gizmo(True))
-        self.gizmo.on_drag_end(lambda _: self._hold_gizmo(False))
         self.gizmo.on_update(self._gizmo_moved)
         self.panel = Panel(self)
         self._frame_camera()
@@ -109,7 +108,8 @@ class WebTeleop:
         self.post(cmd.Unpin(link) if pinned else cmd.Pin(link))
 
     def _bind_links(self) -> None:
-        for link, parts in self.scene.handles.items():
+        for drawn, parts in self.scene.handles.items():
+            link = self.scene.handle.get(drawn, drawn)
             for handle, _ in parts:
                 handle.on_click(lambda _, link=link: self.select(link))
                 handle.on_drag(self._link_drag(link))
@@ -126,22 +126,20 @@ class WebTeleop:
                     "rotation": pose[:3, :3].copy(),
                 }
             elif self._grab is not None and self._grab["link"] == link:
-                if event.phase == "end":
-                    self._grab = None
-                    self.post(cmd.Release())
-                    return
                 moved = np.array(event.end_position, float) - self._grab["grab"]
                 rotation = self._grab["rotation"] if self.panel.orientation else None
                 self.post(cmd.Drag.of(link, self._grab["origin"] + moved, rotation))
+                if event.phase == "end":
+                    self._grab = None
 
         return on_drag
 
-    def _hold_gizmo(self, held: bool) -> None:
-        self._gizmo_held = held
-        if not held:
-            self.post(cmd.Release())
-
-    def _gizmo_moved(self, _event) -> None:
+    def _gizmo_moved(self, event) -> None:
+        phase = getattr(event, "phase", "update")
+        if phase == "start":
+            self._gizmo_held = True
+        elif phase == "end":
+            self._gizmo_held = False
         if not self._gizmo_held:
             return
         rotation = vtf.SO3(np.asarray(self.gizmo.wxyz)).as_matrix()

@@ -1,0 +1,74 @@
+"""`puppet teleop` as a user starts it: the URL, Ctrl-C, and wrong input."""
+
+from __future__ import annotations
+
+import signal
+import socket
+import subprocess
+import sys
+import time
+import urllib.request
+
+import pytest
+
+from puppet.cli import main
+
+from .browser import free_port, wait_for
+
+
+def test_teleop_serves_the_web_ui_prints_its_url_and_stops_on_ctrl_c():
+    port = free_port()
+    process = subprocess.Popen(
+        [sys.executable, "-m", "puppet.cli", "teleop", "--port", "sim", "--http-port", str(port)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        url = f"http://127.0.0.1:{port}"
+        line = ""
+        deadline = time.monotonic() + 60
+        while url not in line:
+            assert time.monotonic() < deadline and process.poll() is None
+            line = process.stdout.readline()
+        page = wait_for(lambda: urllib.request.urlopen(url, timeout=5).read(), what="the page")
+        assert b"<html" in page.lower()  # viser's client, served by the process itself
+        time.sleep(0.5)
+        process.send_signal(signal.SIGINT)
+        assert process.wait(30) == 0
+        assert "stopped, torque off" in process.stderr.read()
+    finally:
+        if process.poll() is None:
+            process.kill()
+
+
+def test_a_busy_http_port_is_one_line_naming_it_and_the_flag(capsys):
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen()
+        port = taken.getsockname()[1]
+        assert main(["teleop", "--port", "sim", "--http-port", str(port)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and f"127.0.0.1:{port}" in err and "--http-port" in err
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["teleop", "nosuchpuppet", "--port", "sim"], "nosuchpuppet"),
+        (["teleop", "--port", "sim", "--rate", "0"], "--rate"),
+        (["teleop", "--port", "sim", "--http-port", "70000"], "--http-port 70000"),
+        (["teleop", "--port", "/dev/nonexistent-adapter"], "/dev/nonexistent-adapter"),
+    ],
+)
+def test_wrong_input_is_one_line_and_exit_2(capsys, argv, message):
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and message in err and "Traceback" not in err
+
+
+def test_only_loopback_hosts_count_as_private():
+    from puppet.ui.web import _loopback
+
+    assert _loopback("127.0.0.1") and _loopback("::1") and _loopback("localhost")
+    assert not _loopback("0.0.0.0") and not _loopback("192.0.2.1")

@@ -1,0 +1,156 @@
+"""`puppet teleop`'s keyboard UI through a real pty: keys in, state and screen out."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import pty
+import re
+import select
+import subprocess
+import sys
+import termios
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import puppet
+from puppet.ui.keyboard import KeyboardTeleop
+
+from .browser import wait_for
+
+
+def read_screen(fd: int, seconds: float = 0.3) -> str:
+    """What the UI drew on the pty in the next `seconds`."""
+    out = b""
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline:
+        ready, _, _ = select.select([fd], [], [], 0.05)
+        if ready:
+            try:
+                out += os.read(fd, 65536)
+            except OSError:
+                break
+    return out.decode("utf-8", "replace")
+
+
+def last_status(screen: str) -> str:
+    """The last redraw of the status area."""
+    return screen.rsplit("\x1b[H", 1)[-1]
+
+
+@pytest.fixture
+def keyboard():
+    description = puppet.load("marionette")
+    chain, bus = puppet.open_chain(description, "sim")
+    controller = puppet.Controller(description, chain)
+    controller.start()
+    master, slave = pty.openpty()
+    before = termios.tcgetattr(slave)
+    out = os.fdopen(os.dup(slave), "w")
+    ui = KeyboardTeleop(controller, slave, out)
+    thread = threading.Thread(target=ui.run)
+    thread.start()
+    read_screen(master)
+    try:
+        yield ui, controller, bus, master, thread
+    finally:
+        if thread.is_alive():
+            os.write(master, b"q")
+            thread.join(5)
+        assert termios.tcgetattr(slave) == before  # restored, whatever the test did
+        controller.stop()
+        chain.close()
+        out.close()
+        os.close(master)
+        os.close(slave)
+
+
+def test_tab_selects_the_next_link_and_digits_pick_one(keyboard):
+    ui, _, _, master, _ = keyboard
+    first = ui.selected
+    os.write(master, b"\t")
+    screen = last_status(read_screen(master))
+    assert ui.selected != first and ui.selected in screen
+    os.write(master, b"\x1b[Z")  # Shift-Tab, an escape sequence
+    read_screen(master)
+    assert ui.selected == first
+    os.write(master, b"2")
+    read_screen(master)
+    assert ui.selected == ui.links[1]
+
+
+def test_a_move_key_moves_the_target_by_the_step_and_plus_doubles_it(keyboard):
+    ui, controller, _, master, _ = keyboard
+    link = ui.selected
+    start = controller.model.link_pose(controller.state.commanded, link)[:3, 3]
+    os.write(master, b"i")  # +x
+    state = wait_for(lambda: controller.state.dragging == link and controller.state)
+    assert np.asarray(state.drag_target) == pytest.approx(start + [ui.step, 0, 0], abs=1e-9)
+    os.write(master, b"+t")  # double the step, then +z
+    read_screen(master)
+    expected = start + [ui.step / 2, 0, ui.step]
+    wait_for(lambda: np.allclose(controller.state.drag_target, expected, atol=1e-9))
+    screen = last_status(read_screen(master))
+    assert f"step {1000 * ui.step:.1f} mm" in screen and "target" in screen
+
+
+def test_p_toggles_a_pin_and_space_cuts_torque(keyboard):
+    ui, controller, bus, master, _ = keyboard
+    link = ui.selected
+    os.write(master, b"p")
+    wait_for(lambda: link in controller.state.pins, what="pinned")
+    assert link in last_status(read_screen(master)).split("pins:")[1]
+    os.write(master, b"p")
+    wait_for(lambda: link not in controller.state.pins, what="unpinned")
+    os.write(master, b" ")
+    wait_for(lambda: all(s.control_table["torque_enable"].value == 0 for s in bus.servos))
+    assert "E-STOP" in last_status(read_screen(master))
+    os.write(master, b"r")
+    wait_for(lambda: controller.state.torque, what="resumed")
+
+
+def test_q_quits_and_restores_the_terminal(keyboard):
+    _, _, _, master, thread = keyboard
+    os.write(master, b"q")
+    thread.join(5)
+    assert not thread.is_alive()  # the fixture compares termios before and after
+
+
+def test_puppet_teleop_keyboard_in_a_terminal_quits_on_q_with_exit_0():
+    pid, master = pty.fork()
+    if pid == 0:  # the child: the CLI in the pty
+        os.execv(
+            sys.executable,
+            [sys.executable, "-m", "puppet.cli", "teleop", "--ui", "keyboard", "--port", "sim"],
+        )
+    try:
+        screen = ""
+        deadline = time.monotonic() + 60
+        while "Hz" not in screen:
+            assert time.monotonic() < deadline, screen
+            screen += read_screen(master, 0.2)
+        settings = termios.tcgetattr(master)
+        assert not settings[3] & termios.ICANON  # cbreak while it runs
+        os.write(master, b"q")
+        _, status = os.waitpid(pid, 0)
+        assert os.WEXITSTATUS(status) == 0
+        assert termios.tcgetattr(master)[3] & termios.ICANON  # restored
+        assert re.search(r"link \[\d+/\d+\] l_hand", screen)
+    finally:
+        with contextlib.suppress(OSError):
+            os.close(master)
+
+
+def test_keyboard_ui_without_a_terminal_is_refused_with_exit_2():
+    done = subprocess.run(
+        [sys.executable, "-m", "puppet.cli", "teleop", "--ui", "keyboard", "--port", "sim"],
+        stdin=subprocess.DEVNULL,
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert done.returncode == 2
+    assert done.stderr.strip().count("\n") == 0 and "needs a terminal" in done.stderr

@@ -1,0 +1,151 @@
+"""`puppet teleop`'s web UI in a real headless Chromium, on the simulated bus.
+
+The mouse drags the marionette's hand by its mesh (pixels projected from the
+camera the browser reports); the controller's drag target must move, the
+servos (read back through dynamixel-sdk, as state.measured is) must follow,
+and the pinned feet hold within 2 mm. Then a link pinned with the panel's
+button must hold while another is dragged.
+"""
+
+from __future__ import annotations
+
+import io
+import time
+
+import numpy as np
+import pytest
+
+import puppet
+from puppet.teleop import Teleop, TeleopOptions
+from puppet.ui.scene import load_geometry
+
+from .browser import (
+    CHROMIUM,
+    FLAGS,
+    VIEW,
+    Camera,
+    free_port,
+    mouse_drag,
+    require_chromium,
+    wait_for,
+)
+
+HELD = 0.002  # m
+
+
+@pytest.fixture(scope="module")
+def web():
+    require_chromium()
+    from playwright.sync_api import sync_playwright
+
+    description = puppet.load("marionette")
+    bus = puppet.sim_bus(description)  # the real-time clock, as `puppet teleop` runs it
+    options = TeleopOptions(http_port=free_port())
+    out = io.StringIO()
+    with Teleop(description, "sim", options, bus=bus, out=out) as session:
+        assert f"on http://127.0.0.1:{options.http_port}" in out.getvalue()
+        with sync_playwright() as pw:
+            browser = pw.chromium.launch(executable_path=CHROMIUM, args=FLAGS)
+            page = browser.new_page(viewport=VIEW)
+            page.goto(session.web.url)
+            server = session.web.server
+            client = wait_for(
+                lambda: next(iter(server.get_clients().values()), None), what="a client"
+            )
+            wait_for(lambda: client.camera.image_width > 0, what="the client's camera")
+            page.get_by_text("Hz").first.wait_for(timeout=30_000)  # the panel is live
+            time.sleep(1.0)  # the first frames under software rendering
+            try:
+                yield session, page, client
+            finally:
+                browser.close()
+
+
+def visual_centre(session, q, link: str) -> np.ndarray:
+    """World position of the centre of the first visual primitive that a press on
+    drags `link` by (m): the palm's, for a hand."""
+    model = session.controller.model
+    geometry = load_geometry(model.source)
+    part = next(v for v in geometry.visuals if geometry.handle[v.link] == link)
+    return (model.link_pose(q, part.link) @ part.origin)[:3, 3]
+
+
+def links_at(session, q, *links: str) -> dict[str, np.ndarray]:
+    model = session.controller.model
+    return {link: model.link_pose(q, link)[:3, 3] for link in links}
+
+
+def settle(session, seconds: float = 2.0):
+    time.sleep(seconds)
+    state = session.controller.state
+    assert np.all(np.isfinite(state.measured[session.controller.layout.ik_coords]))
+    return state
+
+
+def drag_link(session, page, client, link: str, dx: float, dy: float) -> np.ndarray:
+    """Drag `link` by its mesh dx, dy pixels; returns where its origin should go (m)."""
+    state = session.controller.state
+    centre = visual_centre(session, state.commanded, link)
+    camera = Camera(client)
+    start = camera.pixel(centre)
+    origin = links_at(session, state.commanded, link)[link]
+    expected = origin + camera.world_offset(centre, dx, dy) - centre
+    mouse_drag(page, start, (start[0] + dx, start[1] + dy))
+    return expected
+
+
+def test_dragging_the_hand_with_the_mouse_moves_the_servos_and_the_feet_hold(web):
+    session, page, client = web
+    controller = session.controller
+    model = controller.model
+    before = settle(session, 0.5)
+    start = links_at(session, before.measured, "l_hand", "l_foot", "r_foot")
+    expected = drag_link(session, page, client, "l_hand", 0, -70)
+    state = wait_for(
+        lambda: controller.state.dragging == "l_hand" and controller.state, what="the drag"
+    )
+    target = np.asarray(state.drag_target)
+    assert np.linalg.norm(target - start["l_hand"]) > 0.01  # the target moved
+    assert np.linalg.norm(target - expected) < 0.006  # to where the pointer went
+    after = settle(session)
+    now = links_at(session, after.measured, "l_hand", "l_foot", "r_foot")
+    moved = now["l_hand"] - start["l_hand"]
+    assert np.linalg.norm(moved) > 0.01
+    assert moved @ (target - start["l_hand"]) > 0  # toward the target
+    for foot in ("l_foot", "r_foot"):
+        assert np.linalg.norm(now[foot] - start[foot]) < HELD, foot
+    assert session.web.selected == "l_hand"  # the press selected it: no click first
+    assert not after.faults and after.error is None
+    assert model.link_names  # the model is the puppet's
+
+
+def test_a_link_pinned_with_the_button_holds_while_another_is_dragged(web):
+    session, page, client = web
+    controller = session.controller
+    state = settle(session, 0.5)
+    camera = Camera(client)
+    page.mouse.click(*camera.pixel(visual_centre(session, state.commanded, "r_hand")))
+    wait_for(lambda: session.web.selected == "r_hand", what="r_hand selected by a click")
+    page.get_by_role("button", name="Pin / unpin (P)").click()
+    wait_for(lambda: "r_hand" in controller.state.pins, what="r_hand pinned")
+    held = links_at(session, settle(session, 0.5).measured, "r_hand")["r_hand"]
+    drag_link(session, page, client, "l_hand", 60, 40)
+    wait_for(lambda: controller.state.dragging == "l_hand", what="the drag")
+    after = settle(session)
+    now = links_at(session, after.measured, "r_hand")["r_hand"]
+    assert np.linalg.norm(now - held) < HELD
+    assert session.web.selected == "l_hand"
+
+
+def test_e_stop_button_cuts_torque_and_resume_brings_it_back(web):
+    session, page, _ = web
+    controller = session.controller
+    page.get_by_role("button", name="E-STOP").click()
+    wait_for(lambda: controller.state.estopped, what="the e-stop")
+    bus = session.bus
+    wait_for(
+        lambda: all(s.control_table["torque_enable"].value == 0 for s in bus.servos),
+        what="torque off",
+    )
+    page.get_by_role("button", name="Resume").click()
+    wait_for(lambda: controller.state.torque and not controller.state.estopped, what="resume")
