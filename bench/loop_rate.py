@@ -1,6 +1,7 @@
 """Achieved control-loop rate and jitter with the marionette's servos on the simulated bus.
 
     python bench/loop_rate.py [--seconds 5]
+    python bench/loop_rate.py --ui [--seconds 10] [--rounds 2]
 
 Runs puppet.Controller in its own thread at 100 Hz and at 200 Hz against the
 in-process simulated bus on the real-time clock (17 IK servos + the jaw, drag of
@@ -15,7 +16,6 @@ from __future__ import annotations
 import argparse
 import math
 import statistics
-import threading
 import time
 
 import numpy as np
@@ -31,24 +31,14 @@ def run(rate_hz: float, seconds: float) -> dict[str, float]:
     controller.subscribe(lambda state: starts.append(state.time))
     controller.start()
     centre = description.model.link_pose(controller.state.commanded, "l_hand")[:3, 3]
-    stop = threading.Event()
-
-    def drive() -> None:
-        begin = time.monotonic()
-        while not stop.wait(0.02):
-            phase = 2 * math.pi * 0.5 * (time.monotonic() - begin)
-            controller.drag(
-                "l_hand", centre + 0.02 * np.array([0, math.cos(phase), math.sin(phase)])
-            )
-
-    driver = threading.Thread(target=drive)
-    driver.start()
-    time.sleep(seconds)
-    stop.set()
-    driver.join()
+    _circle(controller, centre, seconds)
     overruns = controller.state.timing.overruns
     controller.stop()
     chain.close()
+    return _timing(starts, rate_hz, overruns) | {"tick_cpu": tick_cost(rate_hz)}
+
+
+def _timing(starts: list[float], rate_hz: float, overruns: int) -> dict[str, float]:
     periods = np.diff(np.array(starts))
     deviation = np.abs(periods - 1.0 / rate_hz)
     return {
@@ -56,8 +46,83 @@ def run(rate_hz: float, seconds: float) -> dict[str, float]:
         "median_dev": float(np.median(deviation)),
         "p99_dev": float(np.percentile(deviation, 99)),
         "overruns": overruns,
-        "tick_cpu": tick_cost(rate_hz),
     }
+
+
+def run_teleop(seconds: float, with_ui: bool) -> dict[str, float]:
+    """The 100 Hz teleop loop for `seconds`, with a browser dragging the hand (with_ui)
+    or with the same drag posted directly (the reference)."""
+    import io
+
+    from puppet.teleop import Teleop, TeleopOptions
+
+    description = puppet.load("marionette")
+    # Without the UI: the same session with no web server (the keyboard UI is never run).
+    options = TeleopOptions(ui="web" if with_ui else "keyboard", http_port=_free_port())
+    with Teleop(description, "sim", options, out=io.StringIO()) as session:
+        controller = session.controller
+        starts: list[float] = []
+        controller.subscribe(lambda state: starts.append(state.time))
+        if with_ui:
+            _browser_drags(session, seconds)
+        else:
+            centre = description.model.link_pose(controller.state.commanded, "l_hand")[:3, 3]
+            _circle(controller, centre, seconds)
+        overruns = controller.state.timing.overruns
+    return _timing(starts[len(starts) // 10 :], 100.0, overruns)  # past the start-up
+
+
+def _circle(controller, centre, seconds) -> None:
+    begin = time.monotonic()
+    while time.monotonic() - begin < seconds:
+        phase = 2 * math.pi * 0.5 * (time.monotonic() - begin)
+        controller.drag("l_hand", centre + 0.02 * np.array([0, math.cos(phase), math.sin(phase)]))
+        time.sleep(0.05)  # about the browser's rate of drag events
+
+
+def _browser_drags(session, seconds: float) -> None:
+    from playwright.sync_api import sync_playwright
+
+    from puppet.ui.camera import Camera
+    from puppet.ui.scene import load_geometry
+
+    flags = ["--headless", "--no-sandbox", "--disable-gpu", "--enable-unsafe-swiftshader"]
+    flags += ["--disable-background-networking", "--disable-component-update", "--no-first-run"]
+    with sync_playwright() as pw:
+        browser = pw.chromium.launch(executable_path="/usr/bin/chromium", args=flags)
+        page = browser.new_page(viewport={"width": 1280, "height": 800})
+        page.goto(session.web.url)
+        server = session.web.server
+        while not server.get_clients() or not _camera_ready(server):
+            time.sleep(0.1)
+        time.sleep(1.0)
+        client = next(iter(server.get_clients().values()))
+        model = session.controller.model
+        geometry = load_geometry(model.source)
+        palm = next(v for v in geometry.visuals if geometry.handle[v.link] == "l_hand")
+        q = session.controller.state.commanded
+        x, y = Camera(client).pixel((model.link_pose(q, palm.link) @ palm.origin)[:3, 3])
+        page.mouse.move(x, y)
+        page.mouse.down()
+        begin = time.monotonic()
+        while time.monotonic() - begin < seconds:
+            phase = 2 * math.pi * 0.5 * (time.monotonic() - begin)
+            page.mouse.move(x + 40 * math.cos(phase) - 40, y + 40 * math.sin(phase))
+            time.sleep(0.02)
+        page.mouse.up()
+        browser.close()
+
+
+def _camera_ready(server) -> bool:
+    return all(c.camera.image_width > 0 for c in server.get_clients().values())
+
+
+def _free_port() -> int:
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
 
 
 def tick_cost(rate_hz: float, ticks: int = 300) -> float:
@@ -77,10 +142,34 @@ def tick_cost(rate_hz: float, ticks: int = 300) -> float:
     return statistics.median(samples)
 
 
+def main_ui(seconds: float, rounds: int) -> None:
+    print("| run (100 Hz) | achieved Hz | median dT ms | p99 dT ms | overruns |")
+    print("|---|---|---|---|---|")
+    p99 = {True: [], False: []}
+    for _ in range(rounds):
+        for with_ui in (False, True):
+            m = run_teleop(seconds, with_ui)
+            p99[with_ui].append(m["p99_dev"])
+            name = "web UI + Chromium dragging" if with_ui else "no UI (reference)"
+            print(
+                f"| {name} | {m['rate']:.1f} | {m['median_dev'] * 1e3:.3f} | "
+                f"{m['p99_dev'] * 1e3:.3f} | {m['overruns']} |"
+            )
+    gap = (statistics.median(p99[True]) - statistics.median(p99[False])) * 1e3
+    verdict = "within" if gap <= 1.0 else "NOT within"
+    print(f"\np99 jitter with the UI minus without: {gap:+.3f} ms ({verdict} the 1 ms target)")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seconds", type=float, default=5.0)
+    parser.add_argument("--seconds", type=float, default=None)
+    parser.add_argument("--ui", action="store_true", help="with and without the web UI")
+    parser.add_argument("--rounds", type=int, default=2)
     args = parser.parse_args()
+    if args.ui:
+        main_ui(args.seconds or 10.0, args.rounds)
+        return
+    args.seconds = args.seconds or 5.0
     print("target Hz  achieved Hz  median |dT-T| ms  p99 |dT-T| ms  overruns  tick ms (period ms)")
     for rate in (100.0, 200.0):
         m = run(rate, args.seconds)

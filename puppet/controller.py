@@ -24,6 +24,7 @@ resume() posted before an estop() is cancelled by it: the last one wins.
 from __future__ import annotations
 
 import logging
+import os
 import queue
 import threading
 import time
@@ -53,7 +54,9 @@ class Controller:
     "bus" fault meanwhile) before it stops, torque-off, with the error in `.error`.
     read_every: ticks between position reads; state_every: ticks over which the whole
     chain's telemetry is read once; steps_per_tick: solver steps per tick.
-    solver_options: ik.SolverOptions fields.
+    solver_options: ik.SolverOptions fields. realtime: the loop thread asks the OS for
+    real-time scheduling (SCHED_FIFO; as root or with CAP_SYS_NICE), so that a busy
+    machine (a software-rendering browser takes both cores) does not delay its ticks.
     """
 
     def __init__(
@@ -71,6 +74,7 @@ class Controller:
         stall_time: float = 0.5,
         bus_grace: float = 0.5,
         solver_options: dict | None = None,
+        realtime: bool = False,
     ) -> None:
         if not rate_hz > 0 or read_every < 1 or state_every < 1:
             raise ValueError("rate_hz must be > 0 and read_every, state_every >= 1")
@@ -78,6 +82,7 @@ class Controller:
         self.model = puppet.model
         self.period = 1.0 / rate_hz
         self.read_every, self.state_every, self.bus_grace = read_every, state_every, bus_grace
+        self.realtime = realtime
         self.motion = Motion(
             puppet, home_speed=home_speed, steps=steps_per_tick, solver_options=solver_options
         )
@@ -202,6 +207,8 @@ class Controller:
                 log.error("could not turn torque off: %s", error)
 
     def _run(self) -> None:
+        if self.realtime:
+            _ask_for_realtime()
         deadline = self.clock()
         failing_since = None
         try:
@@ -388,6 +395,15 @@ class Controller:
             jog=motion.jog,
             error=self._step_error,
         )
+
+
+def _ask_for_realtime(priority: int = 20) -> None:
+    """SCHED_FIFO for the calling thread, if the OS allows it (the kernel's RT throttling
+    still leaves other threads 5 % of each core)."""
+    try:
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
+    except (AttributeError, OSError) as error:  # not Linux, or not allowed
+        log.info("no real-time scheduling for the control loop: %s", error)
 
 
 def _on(torque: dict[str, bool]) -> str:

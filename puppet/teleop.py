@@ -77,10 +77,13 @@ class Teleop:
         if self.web_wanted:
             check_http_port(options.host, options.http_port)  # before any servo moves
         self.chain, self.bus = open_chain(puppet, port, rate_hz=options.rate, bus=bus)
-        self.controller = Controller(puppet, self.chain, rate_hz=options.rate)
+        self.controller = Controller(puppet, self.chain, rate_hz=options.rate, realtime=True)
         self.web = None
 
     def __enter__(self) -> Teleop:
+        # The UIs share the interpreter with the loop: hand the GIL over every 0.2 ms
+        # rather than every 5, so that a UI thread delays a tick by a fraction of one.
+        sys.setswitchinterval(0.0002)
         try:
             self.controller.start()
             if self.web_wanted:

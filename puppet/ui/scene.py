@@ -7,8 +7,9 @@ the drag target a yellow sphere with a line from the link when they are apart.
 Colours of a link: grey as the URDF says; orange when one of its joints is
 within LIMIT_NEAR of a range end; red when its servo reports a fault.
 
-Only what changed is sent: a link whose pose moved less than 0.1 mm and
-1 mrad since it was last sent is left alone, so a still puppet costs nothing.
+Each kind of primitive is one instanced mesh (viser's batched meshes), so a
+frame sends one message per kind and copy, not one per link; and only when
+something moved more than 0.1 mm or 1 mrad, so a still puppet costs nothing.
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 import viser
-import viser.transforms as vtf
+from scipy.spatial.transform import Rotation
 
 import ik
 
@@ -83,50 +84,107 @@ def load_geometry(urdf: str | Path) -> Geometry:
     return Geometry(out, children, handle)
 
 
-def _add(scene: viser.SceneApi, name: str, visual: Visual, opacity: float | None):
-    pose = vtf.SE3.from_matrix(visual.origin)
-    common = dict(
-        color=visual.color,
-        opacity=opacity,
-        cast_shadow=False,
-        receive_shadow=False,
-        wxyz=pose.rotation().wxyz,
-        position=pose.translation(),
-    )
+def _unit_mesh(kind: str) -> tuple[np.ndarray, np.ndarray]:
+    """(vertices, faces) of a unit primitive, scaled per instance to a visual's size:
+    a unit cube, a cylinder of radius 1 and length 1 along z, a sphere of radius 1."""
+    import trimesh  # comes with yourdfpy
+
+    mesh = {
+        "box": lambda: trimesh.creation.box((1.0, 1.0, 1.0)),
+        "cylinder": lambda: trimesh.creation.cylinder(radius=1.0, height=1.0, sections=24),
+        "sphere": lambda: trimesh.creation.icosphere(subdivisions=2, radius=1.0),
+    }[kind]()
+    return np.asarray(mesh.vertices, np.float32), np.asarray(mesh.faces, np.uint32)
+
+
+def _scale(visual: Visual) -> tuple[float, float, float]:
     if visual.kind == "box":
-        return scene.add_box(name, dimensions=visual.size, **common)
+        return visual.size
     if visual.kind == "cylinder":
         radius, length = visual.size
-        return scene.add_cylinder(name, radius=radius, height=length, **common)
-    return scene.add_icosphere(name, radius=visual.size[0], subdivisions=2, **common)
+        return (radius, radius, length)
+    return (visual.size[0],) * 3
+
+
+def _still(poses: np.ndarray, sent: np.ndarray) -> bool:
+    """No pose moved more than MOVED_M or turned more than about MOVED_RAD."""
+    moved = np.max(np.abs(poses[:, :3, 3] - sent[:, :3, 3]))
+    return moved < MOVED_M and np.max(np.abs(poses[:, :3, :3] - sent[:, :3, :3])) < MOVED_RAD
+
+
+def _wxyz(rotations: np.ndarray) -> np.ndarray:
+    """(n, 4) quaternions (w, x, y, z) of (n, 3, 3) rotation matrices, in one call."""
+    xyzw = Rotation.from_matrix(rotations).as_quat()
+    return np.concatenate([xyzw[:, 3:], xyzw[:, :3]], axis=1)
+
+
+class _Batch:
+    """The visuals of one kind, drawn as one instanced mesh: one message a frame."""
+
+    def __init__(self, scene, name: str, kind: str, parts: list[Visual], links, opacity):
+        self.parts = parts
+        self.link_rows = np.array([links.index(p.link) for p in parts])
+        self.origins = np.array([p.origin for p in parts])
+        self.colors = np.array([p.color for p in parts], np.uint8)
+        vertices, faces = _unit_mesh(kind)
+        n = len(parts)
+        self.handle = scene.add_batched_meshes_simple(
+            name,
+            vertices,
+            faces,
+            batched_wxyzs=np.tile([1.0, 0.0, 0.0, 0.0], (n, 1)),
+            batched_positions=np.zeros((n, 3)),
+            batched_scales=np.array([_scale(p) for p in parts]),
+            batched_colors=self.colors,
+            batched_opacities=None if opacity is None else np.full(n, opacity),
+            lod="off",
+            flat_shading=True,
+            cast_shadow=False,
+            receive_shadow=False,
+        )
+        self._sent: np.ndarray | None = None
+        self._shown_colors = self.colors.copy()
+
+    def place(self, link_poses: np.ndarray) -> None:
+        poses = link_poses[self.link_rows] @ self.origins
+        if self._sent is not None and (
+            np.max(np.abs(poses[:, :3, 3] - self._sent[:, :3, 3])) < MOVED_M
+            and np.max(np.abs(poses[:, :3, :3] - self._sent[:, :3, :3])) < MOVED_RAD
+        ):
+            return
+        self.handle.batched_positions = poses[:, :3, 3]
+        self.handle.batched_wxyzs = _wxyz(poses[:, :3, :3])
+        self._sent = poses
+
+    def paint(self, colors: np.ndarray) -> None:
+        if not np.array_equal(colors, self._shown_colors):
+            self.handle.batched_colors = colors
+            self._shown_colors = colors.copy()
 
 
 class PuppetScene:
     """Scene nodes of one puppet on a viser server (module docstring).
 
-    links: the link names of `model`; handles: link -> its solid visuals (what a
-    drag or click lands on), in the order of `visuals`.
+    batches: the solid visuals by kind; a press on instance i of a batch lands on
+    `batch.parts[i].link` (what `handle` maps to the link to drag).
     """
 
     def __init__(self, server: viser.ViserServer, model: ik.Model, geometry: Geometry) -> None:
         self.server, self.model = server, model
-        parts = geometry.visuals
         self.joint_links = [geometry.joint_child.get(j, "") for j in model.joint_names]
         self.handle = geometry.handle
+        links = list(model.link_names)
+        parts = [v for v in geometry.visuals if v.link in links]
+        kinds = sorted({p.kind for p in parts})
         scene = server.scene
-        self.frames: dict[str, viser.FrameHandle] = {}
-        self.ghosts: dict[str, viser.FrameHandle] = {}
-        self.handles: dict[str, list] = {}
-        for link in model.link_names:
-            self.frames[link] = scene.add_frame(f"/puppet/{link}", show_axes=False)
-            self.ghosts[link] = scene.add_frame(f"/ghost/{link}", show_axes=False)
-        self._colors: dict[str, tuple[int, int, int]] = {}
-        for k, part in enumerate(parts):
-            if part.link not in self.frames:
-                continue
-            handle = _add(scene, f"/puppet/{part.link}/v{k}", part, None)
-            self.handles.setdefault(part.link, []).append((handle, part.color))
-            _add(scene, f"/ghost/{part.link}/v{k}", part, GHOST_OPACITY)
+        self.batches = [
+            _Batch(scene, f"/puppet/{k}", k, [p for p in parts if p.kind == k], links, None)
+            for k in kinds
+        ]
+        self.ghosts = [
+            _Batch(scene, f"/ghost/{k}", k, [p for p in parts if p.kind == k], links, GHOST_OPACITY)
+            for k in kinds
+        ]
         size = model.characteristic_length
         self.pins: dict[str, viser.IcosphereHandle] = {}
         self.pin_radius = 0.06 * size
@@ -145,22 +203,19 @@ class PuppetScene:
         measured_q = np.where(np.isfinite(state.measured), state.measured, state.commanded)
         measured = model.kinematics(measured_q).poses()
         with self.server.atomic():
-            for i, link in enumerate(model.link_names):
-                self._place(self.frames[link], f"c/{link}", commanded[i])
-                self._place(self.ghosts[link], f"m/{link}", measured[i])
+            for batch in self.batches:
+                batch.place(commanded)
+            for ghost in self.ghosts:
+                ghost.place(measured)
             self._color(state, faulted)
             self._show_pins(state, commanded)
             self._show_target(state, commanded)
 
-    def _place(self, frame, key: str, T: np.ndarray) -> None:
+    def _place(self, node, key: str, T: np.ndarray) -> None:
         last = self._sent.get(key)
-        if last is not None:
-            moved = np.max(np.abs(T[:3, 3] - last[:3, 3]))
-            turned = np.max(np.abs(T[:3, :3] - last[:3, :3]))
-            if moved < MOVED_M and turned < MOVED_RAD:
-                return
-        pose = vtf.SE3.from_matrix(T)
-        frame.wxyz, frame.position = pose.rotation().wxyz, pose.translation()
+        if last is not None and np.max(np.abs(T[:3, 3] - last[:3, 3])) < MOVED_M:
+            return
+        node.position = T[:3, 3]
         self._sent[key] = T.copy()
 
     def _color(self, state: State, faulted: set[str]) -> None:
@@ -168,13 +223,14 @@ class PuppetScene:
         q = state.commanded
         near = (q - model.lower < LIMIT_NEAR) | (model.upper - q < LIMIT_NEAR)
         near_links = {self.joint_links[j] for j in np.flatnonzero(near)}
-        for link, parts in self.handles.items():
-            for handle, own in parts:
-                color = FAULT if link in faulted else NEAR if link in near_links else own
-                key = f"{link}/{id(handle)}"
-                if self._colors.get(key) != color:
-                    handle.color = color
-                    self._colors[key] = color
+        for batch in self.batches:
+            colors = batch.colors.copy()
+            for i, part in enumerate(batch.parts):
+                if part.link in faulted:
+                    colors[i] = FAULT
+                elif part.link in near_links:
+                    colors[i] = NEAR
+            batch.paint(colors)
 
     def _show_pins(self, state: State, poses: np.ndarray) -> None:
         for link in list(self.pins):

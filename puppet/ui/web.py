@@ -108,14 +108,14 @@ class WebTeleop:
         self.post(cmd.Unpin(link) if pinned else cmd.Pin(link))
 
     def _bind_links(self) -> None:
-        for drawn, parts in self.scene.handles.items():
-            link = self.scene.handle.get(drawn, drawn)
-            for handle, _ in parts:
-                handle.on_click(lambda _, link=link: self.select(link))
-                handle.on_drag(self._link_drag(link))
+        for batch in self.scene.batches:
+            links = [self.scene.handle.get(p.link, p.link) for p in batch.parts]
+            batch.handle.on_click(lambda e, links=links: self.select(links[e.instance_index]))
+            batch.handle.on_drag(self._link_drag(links))
 
-    def _link_drag(self, link: str):
+    def _link_drag(self, links: list[str]):
         async def on_drag(event: viser.SceneNodeDragEvent) -> None:  # async: in order
+            link = links[event.instance_index]
             if event.phase == "start":
                 self.select(link)
                 pose = self.model.link_pose(self.controller.state.commanded, link)
