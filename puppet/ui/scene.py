@@ -187,9 +187,9 @@ class PuppetScene:
         ]
         size = model.characteristic_length
         self.pins: dict[str, viser.IcosphereHandle] = {}
-        self.pin_radius = 0.06 * size
+        self.pin_radius = 0.025 * size
         self.target = scene.add_icosphere(
-            "/drag/target", radius=0.05 * size, color=TARGET, visible=False, cast_shadow=False
+            "/drag/target", radius=0.03 * size, color=TARGET, visible=False, cast_shadow=False
         )
         self.line = scene.add_spline_catmull_rom(
             "/drag/line", np.zeros((2, 3)), color=TARGET, thickness=0.01 * size, visible=False

@@ -1,0 +1,79 @@
+"""Make docs/teleop.png: the web UI in headless Chromium, mid-drag, on the simulated bus.
+
+    python scripts/screenshot.py [-o docs/teleop.png]
+
+Starts `puppet teleop` in-process (marionette, simulated bus), drags the left hand
+up and out of reach with the mouse, pins the right hand, opens the servo table,
+and saves the page as the README shows it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import io
+import socket
+import time
+from pathlib import Path
+
+import puppet
+from puppet.teleop import Teleop, TeleopOptions
+from puppet.ui.camera import Camera
+from puppet.ui.scene import load_geometry
+
+FLAGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--enable-unsafe-swiftshader",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--no-first-run",
+]
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("-o", "--output", type=Path, default=Path("docs/teleop.png"))
+    args = parser.parse_args()
+    from playwright.sync_api import sync_playwright
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    description = puppet.load("marionette")
+    with (
+        Teleop(description, "sim", TeleopOptions(http_port=port), out=io.StringIO()) as session,
+        sync_playwright() as pw,
+    ):
+        browser = pw.chromium.launch(executable_path="/usr/bin/chromium", args=FLAGS)
+        page = browser.new_page(viewport={"width": 1280, "height": 800})
+        page.goto(session.web.url)
+        server = session.web.server
+        while not server.get_clients():
+            time.sleep(0.1)
+        client = next(iter(server.get_clients().values()))
+        while client.camera.image_width == 0:
+            time.sleep(0.1)
+        time.sleep(2.0)
+        controller, model = session.controller, session.controller.model
+        controller.pin("r_hand")
+        geometry = load_geometry(model.source)
+        palm = next(v for v in geometry.visuals if geometry.handle[v.link] == "l_hand")
+        q = controller.state.commanded
+        x, y = Camera(client).pixel((model.link_pose(q, palm.link) @ palm.origin)[:3, 3])
+        page.mouse.move(x, y)
+        page.mouse.down()
+        for k in range(1, 31):
+            page.mouse.move(x + 3 * k, y - 4 * k)
+            time.sleep(0.04)
+        page.mouse.up()
+        page.get_by_text("Servos").click()
+        time.sleep(2.5)
+        args.output.parent.mkdir(parents=True, exist_ok=True)
+        page.screenshot(path=str(args.output))
+        browser.close()
+    print(f"wrote {args.output}")
+
+
+if __name__ == "__main__":
+    main()
