@@ -68,6 +68,7 @@ class ServoChain:
         self._rearm: set[str] = set()
         self._connected = self._closed = self._read_only = False
         self._connecting = threading.Lock()  # connect() runs once; the bus lock per servo
+        self._halting = threading.Event()  # an emergency stop waits for the bus lock
         self._wrong_model: dict[str, int] = {}
         self._garbled: dict[str, int] = {}  # joint -> garbled probe answers in a row
         _close_at_exit(self)
@@ -120,6 +121,7 @@ class ServoChain:
                 self.bus.open()
             firmware = []
             for spec in self.specs:
+                self._let_halt_in()
                 with self.bus.lock:
                     firmware.append(self._identify(spec))
             self._fast = self.bus.protocol == 2.0 and all(
@@ -127,12 +129,19 @@ class ServoChain:
                 for version, spec in zip(firmware, self.specs, strict=True)
             )
             for spec in self.specs:
+                self._let_halt_in()
                 with self.bus.lock:
                     (self._setup if configure else self._observe)(spec)
             with self.bus.lock:
                 self._read_only = not configure
                 self._connected = True
                 self._last_write = self.clock()
+
+    def _let_halt_in(self) -> None:
+        """Between two servos of a connect: an emergency stop waiting for the bus goes
+        first (a lock alone would let this thread take it straight back)."""
+        while self._halting.is_set():
+            time.sleep(0.0005)
 
     def _identify(self, spec: ServoSpec) -> int:
         """Ping and check the model; the firmware version."""
@@ -201,6 +210,13 @@ class ServoChain:
         """Torque Enable 0 to every servo of the chain at once, whatever the chain is
         doing: before connect, between the servos of a connect, while closed-loop
         writes run in another thread. Later setups leave torque off until torque(True)."""
+        self._halting.set()
+        try:
+            self._halt()
+        finally:
+            self._halting.clear()
+
+    def _halt(self) -> None:
         with self.bus.lock:
             for joint in self.joints:
                 self._torque[joint] = False

@@ -62,18 +62,26 @@ def test_estop_during_start_on_the_real_clock_cuts_torque_before_start_returns()
     description = puppet.load("marionette")
     chain, bus = puppet.open_chain(description, "sim")
     controller = puppet.Controller(description, chain)
+    connecting = threading.Event()
+    identify = chain._identify
+
+    def identify_and_tell(spec):
+        connecting.set()
+        return identify(spec)
+
+    chain._identify = identify_and_tell
     starting = threading.Thread(target=controller.start)
     starting.start()
-    time.sleep(0.05)
+    assert connecting.wait(10)
     controller.estop()
-    still_starting = starting.is_alive()  # the estop did not wait for the whole connect
+    mid_connect = not chain._connected  # the estop did not wait for the whole connect
     starting.join()
     try:
         deadline = time.monotonic() + 10
         while controller.state.tick < 5:
             assert time.monotonic() < deadline
             time.sleep(0.01)
-        assert still_starting
+        assert mid_connect
         assert controller.state.estopped and not controller.state.torque
         assert torque_values(bus) == [0] * len(bus.servos)
     finally:

@@ -19,7 +19,7 @@ import pytest
 import puppet
 from puppet.ui.keyboard import KeyboardTeleop
 
-from .browser import wait_for
+from .browser import free_port, wait_for
 
 
 def read_screen(fd: int, seconds: float = 0.3) -> str:
@@ -119,13 +119,13 @@ def test_q_quits_and_restores_the_terminal(keyboard):
     assert not thread.is_alive()  # the fixture compares termios before and after
 
 
-def test_puppet_teleop_keyboard_in_a_terminal_quits_on_q_with_exit_0():
+@pytest.mark.parametrize("ui", ["keyboard", "both"])
+def test_puppet_teleop_in_a_terminal_quits_on_q_with_exit_0(ui):
+    port = str(free_port())
+    argv = ["-m", "puppet.cli", "teleop", "--ui", ui, "--port", "sim", "--http-port", port]
     pid, master = pty.fork()
     if pid == 0:  # the child: the CLI in the pty
-        os.execv(
-            sys.executable,
-            [sys.executable, "-m", "puppet.cli", "teleop", "--ui", "keyboard", "--port", "sim"],
-        )
+        os.execv(sys.executable, [sys.executable, *argv])
     try:
         screen = ""
         deadline = time.monotonic() + 60
@@ -139,6 +139,8 @@ def test_puppet_teleop_keyboard_in_a_terminal_quits_on_q_with_exit_0():
         assert os.WEXITSTATUS(status) == 0
         assert termios.tcgetattr(master)[3] & termios.ICANON  # restored
         assert re.search(r"link \[\d+/\d+\] l_hand", screen)
+        if ui == "both":  # the web UI ran beside it, on the same controller
+            assert f"http://127.0.0.1:{port}" in screen
     finally:
         with contextlib.suppress(OSError):
             os.close(master)

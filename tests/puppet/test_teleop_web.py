@@ -56,7 +56,7 @@ def web():
             page.get_by_text("Hz").first.wait_for(timeout=30_000)  # the panel is live
             time.sleep(1.0)  # the first frames under software rendering
             try:
-                yield session, page, client
+                yield session, page, client, browser
             finally:
                 browser.close()
 
@@ -95,7 +95,7 @@ def drag_link(session, page, client, link: str, dx: float, dy: float) -> np.ndar
 
 
 def test_dragging_the_hand_with_the_mouse_moves_the_servos_and_the_feet_hold(web):
-    session, page, client = web
+    session, page, client, _ = web
     controller = session.controller
     model = controller.model
     before = settle(session, 0.5)
@@ -120,7 +120,7 @@ def test_dragging_the_hand_with_the_mouse_moves_the_servos_and_the_feet_hold(web
 
 
 def test_a_link_pinned_with_the_button_holds_while_another_is_dragged(web):
-    session, page, client = web
+    session, page, client, _ = web
     controller = session.controller
     state = settle(session, 0.5)
     camera = Camera(client)
@@ -138,7 +138,7 @@ def test_a_link_pinned_with_the_button_holds_while_another_is_dragged(web):
 
 
 def test_e_stop_button_cuts_torque_and_resume_brings_it_back(web):
-    session, page, _ = web
+    session, page, _, _ = web
     controller = session.controller
     page.get_by_role("button", name="E-STOP").click()
     wait_for(lambda: controller.state.estopped, what="the e-stop")
@@ -149,3 +149,26 @@ def test_e_stop_button_cuts_torque_and_resume_brings_it_back(web):
     )
     page.get_by_role("button", name="Resume").click()
     wait_for(lambda: controller.state.torque and not controller.state.estopped, what="resume")
+
+
+def test_a_second_tab_sees_the_same_puppet_and_drags_it_too(web):
+    session, page, client, browser = web
+    controller = session.controller
+    second = browser.new_page(viewport=VIEW)
+    second.goto(session.web.url)
+    server = session.web.server
+    wait_for(lambda: len(server.get_clients()) == 2, what="two clients")
+    other = next(c for c in server.get_clients().values() if c.client_id != client.client_id)
+    wait_for(lambda: other.camera.image_width > 0, what="the second tab's camera")
+    second.get_by_text("Hz").first.wait_for(timeout=30_000)
+    time.sleep(1.0)
+    before = links_at(session, controller.state.commanded, "l_hand")["l_hand"]
+    expected = drag_link(session, second, other, "l_hand", -50, 0)
+    state = wait_for(
+        lambda: controller.state.dragging == "l_hand" and controller.state,
+        what="the drag from the second tab",
+    )
+    target = np.asarray(state.drag_target)
+    assert np.linalg.norm(target - before) > 0.005
+    assert np.linalg.norm(target - expected) < 0.006
+    second.close()
