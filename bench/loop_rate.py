@@ -83,14 +83,12 @@ def _circle(controller, centre, seconds) -> None:
 def _browser_drags(session, seconds: float) -> None:
     from playwright.sync_api import sync_playwright
 
-    from puppet.ui.camera import Camera
+    from puppet.ui.camera import VIEWPORT, Camera, launch_chromium
     from puppet.ui.scene import load_geometry
 
-    flags = ["--headless", "--no-sandbox", "--disable-gpu", "--enable-unsafe-swiftshader"]
-    flags += ["--disable-background-networking", "--disable-component-update", "--no-first-run"]
     with sync_playwright() as pw:
-        browser = pw.chromium.launch(executable_path="/usr/bin/chromium", args=flags)
-        page = browser.new_page(viewport={"width": 1280, "height": 800})
+        browser = launch_chromium(pw)
+        page = browser.new_page(viewport=VIEWPORT)
         page.goto(session.web.url)
         server = session.web.server
         while not server.get_clients() or not _camera_ready(server):

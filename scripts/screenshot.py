@@ -17,18 +17,8 @@ from pathlib import Path
 
 import puppet
 from puppet.teleop import Teleop, TeleopOptions
-from puppet.ui.camera import Camera
+from puppet.ui.camera import VIEWPORT, Camera, launch_chromium
 from puppet.ui.scene import load_geometry
-
-FLAGS = [
-    "--headless",
-    "--no-sandbox",
-    "--disable-gpu",
-    "--enable-unsafe-swiftshader",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--no-first-run",
-]
 
 
 def main() -> None:
@@ -45,8 +35,8 @@ def main() -> None:
         Teleop(description, "sim", TeleopOptions(http_port=port), out=io.StringIO()) as session,
         sync_playwright() as pw,
     ):
-        browser = pw.chromium.launch(executable_path="/usr/bin/chromium", args=FLAGS)
-        page = browser.new_page(viewport={"width": 1280, "height": 800})
+        browser = launch_chromium(pw)
+        page = browser.new_page(viewport=VIEWPORT)
         page.goto(session.web.url)
         server = session.web.server
         while not server.get_clients():

@@ -1,14 +1,34 @@
-"""The browser's camera, as the viser client reports it: world points to page pixels.
+"""Driving the web UI from a script (the browser tests, bench/loop_rate.py --ui,
+scripts/screenshot.py): headless Chromium's launch settings, and the browser's
+camera as the viser client reports it, from world points to page pixels.
 
-For driving the web UI from a script (the browser tests, bench/loop_rate.py --ui):
 viser's camera pose is camera-to-world with OpenCV axes (+z forward, +y down),
 fov is vertical (rad), and the image is the canvas in CSS pixels.
 """
 
 from __future__ import annotations
 
+import shutil
+
 import numpy as np
 import viser.transforms as vtf
+
+CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"  # Debian's; Playwright downloads none
+CHROMIUM_FLAGS = (  # what works headless here: software WebGL, no network chatter
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--enable-unsafe-swiftshader",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--no-first-run",
+)
+VIEWPORT = {"width": 1280, "height": 800}
+
+
+def launch_chromium(playwright):
+    """A headless Debian chromium through Playwright."""
+    return playwright.chromium.launch(executable_path=CHROMIUM, args=list(CHROMIUM_FLAGS))
 
 
 class Camera:

@@ -8,25 +8,12 @@ fail: CI must run them.
 from __future__ import annotations
 
 import os
-import shutil
 import socket
 import time
 
 import pytest
 
-from puppet.ui.camera import Camera  # noqa: F401 (the tests' import point)
-
-CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
-FLAGS = [
-    "--headless",
-    "--no-sandbox",
-    "--disable-gpu",
-    "--enable-unsafe-swiftshader",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--no-first-run",
-]
-VIEW = {"width": 1280, "height": 800}
+from puppet.ui.camera import CHROMIUM, VIEWPORT, Camera, launch_chromium  # noqa: F401
 
 
 def require_chromium() -> None:

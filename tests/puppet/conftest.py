@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import time
 from pathlib import Path
 
 import puppet
@@ -52,3 +53,18 @@ def run(controller, bus, ticks: int, each=None):
         state = controller.tick()
         bus.advance(controller.period)
     return state
+
+
+def await_ticks(controller, n: int = 2, timeout: float = 10.0):
+    """Wait (real clock) until the threaded loop has ticked n more times; its state."""
+    tick = controller.state.tick
+    deadline = time.monotonic() + timeout
+    while controller.state.tick < tick + n:
+        assert time.monotonic() < deadline, f"the loop did not tick {n} times in {timeout} s"
+        time.sleep(0.002)
+    return controller.state
+
+
+def torque_values(bus) -> list[int]:
+    """Torque Enable of every simulated servo, as the servos hold it."""
+    return [s.control_table["torque_enable"].value for s in bus.servos]

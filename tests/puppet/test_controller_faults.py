@@ -17,11 +17,7 @@ import ik
 import puppet
 import sim
 
-from .conftest import run, virtual_controller
-
-
-def torque_values(bus) -> list[int]:
-    return [s.control_table["torque_enable"].value for s in bus.servos]
+from .conftest import await_ticks, run, torque_values, virtual_controller
 
 
 def goal_steps(controller, bus):
@@ -101,11 +97,7 @@ def test_an_estop_right_after_a_resume_always_wins_on_the_real_clock():
             controller.resume()
             time.sleep(rng.uniform(0.0, 0.012))
             controller.estop()
-            tick = controller.state.tick
-            deadline = time.monotonic() + 5
-            while controller.state.tick < tick + 2:
-                assert time.monotonic() < deadline
-                time.sleep(0.002)
+            await_ticks(controller, 2)
             assert controller.state.estopped and not controller.state.torque
             assert torque_values(bus) == [0] * len(bus.servos)
     finally:

@@ -10,6 +10,8 @@ import numpy as np
 
 import puppet
 
+from .conftest import await_ticks, torque_values
+
 
 def test_drags_pins_estops_and_resumes_from_several_threads():
     description = puppet.load("marionette")
@@ -46,13 +48,9 @@ def test_drags_pins_estops_and_resumes_from_several_threads():
     def stopper(rng):
         time.sleep(rng.uniform(0.05, 0.15))
         controller.estop()
-        tick = controller.state.tick
-        deadline = time.monotonic() + 5
-        while controller.state.tick < tick + 2:
-            assert time.monotonic() < deadline
-            time.sleep(0.002)
+        await_ticks(controller, 2)
         state = controller.state
-        servos_off = all(s.control_table["torque_enable"].value == 0 for s in bus.servos)
+        servos_off = not any(torque_values(bus))
         estop_checks.append(state.estopped and not state.torque and servos_off)
         controller.resume()
 
@@ -64,12 +62,8 @@ def test_drags_pins_estops_and_resumes_from_several_threads():
     for thread in threads:
         thread.join()
     controller.estop()
-    tick = controller.state.tick
-    deadline = time.monotonic() + 5
-    while controller.state.tick < tick + 2:
-        assert time.monotonic() < deadline
-        time.sleep(0.005)
-    assert all(s.control_table["torque_enable"].value == 0 for s in bus.servos)
+    await_ticks(controller, 2)
+    assert not any(torque_values(bus))
     state = controller.state
     controller.stop()
     chain.close()

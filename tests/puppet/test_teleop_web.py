@@ -20,11 +20,10 @@ from puppet.teleop import Teleop, TeleopOptions
 from puppet.ui.scene import load_geometry
 
 from .browser import (
-    CHROMIUM,
-    FLAGS,
-    VIEW,
+    VIEWPORT,
     Camera,
     free_port,
+    launch_chromium,
     mouse_drag,
     require_chromium,
     wait_for,
@@ -45,8 +44,8 @@ def web():
     with Teleop(description, "sim", options, bus=bus, out=out) as session:
         assert f"on http://127.0.0.1:{options.http_port}" in out.getvalue()
         with sync_playwright() as pw:
-            browser = pw.chromium.launch(executable_path=CHROMIUM, args=FLAGS)
-            page = browser.new_page(viewport=VIEW)
+            browser = launch_chromium(pw)
+            page = browser.new_page(viewport=VIEWPORT)
             page.goto(session.web.url)
             server = session.web.server
             client = wait_for(
@@ -154,7 +153,7 @@ def test_e_stop_button_cuts_torque_and_resume_brings_it_back(web):
 def test_a_second_tab_sees_the_same_puppet_and_drags_it_too(web):
     session, page, client, browser = web
     controller = session.controller
-    second = browser.new_page(viewport=VIEW)
+    second = browser.new_page(viewport=VIEWPORT)
     second.goto(session.web.url)
     server = session.web.server
     wait_for(lambda: len(server.get_clients()) == 2, what="two clients")
