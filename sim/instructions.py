@@ -219,9 +219,9 @@ def _fast_reply(parts: list[tuple[SimServo, int, int]], expected: list[int]) -> 
         refusal, data = servo.read_request(address, length)
         segments.append(bytes([servo.error_byte(refusal), servo.id]) + data)
         first = first or servo
-    if first is None:
-        return []
     declared = 1 + sum(length + 4 for length in expected)
+    if first is None or declared > 0xFFFF:
+        return []  # a reply no length field can declare: a broadcast stays silent
     head = HEADER2 + bytes([BROADCAST, declared & 0xFF, declared >> 8, STATUS])
     frame = bytearray(head)
     for segment in segments:

@@ -13,6 +13,7 @@
 from __future__ import annotations
 
 import contextlib
+import logging
 import os
 import select
 import signal
@@ -54,6 +55,9 @@ _TERMIOS_BAUD = {
     )
     if hasattr(termios, f"B{rate}")
 }
+
+
+log = logging.getLogger("sim")
 
 
 class SimSerial:
@@ -147,7 +151,10 @@ def _pump(bus: SimBus, master: int, slave: int, stop: threading.Event) -> None:
             except OSError:
                 time.sleep(0.01)  # no one has the slave end open
                 continue
-            bus.transmit(data, _slave_baud(slave, bus.baudrate))
+            try:
+                bus.transmit(data, _slave_baud(slave, bus.baudrate))
+            except Exception:  # one packet must never stop the serving thread
+                log.exception("the simulated bus failed on %d bytes; serving on", len(data))
         out = bus.receive(1 << 16)
         if out:
             os.write(master, out)

@@ -5,7 +5,9 @@ The e-Manual's rules: read-only items and EEPROM items while torque is on
 item's fixed range -> data range error, outside a bound that follows another
 item (Goal Position within Min/Max Position Limit, Goal Velocity within Velocity
 Limit ...) -> data limit error; goal items after the Bus Watchdog tripped ->
-data range error. Bounds are checked against the values the same packet writes.
+data range error; in Protocol 2.0, data that covers only part of an item (two
+bytes of the 4-byte Goal Position, the e-Manual's own example) -> data length
+error. Bounds are checked against the values the same packet writes.
 """
 
 from __future__ import annotations
@@ -51,6 +53,9 @@ def check_write(servo: SimServo, address: int, data: bytes) -> Refusal | None:
     for item in items:
         if not item.writable or _eeprom_locked(servo, item):
             return Refusal.ACCESS
+    partial = items[0].address < address or items[-1].address + items[-1].size > end
+    if partial and servo.protocol == 2.0:
+        return Refusal.DATA_LENGTH
     tripped = spec.protocol == 2.0 and table.value("bus_watchdog") == -1
     if len(items) == 1 and items[0].address == address and items[0].size == len(data):
         item = items[0]  # the common case: one whole item, checked without a trial write

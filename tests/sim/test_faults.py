@@ -210,3 +210,13 @@ def test_two_servos_on_one_id_both_act_and_their_answers_collide(ph2):
     bus.advance(0.01)
     assert [s.control_table["led"].value for s in bus.servos] == [1, 1]
     assert ph2.ping(port, 2)[1] == dxl.COMM_RX_TIMEOUT
+
+
+def test_a_fast_sync_read_too_long_for_any_reply_is_silent_and_the_bus_serves_on(ph2):
+    """0x8000 bytes from each of two servos: no length field can declare the reply."""
+    bus = sim.SimBus([sim.SimServo(1), sim.SimServo(2)])
+    port = open_port(bus)
+    port.writePort(list(bytes.fromhex("ff ff fd 00 fe 09 00 8a 00 00 00 80 01 02 c0 48")))
+    bus.advance(0.05)
+    assert not port.readPort(100)
+    assert ph2.ping(port, 1)[1] == OK and ph2.ping(port, 2)[1] == OK

@@ -167,3 +167,22 @@ def test_p1_bad_checksum(p1_bus, ph1):
         return result, status[4]
 
     refused(p1_bus, call, 0x10)
+
+
+def test_protocol2_refuses_a_write_of_part_of_an_item_with_data_length_error(ph2):
+    """The e-Manual's example of error 0x05: two bytes of the 4-byte Goal Position."""
+    bus = sim.SimBus([sim.SimServo(1, goal_position=2048)])
+    port = open_port(bus)
+    assert ph2.write1ByteTxRx(port, 1, 64, 1)[0] == OK  # torque on, so goals count
+    result, error = ph2.write2ByteTxRx(port, 1, 116, 100)
+    assert result == OK and error == 5
+    assert bus.servo(1).control_table["goal_position"].value == 2048  # unchanged
+    assert ph2.write2ByteTxRx(port, 1, 118, 0)[1] == 5  # its upper half: refused too
+    assert ph2.write4ByteTxRx(port, 1, 116, 100)[1] == 0  # the whole item: accepted
+
+
+def test_protocol1_keeps_accepting_a_low_byte_write_as_its_e_manual_allows(ph1):
+    bus = sim.SimBus([sim.SimServo(1, "AX-12A")], protocol=1.0)
+    port = open_port(bus)
+    result, error = ph1.write1ByteTxRx(port, 1, 30, 100)  # Goal Position's low byte
+    assert result == OK and error == 0

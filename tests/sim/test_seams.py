@@ -230,3 +230,22 @@ def test_any_bytes_on_the_wire_leave_the_bus_working(chunks):
     ):
         if {item: servo.control_table[item].value for item in line} == was:
             assert handler.ping(port, servo.id)[1] == OK  # unless a valid packet re-set it
+
+
+def test_the_pty_keeps_serving_after_a_packet_the_bus_cannot_handle(monkeypatch):
+    """Whatever one packet does to the simulated bus, the serving thread goes on."""
+    bus = sim.SimBus([sim.SimServo(1, model_number=1030, firmware_version=38)], clock="real")
+    transmit = bus.transmit
+    poisoned = bytes.fromhex("ff ff fd 00 fe 09 00 8a 00 00 00 80 01 02 c0 48")
+
+    def fragile(data, baudrate):
+        if poisoned in bytes(data):
+            raise ValueError("bytes must be in range(0, 256)")  # as _fast_reply once did
+        transmit(data, baudrate)
+
+    monkeypatch.setattr(bus, "transmit", fragile)
+    with bus.serve_pty() as path, serial.Serial(path, 1_000_000, timeout=1.0) as port:
+        port.write(poisoned)
+        port.read(1)  # nothing comes back
+        port.write(PING_1)
+        assert len(port.read(14)) == 14
