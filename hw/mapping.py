@@ -70,8 +70,9 @@ class ServoSpec:
         except SpecError as error:
             raise SpecError(f"{where}: {error}") from None
         object.__setattr__(self, "servo", servo)
+        self._check_types(where)
         top = 252 if servo.protocol == 2.0 else 253
-        if not isinstance(self.id, int) or not 0 <= self.id <= top:
+        if not 0 <= self.id <= top:
             raise SpecError(f"{where}: servo ID {self.id!r} is outside 0-{top}")
         if self.direction not in (1, -1):
             raise SpecError(f"{where}: direction {self.direction!r} is not +1 or -1")
@@ -79,6 +80,30 @@ class ServoSpec:
         self._check_range(where)
         self._check_velocity(where)
         self._check_settings(where)
+
+    def _check_types(self, where: str) -> None:
+        """Numbers that are numbers (True is an int to Python, not an ID), a mapping of
+        settings; SpecError naming the field and the value otherwise."""
+        integers = {"id": self.id, "direction": self.direction}
+        if self.offset is not None:
+            integers["offset"] = self.offset
+        for name, value in integers.items():
+            if isinstance(value, bool) or not isinstance(value, int):
+                raise SpecError(f"{where}: {name} {value!r} is not an integer")
+        numbers = {
+            "min_angle": self.min_angle,
+            "max_angle": self.max_angle,
+            "velocity_limit": self.velocity_limit,
+        }
+        for name, value in numbers.items():
+            if value is not None and (
+                isinstance(value, bool) or not isinstance(value, int | float)
+            ):
+                raise SpecError(f"{where}: {name} {value!r} is not a number")
+        if self.settings is not None and not isinstance(self.settings, Mapping):
+            raise SpecError(
+                f"{where}: settings {self.settings!r} is not a mapping of item names to values"
+            )
 
     def _check_offset(self, where: str) -> None:
         lo, hi = (-EXTENDED_TICKS, EXTENDED_TICKS) if self.continuous else self.servo.position_range
@@ -116,7 +141,8 @@ class ServoSpec:
 
     def _check_velocity(self, where: str) -> None:
         top = self.servo.no_load_speed
-        if self.velocity_limit is not None and not 0 < self.velocity_limit <= top * (1 + 1e-9):
+        limit = self.velocity_limit
+        if limit is not None and not (math.isfinite(limit) and 0 < limit <= top * (1 + 1e-9)):
             raise SpecError(
                 f"{where}: velocity_limit {self.velocity_limit!r} rad/s is not in "
                 f"(0, {top:.3f}], the {self.model}'s no-load speed"

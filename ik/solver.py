@@ -61,6 +61,7 @@ from .model import Model
 PRIORITIES = ("drag_first", "pins_first")
 ROTATION_TOLERANCE = 1e-6  # max |R R^T - I| of an accepted rotation matrix
 POSITION_BOUND = 1e4  # targets beyond this many model lengths from the origin are refused
+POSITIVE_OPTIONS = ("max_step", "drag_speed", "drag_rate")  # 0 would freeze the solver
 
 
 @dataclass(frozen=True)
@@ -109,10 +110,22 @@ class SolverOptions:
     def __post_init__(self):
         for f in dataclasses.fields(self):
             value = getattr(self, f.name)
-            if f.name == "velocity_limit" or isinstance(value, bool):
+            if f.name == "velocity_limit":
                 continue
+            if f.type in ("bool", bool):
+                if not isinstance(value, bool):
+                    raise SolverError(f"option {f.name} must be True or False, not {value!r}")
+                continue
+            if f.name == "resolve_iterations":
+                if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+                    raise SolverError(f"option {f.name} must be a whole number >= 0, not {value!r}")
+                continue
+            if isinstance(value, bool) or not isinstance(value, int | float):
+                raise SolverError(f"option {f.name} must be a number, not {value!r}")
             if not np.isfinite(value) or value < 0:
                 raise SolverError(f"option {f.name} must be a finite number >= 0, not {value!r}")
+            if f.name in POSITIVE_OPTIONS and value == 0:
+                raise SolverError(f"option {f.name} must be > 0 (0 would never move), not 0")
 
 
 @dataclass(frozen=True)

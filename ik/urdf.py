@@ -86,6 +86,8 @@ def read_urdf(source: str | os.PathLike) -> RobotRecord:
 
 
 def _read_source(source: str | os.PathLike) -> tuple[bytes, str]:
+    if isinstance(source, str) and not source.strip():
+        raise ModelError("the URDF source is empty: give a file path or URDF XML")
     if isinstance(source, os.PathLike) or (isinstance(source, str) and "<" not in source):
         path = Path(source)
         try:
@@ -119,34 +121,66 @@ def _check_elements(root_el, where: str) -> None:
 
 def _joint_record(j, where: str, line: int | None) -> JointRecord:
     at = f"{where}:{line}" if line else where
-    axis = np.array([1.0, 0.0, 0.0]) if j.axis is None else np.asarray(j.axis, float)
+    axis = _axis(j, at)
     origin = np.eye(4) if j.origin is None else np.asarray(j.origin, float)
-    if j.type != "fixed":
-        norm = float(np.linalg.norm(axis))
-        if not np.isfinite(norm) or norm < 1e-9:
-            raise ModelError(f"{at}: joint '{j.name}' has a zero or invalid axis {axis.tolist()}")
-        axis = axis / norm
     if not np.all(np.isfinite(origin)):
         raise ModelError(f"{at}: joint '{j.name}' has a non-finite origin")
-    lower, upper, velocity = -np.inf, np.inf, np.inf
-    if j.limit is not None:
-        if j.limit.velocity is not None and j.limit.velocity > 0:
-            velocity = float(j.limit.velocity)
-        if j.type in ("revolute", "prismatic"):
-            lower = float(j.limit.lower if j.limit.lower is not None else 0.0)
-            upper = float(j.limit.upper if j.limit.upper is not None else 0.0)
-    elif j.type in ("revolute", "prismatic"):
-        raise ModelError(f"{at}: {j.type} joint '{j.name}' has no <limit>")
-    if lower > upper:
-        raise ModelError(f"{at}: joint '{j.name}' has lower limit {lower} > upper {upper}")
+    lower, upper, velocity = _limits(j, at)
     mimic = None
     if j.mimic is not None and j.type != "fixed":
         mult = 1.0 if j.mimic.multiplier is None else float(j.mimic.multiplier)
         offset = 0.0 if j.mimic.offset is None else float(j.mimic.offset)
+        for name, value in (("multiplier", mult), ("offset", offset)):
+            if not np.isfinite(value):
+                raise ModelError(f"{at}: joint '{j.name}' <mimic {name}=\"{value}\"> is not finite")
         mimic = (j.mimic.joint, mult, offset)
     return JointRecord(
         j.name, j.type, j.parent, j.child, origin, axis, lower, upper, velocity, mimic, line
     )
+
+
+def _axis(j, at: str) -> np.ndarray:
+    """The joint's unit axis; ModelError naming the joint and the value."""
+    axis = np.array([1.0, 0.0, 0.0]) if j.axis is None else np.asarray(j.axis, float)
+    if axis.shape != (3,):
+        raise ModelError(
+            f"{at}: joint '{j.name}' <axis xyz=\"{' '.join(map(str, axis.ravel()))}\"> "
+            "needs three numbers"
+        )
+    if j.type == "fixed":
+        return axis
+    norm = float(np.linalg.norm(axis))
+    if not np.isfinite(norm) or norm < 1e-9:
+        raise ModelError(f"{at}: joint '{j.name}' has a zero or invalid axis {axis.tolist()}")
+    return axis / norm
+
+
+def _limits(j, at: str) -> tuple[float, float, float]:
+    """(lower, upper, velocity) of a joint: rad or m, and rad/s or m/s (inf: none given
+    for a continuous joint). Every number given must be finite, velocity > 0."""
+    lower, upper, velocity = -np.inf, np.inf, np.inf
+    if j.limit is None:
+        if j.type in ("revolute", "prismatic"):
+            raise ModelError(f"{at}: {j.type} joint '{j.name}' has no <limit>")
+        return lower, upper, velocity
+    if j.limit.velocity is not None and j.type != "fixed":
+        velocity = float(j.limit.velocity)
+        if not (np.isfinite(velocity) and velocity > 0):
+            raise ModelError(
+                f"{at}: joint '{j.name}' <limit velocity=\"{j.limit.velocity}\"> must be a "
+                "number > 0 (rad/s or m/s)"
+            )
+    if j.type in ("revolute", "prismatic"):
+        lower = float(j.limit.lower if j.limit.lower is not None else 0.0)
+        upper = float(j.limit.upper if j.limit.upper is not None else 0.0)
+        for name, value in (("lower", lower), ("upper", upper)):
+            if not np.isfinite(value):
+                raise ModelError(
+                    f"{at}: joint '{j.name}' <limit {name}=\"{value}\"> is not a finite number"
+                )
+    if lower > upper:
+        raise ModelError(f"{at}: joint '{j.name}' has lower limit {lower} > upper {upper}")
+    return lower, upper, velocity
 
 
 def _check_tree(links: tuple[str, ...], joints: tuple[JointRecord, ...], where: str) -> str:

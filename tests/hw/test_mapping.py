@@ -73,6 +73,14 @@ def test_defaults_are_the_servo_range_and_no_load_speed():
             {"model": "AX-12A", "min_angle": -math.inf, "max_angle": math.inf},
             "continuous joint needs extended position mode",
         ),
+        ({"id": True}, "id True is not an integer"),
+        ({"direction": True}, "direction True is not an integer"),
+        ({"offset": True}, "offset True is not an integer"),
+        ({"min_angle": True}, "min_angle True is not a number"),
+        ({"velocity_limit": True}, "velocity_limit True is not a number"),
+        ({"velocity_limit": "3"}, "velocity_limit '3' is not a number"),
+        ({"velocity_limit": math.nan}, "velocity_limit nan rad/s is not in"),
+        ({"settings": [("operating_mode", 5)]}, "is not a mapping of item names"),
     ],
 )
 def test_bad_specs_say_what_and_which_joint(kwargs, message):

@@ -1,5 +1,7 @@
 """Kinematic model: loading real URDF files, FK and Jacobians, bad input."""
 
+import re
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -216,3 +218,45 @@ def test_unknown_names_and_bad_q(arm):
         arm.link_pose(np.zeros(6), "tool")
     with pytest.raises(ValueError, match="not finite at joint3"):
         arm.link_pose([0, 0, np.nan, 0, 0, 0, 0], "tool")
+
+
+def two_links(joint_attrs: str = "", limit: str = 'lower="-1" upper="1"', extra: str = "") -> str:
+    return ROBOT.format(
+        LINK.format("a")
+        + LINK.format("b")
+        + LINK.format("c")
+        + '<joint name="j0" type="revolute"><parent link="a"/><child link="b"/>'
+        '<axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>'
+        f'<joint name="j" type="revolute"><parent link="b"/><child link="c"/>'
+        f'<axis xyz="{joint_attrs or "0 0 1"}"/><limit {limit} effort="1" velocity="1"/>'
+        f"{extra}</joint>"
+    )
+
+
+@pytest.mark.parametrize(
+    ("xml", "message"),
+    [
+        (two_links(limit='lower="nan" upper="1"'), "joint 'j' <limit lower=\"nan\">"),
+        (two_links(limit='lower="-1" upper="inf"'), "joint 'j' <limit upper=\"inf\">"),
+        (two_links(extra='<mimic joint="j0" multiplier="nan"/>'), 'mimic multiplier="nan"'),
+        (two_links(extra='<mimic joint="j0" offset="inf"/>'), 'mimic offset="inf"'),
+        (two_links(joint_attrs="0 1"), "joint 'j' <axis xyz=\"0.0 1.0\">"),
+    ],
+)
+def test_non_finite_or_malformed_numbers_name_the_joint_attribute_and_value(xml, message):
+    with pytest.raises(ValueError, match=re.escape(message)):
+        ik.load_urdf(xml)
+
+
+@pytest.mark.parametrize("velocity", ["nan", "0", "-5"])
+def test_a_velocity_limit_that_is_not_positive_is_refused(tmp_path, velocity):
+    path = tmp_path / "v.urdf"
+    path.write_text(two_links().replace('velocity="1"', f'velocity="{velocity}"', 1))
+    shown = re.escape(f'<limit velocity="{float(velocity)}">')
+    with pytest.raises(ValueError, match=rf"v\.urdf:\d+: joint 'j0' {shown} must be a number > 0"):
+        ik.load_urdf(path)
+
+
+def test_an_empty_source_is_named_as_such():
+    with pytest.raises(ValueError, match="the URDF source is empty"):
+        ik.load_urdf("")

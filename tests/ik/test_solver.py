@@ -244,3 +244,17 @@ def test_bad_options_are_refused(arm):
         ik.PinDragSolver(arm, gain_dragg=3)
     with pytest.raises(ik.SolverError, match="gain_pin"):
         ik.PinDragSolver(arm, gain_pin=-1)
+
+
+@pytest.mark.parametrize(
+    ("option", "value", "message"),
+    [
+        ("resolve_iterations", 1.5, "resolve_iterations must be a whole number"),
+        ("max_step", 0, "max_step must be > 0"),
+        ("gain_drag", "3", "gain_drag must be a number"),
+        ("idle_posture", 1, "idle_posture must be True or False"),
+    ],
+)
+def test_options_that_would_fail_or_freeze_later_are_refused_now(arm, option, value, message):
+    with pytest.raises(ValueError, match=message):
+        ik.PinDragSolver(arm, **{option: value})
