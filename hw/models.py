@@ -40,6 +40,18 @@ class ServoModel:
     extended_position: bool = False
     velocity_limit_max: int = 1023
     fast_read_firmware: int = 45
+    baud_rates: tuple[int, ...] = ()  # Protocol 2.0: the Baud Rate item's values, in bps
+
+    def supports_baudrate(self, bps: int) -> bool:
+        """Whether the servo's Baud Rate item can select `bps` (Protocol 1.0: 2 Mbps /
+        (value + 1) within 3 %, as the e-Manual's table does, plus the MX's 2.25, 2.5
+        and 3 Mbps)."""
+        if self.protocol == 2.0:
+            return bps in self.baud_rates
+        if self.name.startswith("MX") and bps in (2_250_000, 2_500_000, 3_000_000):
+            return True
+        first = 0 if self.name.startswith("MX") else 1  # an AX tops out at 1 Mbps
+        return any(abs(2_000_000 / (v + 1) - bps) <= 0.03 * bps for v in range(first, 250))
 
     @property
     def centre(self) -> int:
@@ -172,8 +184,17 @@ def _p1_items(mx: bool) -> dict[str, Item]:
     return items
 
 
+BAUD_X = (9600, 57600, 115200, 1_000_000, 2_000_000, 3_000_000, 4_000_000)
+BAUD_X_FAST = (*BAUD_X, 4_500_000)  # the XL430 and XM430 also have 4.5 Mbps
+
+
 def _x_model(
-    name: str, number: int, no_load_rpm: float, current: bool, velocity_limit_max: int
+    name: str,
+    number: int,
+    no_load_rpm: float,
+    current: bool,
+    velocity_limit_max: int,
+    baud_rates: tuple[int, ...] = BAUD_X,
 ) -> ServoModel:
     """An X-series model: 4096 ticks a turn, Protocol 2.0, extended position mode."""
     return ServoModel(
@@ -189,6 +210,7 @@ def _x_model(
         64,
         extended_position=True,
         velocity_limit_max=velocity_limit_max,
+        baud_rates=baud_rates,
     )
 
 
@@ -197,8 +219,8 @@ MODELS: dict[str, ServoModel] = {
     for model in (
         _x_model("XL330-M288", 1200, 103.0, current=True, velocity_limit_max=2047),
         _x_model("XC330-M288", 1240, 81.0, current=True, velocity_limit_max=2047),
-        _x_model("XL430-W250", 1060, 57.0, current=False, velocity_limit_max=1023),
-        _x_model("XM430-W350", 1020, 46.0, current=True, velocity_limit_max=1023),
+        _x_model("XL430-W250", 1060, 57.0, False, 1023, BAUD_X_FAST),
+        _x_model("XM430-W350", 1020, 46.0, True, 1023, BAUD_X_FAST),
         ServoModel(
             "AX-12A",
             12,

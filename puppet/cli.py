@@ -51,14 +51,36 @@ out = Console(highlight=False, width=shutil.get_terminal_size((120, 24)).columns
 
 
 def _ids(text: str) -> list[int]:
+    """Servo IDs 0-253 (253 exists in Protocol 1.0 only; scan checks per protocol)."""
     try:
-        return parse_ids(text)
+        ids = parse_ids(text)
     except sim.SimError as error:
         raise argparse.ArgumentTypeError(str(error)) from None
+    if ids and (ids[0] < 0 or ids[-1] > 253):
+        raise argparse.ArgumentTypeError(f"IDs {text!r} are outside 0-252 (253 for Protocol 1.0)")
+    return ids
+
+
+def _positive(text: str) -> float:
+    """A finite number > 0 (seconds, rad/s ...)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"{text} must be a number > 0")
+    return value
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse, but a mistake is one line (and exit 2), not the usage block too."""
+
+    def error(self, message: str):  # type: ignore[override]
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
 def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="puppet", description=__doc__.splitlines()[0])
+    parser = _Parser(prog="puppet", description=__doc__.splitlines()[0])
     parser.add_argument("--debug", action="store_true", help="show tracebacks and debug logs")
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     puppets = f"a description TOML, or one of {', '.join(bundled())} (default marionette)"
@@ -74,7 +96,7 @@ def _parser() -> argparse.ArgumentParser:
     tele.add_argument("--ui", choices=UIS, default="web", help="web (default), keyboard or both")
     tele.add_argument("--host", default="127.0.0.1", help="where the web UI listens")
     tele.add_argument("--http-port", type=int, default=8080, help="the web UI's TCP port")
-    tele.add_argument("--rate", type=float, default=100.0, help="control loop rate, Hz")
+    tele.add_argument("--rate", type=_positive, default=100.0, help="control loop rate, Hz")
 
     check = commands.add_parser("check", help="validate a description; table of joints and servos")
     check.add_argument("puppet", nargs="?", default="marionette", help=puppets)
@@ -107,14 +129,14 @@ def _parser() -> argparse.ArgumentParser:
     home = commands.add_parser("home", help="move to the home pose at a safe speed, then stop")
     home.add_argument("puppet", nargs="?", default="marionette", help=puppets)
     home.add_argument("--port", help="default: the description's")
-    home.add_argument("--speed", type=float, default=0.5, help="rad/s (default 0.5)")
-    home.add_argument("--timeout", type=float, default=60.0, help="s to give up after")
+    home.add_argument("--speed", type=_positive, default=0.5, help="rad/s (default 0.5)")
+    home.add_argument("--timeout", type=_positive, default=60.0, help="s to give up after")
 
     pose = commands.add_parser("pose", help="print measured joint angles and telemetry")
     pose.add_argument("puppet", nargs="?", default="marionette", help=puppets)
     pose.add_argument("--port", help="default: the description's")
     pose.add_argument("--watch", action="store_true", help="repeat until Ctrl-C")
-    pose.add_argument("--interval", type=float, default=0.5, help="s between --watch readings")
+    pose.add_argument("--interval", type=_positive, default=0.5, help="s between --watch readings")
     return parser
 
 
@@ -228,6 +250,8 @@ def cmd_check(args: argparse.Namespace) -> int:
 
 
 def cmd_scan(args: argparse.Namespace) -> int:
+    if args.ids and args.ids[-1] == 253 and 2.0 in args.protocol:
+        raise DescriptionError("--ids: ID 253 exists in Protocol 1.0 only (add --protocol 1.0)")
     port: object = args.port
     if args.port == "sim":  # the virtual clock: silent IDs cost no waiting
         port = sim_bus(load(args.puppet), clock="virtual").port_handler()
@@ -332,6 +356,11 @@ def cmd_pose(args: argparse.Namespace) -> int:
 def cmd_home(args: argparse.Namespace) -> int:
     """Run the controller until the home pose is reached; Ctrl-C stops it torque-off."""
     puppet = load(args.puppet)
+    slowest, limit = _slowest_joint(puppet)
+    if args.speed > limit:
+        raise DescriptionError(
+            f"--speed {args.speed} rad/s is faster than {slowest}'s limit of {limit:.3f} rad/s"
+        )
     chain, _ = open_chain(puppet, args.port)
     controller = Controller(puppet, chain, home_speed=args.speed)
     with chain, stop_on_signals() as stop:
@@ -340,7 +369,8 @@ def cmd_home(args: argparse.Namespace) -> int:
         print(
             f"homing {puppet.name} at {args.speed} rad/s; Ctrl-C stops", file=sys.stderr, flush=True
         )
-        deadline = time.monotonic() + args.timeout
+        began = time.monotonic()
+        deadline = began + args.timeout
         while not stop.wait(0.05):
             state = controller.state
             if controller.error is not None:
@@ -351,11 +381,54 @@ def cmd_home(args: argparse.Namespace) -> int:
                 controller.stop()
                 print(f"puppet home: not home after {args.timeout} s", file=sys.stderr)
                 return 1
+        took = time.monotonic() - began
         controller.stop()
     for fault in controller.state.faults:
         print(f"  {fault.joint}: {fault.what}")
-    print("home" if not stop.is_set() else "stopped (torque off)")
+    joint, off = _furthest_from_home(puppet, controller.state)
+    if stop.is_set():
+        print(
+            f"puppet home: stopped after {took:.1f} s, {joint} {off:.3f} rad from home "
+            "(torque off)",
+            file=sys.stderr,
+        )
+        return 130
+    print(f"home: {puppet.name} reached home in {took:.1f} s ({joint} {1000 * off:.1f} mrad off)")
     return 0
+
+
+def _furthest_from_home(puppet: Puppet, state) -> tuple[str, float]:
+    """The servo joint whose measured angle is furthest from home, and how far (rad)."""
+    model = puppet.model
+    off = {
+        joint: abs(state.measured[i] - puppet.home[i])
+        for i, joint in enumerate(model.joint_names)
+        if math.isfinite(state.measured[i]) and joint not in puppet.passive
+    }
+    off |= {
+        joint: abs(angle - puppet.direct_home.get(joint, 0.0))
+        for joint, angle in state.direct_measured.items()
+        if math.isfinite(angle)
+    }
+    if not off:
+        return "every joint", math.nan
+    joint = max(off, key=off.get)
+    return joint, off[joint]
+
+
+def _slowest_joint(puppet: Puppet) -> tuple[str, float]:
+    """The servo joint with the lowest speed limit, and that limit (rad/s)."""
+    model = puppet.model
+    speeds = {
+        spec.joint: (
+            spec.speed_limit
+            if spec.joint in puppet.direct
+            else float(model.velocity_limit[model.joint_index(spec.joint)])
+        )
+        for spec in puppet.servos
+    }
+    joint = min(speeds, key=speeds.get)
+    return joint, speeds[joint]
 
 
 # ---- calibrate ----------------------------------------------------------------------------

@@ -237,6 +237,11 @@ class _Loader:
             if joint in [s.joint for s in servos]:
                 raise self.fail(where, "a second servo for the same joint")
             spec = self._spec(entry, joint, where)
+            if not spec.servo.supports_baudrate(bus.baudrate):
+                raise self.fail(
+                    where,
+                    f"the {spec.model} cannot run at {bus.baudrate} bps (the [bus] baudrate)",
+                )
             if spec.servo.protocol != bus.protocol:
                 raise self.fail(
                     where,

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -91,7 +92,10 @@ def test_home_moves_a_puppet_served_on_a_pty_and_stops_on_sigint():
         before = cli("pose", "arm7", "--port", path)
         assert "-1.200" not in before.stdout  # neutral: not at home yet
         done = cli("home", "arm7", "--port", path, "--speed", "2.0")
-        assert done.returncode == 0 and done.stdout.strip().endswith("home"), done.stderr
+        assert done.returncode == 0, done.stderr
+        assert re.fullmatch(
+            r"home: arm7 reached home in [\d.]+ s \(\w+ [\d.]+ mrad off\)", done.stdout.strip()
+        )
         pose = cli("pose", "arm7", "--port", path)
         rows = {
             line.split()[1]: float(line.split()[5])
@@ -108,8 +112,8 @@ def test_home_moves_a_puppet_served_on_a_pty_and_stops_on_sigint():
         assert slow.stderr.readline().startswith("homing arm7")  # its handlers are in place
         slow.send_signal(signal.SIGINT)
         out, err = slow.communicate(timeout=60)
-        assert slow.returncode == 0 and "Traceback" not in err
-        assert out.strip().endswith("stopped (torque off)")
+        assert slow.returncode == 130 and "Traceback" not in err  # interrupted before home
+        assert re.search(r"stopped after [\d.]+ s, \w+ [\d.]+ rad from home \(torque off\)", err)
     finally:
         server.send_signal(signal.SIGINT)
         server.communicate(timeout=20)

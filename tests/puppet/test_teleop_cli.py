@@ -62,7 +62,11 @@ def test_a_busy_http_port_is_one_line_naming_it_and_the_flag(capsys):
     ],
 )
 def test_wrong_input_is_one_line_and_exit_2(capsys, argv, message):
-    assert main(argv) == 2
+    try:
+        code = main(argv)
+    except SystemExit as exit:  # argparse's own refusals
+        code = exit.code
+    assert code == 2
     err = capsys.readouterr().err.strip()
     assert "\n" not in err and message in err and "Traceback" not in err
 
