@@ -52,9 +52,6 @@ class Status:
         return int.from_bytes(chunk, "little", signed=signed)
 
 
-Statuses = dict[int, Status]
-
-
 class StuffingPacketHandler(dxl.Protocol2PacketHandler):
     """Protocol 2.0 handler whose txPacket really sends the stuffed packet."""
 

@@ -25,7 +25,15 @@ from collections.abc import Callable, Iterable, Mapping, Sequence
 import numpy as np
 
 from .bus import Bus, Status
-from .configure import ATTEMPTS, arm_watchdog, configure, read_item, who, write_item
+from .configure import (
+    ATTEMPTS,
+    arm_watchdog,
+    configure,
+    read_item,
+    watchdog_units,
+    who,
+    write_item,
+)
 from .errors import BusError, ServoError, SpecError
 from .mapping import ServoSpec, TickMap
 from .models import model_name
@@ -286,7 +294,7 @@ class ServoChain:
 
     def _rearm_watchdogs(self) -> None:
         item = self.specs[0].servo.items["bus_watchdog"]
-        units = max(1, min(127, round(self.watchdog / 0.02)))
+        units = watchdog_units(self.watchdog)
         present = [s.id for s in self.specs if s.joint not in self._missing]
         self.bus.sync_write(item.address, item.size, dict.fromkeys(present, 0))
         self.bus.sync_write(item.address, item.size, dict.fromkeys(present, units))

@@ -112,10 +112,15 @@ def configure(bus: Bus, spec: ServoSpec) -> list[str]:
     return [name for name, _ in changes]
 
 
+def watchdog_units(seconds: float) -> int:
+    """Bus Watchdog item value for a timeout in s (20 ms units, 1-127)."""
+    return max(1, min(127, round(seconds / WATCHDOG_UNIT_S)))
+
+
 def arm_watchdog(bus: Bus, spec: ServoSpec, seconds: float) -> None:
     """Arm the Bus Watchdog (X-series): 0 first, which also clears a tripped one."""
     if spec.servo.protocol != 2.0 or seconds <= 0:
         return
-    units = max(1, min(127, round(seconds / WATCHDOG_UNIT_S)))
+    units = watchdog_units(seconds)
     write_item(bus, spec, "bus_watchdog", 0)
     write_item(bus, spec, "bus_watchdog", units)

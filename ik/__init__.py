@@ -3,6 +3,8 @@
 Knows nothing of servos. Units: rad and m; poses are (4, 4) world-frame arrays.
 """
 
+from pathlib import Path
+
 from .constraints import (
     DiagonalRows,
     Drag,
@@ -24,7 +26,11 @@ from .solver import (
     check_rotation,
 )
 
+EXAMPLES = Path(__file__).parent / "models"
+"""Bundled example URDFs: EXAMPLES / "humanoid.urdf" (30 joints, with mimic joints)."""
+
 __all__ = [
+    "EXAMPLES",
     "BASE_COORDS",
     "DiagonalRows",
     "Drag",

@@ -1,4 +1,4 @@
-"""A short pin-and-drag run printed as a table (until `puppet teleop` exists).
+"""A short pin-and-drag run printed as a table (`puppet teleop` drags interactively).
 
     python -m ik.demo [URDF] [--drag LINK] [--pin LINK ...] [--priority MODE]
 
@@ -17,7 +17,7 @@ import numpy as np
 
 from . import ModelError, PinDragSolver, SolverError, load_urdf, pose_error
 
-DEFAULT = Path("tests/ik/urdf/humanoid.urdf")
+DEFAULT = Path(__file__).parent / "models" / "humanoid.urdf"  # bundled: runs from anywhere
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -44,7 +44,6 @@ class _Tree:
     basis: np.ndarray  # (n + 2, 4, 16): O, O[u]x, O[u]x^2 (rotation), O u (translation);
     #                        first and last: identity (root and sentinel frames)
     axis: np.ndarray  # (n, 3) joint-frame axis
-    revolute: np.ndarray  # (n,) bool
     master: np.ndarray  # (n,) int, index into q
     mult: np.ndarray  # (n,)
     offset: np.ndarray  # (n,)
@@ -366,7 +365,6 @@ def _pack_tree(nodes, parent_frame, origins, master, mult, offset, link_frame, r
         pf,
         basis,
         axis,
-        revolute,
         master,
         mult,
         offset,

@@ -70,7 +70,6 @@ class ModelSpec:
     ticks_per_rev: float  # position ticks per revolution of the horn
     position_range: tuple[int, int]
     no_load_rpm: float
-    stall_torque: float
     voltage: float
     velocity_unit_rpm: float  # of Present Velocity / Profile Velocity / Moving Speed
     current_unit_ma: float | None = None  # Present Current unit; None: Present Load (0.1 %)
@@ -272,7 +271,6 @@ MODELS: dict[str, ModelSpec] = {
             ticks_per_rev=4096,
             position_range=(0, 4095),
             no_load_rpm=103.0,
-            stall_torque=0.52,
             voltage=5.0,
             velocity_unit_rpm=0.229,
             current_unit_ma=1.0,
@@ -302,7 +300,6 @@ MODELS: dict[str, ModelSpec] = {
             ticks_per_rev=4096,
             position_range=(0, 4095),
             no_load_rpm=81.0,
-            stall_torque=0.93,
             voltage=5.0,
             velocity_unit_rpm=0.229,
             current_unit_ma=1.0,
@@ -332,7 +329,6 @@ MODELS: dict[str, ModelSpec] = {
             ticks_per_rev=4096,
             position_range=(0, 4095),
             no_load_rpm=57.0,
-            stall_torque=1.4,
             voltage=11.1,
             velocity_unit_rpm=0.229,
             current_unit_ma=None,
@@ -362,7 +358,6 @@ MODELS: dict[str, ModelSpec] = {
             ticks_per_rev=4096,
             position_range=(0, 4095),
             no_load_rpm=46.0,
-            stall_torque=4.1,
             voltage=12.0,
             velocity_unit_rpm=0.229,
             current_unit_ma=2.69,
@@ -379,7 +374,6 @@ MODELS: dict[str, ModelSpec] = {
             ticks_per_rev=1024 * 360 / 300,
             position_range=(0, 1023),
             no_load_rpm=59.0,
-            stall_torque=1.5,
             voltage=11.1,
             velocity_unit_rpm=0.111,
             stall_current_ma=1500.0,
@@ -394,7 +388,6 @@ MODELS: dict[str, ModelSpec] = {
             ticks_per_rev=4096,
             position_range=(0, 4095),
             no_load_rpm=55.0,
-            stall_torque=2.5,
             voltage=12.0,
             velocity_unit_rpm=0.114,
             stall_current_ma=1400.0,

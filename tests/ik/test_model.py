@@ -260,3 +260,14 @@ def test_a_velocity_limit_that_is_not_positive_is_refused(tmp_path, velocity):
 def test_an_empty_source_is_named_as_such():
     with pytest.raises(ValueError, match="the URDF source is empty"):
         ik.load_urdf("")
+
+
+def test_the_demo_runs_from_any_folder_on_the_bundled_humanoid(tmp_path):
+    import subprocess
+    import sys
+
+    done = subprocess.run(
+        [sys.executable, "-m", "ik.demo"], cwd=tmp_path, capture_output=True, text=True, timeout=120
+    )
+    assert done.returncode == 0, done.stderr
+    assert (ik.EXAMPLES / "humanoid.urdf").is_file()
