@@ -7,14 +7,51 @@ controller.start()
 controller.drag("l_hand", [0.05, 0.06, 0.16])
 """
 
-from .commands import Command, Drag, Home, Pin, Release, Resume, SetJoint, SetPriority, Unpin
-from .controller import Controller
-from .description import BusConfig, DescriptionError, Puppet, bundled, load
-from .faults import FaultTracker
-from .joints import JointLayout
-from .motion import Motion
-from .state import Fault, Jog, State, Timing
-from .wiring import open_chain, sim_bus
+import importlib
+
+# Names are imported on first use (PEP 562), so that `puppet` itself loads in
+# milliseconds: the console script can then catch a Ctrl-C during the heavy
+# imports (numpy, scipy, trimesh) instead of printing a traceback.
+_WHERE = {
+    "Command": "commands",
+    "Drag": "commands",
+    "Home": "commands",
+    "Pin": "commands",
+    "Release": "commands",
+    "Resume": "commands",
+    "SetJoint": "commands",
+    "SetPriority": "commands",
+    "Unpin": "commands",
+    "Controller": "controller",
+    "BusConfig": "description",
+    "DescriptionError": "description",
+    "Puppet": "description",
+    "bundled": "description",
+    "load": "description",
+    "FaultTracker": "faults",
+    "JointLayout": "joints",
+    "Motion": "motion",
+    "Fault": "state",
+    "Jog": "state",
+    "State": "state",
+    "Timing": "state",
+    "open_chain": "wiring",
+    "sim_bus": "wiring",
+}
+
+
+def __getattr__(name: str):
+    module = _WHERE.get(name)
+    if module is None:
+        raise AttributeError(f"module 'puppet' has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{module}", __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(__all__)
+
 
 __all__ = [
     "BusConfig",

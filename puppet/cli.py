@@ -140,7 +140,36 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
+INTERRUPTED = threading.Event()  # a Ctrl-C came, even if a library swallowed it
+
+
+def _interrupt(signum, frame) -> None:
+    INTERRUPTED.set()
+    raise KeyboardInterrupt
+
+
+def load_checked(name: str) -> Puppet:
+    """load(), then honour a Ctrl-C that came while it ran: loading imports trimesh and
+    rtree, and rtree catches BaseException, so the KeyboardInterrupt may not surface."""
+    puppet = load(name)
+    if INTERRUPTED.is_set():
+        raise KeyboardInterrupt
+    return puppet
+
+
 def main(argv: list[str] | None = None) -> int:
+    """The CLI; exit 0, 1 (a bug or a failure), 2 (bad input), 130 (interrupted)."""
+    INTERRUPTED.clear()
+    if threading.current_thread() is threading.main_thread():
+        previous = signal.signal(signal.SIGINT, _interrupt)
+        try:
+            return _main(argv)
+        finally:
+            signal.signal(signal.SIGINT, previous)
+    return _main(argv)
+
+
+def _main(argv: list[str] | None) -> int:
     args = _parser().parse_args(argv)
     logging.basicConfig(
         level=logging.DEBUG if args.debug else logging.WARNING,
@@ -163,6 +192,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"puppet {args.command}: error: {error}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
+        print(f"puppet {args.command}: interrupted", file=sys.stderr)
         return 130
     except Exception as error:  # a bug: one line, unless --debug asks for the traceback
         if args.debug:
@@ -195,7 +225,7 @@ def cmd_teleop(args: argparse.Namespace) -> int:
     options = TeleopOptions(args.ui, args.host, args.http_port, args.rate)
     if options.ui != "web" and not sys.stdin.isatty():
         raise DescriptionError(f"--ui {options.ui} needs a terminal on standard input")
-    puppet = load(args.puppet)
+    puppet = load_checked(args.puppet)
     with stop_on_signals() as stop, Teleop(puppet, args.port, options) as session:
         session.run(stop)
     controller = session.controller
@@ -209,7 +239,7 @@ def cmd_teleop(args: argparse.Namespace) -> int:
 
 
 def cmd_check(args: argparse.Namespace) -> int:
-    puppet = load(args.puppet)
+    puppet = load_checked(args.puppet)
     table = Table(title=f"{puppet.name} ({puppet.path})")
     for column in ("joint", "ID", "model", "min rad", "max rad", "rad/s", "offset", "dir", "notes"):
         table.add_column(column, justify="right" if column in ("ID", "offset", "dir") else "left")
@@ -254,7 +284,7 @@ def cmd_scan(args: argparse.Namespace) -> int:
         raise DescriptionError("--ids: ID 253 exists in Protocol 1.0 only (add --protocol 1.0)")
     port: object = args.port
     if args.port == "sim":  # the virtual clock: silent IDs cost no waiting
-        port = sim_bus(load(args.puppet), clock="virtual").port_handler()
+        port = sim_bus(load_checked(args.puppet), clock="virtual").port_handler()
     with Progress(console=Console(stderr=True), transient=True) as progress:
         task = progress.add_task(f"scanning {args.port}", total=None)
         found = hw.scan(
@@ -291,7 +321,7 @@ def cmd_scan(args: argparse.Namespace) -> int:
 
 
 def cmd_sim(args: argparse.Namespace) -> int:
-    puppet = load(args.puppet)
+    puppet = load_checked(args.puppet)
     bus = sim_bus(puppet, pose=args.pose)
     serve_until_signalled(
         bus,
@@ -337,7 +367,7 @@ def pose_table(puppet: Puppet, chain: hw.ServoChain) -> Table:
 
 
 def cmd_pose(args: argparse.Namespace) -> int:
-    puppet = load(args.puppet)
+    puppet = load_checked(args.puppet)
     with _looking_chain(puppet, args.port) as chain, stop_on_signals() as stop:
         if not (args.watch and out.is_terminal):
             out.print(pose_table(puppet, chain))
@@ -355,7 +385,7 @@ def cmd_pose(args: argparse.Namespace) -> int:
 
 def cmd_home(args: argparse.Namespace) -> int:
     """Run the controller until the home pose is reached; Ctrl-C stops it torque-off."""
-    puppet = load(args.puppet)
+    puppet = load_checked(args.puppet)
     slowest, limit = _slowest_joint(puppet)
     if args.speed > limit:
         raise DescriptionError(
@@ -443,7 +473,7 @@ def _enter_pressed(timeout: float = 0.02) -> bool:
 
 
 def cmd_calibrate(args: argparse.Namespace) -> int:
-    puppet = load(args.puppet)
+    puppet = load_checked(args.puppet)
     output = args.output or Path(f"{puppet.name}-calibrated.toml")
     if output.exists() and not args.force:
         raise DescriptionError(f"{output} exists; choose another -o, or --force to replace it")
