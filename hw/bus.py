@@ -22,6 +22,7 @@ from __future__ import annotations
 import contextlib
 import errno
 import os
+import stat
 import termios
 import threading
 import warnings
@@ -86,9 +87,27 @@ def _check_latency(device: str) -> None:
         dxl.port_handler.LATENCY_TIMER = FAST_LATENCY_TIMER_MS
 
 
+def not_a_serial_port(device: str) -> BusError | None:
+    """A BusError when `device` exists but is no serial port (a regular file, a
+    folder, /dev/null), else None."""
+    try:
+        mode = os.stat(device).st_mode
+    except OSError:
+        return None
+    if stat.S_ISCHR(mode) and os.path.realpath(device) not in ("/dev/null", "/dev/zero"):
+        return None
+    what = "a folder" if stat.S_ISDIR(mode) else "a file" if stat.S_ISREG(mode) else "a device"
+    return BusError(f"{device} is not a serial port (it is {what}); give the adapter's device")
+
+
 def _open_error(device: str, error: Exception) -> BusError:
     code = getattr(error, "errno", None)
     text = str(error)
+    wrong = not_a_serial_port(device)
+    if wrong is not None:
+        return wrong
+    if "Inappropriate ioctl" in text:
+        return BusError(f"{device} is not a serial port (it does not take serial settings)")
     if code == errno.EACCES or "Permission denied" in text:
         return BusError(
             f"no permission to open {device}: add yourself to the 'dialout' group "

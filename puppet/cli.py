@@ -285,6 +285,10 @@ def cmd_scan(args: argparse.Namespace) -> int:
     port: object = args.port
     if args.port == "sim":  # the virtual clock: silent IDs cost no waiting
         port = sim_bus(load_checked(args.puppet), clock="virtual").port_handler()
+    else:  # a port that cannot open is said before the progress bar takes the terminal
+        probe = hw.Bus(args.port)
+        probe.open()
+        probe.close()
     with Progress(console=Console(stderr=True), transient=True) as progress:
         task = progress.add_task(f"scanning {args.port}", total=None)
         found = hw.scan(
