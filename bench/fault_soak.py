@@ -87,7 +87,7 @@ def soak(seed: int, ticks: int, loss: float, corrupt: float, name: str = "marion
             else:
                 unplugged[id_] = bus.remove(id_)
         if rng.random() < 0.002:
-            bus.servo(rng.choice([s.id for s in bus.servos])).inject("overload", duration=0.05)
+            bus.servo(rng.choice([s.id for s in bus.servos])).inject("overload", duration=1.2)
         if rng.random() < 0.003:
             try:
                 chain.reboot()

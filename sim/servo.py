@@ -226,7 +226,10 @@ class SimServo:
     def inject(self, fault: str, duration: float | None = None) -> None:
         """Make a fault happen now: "overload", "overheating", "voltage", "encoder",
         "electrical_shock" or "silent" (stops answering). It lasts `duration` s of sim
-        time, or until recover(); a latched hardware error lasts until reboot."""
+        time, or until recover(); a latched hardware error lasts until reboot.
+        "overload" is a load the horn cannot move: it trips after OVERLOAD_S with torque
+        on, and not at all while torque is off (so a reboot clears it, and it trips
+        again once torque is back on and the load still there)."""
         if fault not in FAULTS:
             raise SimError(f"unknown fault {fault!r} (known: {', '.join(FAULTS)})")
         with self._lock:
@@ -298,11 +301,12 @@ class SimServo:
             return
         load = 0.0
         settings = self.settings
-        if settings.torque_on and (self.external_load or not self.drive.settled):
+        stuck = "overload" in self._injected  # a load the motor cannot move
+        if settings.torque_on and (self.external_load or stuck or not self.drive.settled):
             load = self.load
             self.drive.run(dt, self._yield_velocity())
             limit = self._torque_available(hardware=True)
-            saturated = abs(self.external_load) >= limit > 0
+            saturated = stuck or abs(self.external_load) >= limit > 0
             self._overload_s = self._overload_s + dt if saturated else 0.0
         else:
             self._overload_s = 0.0
@@ -404,7 +408,9 @@ class SimServo:
 
     def _conditions(self) -> set[str]:
         table = self.table
-        found = {f for f in ("encoder", "electrical_shock", "overload") if f in self._injected}
+        # An overload is felt only while the motor drives against the load (torque on,
+        # for OVERLOAD_S); the encoder, voltage and temperature are measured always.
+        found = {f for f in ("encoder", "electrical_shock") if f in self._injected}
         if self._overload_s >= OVERLOAD_S:
             found.add("overload")
         if self._temperature > table.value("temperature_limit"):

@@ -187,8 +187,8 @@ def test_a_known_missing_servo_costs_at_most_one_timeout_per_cycle():
 def test_overload_is_reported_and_reboot_restores_the_configuration():
     bus, chain = sim_chain([XL, XL])
     chain.torque(True)
-    bus.servo(1).inject("overload", duration=0.01)
-    bus.advance(0.05)
+    bus.servo(1).inject("overload", duration=1.2)
+    bus.advance(1.1)  # the overload time, driving against it
     state = chain.read_state()
     assert state["j1"].errors == {"overload"} and not state["j2"].errors
     assert bus.servo(1).control_table["torque_enable"].value == 0
@@ -299,8 +299,8 @@ def test_protocol_1_chain(model):
         chain.write_angles([0.3, -0.3])
         bus.advance(0.01)
     assert chain.read_angles() == pytest.approx([0.3, -0.3], abs=0.006)
-    bus.servo(1).inject("overload", duration=0.5)
-    assert chain.read_state()["j1"].errors == {"overload"}
+    bus.servo(1).inject("voltage", duration=0.5)  # measured always, torque on or off
+    assert chain.read_state()["j1"].errors == {"voltage"}
     with pytest.raises(hw.ServoError, match="Protocol 1.0 has no reboot"):
         chain.reboot(["j1"])
     bus.advance(1.0)
@@ -364,7 +364,8 @@ def test_connect_without_configure_only_looks():
 def test_a_servo_that_answers_again_in_error_rejoins_and_reboot_recovers_it():
     bus, chain = sim_chain([XL, XL, XL])
     chain.torque(True)
-    bus.servo(2).inject("overload", duration=0.05)  # latched: torque off until a reboot
+    bus.servo(2).inject("overload", duration=1.2)  # latched: torque off until a reboot
+    bus.advance(1.1)
     bus.servo(2).inject("silent", duration=5.0)
     for _ in range(10):
         chain.write_angles([0.1, 0.1, 0.1])
@@ -381,3 +382,17 @@ def test_a_servo_that_answers_again_in_error_rejoins_and_reboot_recovers_it():
     assert chain.reboot() == ["j2"]
     assert bus.servo(2).control_table["torque_enable"].value == 1
     assert not chain.read_state()["j2"].errors
+
+
+def test_reboot_clears_an_overload_and_torque_on_trips_it_again_while_the_load_stays():
+    bus, chain = sim_chain([XL, XL])
+    chain.torque(True)
+    bus.servo(1).inject("overload")  # the load never goes away
+    bus.advance(1.1)
+    assert chain.read_state()["j1"].errors == {"overload"}
+    assert chain.reboot(["j1"]) == ["j1"]  # Hardware Error Status reads clear at once
+    state = chain.read_state()["j1"]
+    assert not state.errors and state.torque  # the chain turned torque back on
+    bus.advance(1.1)
+    state = chain.read_state()["j1"]
+    assert state.errors == {"overload"} and not state.torque  # and it tripped again

@@ -73,7 +73,9 @@ def test_injected_faults_latch_under_the_default_shutdown_mask(fault, bit, ph2):
     bus = sim.SimBus([sim.SimServo(1, "XL430-W250")])
     port = open_port(bus)
     torque_on_at(bus, port, ph2)
-    bus.servo(1).inject(fault, duration=0.05)
+    bus.servo(1).inject(fault, duration=1.2)
+    if fault == "overload":
+        bus.advance(1.1)  # felt only after the overload time, driving against it
     assert ph2.read1ByteTxRx(port, 1, 70) == (bit, OK, ALERT)
     assert ph2.read1ByteTxRx(port, 1, 64)[0] == 0
     bus.advance(20.0)  # over: it has cooled down or ended
@@ -97,10 +99,11 @@ def test_protocol_1_overload_bit_and_torque_re_enable(ph1):
     bus = sim.SimBus([sim.SimServo(1, "AX-12A")], protocol=1.0)
     port = open_port(bus)
     ph1.write1ByteTxRx(port, 1, 24, 1)
-    bus.servo(1).inject("overload", duration=0.01)
+    bus.servo(1).inject("overload", duration=1.2)
+    bus.advance(1.1)  # driving against it for the overload time
     assert ph1.ping(port, 1)[2] == 0x20
     assert ph1.read1ByteTxRx(port, 1, 24) == (0, OK, 0x20)
-    bus.advance(0.1)
+    bus.advance(0.2)
     assert ph1.write1ByteTxRx(port, 1, 24, 1) == (OK, 0)  # no reboot in 1.0: torque back on
     assert ph1.ping(port, 1)[2] == 0
 
@@ -220,3 +223,31 @@ def test_a_fast_sync_read_too_long_for_any_reply_is_silent_and_the_bus_serves_on
     bus.advance(0.05)
     assert not port.readPort(100)
     assert ph2.ping(port, 1)[1] == OK and ph2.ping(port, 2)[1] == OK
+
+
+def test_an_overload_needs_torque_on_so_a_reboot_clears_it_and_it_trips_again(ph2):
+    """Hardware Error Status is RAM: a reboot clears it, and an overload is only felt
+    while the motor drives against the load; the encoder and voltage always are."""
+    bus = sim.SimBus([sim.SimServo(1)])
+    port = open_port(bus)
+    torque_on_at(bus, port, ph2)
+    bus.servo(1).inject("overload")  # a load the horn cannot move, for good
+    bus.advance(0.5)
+    assert ph2.read1ByteTxRx(port, 1, 70)[0] == 0  # not yet: under the overload time
+    bus.advance(0.6)
+    assert ph2.read1ByteTxRx(port, 1, 70)[0] == 0x20
+    assert ph2.read1ByteTxRx(port, 1, 64)[0] == 0  # shut down
+    ph2.reboot(port, 1)
+    bus.advance(1.0)
+    assert ph2.read1ByteTxRx(port, 1, 70) == (0, OK, 0)  # torque off: no overload
+    bus.advance(5.0)
+    assert ph2.read1ByteTxRx(port, 1, 70)[0] == 0  # however long torque stays off
+    torque_on_at(bus, port, ph2)
+    bus.advance(1.1)
+    assert ph2.read1ByteTxRx(port, 1, 70)[0] == 0x20  # the load is still there: again
+    bus.servo(1).recover()
+    ph2.reboot(port, 1)
+    bus.advance(1.0)
+    bus.servo(1).inject("voltage")  # measured whatever the torque: latches at once
+    assert ph2.read1ByteTxRx(port, 1, 64)[0] == 0
+    assert ph2.read1ByteTxRx(port, 1, 70)[0] == 0x01
