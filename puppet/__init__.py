@@ -40,7 +40,26 @@ _WHERE = {
 }
 
 
+_SUBMODULES = {
+    "calibrate",
+    "cli",
+    "commands",
+    "console",
+    "controller",
+    "description",
+    "faults",
+    "joints",
+    "motion",
+    "state",
+    "teleop",
+    "ui",
+    "wiring",
+}
+
+
 def __getattr__(name: str):
+    if name in _SUBMODULES:  # puppet.wiring and the like, as with eager imports
+        return importlib.import_module(f".{name}", __name__)
     module = _WHERE.get(name)
     if module is None:
         raise AttributeError(f"module 'puppet' has no attribute {name!r}")

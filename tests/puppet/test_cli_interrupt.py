@@ -58,3 +58,12 @@ def test_the_console_script_runs_the_cli():
         [sys.executable, "-m", "puppet.console", "--help"], capture_output=True, text=True
     )
     assert done.returncode == 0 and "teleop" in done.stdout
+
+
+def test_puppet_names_and_submodules_load_on_first_use():
+    code = (
+        "import puppet, sys; assert 'puppet.controller' not in sys.modules; "
+        "puppet.wiring.sim_servos; puppet.Controller; puppet.Jog; print(sorted(dir(puppet))[:3])"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
