@@ -77,6 +77,7 @@ class ServoChain:
         self._connected = self._closed = self._read_only = False
         self._connecting = threading.Lock()  # connect() runs once; the bus lock per servo
         self._halting = threading.Event()  # an emergency stop waits for the bus lock
+        self._last_identify_error: ServoError | None = None
         self._wrong_model: dict[str, int] = {}
         self._garbled: dict[str, int] = {}  # joint -> garbled probe answers in a row
         _close_at_exit(self)
@@ -113,11 +114,13 @@ class ServoChain:
 
     # ---- connect ----------------------------------------------------------------------
 
-    def connect(self, configure: bool = True) -> None:
+    def connect(self, configure: bool = True, *, allow_missing: bool = False) -> None:
         """Ping, check models, configure, arm the watchdog, measure (idempotent).
 
         configure=False only looks: no writes, no watchdog, and afterwards only reads
         and torque off are allowed (for `puppet pose` and calibration).
+        allow_missing (with configure=False): a servo that does not answer is listed in
+        `missing` instead of failing the connect, so the others can still be looked at.
         The bus lock is taken servo by servo, so that emergency_stop() from another
         thread waits for one servo's transactions, not for the whole chain."""
         with self._connecting:
@@ -127,16 +130,25 @@ class ServoChain:
                 raise BusError(f"the chain on {self.bus} was closed")
             with self.bus.lock:
                 self.bus.open()
-            firmware = []
+            tolerant = allow_missing and not configure
+            firmware = {}
             for spec in self.specs:
                 self._let_halt_in()
                 with self.bus.lock:
-                    firmware.append(self._identify(spec))
+                    try:
+                        firmware[spec.joint] = self._identify(spec)
+                    except BusError:
+                        if not tolerant or isinstance(self._last_identify_error, ServoError):
+                            raise
+                        self._missing[spec.joint] = self.clock()
             self._fast = self.bus.protocol == 2.0 and all(
-                version >= spec.servo.fast_read_firmware
-                for version, spec in zip(firmware, self.specs, strict=True)
+                firmware[spec.joint] >= spec.servo.fast_read_firmware
+                for spec in self.specs
+                if spec.joint in firmware
             )
             for spec in self.specs:
+                if spec.joint in self._missing:
+                    continue
                 self._let_halt_in()
                 with self.bus.lock:
                     (self._setup if configure else self._observe)(spec)
@@ -154,18 +166,20 @@ class ServoChain:
     def _identify(self, spec: ServoSpec) -> int:
         """Ping and check the model; the firmware version."""
         number = self.bus.ping(spec.id, attempts=ATTEMPTS)
+        self._last_identify_error = None
         if number is None:
             raise BusError(
                 f"no servo answers at {who(spec)} on {self.bus}: check power, "
                 "wiring, ID, baud rate and protocol (puppet scan finds them)"
             )
         if number != spec.servo.number:
-            raise ServoError(
+            self._last_identify_error = ServoError(
                 f"{who(spec)} on {self.bus} is a {model_name(number)}, "
                 f"not the {spec.model} it should be",
                 id=spec.id,
                 joint=spec.joint,
             )
+            raise self._last_identify_error
         return read_item(self.bus, spec, "firmware_version")
 
     def _setup(self, spec: ServoSpec) -> None:
@@ -383,7 +397,7 @@ class ServoChain:
             return
         self._wrong_model.pop(joint, None)
         try:
-            self._setup(spec)
+            (self._observe if self._read_only else self._setup)(spec)  # looking only: no writes
         except BusError as error:
             log.warning("%s answers again but cannot be set up: %s", who(spec), error)
             return

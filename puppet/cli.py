@@ -108,7 +108,11 @@ def _parser() -> argparse.ArgumentParser:
     scan.add_argument("--baud", type=int, nargs="+", default=list(BAUDRATES))
     scan.add_argument("--protocol", type=float, nargs="+", choices=(1.0, 2.0), default=[2.0, 1.0])
     scan.add_argument("--ids", type=_ids, default=list(range(253)), help="e.g. 0-252 or 1,3,5-7")
-    scan.add_argument("--puppet", default="marionette", help="whose servos --port sim simulates")
+    scan.add_argument(
+        "--puppet",
+        help="a description to check the servos found against (joints, missing, strangers); "
+        "with --port sim, also whose servos are simulated (default marionette)",
+    )
 
     cal = commands.add_parser("calibrate", help="guided calibration: offsets and ranges by hand")
     cal.add_argument("puppet", help=puppets)
@@ -283,8 +287,10 @@ def cmd_scan(args: argparse.Namespace) -> int:
     if args.ids and args.ids[-1] == 253 and 2.0 in args.protocol:
         raise DescriptionError("--ids: ID 253 exists in Protocol 1.0 only (add --protocol 1.0)")
     port: object = args.port
+    expected = None if args.puppet is None else load_checked(args.puppet)
     if args.port == "sim":  # the virtual clock: silent IDs cost no waiting
-        port = sim_bus(load_checked(args.puppet), clock="virtual").port_handler()
+        simulated = expected or load_checked("marionette")
+        port = sim_bus(simulated, clock="virtual").port_handler()
     else:  # a port that cannot open is said before the progress bar takes the terminal
         probe = hw.Bus(args.port)
         probe.open()
@@ -305,20 +311,53 @@ def cmd_scan(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
         return 1
-    table = Table(title=f"servos on {args.port}")
-    for column in ("ID", "model", "model number", "firmware", "baud rate", "protocol"):
+    out.print(scan_table(args.port, found, expected))
+    return 0 if expected is None or _matches(expected, found) else 1
+
+
+def _expected_by_id(puppet: Puppet) -> dict[int, hw.ServoSpec]:
+    return {spec.id: spec for spec in puppet.servos}
+
+
+def _matches(puppet: Puppet, found) -> bool:
+    specs = _expected_by_id(puppet)
+    seen = {servo.id: servo for servo in found}
+    return set(seen) == set(specs) and all(
+        seen[i].model == specs[i].model and seen[i].baudrate == puppet.bus.baudrate for i in specs
+    )
+
+
+def scan_table(port: str, found, expected: Puppet | None) -> Table:
+    """The servos found; with a description, each mapped to its joint, and the missing
+    ones and the strangers (IDs the description does not have) flagged."""
+    table = Table(title=f"servos on {port}" + (f" for {expected.name}" if expected else ""))
+    columns = ["ID", "model", "model number", "firmware", "baud rate", "protocol"]
+    for column in columns + (["joint", "check"] if expected else []):
         table.add_column(column)
+    specs = {} if expected is None else _expected_by_id(expected)
     for servo in found:
-        table.add_row(
-            str(servo.id),
-            servo.model,
-            str(servo.model_number),
-            str(servo.firmware),
-            str(servo.baudrate),
-            str(servo.protocol),
-        )
-    out.print(table)
-    return 0
+        row = [str(servo.id), servo.model, str(servo.model_number), str(servo.firmware)]
+        row += [str(servo.baudrate), str(servo.protocol)]
+        if expected is not None:
+            spec = specs.get(servo.id)
+            row += [spec.joint if spec else "-", _check(expected, servo, spec)]
+        table.add_row(*row)
+    if expected is not None:
+        ids = {servo.id for servo in found}
+        for spec in expected.servos:
+            if spec.id not in ids:
+                table.add_row(str(spec.id), spec.model, "", "", "", "", spec.joint, "MISSING")
+    return table
+
+
+def _check(puppet: Puppet, servo, spec: hw.ServoSpec | None) -> str:
+    if spec is None:
+        return "stranger"
+    if servo.model != spec.model:
+        return f"wrong model: {spec.model} expected"
+    if servo.baudrate != puppet.bus.baudrate or servo.protocol != puppet.bus.protocol:
+        return f"set to {puppet.bus.baudrate} bps, Protocol {puppet.bus.protocol}"
+    return "ok"
 
 
 # ---- sim ----------------------------------------------------------------------------------
@@ -339,9 +378,9 @@ def cmd_sim(args: argparse.Namespace) -> int:
 # ---- pose ---------------------------------------------------------------------------------
 
 
-def _looking_chain(puppet: Puppet, port: str | None) -> hw.ServoChain:
+def _looking_chain(puppet: Puppet, port: str | None, allow_missing: bool = False) -> hw.ServoChain:
     chain, _ = open_chain(puppet, port)
-    chain.connect(configure=False)
+    chain.connect(configure=False, allow_missing=allow_missing)
     return chain
 
 
@@ -371,16 +410,22 @@ def pose_table(puppet: Puppet, chain: hw.ServoChain) -> Table:
 
 
 def cmd_pose(args: argparse.Namespace) -> int:
+    """Measured angles and telemetry; exit 1 when a servo does not answer (the others
+    are shown all the same)."""
     puppet = load_checked(args.puppet)
-    with _looking_chain(puppet, args.port) as chain, stop_on_signals() as stop:
+    with _looking_chain(puppet, args.port, allow_missing=True) as chain, stop_on_signals() as stop:
         if not (args.watch and out.is_terminal):
             out.print(pose_table(puppet, chain))
             while args.watch and not stop.wait(args.interval):  # a pipe gets every reading
                 out.print(pose_table(puppet, chain))
-            return 0
-        with Live(pose_table(puppet, chain), console=out, auto_refresh=False) as live:
-            while not stop.wait(args.interval):  # a terminal sees one table, updated in place
-                live.update(pose_table(puppet, chain), refresh=True)
+        else:
+            with Live(pose_table(puppet, chain), console=out, auto_refresh=False) as live:
+                while not stop.wait(args.interval):  # a terminal sees one table, in place
+                    live.update(pose_table(puppet, chain), refresh=True)
+        missing = list(chain.missing)
+    if missing:
+        print(f"puppet pose: not answering: {', '.join(missing)}", file=sys.stderr)
+        return 1
     return 0
 
 

@@ -57,3 +57,46 @@ def test_a_port_that_dies_mid_run_is_one_line_without_a_traceback():
     assert home.returncode == 2, err
     assert "Traceback" not in err
     assert path in err.strip().splitlines()[-1]
+
+
+def test_pose_with_a_servo_missing_shows_the_others_marks_it_and_exits_1(monkeypatch, capsys):
+    import puppet
+    import puppet.cli as cli
+
+    description = puppet.load("marionette")
+    bus = puppet.sim_bus(description, clock="virtual")
+    bus.remove(description.servo("head_tilt").id)
+    real = cli.open_chain
+    monkeypatch.setattr(cli, "open_chain", lambda p, port: real(p, "sim", bus=bus, clock=bus.now))
+    monkeypatch.setenv("COLUMNS", "160")
+    assert main(["pose", "--port", "sim"]) == 1
+    captured = capsys.readouterr()
+    rows = {line.split()[1]: line for line in captured.out.splitlines() if "│ " in line}
+    assert "not answering" in rows["head_tilt"]
+    assert "ok" in rows["head_pan"] and "ok" in rows["l_knee"]  # the others are shown
+    assert captured.err.strip() == "puppet pose: not answering: head_tilt"
+    assert not any(s.received for s in bus.servos)  # looking only: no goal was sent
+
+
+def test_scan_given_a_puppet_maps_ids_to_joints_and_flags_missing_and_strangers(
+    monkeypatch, capsys
+):
+    import puppet
+    import puppet.cli as cli
+    import sim
+
+    description = puppet.load("arm7")
+    bus = puppet.sim_bus(description, clock="virtual")
+    bus.remove(description.servo("joint5").id)  # unplugged
+    bus.remove(description.servo("joint6").id)
+    bus.add(sim.SimServo(description.servo("joint6").id, "XM430-W350"))  # the wrong model
+    bus.add(sim.SimServo(30, "XL330-M288"))  # not in the description
+    monkeypatch.setattr(cli, "sim_bus", lambda p, clock: bus)
+    monkeypatch.setenv("COLUMNS", "200")
+    argv = ["scan", "--port", "sim", "--puppet", "arm7", "--baud", "1000000"]
+    assert main([*argv, "--protocol", "2.0", "--ids", "0-40"]) == 1
+    rows = {line.split()[1]: line for line in capsys.readouterr().out.splitlines() if "│ " in line}
+    assert "joint1" in rows["1"] and "ok" in rows["1"]
+    assert "joint5" in rows["5"] and "MISSING" in rows["5"]
+    assert "wrong model" in rows["6"]
+    assert "stranger" in rows["30"] and "-" in rows["30"]
