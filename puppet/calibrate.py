@@ -36,13 +36,23 @@ def raw_ticks(chain: hw.ServoChain) -> dict[str, float]:
     }
 
 
-def sweep(chain: hw.ServoChain, joint: str, done: Callable[[], bool]) -> tuple[float, float]:
-    """Track one joint's raw ticks until done() is true; (lowest, highest) seen."""
+def sweep(
+    chain: hw.ServoChain,
+    joint: str,
+    done: Callable[[], bool],
+    show: Callable[[float, float, float], None] | None = None,
+) -> tuple[float, float]:
+    """Track one joint's raw ticks until done() is true; (lowest, highest) seen.
+    show(angle, lowest, highest), in rad, is called with each reading."""
     seen: list[float] = []
+    spec = chain.spec(joint)
     while True:
         ticks = raw_ticks(chain)
         if joint in ticks:
             seen.append(ticks[joint])
+            if show is not None:
+                angles = sorted(spec.to_angle(t) for t in (min(seen), max(seen)))
+                show(spec.to_angle(ticks[joint]), *angles)
         if done():
             break
     if not seen:
@@ -73,23 +83,53 @@ def calibrated(
     return data, notes
 
 
+def check_output(out: Path, *, force: bool = False) -> Path:
+    """The file the new description will be written to, checked before anything is
+    asked of the user: not a folder, its folder there and writable with room to spare,
+    not an existing file unless force. A symlink is written through (its target is
+    replaced, the link kept). DescriptionError naming the path otherwise."""
+    out = Path(out)
+    target = out.resolve() if out.is_symlink() else out
+    if target.is_dir():
+        raise DescriptionError(f"{out} is a folder; give a file name with -o")
+    if target.exists() and not force:
+        raise DescriptionError(f"{out} exists; choose another -o, or --force to replace it")
+    if not target.parent.is_dir():
+        raise DescriptionError(f"{out}: the folder {target.parent} does not exist")
+    trial = _trial(target)
+    try:
+        with trial.open("wb") as probe:  # room for the file, not just permission
+            probe.write(b"\0" * 65536)
+            probe.flush()
+            os.fsync(probe.fileno())
+    except OSError as error:
+        raise DescriptionError(f"cannot write {out}: {error.strerror or error}") from None
+    finally:
+        trial.unlink(missing_ok=True)
+    return target
+
+
 def write(data: dict, puppet: Puppet, out: Path, *, force: bool = False) -> Puppet:
     """Write the new description to `out` (its URDF path made relative to it) and load
     it back; an existing file is only replaced with force, and only by a valid one."""
-    out = Path(out)
-    if out.exists() and not force:
-        raise DescriptionError(f"{out} exists; choose another -o, or --force to replace it")
+    shown = Path(out)
+    out = check_output(shown, force=force)
     urdf = (puppet.path.parent / data["urdf"]).resolve()
     data = dict(data, urdf=os.path.relpath(urdf, out.resolve().parent))
-    trial = out.with_name(f".{out.name}.tmp")
-    trial.write_text(tomli_w.dumps(_plain(data)), encoding="utf-8")
+    trial = _trial(out)
     try:
+        trial.write_text(tomli_w.dumps(_plain(data)), encoding="utf-8")
         load(trial)
-    except DescriptionError:
-        trial.unlink()
-        raise
-    trial.replace(out)
+        trial.replace(out)
+    except OSError as error:
+        raise DescriptionError(f"cannot write {shown}: {error.strerror or error}") from None
+    finally:
+        trial.unlink(missing_ok=True)
     return load(out)
+
+
+def _trial(out: Path) -> Path:
+    return out.with_name(f".{out.name}.tmp")
 
 
 def _plain(value):

@@ -120,6 +120,11 @@ def _parser() -> argparse.ArgumentParser:
     cal.add_argument("-o", "--output", type=Path, help="new TOML (default NAME-calibrated.toml)")
     cal.add_argument("--margin", type=float, default=0.05, help="rad taken off each end of a sweep")
     cal.add_argument("--force", action="store_true", help="replace --output if it exists")
+    cal.add_argument(
+        "--no-sweep",
+        action="store_true",
+        help="no questions: take the present pose as zero, keep the ranges (for scripts)",
+    )
 
     serve = commands.add_parser("sim", help="serve a simulated bus for the puppet on a pty")
     serve.add_argument("puppet", nargs="?", default="marionette", help=puppets)
@@ -521,21 +526,46 @@ def _enter_pressed(timeout: float = 0.02) -> bool:
     return bool(ready)
 
 
+def _ask_for_pose_and_sweeps(chain: hw.ServoChain):
+    """The zero pose on Enter, then each joint swept by hand, its live angle shown."""
+    print("Torque is off. Move the puppet to its zero pose, then press Enter.", flush=True)
+    while not _enter_pressed(0.2):
+        pass
+    zero = calibration.raw_ticks(chain)
+    sweeps = {}
+    for joint in chain.joints:
+        print(f"Sweep {joint} through its whole range, then press Enter.", flush=True)
+
+        def show(angle: float, low: float, high: float, joint: str = joint) -> None:
+            print(
+                f"\r  {joint}: {angle:+.3f} rad, seen [{low:+.3f}, {high:+.3f}]   ",
+                end="",
+                flush=True,
+            )
+
+        sweeps[joint] = calibration.sweep(chain, joint, _enter_pressed, show)
+        print()
+    return zero, sweeps
+
+
 def cmd_calibrate(args: argparse.Namespace) -> int:
     puppet = load_checked(args.puppet)
     output = args.output or Path(f"{puppet.name}-calibrated.toml")
-    if output.exists() and not args.force:
-        raise DescriptionError(f"{output} exists; choose another -o, or --force to replace it")
+    calibration.check_output(output, force=args.force)  # before the first question
+    if not args.no_sweep and not sys.stdin.isatty():
+        raise DescriptionError(
+            "calibrate asks questions: run it in a terminal, or give --no-sweep to take "
+            "the present pose as zero and keep the ranges"
+        )
+    if (args.port or puppet.bus.port) == "sim":
+        print("note: --port sim: these readings are simulated; nothing real is calibrated")
     with _looking_chain(puppet, args.port) as chain:
         chain.torque(False)
-        print("Torque is off. Move the puppet to its zero pose, then press Enter.", flush=True)
-        while not _enter_pressed(0.2):
-            pass
-        zero = calibration.raw_ticks(chain)
-        sweeps = {}
-        for joint in chain.joints:
-            print(f"Sweep {joint} through its whole range, then press Enter.", flush=True)
-            sweeps[joint] = calibration.sweep(chain, joint, _enter_pressed)
+        sweeps: dict[str, tuple[float, float]] = {}
+        if args.no_sweep:
+            zero = calibration.raw_ticks(chain)
+        else:
+            zero, sweeps = _ask_for_pose_and_sweeps(chain)
     data, notes = calibration.calibrated(puppet, zero, sweeps, args.margin)
     written = calibration.write(data, puppet, output, force=args.force)
     for note in notes:

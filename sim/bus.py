@@ -202,9 +202,9 @@ class SimBus:
         """Bytes from the host at `baudrate` (bps); servos act on every whole packet."""
         with self.lock:
             byte_time = 10.0 / baudrate
+            if self._inbox and self.now() - self._last_byte > GAP_S:
+                self._inbox.clear()  # the servos' inter-byte timeout: a partial packet goes
             if self._clock is None:
-                if self._inbox and self._now - self._last_byte > GAP_S:
-                    self._inbox.clear()  # the servo's inter-byte timeout
                 self._now += len(data) * byte_time
             self._last_byte = now = self.now()
             self._inbox += self.faults.mangle(bytes(data))

@@ -130,13 +130,52 @@ def test_scan_on_the_in_process_simulated_bus():
 def test_calibrate_writes_a_new_description_and_never_overwrites(tmp_path):
     out = tmp_path / "mine.toml"
     enter = "\n" * 30
-    done = cli("calibrate", "marionette", "--port", "sim", "-o", str(out), stdin=enter)
+    refused = cli("calibrate", "marionette", "--port", "sim", "-o", str(out), stdin=enter)
+    assert refused.returncode == 2 and "run it in a terminal, or give --no-sweep" in refused.stderr
+    assert not out.exists()  # stdin is not a terminal: nothing was asked or written
+    done = cli("calibrate", "marionette", "--port", "sim", "-o", str(out), "--no-sweep")
     assert done.returncode == 0, done.stderr
-    assert "not swept, range kept" in done.stdout
+    assert "readings are simulated" in done.stdout and "not swept, range kept" in done.stdout
     written = puppet.load(out)
     assert written.servo("l_knee").offset == 2048
-    again = cli("calibrate", "marionette", "--port", "sim", "-o", str(out), stdin=enter)
+    before = out.read_bytes()
+    again = cli("calibrate", "marionette", "--port", "sim", "-o", str(out), "--no-sweep")
     assert again.returncode == 2 and "exists; choose another -o, or --force" in again.stderr
+    assert out.read_bytes() == before
+
+
+@pytest.mark.parametrize(
+    ("output", "force", "message"),
+    [
+        ("{tmp}/no/such/folder/mine.toml", False, "the folder {tmp}/no/such/folder does not exist"),
+        ("/sys/mine.toml", False, "cannot write /sys/mine.toml"),
+        ("{tmp}", True, "{tmp} is a folder"),
+    ],
+)
+def test_calibrate_checks_the_output_before_the_first_question(
+    tmp_path, capsys, output, force, message
+):
+    from puppet.cli import main
+
+    output, message = output.format(tmp=tmp_path), message.format(tmp=tmp_path)
+    argv = ["calibrate", "marionette", "--port", "sim", "-o", output, "--no-sweep"]
+    assert main([*argv, *(["--force"] if force else [])]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and message in err and "readings are simulated" not in err
+    assert not list(tmp_path.glob(".*.tmp"))  # no trial file left behind
+
+
+def test_calibrate_writes_through_a_symlink(tmp_path):
+    from puppet.cli import main
+
+    real = tmp_path / "real.toml"
+    real.write_text("# the user's old file\n")
+    link = tmp_path / "link.toml"
+    link.symlink_to(real)
+    argv = ["calibrate", "marionette", "--port", "sim", "-o", str(link), "--no-sweep", "--force"]
+    assert main(argv) == 0
+    assert link.is_symlink() and puppet.load(link).name == "marionette"
+    assert "offset" in real.read_text()
 
 
 def test_calibration_records_offsets_and_swept_ranges(tmp_path):

@@ -249,3 +249,24 @@ def test_the_pty_keeps_serving_after_a_packet_the_bus_cannot_handle(monkeypatch)
         port.read(1)  # nothing comes back
         port.write(PING_1)
         assert len(port.read(14)) == 14
+
+
+@pytest.mark.parametrize(
+    "broken",
+    [
+        bytes.fromhex("FF FF FD 00 01 07 00 02 84"),  # a read cut short
+        bytes.fromhex("FF FF FD 00 01 FF 7F"),  # a header that claims 32 KB to come
+    ],
+)
+def test_the_pty_drops_a_partial_packet_once_the_line_has_been_quiet(broken):
+    """The real-clock pty follows the servos' 1.5 ms inter-byte rule too: a ping after a
+    quiet line is answered, not swallowed as the rest of the broken packet."""
+    bus = sim.SimBus([sim.SimServo(1, model_number=1030, firmware_version=38)], clock="real")
+    with bus.serve_pty() as path, serial.Serial(path, 1_000_000, timeout=0.5) as port:
+        port.write(broken)
+        time.sleep(0.01)
+        answered = 0
+        for _ in range(5):
+            port.write(PING_1)
+            answered += len(port.read(14)) == 14
+    assert answered == 5
