@@ -10,8 +10,12 @@
 - A CRC-error status has no data; the SDK's `readNByteTxRx` would index it anyway.
 - Protocol 1.0 has no sync read: `read_many` reads one by one, or bulk-reads an MX.
 - Values come back unsigned: `Status.value(signed=True)` converts.
-- Linux FTDI adapters: a latency timer above 1 ms is warned about; at 1 ms the
-  SDK's reply timeout (module global LATENCY_TIMER) is lowered to match.
+- Reply timeouts: the SDK waits 2 x LATENCY_TIMER (16 ms) + 2 ms past the bytes for
+  every reply, 34 ms for each lost packet. Each port here gets a timeout from what
+  the wire needs instead: the bytes at the baud rate, plus 0.6 ms a reply (a Return
+  Delay Time not yet set to 0), plus twice the adapter's latency (its USB latency
+  timer where Linux tells, 16 ms when it does not; 1 ms for a pty or an in-process
+  port). A Linux FTDI adapter whose latency timer is above 1 ms is warned about.
 
 Every public method takes the bus lock, so another thread (an emergency stop)
 can interleave whole transactions, never bytes.
@@ -37,7 +41,9 @@ from .errors import BusError
 
 SYSFS_USB_SERIAL = Path("/sys/bus/usb-serial/devices")
 PORT_ERRORS = (serial.SerialException, OSError, termios.error)  # a port that went away
-FAST_LATENCY_TIMER_MS = 2
+REPLY_DELAY_MS = 0.6  # the longest Return Delay Time (254 x 2 us), for each reply
+UNKNOWN_LATENCY_MS = 16.0  # a USB adapter's latency timer when Linux does not say
+PTY_LATENCY_MS = 8.0  # a program at the far end of a pty (`puppet sim`) is scheduled too
 BROADCAST = dxl.BROADCAST_ID
 
 
@@ -72,6 +78,21 @@ def latency_timer_ms(device: str) -> int | None:
         return None
 
 
+def adapter_latency_ms(device: str) -> float:
+    """How late an adapter may hand a reply over (ms): its USB latency timer
+    (UNKNOWN_LATENCY_MS for a USB adapter that does not say), PTY_LATENCY_MS for a
+    pseudo-terminal, 1 ms for anything else (an in-process port, a native UART)."""
+    timer = latency_timer_ms(device)
+    if timer is not None:
+        return float(max(timer, 1))
+    real = os.path.realpath(device)
+    if "/dev/ttyUSB" in real or "/dev/ttyACM" in real:
+        return UNKNOWN_LATENCY_MS
+    if real.startswith("/dev/pts/"):
+        return PTY_LATENCY_MS
+    return 1.0
+
+
 def _check_latency(device: str) -> None:
     timer = latency_timer_ms(device)
     if timer is None:
@@ -83,8 +104,6 @@ def _check_latency(device: str) -> None:
             f"set it to 1 ms with: echo 1 | sudo tee {path}",
             stacklevel=3,
         )
-    else:
-        dxl.port_handler.LATENCY_TIMER = FAST_LATENCY_TIMER_MS
 
 
 def not_a_serial_port(device: str) -> BusError | None:
@@ -164,6 +183,20 @@ class Bus:
             elif not self.port.is_open:
                 self.port.openPort()
             self.set_baudrate(self.baudrate)
+            self._short_timeouts(self.port)
+
+    def _short_timeouts(self, port: dxl.PortHandler) -> None:
+        """Replace the port's packet timeout (ms) with one from the wire (module doc)."""
+        latency = adapter_latency_ms(self.name)
+
+        def set_packet_timeout(packet_length: int) -> None:
+            replies = max(1, packet_length // 11)  # a status packet is at least 11 bytes
+            port.packet_start_time = port.getCurrentTime()
+            port.packet_timeout = (
+                port.tx_time_per_byte * packet_length + REPLY_DELAY_MS * replies + 2 * latency
+            )
+
+        port.setPacketTimeout = set_packet_timeout
 
     def set_baudrate(self, baudrate: int) -> None:
         with self.lock:

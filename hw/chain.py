@@ -7,10 +7,11 @@ Safety, enforced here whatever the caller sends:
   (the first command after connect, or after a servo comes back, starts from
   the measured position), and Profile Velocity caps the servo itself.
 
-Faults: a servo that does not answer is left out of the group read and named
-in `.missing`; every `probe_every` reads one missing servo is pinged, and when
-it answers it is configured again and rejoins. A group read so waits for at
-most one timeout once a dropout is known.
+Faults: a servo whose position read fails MISSING_AFTER times in a row (a lost
+or corrupted packet is not a dropout) is left out of the group read and named in
+`.missing`; every `probe_every` reads (default: every read) one missing servo is
+pinged, and when it answers it is configured again and rejoins. A group read so
+waits for at most one (short: see hw.bus) timeout once a dropout is known.
 """
 
 from __future__ import annotations
@@ -41,6 +42,7 @@ from .state import BLOCK1, BLOCK2, ServoState, decode1, decode2, error_names
 
 log = logging.getLogger("hw")
 BOOT_WAIT_S = 1.0  # how long reboot() waits for a servo to answer again
+MISSING_AFTER = 3  # failed reads in a row before a servo counts as missing
 GARBLED_IN_A_ROW = 3  # garbled probe answers before a collision is suspected (not noise)
 
 
@@ -54,7 +56,7 @@ class ServoChain:
         *,
         clock: Callable[[], float] = time.monotonic,
         watchdog: float = 0.5,
-        probe_every: int = 3,
+        probe_every: int = 1,
     ) -> None:
         self.bus, self.specs, self.clock = bus, list(specs), clock
         self.watchdog, self.probe_every = watchdog, max(1, probe_every)
@@ -68,6 +70,7 @@ class ServoChain:
         self._sent = np.zeros(len(self.specs), dtype=np.int64)  # last goals (or measured), ticks
         self._last_write = 0.0
         self._missing: dict[str, float] = {}
+        self._failed: dict[str, int] = {}  # joint -> failed position reads in a row
         self._probe_turn = 0
         self._reads = 0
         self._torque: dict[str, bool] = dict.fromkeys(self.joints, False)
@@ -328,9 +331,14 @@ class ServoChain:
                 status = got.get(spec.id)
                 if status is not None:
                     ticks[k] = status.value(self._present.signed)
+                    self._failed.pop(spec.joint, None)
                 elif spec.joint not in self._missing:
-                    self._missing[spec.joint] = now
-                    log.warning("%s stopped answering on %s", who(spec), self.bus)
+                    failed = self._failed.get(spec.joint, 0) + 1
+                    self._failed[spec.joint] = failed
+                    if failed >= MISSING_AFTER:
+                        self._missing[spec.joint] = now
+                        del self._failed[spec.joint]
+                        log.warning("%s stopped answering on %s", who(spec), self.bus)
             self._reads += 1
             if self._missing and self._reads % self.probe_every == 0:
                 self._probe()

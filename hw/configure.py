@@ -30,7 +30,7 @@ REFUSALS1 = {
     0x40: "instruction error",
 }
 WATCHDOG_UNIT_S = 0.02
-ATTEMPTS = 5  # a lost or corrupted packet during set-up is retried, not fatal
+ATTEMPTS = 10  # a lost or corrupted packet during set-up is retried (each try is short)
 
 
 def who(spec: ServoSpec) -> str:

@@ -74,9 +74,10 @@ def test_nothing_answering_at_this_baud_names_port_id_and_baud():
         chain.connect()
 
 
-def test_latency_timer_warning_and_lowered_sdk_timeout(tmp_path, monkeypatch):
+def test_latency_timer_warning_and_reply_timeouts_from_the_wire(tmp_path, monkeypatch):
+    """The reply timeout is the bytes at the baud rate, 0.6 ms a reply and twice the
+    adapter's latency timer, not the SDK's fixed 34 ms."""
     monkeypatch.setattr(hw.bus, "SYSFS_USB_SERIAL", tmp_path)
-    monkeypatch.setattr(dxl.port_handler, "LATENCY_TIMER", 16)
     bus = sim.SimBus([sim.SimServo(1)], clock="real")
     with bus.serve_pty() as path:
         timer = tmp_path / path.rsplit("/", 1)[1] / "latency_timer"
@@ -85,15 +86,29 @@ def test_latency_timer_warning_and_lowered_sdk_timeout(tmp_path, monkeypatch):
         with pytest.warns(UserWarning, match="latency timer is 16 ms.*echo 1 | sudo tee"):
             port = hw.Bus(path)
             port.open()
+        port.port.setPacketTimeout(11)
+        assert port.port.packet_timeout == pytest.approx(11 * 0.01 + 0.6 + 2 * 16)
         port.close()
-        assert dxl.port_handler.LATENCY_TIMER == 16
         timer.write_text("1\n")
         with warnings.catch_warnings():
             warnings.simplefilter("error")
             port = hw.Bus(path)
             port.open()
+        port.port.setPacketTimeout(11 * 12)  # a sync read of 12 servos' status packets
+        assert port.port.packet_timeout == pytest.approx(132 * 0.01 + 12 * 0.6 + 2 * 1)
+        assert hw.bus.adapter_latency_ms("/dev/pts/999") == hw.bus.PTY_LATENCY_MS
+        assert port.ping(1) == 1200
         port.close()
-        assert dxl.port_handler.LATENCY_TIMER == hw.bus.FAST_LATENCY_TIMER_MS
+    assert dxl.port_handler.LATENCY_TIMER == 16  # the SDK's global is left alone
+
+
+def test_a_lost_reply_costs_a_short_timeout_not_the_sdks_34_ms():
+    bus = sim.SimBus([sim.SimServo(1)])
+    port = hw.Bus(bus.port_handler())
+    port.open()
+    start = bus.now()
+    assert port.ping(7) is None
+    assert (bus.now() - start) * 1000 < 4.0  # 10 + 11 bytes, 0.6 ms, 2 x 1 ms
 
 
 def test_a_port_that_goes_away_mid_run_is_a_bus_error():

@@ -147,8 +147,10 @@ def test_unplugged_servo_is_reported_and_comes_back_configured():
         chain.read_angles()
     servo = bus.remove(3)
     unplugged = bus.now()
+    for _ in range(hw.chain.MISSING_AFTER - 1):  # a failed read or two is not a dropout
+        assert math.isnan(chain.read_angles()[2]) and not chain.missing
     angles = chain.read_angles()
-    assert math.isnan(angles[2]) and list(chain.missing) == ["j3"]
+    assert math.isnan(angles[2]) and list(chain.missing) == ["j3"]  # the third in a row
     assert chain.missing["j3"] >= unplugged
     assert angles[[0, 1, 3]] == pytest.approx([0.2, 0.3, 0.5], abs=0.002)
     for _ in range(10):  # known missing: left out, the others keep going
@@ -175,13 +177,14 @@ def test_unplugged_servo_is_reported_and_comes_back_configured():
 def test_a_known_missing_servo_costs_at_most_one_timeout_per_cycle():
     bus, chain = sim_chain([XL] * 3)
     bus.remove(2)
-    chain.read_angles()
+    for _ in range(hw.chain.MISSING_AFTER):
+        chain.read_angles()
     assert "j2" in chain.missing
     for _ in range(9):
         start = bus.now()
         chain.write_angles([0.0, 0.0, 0.0])
-        chain.read_angles()
-        assert bus.now() - start < 0.040  # one SDK timeout is ~34 ms on the virtual clock
+        chain.read_angles()  # and one short ping of the missing servo, every cycle
+        assert bus.now() - start < 0.008  # the SDK's own timeout alone was ~34 ms
 
 
 def test_overload_is_reported_and_reboot_restores_the_configuration():
