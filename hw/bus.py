@@ -12,8 +12,8 @@
 - Values come back unsigned: `Status.value(signed=True)` converts.
 - Reply timeouts: the SDK waits 2 x LATENCY_TIMER (16 ms) + 2 ms past the bytes for
   every reply, 34 ms for each lost packet. Each port here gets a timeout from what
-  the wire needs instead: the bytes at the baud rate, plus 0.6 ms a reply (a Return
-  Delay Time not yet set to 0), plus twice the adapter's latency (its USB latency
+  the wire needs instead: the bytes at the baud rate, plus 0.6 ms a reply (0.05 ms
+  once a chain has set every Return Delay Time to 0), plus twice the adapter's latency (its USB latency
   timer where Linux tells, 16 ms when it does not; 1 ms for a pty or an in-process
   port). A Linux FTDI adapter whose latency timer is above 1 ms is warned about.
 
@@ -42,6 +42,7 @@ from .errors import BusError
 SYSFS_USB_SERIAL = Path("/sys/bus/usb-serial/devices")
 PORT_ERRORS = (serial.SerialException, OSError, termios.error)  # a port that went away
 REPLY_DELAY_MS = 0.6  # the longest Return Delay Time (254 x 2 us), for each reply
+SET_REPLY_DELAY_MS = 0.05  # once every servo's Return Delay Time is 0
 UNKNOWN_LATENCY_MS = 16.0  # a USB adapter's latency timer when Linux does not say
 PTY_LATENCY_MS = 8.0  # a program at the far end of a pty (`puppet sim`) is scheduled too
 BROADCAST = dxl.BROADCAST_ID
@@ -157,6 +158,9 @@ class Bus:
             raise BusError(f"port {port!r} is neither a device path nor a PortHandler")
         self.handler = StuffingPacketHandler() if protocol == 2.0 else dxl.Protocol1PacketHandler()
         self.garbled = False  # the last ping got an answer that was not a status packet
+        # ms allowed for each servo's Return Delay Time: the longest until a chain has set
+        # them all to 0 (ServoChain.connect), then a small margin.
+        self.reply_delay_ms = REPLY_DELAY_MS
 
     def __str__(self) -> str:
         return f"{self.name} at {self.baudrate} bps, Protocol {self.protocol}"
@@ -193,7 +197,7 @@ class Bus:
             replies = max(1, packet_length // 11)  # a status packet is at least 11 bytes
             port.packet_start_time = port.getCurrentTime()
             port.packet_timeout = (
-                port.tx_time_per_byte * packet_length + REPLY_DELAY_MS * replies + 2 * latency
+                port.tx_time_per_byte * packet_length + self.reply_delay_ms * replies + 2 * latency
             )
 
         port.setPacketTimeout = set_packet_timeout

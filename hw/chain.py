@@ -25,7 +25,7 @@ from collections.abc import Callable, Iterable, Mapping, Sequence
 
 import numpy as np
 
-from .bus import Bus, Status
+from .bus import SET_REPLY_DELAY_MS, Bus, Status
 from .configure import (
     ATTEMPTS,
     arm_watchdog,
@@ -159,6 +159,8 @@ class ServoChain:
                 self._read_only = not configure
                 self._connected = True
                 self._last_write = self.clock()
+                if configure and not self._missing:  # every Return Delay Time is 0 now
+                    self.bus.reply_delay_ms = SET_REPLY_DELAY_MS
 
     def _let_halt_in(self) -> None:
         """Between two servos of a connect: an emergency stop waiting for the bus goes
@@ -346,8 +348,8 @@ class ServoChain:
 
     def _group_read(self, specs: list[ServoSpec], address: int, size: int) -> dict[int, Status]:
         """Fast sync read where every servo has it, else sync read; a failed fast read is
-        retried as a sync read (which keeps whoever answers), then whoever is still
-        lacking is read one by one. Protocol 1.0: one by one, or one bulk read when
+        tried once more (a lost packet is likelier than a dropout), then as a sync read
+        (which keeps whoever answers), then whoever is still lacking is read one by one. Protocol 1.0: one by one, or one bulk read when
         every servo is an MX."""
         ids = [spec.id for spec in specs]
         if not ids:
@@ -358,7 +360,10 @@ class ServoChain:
                 lacking = [(i, address, size) for i in ids if i not in got]
                 return got | self.bus.read_many(lacking)
             return self.bus.read_many([(i, address, size) for i in ids])
-        got = self.bus.sync_read(address, size, ids, fast=self._fast and len(ids) > 1)
+        fast = self._fast and len(ids) > 1
+        got = self.bus.sync_read(address, size, ids, fast=fast)
+        if len(got) < len(ids) and fast:  # one lost packet is likelier than a dropout
+            got = self.bus.sync_read(address, size, ids, fast=True)
         if len(got) < len(ids) and self._fast:
             got = self.bus.sync_read(address, size, ids)
         if len(got) < len(ids):  # one by one: a lost packet should not cost a servo its place

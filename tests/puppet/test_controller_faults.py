@@ -308,3 +308,21 @@ def test_two_servos_answering_to_one_id_are_named_as_such():
     faults = {(f.joint, f.what) for f in state.faults}
     assert ("head_pan", "not answering") in faults
     assert ("head_tilt", f"garbled answers: two servos on ID {other.id}?") in faults
+
+
+def test_a_lossy_bus_costs_retries_not_missing_servos():
+    """5 % loss and 5 % corruption: every seed connects, no plugged-in servo is flagged
+    missing for more than 3 ticks in a row (bench/lossy_bus.py measures the rate)."""
+    description = puppet.load("marionette")
+    for seed in range(3):
+        faults = sim.Faults(loss=0.05, corrupt=0.05, seed=seed)
+        bus = sim.SimBus(puppet.wiring.sim_servos(description), faults=faults)
+        chain, _ = puppet.open_chain(description, "sim", bus=bus, clock=bus.now)
+        controller = puppet.Controller(description, chain, clock=bus.now)
+        runs: dict[str, int] = {}
+        for _ in range(300):
+            controller.tick()
+            bus.advance(controller.period)
+            runs = {joint: runs.get(joint, 0) + 1 for joint in chain.missing}
+            assert max(runs.values(), default=0) <= 3, (seed, runs)
+        chain.close()
