@@ -12,10 +12,10 @@
 - Values come back unsigned: `Status.value(signed=True)` converts.
 - Reply timeouts: the SDK waits 2 x LATENCY_TIMER (16 ms) + 2 ms past the bytes for
   every reply, 34 ms for each lost packet. Each port here gets a timeout from what
-  the wire needs instead: the bytes at the baud rate, plus 0.6 ms a reply (0.05 ms
-  once a chain has set every Return Delay Time to 0), plus twice the adapter's latency (its USB latency
-  timer where Linux tells, 16 ms when it does not; 1 ms for a pty or an in-process
-  port). A Linux FTDI adapter whose latency timer is above 1 ms is warned about.
+  the wire needs instead: the bytes at the baud rate; 0.6 ms a reply (0.05 ms once a
+  chain has set every Return Delay Time to 0); twice the adapter's latency (see
+  adapter_latency_ms). A Linux FTDI adapter whose latency timer is above 1 ms is
+  warned about.
 
 Every public method takes the bus lock, so another thread (an emergency stop)
 can interleave whole transactions, never bytes.

@@ -349,8 +349,8 @@ class ServoChain:
     def _group_read(self, specs: list[ServoSpec], address: int, size: int) -> dict[int, Status]:
         """Fast sync read where every servo has it, else sync read; a failed fast read is
         tried once more (a lost packet is likelier than a dropout), then as a sync read
-        (which keeps whoever answers), then whoever is still lacking is read one by one. Protocol 1.0: one by one, or one bulk read when
-        every servo is an MX."""
+        (which keeps whoever answers), then whoever is still lacking is read one by one.
+        Protocol 1.0: one by one, or one bulk read when every servo is an MX."""
         ids = [spec.id for spec in specs]
         if not ids:
             return {}
