@@ -245,17 +245,49 @@ def _protocol1(
 
 _BAUD_X = (9600, 57600, 115200, 1_000_000, 2_000_000, 3_000_000, 4_000_000, 4_500_000)
 
+_X_SHARED = {  # every X-series model here alike
+    "eeprom_end": 64,
+    "ticks_per_rev": 4096,
+    "position_range": (0, 4095),
+    "velocity_unit_rpm": 0.229,
+}
+
+
+def _x_model(
+    name: str,
+    number: int,
+    table: dict,
+    *,
+    no_load_rpm: float,
+    voltage: float,
+    current_unit_ma: float | None,
+    stall_current_ma: float,
+    baud_rates: tuple[int, ...],
+) -> ModelSpec:
+    """An X-series ModelSpec (firmware 46, Protocol 2.0): its name and model number once,
+    `table` the keyword arguments of its control table (_x_series)."""
+    return ModelSpec(
+        name,
+        number,
+        46,
+        2.0,
+        _x_series(name, number, **table),
+        no_load_rpm=no_load_rpm,
+        voltage=voltage,
+        current_unit_ma=current_unit_ma,
+        stall_current_ma=stall_current_ma,
+        baud_rates=baud_rates,
+        **_X_SHARED,
+    )
+
+
 MODELS: dict[str, ModelSpec] = {
     spec.name: spec
     for spec in (
-        ModelSpec(
+        _x_model(
             "XL330-M288",
             1200,
-            46,
-            2.0,
-            _x_series(
-                "XL330-M288",
-                1200,
+            dict(
                 baud_max=6,
                 drive_max=5,
                 protocols=(2, 22),
@@ -267,24 +299,16 @@ MODELS: dict[str, ModelSpec] = {
                 shutdown=53,
                 pwm_slope=True,
             ),
-            eeprom_end=64,
-            ticks_per_rev=4096,
-            position_range=(0, 4095),
             no_load_rpm=103.0,
             voltage=5.0,
-            velocity_unit_rpm=0.229,
             current_unit_ma=1.0,
             stall_current_ma=1470.0,
             baud_rates=_BAUD_X[:7],
         ),
-        ModelSpec(
+        _x_model(
             "XC330-M288",
             1240,
-            46,
-            2.0,
-            _x_series(
-                "XC330-M288",
-                1240,
+            dict(
                 baud_max=6,
                 drive_max=5,
                 protocols=(2, 22),
@@ -296,24 +320,16 @@ MODELS: dict[str, ModelSpec] = {
                 shutdown=52,
                 pwm_slope=True,
             ),
-            eeprom_end=64,
-            ticks_per_rev=4096,
-            position_range=(0, 4095),
             no_load_rpm=81.0,
             voltage=5.0,
-            velocity_unit_rpm=0.229,
             current_unit_ma=1.0,
             stall_current_ma=1800.0,
             baud_rates=_BAUD_X[:7],
         ),
-        ModelSpec(
+        _x_model(
             "XL430-W250",
             1060,
-            46,
-            2.0,
-            _x_series(
-                "XL430-W250",
-                1060,
+            dict(
                 baud_max=7,
                 drive_max=13,
                 protocols=(1, 2),
@@ -325,24 +341,16 @@ MODELS: dict[str, ModelSpec] = {
                 shutdown=52,
                 pwm_slope=False,
             ),
-            eeprom_end=64,
-            ticks_per_rev=4096,
-            position_range=(0, 4095),
             no_load_rpm=57.0,
             voltage=11.1,
-            velocity_unit_rpm=0.229,
             current_unit_ma=None,
             stall_current_ma=1300.0,
             baud_rates=_BAUD_X,
         ),
-        ModelSpec(
+        _x_model(
             "XM430-W350",
             1020,
-            46,
-            2.0,
-            _x_series(
-                "XM430-W350",
-                1020,
+            dict(
                 baud_max=7,
                 drive_max=13,
                 protocols=(1, 2),
@@ -354,12 +362,8 @@ MODELS: dict[str, ModelSpec] = {
                 shutdown=52,
                 pwm_slope=False,
             ),
-            eeprom_end=64,
-            ticks_per_rev=4096,
-            position_range=(0, 4095),
             no_load_rpm=46.0,
             voltage=12.0,
-            velocity_unit_rpm=0.229,
             current_unit_ma=2.69,
             stall_current_ma=2300.0,
             baud_rates=_BAUD_X,
