@@ -14,6 +14,7 @@ import pytest
 import hw
 import puppet
 from puppet import calibrate
+from puppet.cli import main
 
 from .conftest import marionette_text, write_description
 
@@ -37,25 +38,24 @@ def test_help_lists_every_command():
         assert command in done.stdout
 
 
-def test_check_prints_the_table():
-    done = cli("check")
-    assert done.returncode == 0, done.stderr
-    assert "r_shoulder_pitch" in done.stdout and "ok: 18 servos, 17 IK joints" in done.stdout
+def test_check_prints_the_table(capsys):
+    assert main(["check"]) == 0
+    said = capsys.readouterr().out
+    assert "r_shoulder_pitch" in said and "ok: 18 servos, 17 IK joints" in said
 
 
-def test_bad_input_is_one_line_exit_2_and_debug_shows_the_traceback(tmp_path):
+def test_bad_input_is_one_line_exit_2_and_debug_shows_the_traceback(tmp_path, capsys):
     path = write_description(tmp_path, marionette_text(**{"id = 2\n": "id = 1\n"}))
-    done = cli("check", str(path))
-    assert done.returncode == 2
-    assert done.stderr.strip().splitlines() == [
+    assert main(["check", str(path)]) == 2
+    assert capsys.readouterr().err.strip().splitlines() == [
         f"puppet check: error: {path}: servo #2 (joint 'l_knee'): ID 1 is also the ID of "
         "joint 'l_ankle'"
     ]
-    debug = cli("--debug", "check", str(path))
-    assert debug.returncode != 0 and "Traceback" in debug.stderr
-    missing = cli("pose", "--port", "/dev/ttyNOPE0")
-    assert missing.returncode == 2 and "cannot open /dev/ttyNOPE0: no such port" in missing.stderr
-    assert "Traceback" not in missing.stderr
+    with pytest.raises(puppet.DescriptionError):  # --debug: the exception itself
+        main(["--debug", "check", str(path)])
+    assert main(["pose", "--port", "/dev/ttyNOPE0"]) == 2
+    err = capsys.readouterr().err
+    assert "cannot open /dev/ttyNOPE0: no such port" in err and "Traceback" not in err
 
 
 def test_sim_in_one_process_pose_in_another_through_the_pty():
@@ -119,12 +119,10 @@ def test_home_moves_a_puppet_served_on_a_pty_and_stops_on_sigint():
         server.communicate(timeout=20)
 
 
-def test_scan_on_the_in_process_simulated_bus():
-    done = cli(
-        "scan", "--port", "sim", "--baud", "57600", "1000000", "--protocol", "2.0", "--ids", "0-30"
-    )
-    assert done.returncode == 0, done.stderr
-    assert done.stdout.count("XL330-M288") == 18
+def test_scan_on_the_in_process_simulated_bus(capsys):
+    argv = ["scan", "--port", "sim", "--baud", "57600", "1000000", "--protocol", "2.0"]
+    assert main([*argv, "--ids", "0-30"]) == 0
+    assert capsys.readouterr().out.count("XL330-M288") == 18
 
 
 def test_calibrate_writes_a_new_description_and_never_overwrites(tmp_path):
