@@ -73,10 +73,7 @@ def test_estop_during_start_on_the_real_clock_cuts_torque_before_start_returns()
     mid_connect = not chain._connected  # the estop did not wait for the whole connect
     starting.join()
     try:
-        deadline = time.monotonic() + 10
-        while controller.state.tick < 5:
-            assert time.monotonic() < deadline
-            time.sleep(0.01)
+        await_ticks(controller, 5)
         assert mid_connect
         assert controller.state.estopped and not controller.state.torque
         assert torque_values(bus) == [0] * len(bus.servos)
@@ -158,10 +155,8 @@ def test_start_after_the_loop_gave_up_turns_torque_on_and_clears_the_error():
     chain, bus = puppet.open_chain(description, "sim")
     controller = puppet.Controller(description, chain, bus_grace=0.1)
     controller.start()
+    await_ticks(controller, 5)
     deadline = time.monotonic() + 10
-    while controller.state.tick < 5:
-        assert time.monotonic() < deadline
-        time.sleep(0.01)
     chain.bus.port.closePort()  # every transaction now fails
     while controller.running:
         assert time.monotonic() < deadline
