@@ -291,10 +291,11 @@ class ServoChain:
             self._sent = np.where(present, goals, self._sent)
             ids = [spec.id for spec in self.specs]
             values = {ids[k]: int(goals[k]) for k in np.flatnonzero(present)}
-            # The next dt counts from the send, not from `now`: a thread switch between
-            # the two (5 ms under load) would otherwise let the next step come too soon.
-            self._last_write = self.clock()
             self.bus.sync_write(self._goal.address, self._goal.size, values)
+            # The next dt counts from the end of this send, not from `now`: a thread
+            # switch or a slow write in between (5 ms or more under load) delays this
+            # goal's arrival, and a dt from before it would let the next one come early.
+            self._last_write = self.clock()
             return np.where(present, self._map.to_angles(goals), np.nan)
 
     def _targets(self, q: Sequence[float] | Mapping[str, float]) -> np.ndarray:

@@ -88,6 +88,9 @@ def test_latency_timer_warning_and_reply_timeouts_from_the_wire(tmp_path, monkey
             port.open()
         port.port.setPacketTimeout(11)
         assert port.port.packet_timeout == pytest.approx(11 * 0.01 + 0.6 + 2 * 16)
+        # Pinged here, with 32 ms to spare: the 1 ms timer below leaves a pty served by a
+        # thread of this process too little time on a loaded machine.
+        assert port.ping(1) == 1200
         port.close()
         timer.write_text("1\n")
         with warnings.catch_warnings():
@@ -97,7 +100,6 @@ def test_latency_timer_warning_and_reply_timeouts_from_the_wire(tmp_path, monkey
         port.port.setPacketTimeout(11 * 12)  # a sync read of 12 servos' status packets
         assert port.port.packet_timeout == pytest.approx(132 * 0.01 + 12 * 0.6 + 2 * 1)
         assert hw.bus.adapter_latency_ms("/dev/pts/999") == hw.bus.PTY_LATENCY_MS
-        assert port.ping(1) == 1200
         port.close()
     assert dxl.port_handler.LATENCY_TIMER == 16  # the SDK's global is left alone
 
