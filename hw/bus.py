@@ -353,6 +353,12 @@ class Bus:
         if result != dxl.COMM_SUCCESS:
             raise BusError(f"{self.name}: sync write failed ({self.handler.getTxRxResult(result)})")
 
+    def sync_write_time(self, size: int, count: int) -> float:
+        """s that a sync write of `count` items of `size` bytes takes on the wire (10
+        bits a byte: start, 8 data, stop)."""
+        overhead = 14 if self.protocol == 2.0 else 8  # header, ID, length, CRC, ...
+        return (overhead + count * (1 + size)) * 10.0 / self.baudrate
+
     def sync_read(
         self, address: int, size: int, ids: Iterable[int], *, fast: bool = False
     ) -> dict[int, Status]:

@@ -74,6 +74,7 @@ class ServoChain:
         self._probe_turn = 0
         self._reads = 0
         self._torque: dict[str, bool] = dict.fromkeys(self.joints, False)
+        self._released: set[str] = set()  # torque-off by name: no goals (see torque)
         self._fast = False
         self._load_max: dict[str, float] = {}
         self._rearm: set[str] = set()
@@ -220,10 +221,18 @@ class ServoChain:
     # ---- torque -----------------------------------------------------------------------
 
     def torque(self, on: bool, joints: Iterable[str] | None = None) -> None:
-        """Torque on or off, for all joints or some; on starts from the measured pose."""
+        """Torque on or off, for all joints or some; on starts from the measured pose.
+
+        Servos turned off by name are *released*: write_angles sends them no goal
+        until torque(True) names them again, so that a servo moved by hand never
+        holds a stale goal that torque-on would then jump to."""
         with self.bus.lock:
             self._require(writing=on)
             chosen = [self.spec(j) for j in joints] if joints is not None else self.specs
+            if joints is not None and not on:
+                self._released.update(spec.joint for spec in chosen)
+            else:
+                self._released.difference_update(spec.joint for spec in chosen)
             present = [spec for spec in chosen if spec.joint not in self._missing]
             if on:
                 self._measure_into_sent(present)
@@ -278,7 +287,8 @@ class ServoChain:
 
     def write_angles(self, q: Sequence[float] | Mapping[str, float]) -> np.ndarray:
         """Send goals (rad, in joint order, or a {joint: angle} mapping; NaN or absent
-        holds): clipped, rate-limited, ONE sync write. The angles sent (NaN: missing)."""
+        holds): clipped, rate-limited, ONE sync write. The angles sent (NaN: missing,
+        or released by torque(False, joints))."""
         with self.bus.lock:
             self._require(writing=True)
             targets = self._targets(q)
@@ -287,15 +297,19 @@ class ServoChain:
             if self.bus.protocol == 2.0 and (dt > 0.8 * self.watchdog or self._rearm):
                 self._rearm_watchdogs()
             goals = self._map.limit(targets, self._sent, dt)
-            present = np.array([joint not in self._missing for joint in self.joints])
+            present = np.array(
+                [j not in self._missing and j not in self._released for j in self.joints]
+            )
             self._sent = np.where(present, goals, self._sent)
             ids = [spec.id for spec in self.specs]
             values = {ids[k]: int(goals[k]) for k in np.flatnonzero(present)}
             self.bus.sync_write(self._goal.address, self._goal.size, values)
-            # The next dt counts from the end of this send, not from `now`: a thread
-            # switch or a slow write in between (5 ms or more under load) delays this
-            # goal's arrival, and a dt from before it would let the next one come early.
-            self._last_write = self.clock()
+            # The next dt counts from when these goals can have arrived at the latest:
+            # the end of the send, less the packet's own wire time. From `now` instead,
+            # a thread switch or a stall before the bytes left (5 ms or more under
+            # load) would delay this goal's arrival and let the next one come early.
+            wire = self.bus.sync_write_time(self._goal.size, len(values))
+            self._last_write = self.clock() - wire
             return np.where(present, self._map.to_angles(goals), np.nan)
 
     def _targets(self, q: Sequence[float] | Mapping[str, float]) -> np.ndarray:

@@ -46,8 +46,10 @@ class ServoSpec:
 
     min/max_angle: rad (default: the servo's own range; ±inf both: a continuous
     joint, in extended position mode); velocity_limit: rad/s (default: the
-    model's no-load speed); settings: control-table items (raw values) written on
-    connect, e.g. {"operating_mode": 5, "current_limit": 600, "position_p_gain": 900}.
+    model's no-load speed); acceleration_limit: rad/s² (default: the model's,
+    ServoModel.acceleration_limit), for planned moves; settings: control-table
+    items (raw values) written on connect, e.g. {"operating_mode": 5,
+    "current_limit": 600, "position_p_gain": 900}.
     """
 
     joint: str
@@ -59,6 +61,7 @@ class ServoSpec:
     max_angle: float | None = None
     velocity_limit: float | None = None
     settings: Mapping[str, int] | None = None
+    acceleration_limit: float | None = None
     servo: ServoModel = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -79,6 +82,7 @@ class ServoSpec:
         self._check_offset(where)
         self._check_range(where)
         self._check_velocity(where)
+        self._check_acceleration(where)
         self._check_settings(where)
 
     def _check_types(self, where: str) -> None:
@@ -94,6 +98,7 @@ class ServoSpec:
             "min_angle": self.min_angle,
             "max_angle": self.max_angle,
             "velocity_limit": self.velocity_limit,
+            "acceleration_limit": self.acceleration_limit,
         }
         for name, value in numbers.items():
             if value is not None and (
@@ -146,6 +151,13 @@ class ServoSpec:
             raise SpecError(
                 f"{where}: velocity_limit {self.velocity_limit!r} rad/s is not in "
                 f"(0, {top:.3f}], the {self.model}'s no-load speed"
+            )
+
+    def _check_acceleration(self, where: str) -> None:
+        limit = self.acceleration_limit
+        if limit is not None and not (math.isfinite(limit) and limit > 0):
+            raise SpecError(
+                f"{where}: acceleration_limit {limit!r} rad/s² is not a positive finite number"
             )
 
     def _check_settings(self, where: str) -> None:
@@ -207,6 +219,12 @@ class ServoSpec:
     def speed_limit(self) -> float:
         """rad/s: velocity_limit, or the model's no-load speed."""
         return self.servo.no_load_speed if self.velocity_limit is None else self.velocity_limit
+
+    @property
+    def acceleration(self) -> float:
+        """rad/s²: acceleration_limit, or the model's default."""
+        limit = self.acceleration_limit
+        return self.servo.acceleration_limit if limit is None else limit
 
     @property
     def velocity_units(self) -> int:

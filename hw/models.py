@@ -21,6 +21,9 @@ class Item:
     signed: bool = False
 
 
+ACCELERATION_TIME = 0.25  # s from rest to the no-load speed at the default acceleration
+
+
 @dataclass(frozen=True)
 class ServoModel:
     """One model: `ticks_per_rev` (ticks per horn revolution), position range in
@@ -66,6 +69,13 @@ class ServoModel:
     def no_load_speed(self) -> float:
         """rad/s."""
         return self.no_load_rpm * 2.0 * math.pi / 60.0
+
+    @property
+    def acceleration_limit(self) -> float:
+        """rad/s²: the default acceleration bound, the no-load speed reached in
+        ACCELERATION_TIME. The e-Manuals give no figure for a loaded horn; this one is
+        conservative for a puppet's limbs and is overridden per servo."""
+        return self.no_load_speed / ACCELERATION_TIME
 
     @property
     def rad_s_per_unit(self) -> float:

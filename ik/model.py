@@ -178,6 +178,7 @@ class Model:
             i = self._q_index[j.name]
             self.lower[i], self.upper[i], self.velocity_limit[i] = j.lower, j.upper, j.velocity
             self.continuous[i] = j.type == "continuous"
+        self._child_link = {j.name: j.child for j in actuated}
         self._tree = _build_tree(robot, self)
         self.characteristic_length = self._measure_length()
 
@@ -205,6 +206,18 @@ class Model:
             return self._q_index[joint]
         except (KeyError, TypeError):
             raise ModelError(f"unknown joint '{joint}' in model '{self.name}'") from None
+
+    def child_link(self, joint: str) -> str:
+        """The link that actuated `joint` moves directly (its URDF child)."""
+        self.joint_index(joint)
+        if joint not in self._child_link:
+            raise ModelError(f"'{joint}' is a floating-base coordinate, not a joint")
+        return self._child_link[joint]
+
+    def moves(self, joint: str, link: str) -> bool:
+        """Whether turning `joint` (or a joint that mimics it) moves `link`."""
+        column = self._tree.ancestors[self.link_index(link)] @ self._tree.to_q
+        return bool(column[self.joint_index(joint)] != 0.0)
 
     def neutral(self) -> np.ndarray:
         """Zeros clipped into the joint ranges (rad or m)."""

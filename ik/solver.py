@@ -182,6 +182,7 @@ class PinDragSolver:
         self._pins: dict[str, LinkTask] = {}
         self._joint_targets: dict[str, tuple[int, float, float]] = {}  # joint -> (i, rad, rad/s)
         self._task_set: LinkTaskSet | None = None  # built from drag and pins, see _levels
+        self._locked = np.zeros(model.nv, dtype=bool)  # see lock_joint
         self._reference = model.neutral()
         o = self.options
         self._limits = JointLimits(
@@ -307,6 +308,22 @@ class PinDragSolver:
         else:
             self._joint_targets.pop(joint, None)
 
+    def lock_joint(self, joint: str) -> None:
+        """Keep `joint` where step()'s q has it: it does not move, and every task is
+        solved with the other coordinates (a joint set from outside, by hand)."""
+        self._locked[self.model.joint_index(joint)] = True
+
+    def unlock_joint(self, joint: str | None = None) -> None:
+        """Let `joint` (or every locked joint) move again."""
+        if joint is None:
+            self._locked[:] = False
+        else:
+            self._locked[self.model.joint_index(joint)] = False
+
+    @property
+    def locked_joints(self) -> tuple[str, ...]:
+        return tuple(self.model.joint_names[i] for i in np.flatnonzero(self._locked))
+
     @property
     def joint_targets(self) -> MappingProxyType:
         """Read-only view: joint -> target (rad or m)."""
@@ -345,7 +362,7 @@ class PinDragSolver:
         qdot, clamped, scale, sol = self._velocity(q, levels, dt)
         self.report = StepReport(
             **report,
-            clamped=tuple(model.joint_names[i] for i in np.flatnonzero(clamped)),
+            clamped=tuple(model.joint_names[i] for i in np.flatnonzero(clamped & ~self._locked)),
             damping=sol.damping,
             sigma=sol.sigma,
             scale=scale,
@@ -411,7 +428,7 @@ class PinDragSolver:
         (J1, v1), (J2, v2) = _stack(levels[0]), _stack(levels[1])
         d, r = _combine(levels[2], model.nv)
         cap = np.minimum(o.max_step, self._vmax * dt)
-        locked = np.zeros(model.nv, dtype=bool)
+        locked = self._locked.copy()
         qdot = np.zeros(model.nv)
         for attempt in range(o.resolve_iterations + 1):
             if not locked.any():

@@ -11,6 +11,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .trajectory import Trajectory
+
 
 @dataclass(frozen=True)
 class Drag:
@@ -70,6 +72,32 @@ class Home:
 
 
 @dataclass(frozen=True)
+class Play:
+    """Follow `trajectory` (a puppet.trajectory.Trajectory of servo vectors, NaN: hold):
+    a ramp-in to its first frame at the safe speed, then the frames at `speed`
+    times their pace (slowed where a joint's speed limit needs it), again and
+    again if `loop`. A move to one pose is a one-frame trajectory."""
+
+    trajectory: Trajectory
+    speed: float = 1.0
+    loop: bool = False
+
+
+@dataclass(frozen=True)
+class Hold:
+    """Stop whatever moves (drag, jog, home, playback); the pose holds."""
+
+
+@dataclass(frozen=True)
+class ByHand:
+    """Release `joints` (torque off) to be moved by hand; () takes them back. The link
+    they move is dragged to where the hand puts it, and the IK keeps the pins with
+    the other joints. Taken back, they rejoin the IK where they are, without a jump."""
+
+    joints: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
 class Resume:
     """After an emergency stop: start from the measured pose, torque on again.
 
@@ -89,4 +117,6 @@ def _numbers(value, shape: tuple[int, ...], what: str) -> np.ndarray:
     return array
 
 
-Command = Drag | Release | Pin | Unpin | SetJoint | SetPriority | Home | Resume
+Command = (
+    Drag | Release | Pin | Unpin | SetJoint | SetPriority | Home | Play | Hold | ByHand | Resume
+)

@@ -145,6 +145,19 @@ class Controller:
     def home(self) -> None:
         self.post(cmd.Home())
 
+    def play(self, trajectory, speed: float = 1.0, loop: bool = False) -> None:
+        """Follow a puppet.trajectory.Trajectory (see commands.Play); state.playback
+        tells how far it is."""
+        self.post(cmd.Play(trajectory, float(speed), bool(loop)))
+
+    def hold(self) -> None:
+        """Stop whatever moves; the pose holds, torque on."""
+        self.post(cmd.Hold())
+
+    def by_hand(self, joints) -> None:
+        """Release `joints` to be moved by hand (torque off); by_hand(()) takes them back."""
+        self.post(cmd.ByHand(tuple(joints)))
+
     def resume(self) -> None:
         """After estop(): start again from the measured pose, torque on (next tick)."""
         self.post(cmd.Resume(self._estops))
@@ -187,13 +200,15 @@ class Controller:
             self._thread = threading.Thread(target=self._run, name="puppet-loop", daemon=True)
             self._thread.start()
 
-    def stop(self) -> None:
-        """End the loop, leave every servo torque-off, join the thread."""
+    def stop(self, torque_off: bool = True) -> None:
+        """End the loop and join the thread; every servo torque-off, unless `torque_off`
+        is False: then they hold their last goal, torque on (a playback that must not
+        let the puppet slump), except those released by hand."""
         self._stop.set()
         if self._thread is not None and self._thread is not threading.current_thread():
             self._thread.join()
         with self._lock:
-            if self._started:
+            if self._started and torque_off:
                 self._torque_off()
 
     def _torque_off(self) -> None:
@@ -305,13 +320,34 @@ class Controller:
             self._step_error = None
             if isinstance(command, cmd.Resume):
                 self._resume(command)
+            elif isinstance(command, cmd.ByHand):
+                self._by_hand(command.joints)
             else:
                 self.motion.apply(command)
+
+    def _by_hand(self, joints: tuple[str, ...]) -> None:
+        """Torque off the newly released servos and on again those taken back; nothing
+        while estopped (resume ends by-hand)."""
+        with self._torque_lock:
+            if self._estopped:
+                return
+            released, kept = set(joints), set(self.motion.by_hand)
+            back = [j for j in self.motion.by_hand if j not in released]
+            if back:  # they rejoin where the hand left them: no jump
+                self._measured = self.chain.read_angles()
+                for k in map(self.layout.slot, back):
+                    if np.isfinite(self._measured[k]):
+                        self._commanded[k] = self._measured[k]
+                self.chain.torque(True, back)
+            off = [j for j in joints if j not in kept]
+            if off:
+                self.chain.torque(False, off)
+            self.motion.apply(cmd.ByHand(joints))
 
     def _move(self) -> None:
         """The motion step; if it fails, the pose holds and the state says why."""
         try:
-            self._commanded = self.motion.step(self._commanded, self.period)
+            self._commanded = self.motion.step(self._commanded, self.period, self._measured)
         except Exception as error:  # a bug must not drop the puppet: hold, report, go on
             self._report(error, "motion step failed, holding the pose")
 
@@ -370,6 +406,7 @@ class Controller:
             dict(zip(joints, self._sent, strict=True)),
             dict(zip(joints, self._measured, strict=True)),
             driving,
+            motion.by_hand,
         )
         if self._bus_error is not None:
             faults += (self._bus_error,)
@@ -394,6 +431,8 @@ class Controller:
             homing=motion.homing,
             jog=motion.jog,
             error=self._step_error,
+            playback=motion.playback,
+            by_hand=motion.by_hand,
         )
 
 

@@ -35,6 +35,7 @@ SERVO_KEYS = {
     "min",
     "max",
     "velocity_limit",
+    "acceleration_limit",
     "settings",
     "ik",
 }
@@ -271,6 +272,7 @@ class _Loader:
                 min_angle=_float(self.get(entry, "min", number, where)),
                 max_angle=_float(self.get(entry, "max", number, where)),
                 velocity_limit=_float(self.get(entry, "velocity_limit", number, where)),
+                acceleration_limit=_float(self.get(entry, "acceleration_limit", number, where)),
                 settings=settings,
             )
         except hw.SpecError as error:

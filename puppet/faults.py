@@ -16,7 +16,7 @@ Kinds (Fault.what):
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Collection, Mapping
 
 import numpy as np
 
@@ -45,16 +45,18 @@ class FaultTracker:
         sent: Mapping[str, float],
         measured: Mapping[str, float],
         driving: bool,
+        released: Collection[str] = (),
     ) -> tuple[Fault, ...]:
         """Faults at `now`. servos: latest telemetry by joint; sent / measured: rad by
-        joint (NaN: unknown); driving: torque should be on and goals are being sent."""
+        joint (NaN: unknown); driving: torque should be on and goals are being sent;
+        released: joints torque-off on purpose (moved by hand)."""
         missing, wrong, garbled = chain.missing, chain.wrong_models, chain.garbled
         current = [(j, _missing(j, wrong, garbled)) for j in missing]
         for joint, servo in servos.items():
             if joint in missing:
                 continue
             current += [(joint, error) for error in sorted(servo.errors)]
-            if driving and not servo.torque:
+            if driving and not servo.torque and joint not in released:
                 current.append((joint, "torque off"))
         if driving:
             for joint, angle in measured.items():

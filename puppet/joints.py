@@ -40,6 +40,7 @@ class JointLayout:
     upper: np.ndarray
     speed: np.ndarray
     reference: np.ndarray
+    acceleration: np.ndarray
 
     @classmethod
     def of(cls, puppet: Puppet) -> JointLayout:
@@ -63,6 +64,7 @@ class JointLayout:
             upper,
             speed,
             puppet.reference.copy(),
+            np.array([spec.acceleration for spec in puppet.servos]),
         )
 
     def slot(self, joint: str) -> int:

@@ -14,6 +14,12 @@ motion goes through ik.PinDragSolver, as one of its tasks:
 - home releases the drag and drives every joint to its home angle at the
   safe speed, with the pins set aside; at the end the pins are taken again
   where home put their links, so the puppet stays at home.
+- a playback or a move to a pose (`Play`) bypasses the solver: the Follower
+  gives the wanted vector (its ramps are ruckig moves), and at its end the
+  pins are taken again where it left their links;
+- by hand (`ByHand`): the released joints are locked in the solver at their
+  measured angles, the link they move is dragged to its pose there, and the
+  other joints keep the pins.
 Direct joints (`ik = false`) move toward their targets at their speed limit.
 The result passes JointLayout.limit_step: one speed limit for the sum.
 
@@ -32,8 +38,9 @@ import ik
 
 from . import commands as cmd
 from .description import DescriptionError, Puppet
+from .follow import Follower
 from .joints import JointLayout
-from .state import Jog
+from .state import Jog, Playback
 
 REACHED = 1e-5  # rad: a jog or home closer than this has arrived
 STUCK_STEPS = 25  # a jog is blocked when over this many steps it came closer by less
@@ -72,6 +79,10 @@ class Motion:
             self.solver.pin(link)
         self.homing = False
         self.jog: Jog | None = None
+        self.playback: Playback | None = None  # the last Follower's status
+        self.by_hand: tuple[str, ...] = ()
+        self._follower: Follower | None = None
+        self._hand_link: str | None = None  # the link the by-hand joints move
         self._jogs: dict[str, _JogProgress] = {}
         self._direct_targets: dict[int, float] = {}  # servo-vector slot -> rad
         self._set_aside: dict[str, ik.PinView] = {}  # pins during home
@@ -103,16 +114,37 @@ class Motion:
                     f"joint angle {command.angle!r} for {command.joint!r} is not a finite "
                     "number (rad)"
                 )
+        if isinstance(command, cmd.Play):
+            self._check_play(command)
+        if isinstance(command, cmd.ByHand):
+            for joint in command.joints:
+                self.layout.slot(joint)
         if isinstance(command, cmd.SetPriority) and command.mode not in ik.solver.PRIORITIES:
             raise DescriptionError(
                 f"priority must be one of {', '.join(ik.solver.PRIORITIES)}, not {command.mode!r}"
             )
 
+    def _check_play(self, command: cmd.Play) -> None:
+        vectors = np.asarray(command.trajectory.vectors)
+        width = len(self.layout.joints)
+        if vectors.ndim != 2 or vectors.shape[1] != width or len(vectors) == 0:
+            raise DescriptionError(f"a trajectory needs rows of {width} angles (the servos)")
+        if np.any(np.isinf(vectors)):
+            raise DescriptionError("a trajectory's angles must be finite (NaN holds)")
+        times = np.asarray(command.trajectory.times)
+        if times.shape != (len(vectors),) or np.any(np.diff(times) <= 0):
+            raise DescriptionError("a trajectory's times must increase, one per row")
+        if not (np.isfinite(command.speed) and command.speed > 0):
+            raise DescriptionError(f"playback speed must be > 0, not {command.speed!r}")
+
     def apply(self, command: cmd.Command) -> None:
-        """Take a checked command (Resume is the controller's, not a motion)."""
+        """Take a checked command (Resume and ByHand's torque are the controller's)."""
         solver = self.solver
         if self.jog is not None and (self.jog.reached or self.jog.blocked):
             self.jog = None  # an ended jog is reported until the next command
+        if isinstance(command, cmd.Drag | cmd.SetJoint | cmd.Home | cmd.Play | cmd.Hold):
+            self._end_follow()
+            self.playback = None
         match command:
             case cmd.Drag():
                 self._end_home()
@@ -136,10 +168,22 @@ class Motion:
                 solver.priority = command.mode
             case cmd.Home():
                 self._start_home()
+            case cmd.Play():
+                self._start_follow(command)
+            case cmd.Hold():
+                solver.release()
+                self._end_home()
+                self._stop_jogs()
+                self.jog = None
+                self._retake_pins()
+            case cmd.ByHand():
+                self._set_by_hand(command.joints)
 
     def restart(self) -> None:
-        """After an emergency stop: drop the drag, jogs and home; pins are taken again
-        where their links are now."""
+        """After an emergency stop: drop the drag, jogs, home, playback and by-hand;
+        pins are taken again where their links are now."""
+        self._set_by_hand(())
+        self._follower = None
         self.solver.release()
         self._end_home()
         self._stop_jogs()
@@ -183,6 +227,47 @@ class Motion:
         self._stop_jogs()
         self._retake_pins()
 
+    def _start_follow(self, command: cmd.Play) -> None:
+        self.solver.release()
+        self._end_home()
+        self._stop_jogs()
+        self.jog = None
+        self._follower = Follower(
+            self.layout,
+            command.trajectory,
+            self.layout.acceleration,
+            speed=command.speed,
+            loop=command.loop,
+            ramp_speed=self.home_speed,
+        )
+        self.playback = self._follower.status()
+
+    def _end_follow(self) -> None:
+        if self._follower is None:
+            return
+        self.playback = self._follower.status()
+        self._follower = None
+        self._retake_pins()
+
+    def _set_by_hand(self, joints: tuple[str, ...]) -> None:
+        """Lock the released IK joints in the solver; drag the link they all move."""
+        solver, model = self.solver, self.model
+        if self._hand_link is not None:
+            solver.release()
+        solver.unlock_joint()
+        self.by_hand, self._hand_link = tuple(dict.fromkeys(joints)), None
+        in_ik = [j for j in self.by_hand if j in model.joint_names]
+        for joint in in_ik:
+            solver.lock_joint(joint)
+        moved = [model.child_link(j) for j in in_ik]
+        common = [link for link in moved if all(model.moves(j, link) for j in in_ik)]
+        if common:
+            self._end_follow()
+            self._end_home()
+            self._hand_link = common[0]
+        if not self.by_hand:
+            self._retake_pins()
+
     def _retake_pins(self) -> None:
         pins = dict(self.solver.pins) | self._set_aside
         self._set_aside = {}
@@ -191,11 +276,16 @@ class Motion:
 
     # ---- the step ---------------------------------------------------------------------
 
-    def step(self, vector: np.ndarray, dt: float) -> np.ndarray:
-        """The next commanded servo vector (rad) after `dt` s from `vector`."""
+    def step(self, vector: np.ndarray, dt: float, measured: np.ndarray | None = None) -> np.ndarray:
+        """The next commanded servo vector (rad) after `dt` s from `vector`; `measured`
+        (a servo vector, NaN: unknown) gives the by-hand joints' angles."""
         layout = self.layout
         if self.jog is not None and self.jog.reached:
             self.jog = None  # published once as reached; then no jog is active
+        if self.by_hand and measured is not None:
+            vector = self._hand_pose(vector, measured)
+        if self._follower is not None:
+            return self._follow_step(vector, dt)
         q = layout.to_model(vector)
         for _ in range(self.steps):
             q = self.solver.step(q, dt / self.steps)
@@ -207,6 +297,33 @@ class Motion:
         if self.homing:
             return self._finish_home(vector, out, dt)
         self._follow_jogs(out, dt)
+        return out
+
+    def _hand_pose(self, vector: np.ndarray, measured: np.ndarray) -> np.ndarray:
+        """`vector` with the by-hand joints where the hand put them, and the link they
+        move dragged to its pose there."""
+        vector = np.array(vector, dtype=float)
+        for joint in self.by_hand:
+            k = self.layout.slot(joint)
+            if np.isfinite(measured[k]):
+                vector[k] = measured[k]
+        if self._hand_link is not None:
+            q = self.layout.to_model(vector)
+            pose = self.model.link_pose(
+                np.clip(q, self.model.lower, self.model.upper), self._hand_link
+            )
+            self.solver.drag(self._hand_link, pose[:3, 3], pose[:3, :3])
+        return vector
+
+    def _follow_step(self, vector: np.ndarray, dt: float) -> np.ndarray:
+        follower = self._follower
+        wanted = follower.step(vector, dt)
+        for joint in self.by_hand:  # a hand-held joint is not played
+            wanted[self.layout.slot(joint)] = vector[self.layout.slot(joint)]
+        out = self.layout.limit_step(vector, wanted, dt)
+        self.playback = follower.status()
+        if follower.done and np.max(np.abs(out - wanted), initial=0.0) <= REACHED:
+            self._end_follow()
         return out
 
     def _finish_home(self, previous: np.ndarray, vector: np.ndarray, dt: float) -> np.ndarray:

@@ -35,6 +35,37 @@ class Jog:
 
 
 @dataclass(frozen=True)
+class Guarded:
+    """Where a playback's guards changed the motion: kind "speed" (played slower than
+    asked: `worst` is the lowest share of the asked speed, 0-1) or "range" (frames
+    outside a joint's range, clamped: `worst` is the largest excess, rad). start /
+    end: recording time (s); joints: those involved."""
+
+    kind: str
+    start: float
+    end: float
+    joints: tuple[str, ...]
+    worst: float
+
+
+@dataclass(frozen=True)
+class Playback:
+    """A trajectory being followed. phase: "ramp-in" (to the first frame at the safe
+    speed), "playing", "loop" (back to the first frame), "done". time: s into the
+    trajectory; frame / frames: its sample index and count; speed: the asked rate
+    (1 = as recorded); loops: completed loops; guarded: every Guarded episode."""
+
+    phase: str
+    time: float
+    duration: float
+    frame: int
+    frames: int
+    speed: float = 1.0
+    loops: int = 0
+    guarded: tuple[Guarded, ...] = ()
+
+
+@dataclass(frozen=True)
 class Timing:
     """period: mean tick period (s) over the last ticks; jitter: 99th percentile of
     |period - nominal| (s); overruns: ticks that ended after the next was due."""
@@ -64,7 +95,9 @@ class State:
     torque: the servos were last told torque on, and those that answer confirm it.
     jog: the latest set_joint (None once it has been reached, or after another
     command). error: the last exception of the motion step (the pose then holds),
-    cleared by the next command that moves the puppet, or by resume.
+    cleared by the next command that moves the puppet, or by resume. playback:
+    the trajectory being followed (the last one, phase "done", until the next
+    command). by_hand: the joints released to be moved by hand.
     """
 
     time: float
@@ -87,6 +120,8 @@ class State:
     homing: bool = False
     jog: Jog | None = None
     error: str | None = None
+    playback: Playback | None = None
+    by_hand: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         for name in ("direct_commanded", "direct_measured", "pin_errors", "servos"):

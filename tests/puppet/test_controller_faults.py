@@ -137,7 +137,7 @@ def test_an_error_in_the_motion_step_holds_the_pose_and_the_loop_goes_on():
     controller, bus = virtual_controller()
     run(controller, bus, 2)
 
-    def broken(vector, dt):
+    def broken(vector, dt, measured=None):
         raise RuntimeError("a bug in a new task")
 
     controller.motion.step = broken

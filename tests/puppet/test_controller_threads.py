@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import sys
 import threading
 import time
 
@@ -77,9 +76,9 @@ def test_drags_pins_estops_and_resumes_from_several_threads():
         low, high = spec.tick_limits
         assert low <= goals.min() and goals.max() <= high
         steps = np.abs(np.diff(goals)) * spec.servo.rad_per_tick
-        # The simulated servo stamps a goal when it arrives, and any thread may hold
-        # the GIL for a switch interval between the host timing a step and sending it
-        # (the virtual-clock state machine holds the bound without this allowance).
-        late = sys.getswitchinterval()
-        allowed = spec.speed_limit * (np.diff(times) + late) + spec.servo.rad_per_tick
+        # hw times a step from the end of the previous send less its wire time; the
+        # in-process simulator stamps a goal as its first byte arrives, one wire time
+        # early (the virtual-clock state machine needs no allowance).
+        wire = chain.bus.sync_write_time(4, len(chain.specs))
+        allowed = spec.speed_limit * (np.diff(times) + wire) + spec.servo.rad_per_tick
         assert np.all(steps <= allowed), spec.joint

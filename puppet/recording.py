@@ -1,0 +1,289 @@
+"""Recordings: joint angles over time, as CSV (format: README, "Recordings").
+
+    # puppet-recording: 1
+    # puppet: marionette
+    # joints: l_ankle l_knee ... jaw
+    # rate_hz: 100
+    # date: 2026-12-16T20:15:03+00:00
+    # tool: puppet 0.1.0
+    # columns: commanded
+    time,l_ankle,l_knee,...,jaw
+    0.000000,0.0000000,...
+
+Metadata first, on `#` lines; then the header; then one row per tick, time in s
+from the start, angles in rad. pandas reads it with `comment="#"`.
+
+RecordingWriter writes rows as they come and flushes them at least every
+FLUSH_S, so a crash loses at most that much. Every row ends in a newline: a
+last line without one is what a crash cut, and read_recording drops it with a
+warning. Anything else malformed is a RecordingError naming the file and line.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+import warnings
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from datetime import UTC, datetime
+from importlib import metadata
+from pathlib import Path
+
+import numpy as np
+
+FORMAT = "1"
+FLUSH_S = 0.05  # the writer's flush period: a crash loses at most this (< 100 ms)
+SOURCES = ("commanded", "measured", "planned")
+REQUIRED = ("puppet", "joints", "columns")
+
+
+class RecordingError(ValueError):
+    """A recording that cannot be read or written; the message names the file."""
+
+
+class TruncatedRowWarning(UserWarning):
+    """The last row of a recording was cut short (by a crash) and was dropped."""
+
+
+@dataclass(frozen=True)
+class Recording:
+    """times: (N,) s from the start, strictly increasing; angles: (N, J) rad, the
+    columns in `joints` order. source: what the columns are ("commanded", "measured"
+    or "planned", a motion built from keyframes). meta: every metadata line."""
+
+    puppet: str
+    joints: tuple[str, ...]
+    times: np.ndarray
+    angles: np.ndarray
+    source: str = "commanded"
+    rate_hz: float = float("nan")
+    meta: dict[str, str] = field(default_factory=dict)
+
+    @property
+    def duration(self) -> float:
+        """s, from the first row to the last."""
+        return float(self.times[-1] - self.times[0]) if len(self.times) else 0.0
+
+    def column(self, joint: str) -> np.ndarray:
+        return self.angles[:, self.joints.index(joint)]
+
+    def between(self, start: float | None, stop: float | None) -> Recording:
+        """The rows with start <= time <= stop (s), times kept as recorded."""
+        keep = np.ones(len(self.times), dtype=bool)
+        if start is not None:
+            keep &= self.times >= start
+        if stop is not None:
+            keep &= self.times <= stop
+        return Recording(
+            self.puppet,
+            self.joints,
+            self.times[keep],
+            self.angles[keep],
+            self.source,
+            self.rate_hz,
+            dict(self.meta),
+        )
+
+
+def tool_version() -> str:
+    try:
+        return f"puppet {metadata.version('puppet')}"
+    except metadata.PackageNotFoundError:
+        return "puppet (not installed)"
+
+
+def create(path: str | os.PathLike, force: bool = False):
+    """Open `path` for a new recording: RecordingError if it exists (unless `force`),
+    or if it cannot be written. Checked before anything moves."""
+    path = Path(path)
+    if path.is_dir():
+        raise RecordingError(f"{path}: is a folder, not a file")
+    try:
+        return path.open("w" if force else "x", encoding="utf-8", newline="\n")
+    except FileExistsError:
+        raise RecordingError(f"{path}: already exists (give --force to overwrite it)") from None
+    except OSError as error:
+        raise RecordingError(f"{path}: cannot write it: {error.strerror or error}") from None
+
+
+class RecordingWriter:
+    """Rows to a new CSV recording as they come (module docstring).
+
+    joints: column names; source: "commanded", "measured" or "planned"; rate_hz:
+    the nominal row rate. `force` overwrites an existing file. Use as a context
+    manager, or call close()."""
+
+    def __init__(
+        self,
+        path: str | os.PathLike,
+        puppet: str,
+        joints: Sequence[str],
+        *,
+        rate_hz: float,
+        source: str = "commanded",
+        force: bool = False,
+        clock=time.monotonic,
+    ) -> None:
+        if source not in SOURCES:
+            raise ValueError(f"source must be one of {', '.join(SOURCES)}, not {source!r}")
+        self.path, self.joints = Path(path), tuple(joints)
+        self.rows = 0
+        self._clock = clock
+        self._file = create(self.path, force)
+        self._last_flush = clock()
+        header = {
+            "puppet-recording": FORMAT,
+            "puppet": puppet,
+            "joints": " ".join(self.joints),
+            "rate_hz": f"{rate_hz:g}",
+            "date": datetime.now(UTC).isoformat(timespec="seconds"),
+            "tool": tool_version(),
+            "columns": source,
+        }
+        lines = [f"# {key}: {value}\n" for key, value in header.items()]
+        lines.append(",".join(("time", *self.joints)) + "\n")
+        self._write("".join(lines))
+        self.flush()
+
+    def write(self, t: float, angles: Sequence[float]) -> None:
+        """One row: t (s from the start), angles (rad, in `joints` order)."""
+        values = np.asarray(angles, dtype=float)
+        if values.shape != (len(self.joints),) or not np.all(np.isfinite(values)):
+            raise RecordingError(f"{self.path}: a row must be {len(self.joints)} finite angles")
+        self._write(f"{t:.6f}," + ",".join(f"{v:.7f}" for v in values) + "\n")
+        self.rows += 1
+        if self._clock() - self._last_flush >= FLUSH_S:
+            self.flush()
+
+    def _write(self, text: str) -> None:
+        try:
+            self._file.write(text)
+        except OSError as error:
+            raise RecordingError(f"{self.path}: cannot write it: {error.strerror}") from None
+
+    def flush(self) -> None:
+        """To the OS now: what is flushed survives the process being killed."""
+        try:
+            self._file.flush()
+        except OSError as error:
+            raise RecordingError(f"{self.path}: cannot write it: {error.strerror}") from None
+        self._last_flush = self._clock()
+
+    def close(self) -> None:
+        if not self._file.closed:
+            try:
+                self.flush()
+            finally:
+                self._file.close()
+
+    def __enter__(self) -> RecordingWriter:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def write_recording(path: str | os.PathLike, recording: Recording, force: bool = False) -> None:
+    """A whole Recording to a new file (see RecordingWriter)."""
+    with RecordingWriter(
+        path,
+        recording.puppet,
+        recording.joints,
+        rate_hz=recording.rate_hz,
+        source=recording.source,
+        force=force,
+    ) as writer:
+        for t, row in zip(recording.times, recording.angles, strict=True):
+            writer.write(float(t), row)
+
+
+def read_recording(path: str | os.PathLike) -> Recording:
+    """Parse and check a recording; RecordingError naming the file and line, or
+    TruncatedRowWarning (once) when a crash cut its last row, which is dropped."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise RecordingError(f"{path}: no such file") from None
+    except (OSError, UnicodeDecodeError) as error:
+        raise RecordingError(f"{path}: cannot read it: {error}") from None
+    lines = text.split("\n")
+    cut = lines.pop()  # "" when the file ends in a newline, as every whole row does
+    meta, first = _metadata(path, lines)
+    joints = _header(path, lines, first, meta)
+    rows = lines[first + 1 :]
+    if cut:
+        warnings.warn(
+            f"{path}: line {len(lines) + 1}: the last row was cut short (a crash?); it was dropped",
+            TruncatedRowWarning,
+            stacklevel=2,
+        )
+    table = _rows(path, rows, first + 2, len(joints) + 1)
+    rate = _number(meta.get("rate_hz", "nan"))
+    return Recording(meta["puppet"], joints, table[:, 0], table[:, 1:], meta["columns"], rate, meta)
+
+
+def _metadata(path: Path, lines: list[str]) -> tuple[dict[str, str], int]:
+    meta: dict[str, str] = {}
+    k = 0
+    while k < len(lines) and lines[k].startswith("#"):
+        key, sep, value = lines[k][1:].partition(":")
+        if not sep:
+            raise RecordingError(f"{path}: line {k + 1}: metadata must be '# key: value'")
+        meta[key.strip()] = value.strip()
+        k += 1
+    if "puppet-recording" not in meta:
+        raise RecordingError(
+            f"{path}: not a puppet recording (no '# puppet-recording: {FORMAT}' line)"
+        )
+    for key in REQUIRED:
+        if not meta.get(key):
+            raise RecordingError(f"{path}: the metadata has no '{key}'")
+    if meta["columns"] not in SOURCES:
+        raise RecordingError(
+            f"{path}: columns must be one of {', '.join(SOURCES)}, not {meta['columns']!r}"
+        )
+    return meta, k
+
+
+def _header(path: Path, lines: list[str], k: int, meta: dict[str, str]) -> tuple[str, ...]:
+    if k >= len(lines):
+        raise RecordingError(f"{path}: no header row after the metadata")
+    names = [name.strip() for name in lines[k].split(",")]
+    if names[0] != "time" or len(names) < 2:
+        raise RecordingError(f"{path}: line {k + 1}: the header must be time,<joint>,...")
+    joints = tuple(names[1:])
+    if len(set(joints)) != len(joints) or "" in joints:
+        raise RecordingError(f"{path}: line {k + 1}: joint names must be unique and non-empty")
+    if tuple(meta["joints"].split()) != joints:
+        raise RecordingError(f"{path}: line {k + 1}: the header's joints are not the metadata's")
+    return joints
+
+
+def _rows(path: Path, rows: list[str], first_line: int, width: int) -> np.ndarray:
+    table = np.empty((len(rows), width))
+    previous = -math.inf
+    for n, line in enumerate(rows):
+        where = f"{path}: line {first_line + n}"
+        fields = line.split(",")
+        if len(fields) != width:
+            raise RecordingError(f"{where}: {len(fields)} fields, the header has {width}")
+        values = [_number(f) for f in fields]
+        if not all(math.isfinite(v) for v in values):
+            raise RecordingError(f"{where}: not a finite number: {line[:60]!r}")
+        if not values[0] > previous:
+            raise RecordingError(f"{where}: time {values[0]} s does not increase")
+        previous = values[0]
+        table[n] = values
+    if len(rows) == 0:
+        raise RecordingError(f"{path}: no rows")
+    return table
+
+
+def _number(text: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        return math.nan
