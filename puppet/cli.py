@@ -1,4 +1,7 @@
-"""The `puppet` command: teleop, check, scan, calibrate, sim, pose, home.
+"""The `puppet` command: drag, check, drive, record and play servo puppets.
+
+Commands: teleop, check, scan, calibrate, sim, pose, home, record, play, plot,
+keyframe.
 
 Every command that touches servos takes --port: a device path, or "sim" (the
 in-process simulated bus on its real-time clock; the default where a puppet's
@@ -34,8 +37,10 @@ from sim.__main__ import parse_ids
 from sim.port import serve_until_signalled
 
 from . import calibrate as calibration
+from . import perform
 from .controller import Controller
 from .description import DescriptionError, Puppet, bundled, load
+from .recording import RecordingError
 from .teleop import UIS, Teleop, TeleopOptions
 from .wiring import open_chain, sim_bus
 
@@ -46,6 +51,7 @@ USER_ERRORS = (
     sim.SimError,
     ik.ModelError,
     ik.SolverError,
+    RecordingError,
 )
 out = Console(highlight=False, width=shutil.get_terminal_size((120, 24)).columns)
 
@@ -70,6 +76,13 @@ def _positive(text: str) -> float:
     if not (math.isfinite(value) and value > 0):
         raise argparse.ArgumentTypeError(f"{text} must be a number > 0")
     return value
+
+
+def _joint_list(text: str) -> tuple[str, ...]:
+    joints = tuple(j.strip() for j in text.split(",") if j.strip())
+    if not joints:
+        raise argparse.ArgumentTypeError(f"{text!r} names no joint (e.g. l_elbow,l_wrist)")
+    return joints
 
 
 class _Parser(argparse.ArgumentParser):
@@ -97,6 +110,16 @@ def _parser() -> argparse.ArgumentParser:
     tele.add_argument("--host", default="127.0.0.1", help="where the web UI listens")
     tele.add_argument("--http-port", type=int, default=8080, help="the web UI's TCP port")
     tele.add_argument("--rate", type=_positive, default=100.0, help="control loop rate, Hz")
+    tele.add_argument("--record", type=Path, metavar="FILE", help="record the session to CSV")
+    tele.add_argument("--force", action="store_true", help="--record may overwrite FILE")
+    tele.add_argument(
+        "--by-hand",
+        type=_joint_list,
+        default=(),
+        metavar="JOINTS",
+        help="joints to release (torque off) and move by hand, e.g. l_elbow,l_wrist",
+    )
+    tele.add_argument("--keyframes", type=Path, help="keyframe file (default: beside the puppet)")
 
     check = commands.add_parser("check", help="validate a description; table of joints and servos")
     check.add_argument("puppet", nargs="?", default="marionette", help=puppets)
@@ -140,6 +163,8 @@ def _parser() -> argparse.ArgumentParser:
     home.add_argument("--port", help="default: the description's")
     home.add_argument("--speed", type=_positive, default=0.5, help="rad/s (default 0.5)")
     home.add_argument("--timeout", type=_positive, default=60.0, help="s to give up after")
+
+    perform.add_commands(commands, puppets, _positive)
 
     pose = commands.add_parser("pose", help="print measured joint angles and telemetry")
     pose.add_argument("puppet", nargs="?", default="marionette", help=puppets)
@@ -192,6 +217,10 @@ def _main(argv: list[str] | None) -> int:
         "sim": cmd_sim,
         "pose": cmd_pose,
         "home": cmd_home,
+        "record": perform.cmd_record,
+        "play": perform.cmd_play,
+        "plot": perform.cmd_plot,
+        "keyframe": perform.cmd_keyframe,
     }[args.command]
     try:
         return run(args)
@@ -231,7 +260,16 @@ def stop_on_signals() -> Iterator[threading.Event]:
 
 def cmd_teleop(args: argparse.Namespace) -> int:
     """The main job: the controller with the web UI, the keyboard UI or both."""
-    options = TeleopOptions(args.ui, args.host, args.http_port, args.rate)
+    options = TeleopOptions(
+        args.ui,
+        args.host,
+        args.http_port,
+        args.rate,
+        args.record,
+        args.force,
+        args.keyframes,
+        args.by_hand,
+    )
     if options.ui != "web" and not sys.stdin.isatty():
         raise DescriptionError(f"--ui {options.ui} needs a terminal on standard input")
     puppet = load_checked(args.puppet)

@@ -83,7 +83,11 @@ class Puppet:
 def bundled() -> list[str]:
     """Names of the puppets that ship with the package."""
     folder = resources.files("puppet") / "models"
-    return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
+    return sorted(
+        p.name[:-5]
+        for p in folder.iterdir()
+        if p.name.endswith(".toml") and not p.name.endswith(".keyframes.toml")
+    )
 
 
 def locate(path_or_name: str | Path) -> Path:

@@ -29,6 +29,7 @@ thread: whatever it accepts, `apply` and `step` take without raising.
 
 from __future__ import annotations
 
+import dataclasses
 from collections import deque
 from dataclasses import dataclass, field
 
@@ -144,7 +145,6 @@ class Motion:
             self.jog = None  # an ended jog is reported until the next command
         if isinstance(command, cmd.Drag | cmd.SetJoint | cmd.Home | cmd.Play | cmd.Hold):
             self._end_follow()
-            self.playback = None
         match command:
             case cmd.Drag():
                 self._end_home()
@@ -245,7 +245,7 @@ class Motion:
     def _end_follow(self) -> None:
         if self._follower is None:
             return
-        self.playback = self._follower.status()
+        self.playback = dataclasses.replace(self._follower.status(), active=False)
         self._follower = None
         self._retake_pins()
 

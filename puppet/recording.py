@@ -94,6 +94,21 @@ def tool_version() -> str:
         return "puppet (not installed)"
 
 
+def check_new(path: str | os.PathLike, force: bool = False) -> None:
+    """RecordingError unless a new recording can be written at `path` (it does not
+    exist, or `force`; its folder exists and is writable). Nothing is created."""
+    path = Path(path)
+    if path.is_dir():
+        raise RecordingError(f"{path}: is a folder, not a file")
+    if path.exists() and not force:
+        raise RecordingError(f"{path}: already exists (give --force to overwrite it)")
+    folder = path.parent
+    if not folder.is_dir():
+        raise RecordingError(f"{path}: the folder {folder} does not exist")
+    if not os.access(folder, os.W_OK) or (path.exists() and not os.access(path, os.W_OK)):
+        raise RecordingError(f"{path}: cannot write there (permission denied)")
+
+
 def create(path: str | os.PathLike, force: bool = False):
     """Open `path` for a new recording: RecordingError if it exists (unless `force`),
     or if it cannot be written. Checked before anything moves."""

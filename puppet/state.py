@@ -53,7 +53,9 @@ class Playback:
     """A trajectory being followed. phase: "ramp-in" (to the first frame at the safe
     speed), "playing", "loop" (back to the first frame), "done". time: s into the
     trajectory; frame / frames: its sample index and count; speed: the asked rate
-    (1 = as recorded); loops: completed loops; guarded: every Guarded episode."""
+    (1 = as recorded); loops: completed loops; guarded: every Guarded episode;
+    active: still being followed (False once it ended, or another command stopped
+    it)."""
 
     phase: str
     time: float
@@ -63,6 +65,7 @@ class Playback:
     speed: float = 1.0
     loops: int = 0
     guarded: tuple[Guarded, ...] = ()
+    active: bool = True
 
 
 @dataclass(frozen=True)
@@ -96,8 +99,8 @@ class State:
     jog: the latest set_joint (None once it has been reached, or after another
     command). error: the last exception of the motion step (the pose then holds),
     cleared by the next command that moves the puppet, or by resume. playback:
-    the trajectory being followed (the last one, phase "done", until the next
-    command). by_hand: the joints released to be moved by hand.
+    the trajectory being followed, or the last one followed (then not active).
+    by_hand: the joints released to be moved by hand.
     """
 
     time: float

@@ -11,11 +11,14 @@ from __future__ import annotations
 import sys
 import threading
 from dataclasses import dataclass
+from pathlib import Path
 from typing import TextIO
 
 from .controller import Controller
 from .description import DescriptionError, Puppet
+from .recording import check_new
 from .state import State
+from .studio import Studio
 from .wiring import open_chain
 
 UIS = ("web", "keyboard", "both")
@@ -24,12 +27,19 @@ UIS = ("web", "keyboard", "both")
 @dataclass(frozen=True)
 class TeleopOptions:
     """ui: "web", "keyboard" or "both"; host and http_port: where the web UI listens;
-    rate: control loop rate (Hz)."""
+    rate: control loop rate (Hz); record: a file to record to from the start (force:
+    it may be overwritten); keyframes: the keyframe file (default beside the
+    description); by_hand: joints released to be moved by hand from the start
+    (and what the UIs' by-hand toggle releases)."""
 
     ui: str = "web"
     host: str = "127.0.0.1"
     http_port: int = 8080
     rate: float = 100.0
+    record: Path | None = None
+    force: bool = False
+    keyframes: Path | None = None
+    by_hand: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         if self.ui not in UIS:
@@ -76,8 +86,17 @@ class Teleop:
         self.web_wanted = options.ui in ("web", "both")
         if self.web_wanted:
             check_http_port(options.host, options.http_port)  # before any servo moves
+        if options.record is not None:
+            check_new(options.record, options.force)  # refused before any servo moves
         self.chain, self.bus = open_chain(puppet, port, rate_hz=options.rate, bus=bus)
         self.controller = Controller(puppet, self.chain, rate_hz=options.rate, realtime=True)
+        self.studio = Studio(
+            self.controller,
+            record_to=options.record,
+            force=options.force,
+            keyframes=options.keyframes,
+            by_hand=options.by_hand,
+        )
         self.web = None
 
     def __enter__(self) -> Teleop:
@@ -86,11 +105,18 @@ class Teleop:
         sys.setswitchinterval(0.0002)
         try:
             self.controller.start()
+            if self.options.record is not None:
+                print(f"puppet teleop: {self.studio.record()}", file=self.out)
+            if self.options.by_hand:
+                print(f"puppet teleop: {self.studio.toggle_by_hand()}", file=self.out)
             if self.web_wanted:
                 from .ui.web import WebTeleop
 
                 self.web = WebTeleop(
-                    self.controller, host=self.options.host, port=self.options.http_port
+                    self.controller,
+                    host=self.options.host,
+                    port=self.options.http_port,
+                    studio=self.studio,
                 )
                 self.web.start()
                 print(f"puppet teleop: {self.puppet.name} on {self.web.url}", file=self.out)
@@ -104,6 +130,8 @@ class Teleop:
         self.close()
 
     def close(self) -> None:
+        if self.studio.recording is not None:
+            print(f"puppet teleop: {self.studio.record()}", file=self.out)
         self.controller.stop()
         self.chain.close()
         if self.web is not None:
@@ -123,4 +151,4 @@ class Teleop:
         from .ui.keyboard import KeyboardTeleop
 
         fd = sys.stdin.fileno() if keyboard_fd is None else keyboard_fd
-        KeyboardTeleop(self.controller, fd, self.out, stop=stop).run()
+        KeyboardTeleop(self.controller, fd, self.out, stop=stop, studio=self.studio).run()

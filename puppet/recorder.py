@@ -1,0 +1,128 @@
+"""Recording a controller's states to CSV while it runs (format: puppet.recording).
+
+A StateRecorder subscribes to a Controller: each State becomes one row, the
+commanded or the measured servo vector, time from the first row. The loop's
+thread only queues the row; a writer thread writes and flushes it, so a slow
+disk never delays a tick, and a crash loses at most recording.FLUSH_S plus one
+writer period (together under 100 ms).
+
+A measured angle that is missing (a servo not answering, not read this tick)
+keeps its last value, and the count is kept in `held`; rows start once every
+servo has been read.
+"""
+
+from __future__ import annotations
+
+import os
+import queue
+import threading
+from collections.abc import Callable
+
+import numpy as np
+
+from .joints import JointLayout
+from .recording import FLUSH_S, RecordingError, RecordingWriter
+from .state import State
+
+Unsubscribe = Callable[[], None]
+
+
+def servo_vector(layout: JointLayout, state: State, source: str) -> np.ndarray:
+    """The servo vector (rad, layout order) of a State: "commanded" or "measured"."""
+    if source == "commanded":
+        q, direct = state.commanded, state.direct_commanded
+    else:
+        q, direct = state.measured, state.direct_measured
+    vector = layout.from_model(np.full(len(layout.joints), np.nan), q)
+    for joint, angle in direct.items():
+        vector[layout.slot(joint)] = angle
+    return vector
+
+
+class StateRecorder:
+    """Writes `controller`'s states to a new CSV at `path` until stop().
+
+    source: "commanded" (what the servos are told) or "measured" (what they read);
+    force: overwrite an existing file. RecordingError at once if the file exists
+    or cannot be written; `error` holds a write failure met later."""
+
+    def __init__(
+        self,
+        controller,
+        path: str | os.PathLike,
+        *,
+        source: str = "commanded",
+        force: bool = False,
+    ) -> None:
+        self.layout: JointLayout = controller.layout
+        self.source = source
+        self.writer = RecordingWriter(
+            path,
+            controller.puppet.name,
+            self.layout.joints,
+            rate_hz=1.0 / controller.period,
+            source=source,
+            force=force,
+        )
+        self.path = self.writer.path
+        self.held = 0
+        self.error: RecordingError | None = None
+        self._rows: queue.SimpleQueue[tuple[float, np.ndarray] | None] = queue.SimpleQueue()
+        self._last = np.full(len(self.layout.joints), np.nan)
+        self._t0: float | None = None
+        self._thread = threading.Thread(target=self._drain, name="puppet-recorder", daemon=True)
+        self._thread.start()
+        self._unsubscribe: Unsubscribe | None = controller.subscribe(self.record)
+
+    @property
+    def rows(self) -> int:
+        return self.writer.rows
+
+    @property
+    def started(self) -> float:
+        """Controller time (s) of the first row (its time 0); NaN before it."""
+        return float("nan") if self._t0 is None else self._t0
+
+    def record(self, state: State) -> None:
+        """One state (the controller calls this after each tick)."""
+        vector = servo_vector(self.layout, state, self.source)
+        missing = ~np.isfinite(vector)
+        if missing.any():
+            self.held += int(np.count_nonzero(np.isfinite(self._last[missing])))
+            vector = np.where(missing, self._last, vector)
+        self._last = vector
+        if not np.all(np.isfinite(vector)):
+            return
+        if self._t0 is None:
+            self._t0 = state.time
+        self._rows.put((state.time - self._t0, vector))
+
+    def _drain(self) -> None:
+        """Write queued rows; flush when FLUSH_S passes without one (a stalled loop)."""
+        try:
+            while True:
+                try:
+                    item = self._rows.get(timeout=FLUSH_S)
+                except queue.Empty:
+                    self.writer.flush()
+                    continue
+                if item is None:
+                    return
+                self.writer.write(*item)
+        except RecordingError as error:
+            self.error = error
+
+    def stop(self) -> None:
+        """Stop recording; everything queued is written and the file closed."""
+        if self._unsubscribe is not None:
+            self._unsubscribe()
+            self._unsubscribe = None
+        self._rows.put(None)
+        self._thread.join()
+        self.writer.close()
+
+    def __enter__(self) -> StateRecorder:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.stop()

@@ -1,0 +1,137 @@
+"""What both teleop UIs offer beside dragging: record, keyframes, by hand.
+
+A Studio holds a teleop session's recorder, keyframe store and by-hand joints,
+so that the web panel's buttons and the keyboard UI's keys do the same thing:
+- record(): start or stop recording the commanded angles; the first take goes
+  to --record FILE, later ones beside it as FILE-2.csv, FILE-3.csv ... (or
+  <puppet>-<time>.csv in the current folder), never over an existing file;
+- save_keyframe(name): the commanded pose, kept in the keyframe file;
+- go_to(name): a planned move (ruckig, within the speed and acceleration limits)
+  to a keyframe;
+- toggle_by_hand(): release the by-hand joints to be moved by hand, or take
+  them back.
+Every action returns a one-line message for the UI to show; a failure is a
+message too (the session goes on).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from pathlib import Path
+
+from .description import DescriptionError
+from .keyframes import KeyframeStore
+from .recorder import StateRecorder, servo_vector
+from .recording import RecordingError
+from .trajectory import Trajectory
+
+
+class Studio:
+    """controller: a running Controller. record_to: the first recording's file (None:
+    auto-named); force: that file may be overwritten; keyframes: the keyframe file
+    (None: beside the description); by_hand: the joints toggle_by_hand releases."""
+
+    def __init__(
+        self,
+        controller,
+        *,
+        record_to: str | Path | None = None,
+        force: bool = False,
+        keyframes: str | Path | None = None,
+        by_hand: Sequence[str] = (),
+    ) -> None:
+        self.controller = controller
+        self.store = KeyframeStore(controller.puppet, keyframes)
+        self.by_hand_joints = tuple(by_hand)
+        for joint in self.by_hand_joints:
+            controller.layout.slot(joint)  # DescriptionError naming an unknown joint
+        self.store.load()  # a broken keyframe file is found now, not at the first key
+        self.recorder: StateRecorder | None = None
+        self._first, self._force = (Path(record_to) if record_to else None), force
+        self._takes = 0
+
+    # ---- recording --------------------------------------------------------------------
+
+    @property
+    def recording(self) -> Path | None:
+        return None if self.recorder is None else self.recorder.path
+
+    def record(self) -> str:
+        """Start a recording, or stop the one running."""
+        if self.recorder is not None:
+            recorder, self.recorder = self.recorder, None
+            recorder.stop()
+            return f"recorded {recorder.rows} rows to {recorder.path}"
+        path, force = self._next_path()
+        try:
+            self.recorder = StateRecorder(self.controller, path, force=force)
+        except RecordingError as error:
+            return f"cannot record: {error}"
+        return f"recording to {path}"
+
+    def _next_path(self) -> tuple[Path, bool]:
+        self._takes += 1
+        if self._first is not None and self._takes == 1:
+            return self._first, self._force
+        if self._first is not None:
+            stem, suffix, folder = self._first.stem, self._first.suffix, self._first.parent
+        else:
+            stamp = time.strftime("%Y%m%d-%H%M%S")
+            stem, suffix, folder = f"{self.controller.puppet.name}-{stamp}", ".csv", Path()
+        n = self._takes
+        while (path := folder / f"{stem}-{n}{suffix}").exists():
+            n += 1
+        return path, False
+
+    # ---- keyframes --------------------------------------------------------------------
+
+    def keyframe_names(self) -> list[str]:
+        try:
+            return list(self.store.load())
+        except DescriptionError:
+            return []
+
+    def save_keyframe(self, name: str | None = None) -> str:
+        """Keep the commanded pose as `name` (default: the next free "key<N>")."""
+        names = self.keyframe_names()
+        if not name:
+            n = len(names) + 1
+            while f"key{n}" in names:
+                n += 1
+            name = f"key{n}"
+        layout = self.controller.layout
+        vector = servo_vector(layout, self.controller.state, "commanded")
+        pose = {joint: float(vector[k]) for k, joint in enumerate(layout.joints)}
+        try:
+            self.store.save(name, pose, force=True)
+        except DescriptionError as error:
+            return f"cannot save keyframe: {error}"
+        return f"saved keyframe {name!r} to {self.store.path}"
+
+    def go_to(self, name: str) -> str:
+        """Move to keyframe `name` (a ruckig move at the safe speed)."""
+        try:
+            vector = self.store.vector(name)
+        except DescriptionError as error:
+            return f"cannot go there: {error}"
+        self.controller.play(Trajectory.single(vector))
+        return f"going to keyframe {name!r}"
+
+    # ---- by hand ----------------------------------------------------------------------
+
+    @property
+    def by_hand(self) -> bool:
+        return bool(self.controller.state.by_hand)
+
+    def toggle_by_hand(self, joints: Sequence[str] | None = None) -> str:
+        """Release `joints` (default: the by-hand joints) to be moved by hand, or, when
+        some are released, take them all back."""
+        if self.controller.state.by_hand:
+            self.controller.by_hand(())
+            return "by hand: off, the joints are driven again"
+        chosen = tuple(joints) if joints else self.by_hand_joints
+        if not chosen:
+            return "by hand: no joints (give --by-hand JOINTS, or select a link)"
+        self.controller.by_hand(chosen)
+        return f"by hand: {', '.join(chosen)} torque off; move them by hand"

@@ -1,0 +1,182 @@
+"""Playback on the simulated bus: round trip, guards, joints, and the CLI."""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+import pytest
+
+import puppet
+from puppet.cli import main
+from puppet.playback import trajectory_of
+from puppet.recorder import StateRecorder, servo_vector
+from puppet.recording import Recording, RecordingError, read_recording, write_recording
+from puppet.trajectory import Trajectory
+
+from .conftest import virtual_controller
+
+
+def on_time(controller, bus, ticks: int = 1, each=None):
+    """Ticks exactly one period apart on the virtual clock (the bus I/O inside it)."""
+    state = None
+    for k in range(ticks):
+        start = bus.now()
+        if each is not None:
+            each(k)
+        state = controller.tick()
+        bus.advance(max(0.0, start + controller.period - bus.now()))
+    return state
+
+
+def scripted_drag(controller, bus, path):
+    """A teleop drag of l_hand on a circle, recorded (commanded) to `path`."""
+    on_time(controller, bus, 3)
+    hand = controller.model.link_pose(controller.state.commanded, "l_hand")[:3, 3]
+    recorder = StateRecorder(controller, path)
+
+    def drag(k):
+        a = 2 * np.pi * k / 150
+        controller.drag("l_hand", hand + 0.035 * np.array([0, np.sin(a), 1 - np.cos(a)]))
+
+    on_time(controller, bus, 150, drag)
+    controller.release()
+    on_time(controller, bus, 10)
+    recorder.stop()
+    return read_recording(path)
+
+
+def play_and_watch(controller, bus, trajectory, speed=1.0, ticks=2000):
+    """Play; (states while playing, the final state)."""
+    controller.play(trajectory, speed)
+    playing, state = [], None
+    for _ in range(ticks):
+        state = on_time(controller, bus)
+        if state.playback is not None and state.playback.phase == "playing":
+            playing.append(state)
+        if state.playback is not None and not state.playback.active:
+            return playing, state
+    raise AssertionError(f"playback did not end: {state.playback}")
+
+
+def test_a_recorded_drag_plays_back_and_the_servos_follow_it(tmp_path):
+    controller, bus = virtual_controller()
+    recording = scripted_drag(controller, bus, tmp_path / "drag.csv")
+    controller.home()
+    on_time(controller, bus, 600)  # elsewhere: the playback must ramp in
+    layout = controller.layout
+    trajectory = trajectory_of(recording, layout, "marionette")
+    playing, state = play_and_watch(controller, bus, trajectory)
+    assert state.playback.guarded == ()  # a teleop recording needs no guard
+    # Align in time: the servo's measured angle lags its command by the servo's own
+    # response; find that lag, then every sample after ramp-in must match.
+    times = np.array([s.playback.time for s in playing])
+    measured = np.array([servo_vector(layout, s, "measured") for s in playing])
+    period = controller.period
+    lags = np.arange(0, 4 * period, 0.001)
+    errors = [
+        np.nanmax(np.abs(measured - [trajectory.sample(t - lag) for t in times])) for lag in lags
+    ]
+    lag = lags[int(np.argmin(errors))]
+    tick = max(spec.servo.rad_per_tick for spec in controller.puppet.servos)
+    speed = np.abs(np.gradient(trajectory.vectors, trajectory.times, axis=0))
+    for t, row in zip(times, measured, strict=True):
+        expected = trajectory.sample(t - lag)
+        k = trajectory.frame(t - lag)  # the speed recorded over the last tick or two
+        bound = np.maximum(2 * tick, speed[max(0, k - 1) : k + 2].max(axis=0) * period) + 1e-9
+        assert np.all(np.abs(row - expected) <= bound), (t, np.abs(row - expected) - bound)
+    assert len(playing) >= 0.9 * len(recording.times)
+
+
+def test_too_fast_frames_are_slowed_and_out_of_range_ones_clamped_never_sent_raw():
+    controller, bus = virtual_controller()
+    on_time(controller, bus, 3)
+    layout = controller.layout
+    start = servo_vector(layout, controller.state, "commanded")
+    elbow = layout.slot("l_elbow")
+    times = np.arange(0, 0.5, 0.01)
+    vectors = np.tile(start, (len(times), 1))
+    vectors[:, elbow] = np.linspace(start[elbow], start[elbow] - 1.5, len(times))  # 3 rad/s
+    vectors[-10:, elbow] = layout.lower[elbow] - 0.4  # outside the range
+    trajectory = Trajectory(times, vectors)
+    bus.servo(controller.puppet.servo("l_elbow").id).received.clear()
+    _, state = play_and_watch(controller, bus, trajectory, speed=4.0)
+    kinds = {episode.kind for episode in state.playback.guarded}
+    assert kinds == {"speed", "range"}
+    slowed = next(e for e in state.playback.guarded if e.kind == "speed")
+    assert "l_elbow" in slowed.joints and 0 < slowed.worst < 0.6  # 12 rad/s asked, 6 allowed
+    spec = controller.puppet.servo("l_elbow")
+    goals = np.array([g for _, g in bus.servo(spec.id).received])
+    low, high = spec.tick_limits
+    assert low <= goals.min() and goals.max() <= high
+    step = np.abs(np.diff(goals)).max() * spec.servo.rad_per_tick
+    assert step <= layout.speed[elbow] * controller.period + spec.servo.rad_per_tick
+    assert state.commanded[controller.model.joint_index("l_elbow")] == pytest.approx(
+        layout.lower[elbow], abs=1e-6
+    )
+
+
+def test_a_subset_of_joints_plays_and_the_others_hold():
+    controller, bus = virtual_controller()
+    on_time(controller, bus, 3)
+    before = servo_vector(controller.layout, controller.state, "commanded")
+    times = np.arange(0, 0.6, 0.01)
+    recording = Recording(
+        "marionette", ("jaw", "head_pan"), times, np.column_stack([times / 2, -times / 2])
+    )
+    trajectory = trajectory_of(recording, controller.layout, "marionette")
+    _, state = play_and_watch(controller, bus, trajectory)
+    after = servo_vector(controller.layout, state, "commanded")
+    moved = {controller.layout.joints[k] for k in np.flatnonzero(np.abs(after - before) > 1e-6)}
+    assert moved == {"jaw", "head_pan"}
+    assert after[controller.layout.slot("jaw")] == pytest.approx(0.295, abs=1e-6)
+
+
+def test_another_puppets_recording_and_extra_columns_are_refused():
+    layout = puppet.JointLayout.of(puppet.load("marionette"))
+    times = np.array([0.0, 0.01])
+    other = Recording("arm7", ("joint1", "joint2"), times, np.zeros((2, 2)))
+    with pytest.raises(RecordingError, match="recording of 'arm7'.*none of its joints"):
+        trajectory_of(other, layout, "marionette")
+    extra = Recording("marionette", ("jaw", "tail"), times, np.zeros((2, 2)))
+    with pytest.raises(RecordingError, match="has not: tail .*--ignore-extra"):
+        trajectory_of(extra, layout, "marionette")
+    trajectory = trajectory_of(extra, layout, "marionette", ignore_extra=True)
+    assert np.isnan(trajectory.vectors[:, layout.slot("l_elbow")]).all()
+
+
+def test_puppet_play_on_sim_reports_guards_and_ends_torque_on(tmp_path, capsys):
+    times = np.arange(0, 0.9, 0.01)
+    fast = Recording("marionette", ("l_elbow",), times, (-0.3 - 2.0 * times)[:, None])
+    path = tmp_path / "fast.csv"
+    write_recording(path, fast)
+    assert main(["play", str(path), "--port", "sim", "--speed", "4"]) == 0
+    said = capsys.readouterr()
+    assert re.search(r"guarded: [\d.]+-[\d.]+ s: slowed to \d+ % .* for l_elbow", said.out)
+    assert "TORQUE ON" in said.out and "Traceback" not in said.err
+    slow = ["--from", "0.5", "--speed", "0.5", "--release"]
+    assert main(["play", str(path), "--port", "sim", *slow]) == 0
+    assert "torque off" in capsys.readouterr().out
+    assert main(["play", str(path), "--port", "sim", "--from", "3"]) == 2
+    assert "past the recording's end" in capsys.readouterr().err
+
+
+def test_play_holds_torque_on_when_it_stops_and_release_turns_it_off():
+    controller, bus = virtual_controller()
+    on_time(controller, bus, 3)
+    times = np.arange(0, 2.0, 0.01)
+    start = servo_vector(controller.layout, controller.state, "commanded")
+    vectors = np.tile(start, (len(times), 1))
+    vectors[:, controller.layout.slot("head_pan")] = 0.4 * np.sin(times)
+    controller.play(Trajectory(times, vectors))
+    on_time(controller, bus, 60)
+    controller.hold()
+    state = on_time(controller, bus, 3)
+    assert not state.playback.active and state.torque
+    held = state.commanded.copy()
+    on_time(controller, bus, 20)
+    np.testing.assert_allclose(controller.state.commanded, held)  # it holds there
+    controller.stop(torque_off=False)
+    assert all(s.control_table["torque_enable"].value == 1 for s in bus.servos)
+    controller.stop()
+    assert all(s.control_table["torque_enable"].value == 0 for s in bus.servos)

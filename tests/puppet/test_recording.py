@@ -1,0 +1,176 @@
+"""Recordings: the CSV format, crash safety, and every refusal (one line, exit 2)."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+import warnings
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from puppet.cli import main
+from puppet.recording import (
+    FLUSH_S,
+    RecordingError,
+    RecordingWriter,
+    TruncatedRowWarning,
+    read_recording,
+)
+
+JOINTS = ("a", "b")
+
+
+def write(path, rows, joints=JOINTS, puppet="marionette"):
+    with RecordingWriter(path, puppet, joints, rate_hz=100, source="commanded") as writer:
+        for t, *angles in rows:
+            writer.write(t, angles)
+
+
+def test_the_format_is_metadata_header_rows_and_pandas_reads_it(tmp_path):
+    path = tmp_path / "take.csv"
+    write(path, [(0.0, 0.1, -0.2), (0.01, 0.11, -0.21)])
+    lines = path.read_text().splitlines()
+    meta = [line for line in lines if line.startswith("#")]
+    assert lines[: len(meta)] == meta  # metadata first
+    keys = {line[1:].split(":")[0].strip() for line in meta}
+    assert {"puppet", "joints", "rate_hz", "date", "tool", "columns"} <= keys
+    assert lines[len(meta)] == "time,a,b"
+    frame = pd.read_csv(path, comment="#")
+    assert list(frame.columns) == ["time", "a", "b"]
+    assert frame["b"].tolist() == [-0.2, -0.21]
+    recording = read_recording(path)
+    assert recording.joints == JOINTS and recording.source == "commanded"
+    assert recording.puppet == "marionette" and recording.rate_hz == 100
+    np.testing.assert_allclose(recording.angles, [[0.1, -0.2], [0.11, -0.21]])
+
+
+def test_an_existing_file_is_never_overwritten_without_force(tmp_path):
+    path = tmp_path / "take.csv"
+    path.write_text("precious\n")
+    with pytest.raises(RecordingError, match="already exists.*--force"):
+        write(path, [(0.0, 0.0, 0.0)])
+    assert path.read_text() == "precious\n"
+    with RecordingWriter(path, "p", JOINTS, rate_hz=100, force=True) as writer:
+        writer.write(0.0, [0.0, 0.0])
+    assert read_recording(path).angles.shape == (1, 2)
+
+
+def test_a_row_cut_by_a_crash_is_dropped_with_a_warning(tmp_path):
+    path = tmp_path / "take.csv"
+    write(path, [(0.0, 0.1, 0.2), (0.01, 0.1, 0.2), (0.02, 0.1, 0.2)])
+    text = path.read_text()
+    path.write_text(text[: -len("0.2000000\n") + 3])  # cut inside the last number
+    with pytest.warns(TruncatedRowWarning, match="line 11: the last row was cut short"):
+        recording = read_recording(path)
+    assert len(recording.times) == 2
+
+
+@pytest.mark.parametrize(
+    "damage, message",
+    [
+        (lambda t: t.replace("0.010000,", "0.000000,"), "line 10: time 0.0 s does not increase"),
+        (lambda t: t.replace("0.010000,0.1000000", "0.010000,nan"), "line 10: not a finite"),
+        (lambda t: t.replace("0.010000,0.1000000", "0.010000,x"), "line 10: not a finite"),
+        (lambda t: t.replace("0.010000,0.1000000,", "0.010000,"), "line 10: 2 fields"),
+        (lambda t: t.replace("time,a,b", "when,a,b"), "the header must be time"),
+        (lambda t: t.replace("# puppet-recording: 1\n", ""), "not a puppet recording"),
+        (lambda t: t.replace("# columns: commanded", "# columns: wished"), "columns must be"),
+        (lambda t: t.replace("time,a,b", "time,a,a"), "unique"),
+    ],
+)
+def test_anything_else_malformed_is_refused_naming_the_line(tmp_path, damage, message):
+    path = tmp_path / "take.csv"
+    write(path, [(0.0, 0.1, 0.2), (0.01, 0.1, 0.2), (0.02, 0.1, 0.2)])
+    path.write_text(damage(path.read_text()))
+    with pytest.raises(RecordingError, match=message):
+        read_recording(path)
+
+
+def exit_code(argv: list[str]) -> int:
+    try:
+        return main(argv)
+    except SystemExit as done:  # argparse's refusals
+        return int(done.code)
+
+
+def test_cli_refusals_are_one_line_exit_2_and_nothing_on_disk_changes(tmp_path, capsys):
+    good = tmp_path / "good.csv"
+    write(good, [(0.0, 0.1, 0.2), (0.01, 0.1, 0.2)], joints=("l_elbow", "l_wrist"))
+    garbled = tmp_path / "garbled.csv"
+    garbled.write_text(good.read_text().replace("0.010000,", "0.010000,zz,"))
+    nan = tmp_path / "nan.csv"
+    nan.write_text(good.read_text().replace("0.010000,0.1000000", "0.010000,nan"))
+    back = tmp_path / "back.csv"
+    back.write_text(good.read_text().replace("0.010000,", "0.000000,"))
+    other = tmp_path / "other.csv"
+    write(other, [(0.0, 0.1), (0.01, 0.2)], joints=("joint1",), puppet="arm7")
+    png = tmp_path / "plot.png"
+    png.write_bytes(b"keep me")
+    before = {p: p.read_bytes() for p in tmp_path.iterdir()}
+    cases = [
+        (["play", str(garbled), "--port", "sim"], "garbled.csv: line 10: 4 fields"),
+        (["play", str(nan), "--port", "sim"], "nan.csv: line 10: not a finite number"),
+        (["play", str(back), "--port", "sim"], "back.csv: line 10: time 0.0 s does not"),
+        (["play", str(other), "marionette", "--port", "sim"], "none of its joints is a servo"),
+        (["plot", str(good), "-o", str(png)], "plot.png: already exists"),
+        (["keyframe", "build", "rest", "wave_up", "-o", str(good)], "good.csv: already exists"),
+        (["record", "--port", "sim", "-o", str(good)], "good.csv: already exists"),
+        (["teleop", "--port", "sim", "--record", str(good)], "good.csv: already exists"),
+        (["play", str(tmp_path / "none.csv"), "--port", "sim"], "none.csv: no such file"),
+        (["play", str(good), "--speed", "5"], "argument --speed: 5 is outside 0.25-4.0"),
+    ]
+    for argv, message in cases:
+        assert exit_code(argv) == 2, argv
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and message in err[0], (argv, err)
+    assert {p: p.read_bytes() for p in tmp_path.iterdir()} == before
+
+
+RECORDER = """
+import sys, time
+import puppet
+from puppet.recorder import StateRecorder
+description = puppet.load("marionette")
+chain, bus = puppet.open_chain(description, "sim")
+controller = puppet.Controller(description, chain)
+controller.start()
+recorder = StateRecorder(controller, sys.argv[1])
+# After each tick: the time of the row just queued, as the recorder counts it.
+controller.subscribe(lambda s: print(s.time - recorder.started, flush=True))
+hand = description.model.link_pose(controller.state.commanded, "l_hand")[:3, 3]
+k = 0
+while True:
+    k += 1
+    controller.drag("l_hand", hand + [0, 0.02 * (k % 50) / 50, 0])
+    time.sleep(0.01)
+"""
+
+
+def test_a_recorder_killed_with_sigkill_loses_at_most_the_last_100_ms(tmp_path):
+    path = tmp_path / "take.csv"
+    process = subprocess.Popen(
+        [sys.executable, "-c", RECORDER, str(path)], stdout=subprocess.PIPE, text=True
+    )
+    try:
+        first = process.stdout.readline()
+        assert float(first) >= 0, first
+        time.sleep(1.5)
+        os.kill(process.pid, signal.SIGKILL)
+        printed = process.stdout.read().split()  # every tick up to the kill
+        process.wait(timeout=10)
+    finally:
+        process.kill()
+    queued_last = float(printed[-1])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", TruncatedRowWarning)  # a cut last row is allowed
+        recording = read_recording(path)
+    assert queued_last > 1.0
+    assert recording.times[-1] >= queued_last - 0.1  # at most the last 100 ms lost
+    rows_per_s = len(recording.times) / recording.duration
+    assert 50 < rows_per_s < 120  # one row per tick, from the start
+    assert FLUSH_S < 0.1
