@@ -124,13 +124,22 @@ class Studio:
     def by_hand(self) -> bool:
         return bool(self.controller.state.by_hand)
 
-    def toggle_by_hand(self, joints: Sequence[str] | None = None) -> str:
-        """Release `joints` (default: the by-hand joints) to be moved by hand, or, when
-        some are released, take them all back."""
+    def joint_of(self, link: str) -> tuple[str, ...]:
+        """The servo joint nearest upstream of `link` (the one a hand on it would turn
+        first), as a by-hand choice; () if no servo joint moves it."""
+        model = self.controller.model
+        layout = self.controller.layout
+        moving = [j for j in model.joint_names if j in layout.joints and model.moves(j, link)]
+        depth = {j: sum(model.moves(k, model.child_link(j)) for k in moving) for j in moving}
+        return (max(moving, key=depth.get),) if moving else ()
+
+    def toggle_by_hand(self, link: str | None = None) -> str:
+        """Release the by-hand joints (without any: the joint nearest `link`) to be moved
+        by hand, or, when some are released, take them all back."""
         if self.controller.state.by_hand:
             self.controller.by_hand(())
             return "by hand: off, the joints are driven again"
-        chosen = tuple(joints) if joints else self.by_hand_joints
+        chosen = self.by_hand_joints or (self.joint_of(link) if link else ())
         if not chosen:
             return "by hand: no joints (give --by-hand JOINTS, or select a link)"
         self.controller.by_hand(chosen)

@@ -14,6 +14,8 @@ Key map (ROS teleop_twist_keyboard's grid; world axes, one step per press):
     Tab / Shift-Tab, 1-9, 0   select a link       + / -   double / halve the step
     p   pin or unpin it       x   switch priority        h   home
     space   EMERGENCY STOP    r   resume                 q   quit
+    R   record on / off       f   save a keyframe        g   go to the next keyframe
+    y   by hand on / off (the --by-hand joints, else the joint nearest the link)
 """
 
 from __future__ import annotations
@@ -33,6 +35,7 @@ from prompt_toolkit.keys import Keys
 
 from ..controller import Controller
 from ..state import State
+from ..studio import Studio
 
 MOVES = {
     "i": (1, 0, 0),
@@ -50,7 +53,8 @@ STEP_RANGE = (0.0005, 0.1)  # m
 REDRAW_S = 0.1
 HELP = (
     "i/, +-x  j/l +-y  t/b +-z  uom. diagonals  k release  Tab/S-Tab/1-9 link  "
-    "+/- step  p pin  x priority  h home  SPACE estop  r resume  q quit"
+    "+/- step  p pin  x priority  h home  SPACE estop  r resume  q quit  "
+    "R record  f keyframe  g go to next  y by hand"
 )
 
 
@@ -75,8 +79,11 @@ class KeyboardTeleop:
         *,
         stop: threading.Event | None = None,
         step: float = 0.005,
+        studio: Studio | None = None,
     ) -> None:
         self.controller, self.fd, self.out = controller, fd, out
+        self.studio = studio if studio is not None else Studio(controller)
+        self._next_keyframe = 0
         self.stop = stop or threading.Event()
         self.links = movable_links(controller)
         self.index = next((k for k, n in enumerate(self.links) if n.endswith("hand")), 0)
@@ -162,6 +169,27 @@ class KeyboardTeleop:
             controller.home()
             self.target = None
             self.message = "home"
+        else:
+            self._studio_key(name)
+
+    def _studio_key(self, name: str) -> None:
+        studio = self.studio
+        if name == "R":
+            self.message = studio.record()
+        elif name == "f":
+            self.message = studio.save_keyframe()
+        elif name == "g":
+            names = studio.keyframe_names()
+            if not names:
+                self.message = "no keyframes yet (f saves one)"
+                return
+            self._next_keyframe %= len(names)
+            self.message = studio.go_to(names[self._next_keyframe])
+            self._next_keyframe += 1
+            self.target = None
+        elif name == "y":
+            self.message = studio.toggle_by_hand(self.selected)
+            self.target = None
 
     def _select(self, index: int) -> None:
         if 0 <= index < len(self.links) or index in (-1, len(self.links)):
@@ -203,6 +231,7 @@ class KeyboardTeleop:
             + ("   homing" if state.homing else ""),
             f"pins: {pins or 'none'}",
             f"faults: {faults}",
+            _studio_line(self.studio, state),
             f"{self.message}",
             HELP,
         ]
@@ -212,6 +241,16 @@ class KeyboardTeleop:
         text = "".join(f"\x1b[K{line}\r\n" for line in self.lines(state))
         self.out.write("\x1b[H" + text + "\x1b[J")
         self.out.flush()
+
+
+def _studio_line(studio: Studio, state: State) -> str:
+    recording = studio.recording
+    parts = [f"recording {recording}" if recording else "not recording"]
+    if state.by_hand:
+        parts.append(f"by hand: {', '.join(state.by_hand)}")
+    if state.playback is not None and state.playback.active:
+        parts.append(f"{state.playback.phase} {state.playback.time:.2f} s")
+    return "   ".join(parts)
 
 
 def _xyz(p) -> str:

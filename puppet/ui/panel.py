@@ -1,8 +1,9 @@
 """The web UI's panel: controls that post commands, and live telemetry.
 
 Controls: the selected link, pin / unpin (button and hotkey P), drag
-orientation, priority, torque, e-stop, resume, home, and a slider per servo
-joint (IK joints jog through the solver; direct joints move as they are).
+orientation, priority, torque, e-stop, resume, home, a slider per servo joint
+(IK joints jog through the solver; direct joints move as they are), and the
+Studio's: record (button and hotkey R), save a keyframe, go to one, by hand.
 Telemetry, refreshed a few times a second: tick rate and jitter, the selected
 link's target and position, drag and pin errors, and per servo temperature,
 load, voltage and faults.
@@ -74,8 +75,55 @@ class Panel:
                 )
                 slider.on_update(lambda e, joint=joint: e.client and self._jog(joint))
                 self._sliders[joint] = slider
+        self._studio_controls(gui)
         with gui.add_folder("Servos", expand_by_default=False):
             self._servos = gui.add_markdown("")
+
+    def _studio_controls(self, gui) -> None:
+        """Record (button and hotkey R), keyframes (save, go to), by hand (toggle)."""
+        studio = self.ui.studio
+        with gui.add_folder("Record, keyframes, by hand", expand_by_default=True):
+            self._record = gui.add_button("Record  (R)")
+            self._record.on_click(lambda _: self._toggle_record())
+            gui.add_command("Start or stop recording", hotkey="R").on_trigger(
+                lambda _: self._toggle_record()
+            )
+            self._key_name = gui.add_text("Keyframe name", initial_value="")
+            gui.add_button("Save keyframe").on_click(lambda _: self._save_keyframe())
+            names = studio.keyframe_names() or ["(none yet)"]
+            self._keyframes = gui.add_dropdown("Keyframe", names, initial_value=names[0])
+            gui.add_button("Go to keyframe").on_click(
+                lambda _: self.say(studio.go_to(self._keyframes.value))
+            )
+            self._by_hand = gui.add_checkbox("By hand", False)
+            self._by_hand.on_update(lambda e: e.client and self._toggle_by_hand())
+            self._by_hand_joints = gui.add_text(
+                "By-hand joints", initial_value=",".join(studio.by_hand_joints)
+            )
+
+    def _toggle_record(self) -> None:
+        self.say(self.ui.studio.record())
+        self._record.label = "Stop recording  (R)" if self.ui.studio.recording else "Record  (R)"
+
+    def _save_keyframe(self) -> None:
+        studio = self.ui.studio
+        self.say(studio.save_keyframe(self._key_name.value.strip() or None))
+        names = studio.keyframe_names()
+        if names:
+            self._keyframes.options = names
+            self._keyframes.value = names[-1]
+
+    def _toggle_by_hand(self) -> None:
+        studio = self.ui.studio
+        joints = tuple(j.strip() for j in self._by_hand_joints.value.split(",") if j.strip())
+        for joint in joints:
+            if joint not in self.ui.controller.layout.joints:
+                self.say(f"by hand: no servo joint {joint!r}")
+                self._by_hand.value = False
+                return
+        studio.by_hand_joints = joints
+        if bool(self._by_hand.value) != studio.by_hand:
+            self.say(studio.toggle_by_hand(self.ui.selected))
 
     @property
     def orientation(self) -> bool:
@@ -104,6 +152,8 @@ class Panel:
             self._torque.value = state.torque
         if self._priority.value != state.priority:
             self._priority.value = state.priority
+        if self._by_hand.value != bool(state.by_hand):
+            self._by_hand.value = bool(state.by_hand)
         now = time.monotonic()
         vector = self.ui.controller.layout.from_model(
             list(state.direct_commanded.get(j, 0.0) for j in self.ui.controller.layout.joints),
@@ -142,6 +192,13 @@ def telemetry(ui: WebTeleop, state: State) -> str:
     if state.pins:
         errors = ", ".join(f"{p} {1000 * state.pin_errors.get(p, 0.0):.1f} mm" for p in state.pins)
         lines.append(f"pins: {errors}")
+    if ui.studio.recording is not None:
+        lines.append(f"**recording** to {ui.studio.recording} ({ui.studio.recorder.rows} rows)")
+    if state.by_hand:
+        lines.append(f"**by hand:** {', '.join(state.by_hand)} (torque off)")
+    if state.playback is not None and state.playback.active:
+        play = state.playback
+        lines.append(f"{play.phase} {play.time:.2f} / {play.duration:.2f} s")
     if state.jog is not None:
         jog = state.jog
         how = "reached" if jog.reached else "blocked" if jog.blocked else "moving"

@@ -36,6 +36,7 @@ from .. import commands as cmd
 from ..controller import Controller
 from ..description import DescriptionError
 from ..state import State
+from ..studio import Studio
 from .panel import Panel
 from .scene import PuppetScene, load_geometry
 
@@ -46,13 +47,21 @@ SCENE_HZ = 30.0
 class WebTeleop:
     """A viser server on host:port for `controller` (module docstring)."""
 
-    def __init__(self, controller: Controller, *, host: str = "127.0.0.1", port: int = 8080):
+    def __init__(
+        self,
+        controller: Controller,
+        *,
+        host: str = "127.0.0.1",
+        port: int = 8080,
+        studio: Studio | None = None,
+    ):
         check_http_port(host, port)
         if not _loopback(host):
             log.warning(
                 "the web UI listens on %s: anyone who can reach it can move the puppet", host
             )
         self.controller, self.host, self.port = controller, host, port
+        self.studio = studio if studio is not None else Studio(controller)
         self.model = model = controller.model
         self.server = viser.ViserServer(host=host, port=port, verbose=False)
         self.server.gui.set_panel_label(f"puppet: {controller.puppet.name}")

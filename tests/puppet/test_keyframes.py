@@ -44,9 +44,10 @@ def test_a_motion_from_three_keyframes_passes_each_within_velocity_and_accelerat
     jerk = np.diff(acceleration, axis=0) / dt[2:, None]
     assert np.all(np.abs(jerk) <= layout.acceleration / 0.05 * 1.05 + 1e-6)
     # as fast as allowed: some joint comes near one of its limits
-    assert np.max(np.abs(velocity) / layout.speed) > 0.9 or np.max(
-        np.abs(acceleration) / layout.acceleration
-    ) > 0.9
+    assert (
+        np.max(np.abs(velocity) / layout.speed) > 0.9
+        or np.max(np.abs(acceleration) / layout.acceleration) > 0.9
+    )
 
 
 def test_duration_stretches_the_motion_and_a_too_short_one_is_refused(store):

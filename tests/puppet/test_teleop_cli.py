@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import signal
 import socket
 import subprocess
@@ -12,6 +13,7 @@ import urllib.request
 import pytest
 
 from puppet.cli import main
+from puppet.recording import read_recording
 
 from .browser import free_port, wait_for
 
@@ -42,6 +44,35 @@ def test_teleop_serves_the_web_ui_prints_its_url_and_stops_on_ctrl_c():
             process.kill()
 
 
+def test_teleop_record_and_by_hand_from_the_command_line(tmp_path):
+    port, path = free_port(), tmp_path / "session.csv"
+    argv = ["teleop", "--port", "sim", "--http-port", str(port), "--record", str(path)]
+    process = subprocess.Popen(
+        [sys.executable, "-m", "puppet.cli", *argv, "--by-hand", "l_elbow,l_wrist"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        said = ""
+        deadline = time.monotonic() + 60
+        while f"127.0.0.1:{port}" not in said:
+            assert time.monotonic() < deadline and process.poll() is None
+            said += process.stdout.readline()
+        time.sleep(1.0)
+        process.send_signal(signal.SIGINT)
+        assert process.wait(30) == 0
+        said += process.stdout.read()
+    finally:
+        if process.poll() is None:
+            process.kill()
+    assert f"recording to {path}" in said
+    assert "by hand: l_elbow, l_wrist torque off" in said
+    assert re.search(rf"recorded (\d+) rows to {re.escape(str(path))}", said)
+    recording = read_recording(path)
+    assert len(recording.times) > 30 and recording.joints[0] == "l_ankle"
+
+
 def test_a_busy_http_port_is_one_line_naming_it_and_the_flag(capsys):
     with socket.socket() as taken:
         taken.bind(("127.0.0.1", 0))
@@ -59,6 +90,9 @@ def test_a_busy_http_port_is_one_line_naming_it_and_the_flag(capsys):
         (["teleop", "--port", "sim", "--rate", "0"], "--rate"),
         (["teleop", "--port", "sim", "--http-port", "70000"], "--http-port 70000"),
         (["teleop", "--port", "/dev/nonexistent-adapter"], "/dev/nonexistent-adapter"),
+        (["teleop", "--port", "sim", "--by-hand", "tail"], "no servo joint 'tail'"),
+        (["teleop", "--port", "sim", "--by-hand", ","], "names no joint"),
+        (["teleop", "--port", "sim", "--record", "/nonexistent/x.csv"], "does not exist"),
     ],
 )
 def test_wrong_input_is_one_line_and_exit_2(capsys, argv, message):

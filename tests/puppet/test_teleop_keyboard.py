@@ -17,6 +17,9 @@ import numpy as np
 import pytest
 
 import puppet
+from puppet.keyframes import KeyframeStore
+from puppet.recording import read_recording
+from puppet.studio import Studio
 from puppet.ui.keyboard import KeyboardTeleop
 
 from .browser import free_port, wait_for
@@ -42,7 +45,7 @@ def last_status(screen: str) -> str:
 
 
 @pytest.fixture
-def keyboard():
+def keyboard(tmp_path):
     description = puppet.load("marionette")
     chain, bus = puppet.open_chain(description, "sim")
     controller = puppet.Controller(description, chain)
@@ -50,7 +53,8 @@ def keyboard():
     master, slave = pty.openpty()
     before = termios.tcgetattr(slave)
     out = os.fdopen(os.dup(slave), "w")
-    ui = KeyboardTeleop(controller, slave, out)
+    studio = Studio(controller, record_to=tmp_path / "take.csv", keyframes=tmp_path / "k.toml")
+    ui = KeyboardTeleop(controller, slave, out, studio=studio)
     thread = threading.Thread(target=ui.run)
     thread.start()
     read_screen(master)
@@ -156,3 +160,41 @@ def test_keyboard_ui_without_a_terminal_is_refused_with_exit_2():
     )
     assert done.returncode == 2
     assert done.stderr.strip().count("\n") == 0 and "needs a terminal" in done.stderr
+
+
+def test_R_records_f_saves_a_keyframe_g_goes_there_and_y_releases_by_hand(keyboard):
+    ui, controller, bus, master, _ = keyboard
+    os.write(master, b"R")
+    wait_for(lambda: ui.studio.recording is not None, what="recording")
+    assert "recording" in last_status(read_screen(master, 0.5))
+    os.write(master, b"f")  # the pose now, as key1
+    wait_for(lambda: "key1" in ui.studio.keyframe_names(), what="keyframe key1")
+    assert ui.selected.endswith("hand")  # then a drag of it away from key1
+    for _ in range(6):
+        os.write(master, b"t")
+        time.sleep(0.05)
+    wait_for(lambda: controller.state.dragging is not None, what="the drag")
+    time.sleep(0.5)
+    os.write(master, b"R")
+    wait_for(lambda: ui.studio.recording is None, what="recording stopped")
+    recording = read_recording(ui.studio._first)
+    assert len(recording.times) > 30 and recording.source == "commanded"
+    assert np.ptp(recording.angles, axis=0).max() > 0.005  # the drag is in it
+    os.write(master, b"g")  # back to key1, a planned move
+    wait_for(
+        lambda: controller.state.playback is not None and not controller.state.playback.active,
+        what="the move to key1",
+    )
+    key1 = KeyframeStore(controller.puppet, ui.studio.store.path).vector("key1")
+    here = np.array([controller.state.commanded[controller.model.joint_index(j)]
+                     if j in controller.model.joint_names else controller.state.direct_commanded[j]
+                     for j in controller.layout.joints])  # fmt: skip
+    assert np.abs(here - key1).max() < 1e-4
+    os.write(master, b"y")
+    wait_for(lambda: controller.state.by_hand, what="by hand")
+    joint = controller.state.by_hand[0]
+    servo = bus.servo(controller.puppet.servo(joint).id)
+    wait_for(lambda: servo.control_table["torque_enable"].value == 0, what="torque off")
+    os.write(master, b"y")
+    wait_for(lambda: not controller.state.by_hand, what="by hand off")
+    wait_for(lambda: servo.control_table["torque_enable"].value == 1, what="torque on again")

@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 
 import puppet
+from puppet.recording import read_recording
 from puppet.teleop import Teleop, TeleopOptions
 from puppet.ui.scene import load_geometry
 
@@ -33,13 +34,16 @@ HELD = 0.002  # m
 
 
 @pytest.fixture(scope="module")
-def web():
+def web(tmp_path_factory):
     require_chromium()
     from playwright.sync_api import sync_playwright
 
     description = puppet.load("marionette")
     bus = puppet.sim_bus(description)  # the real-time clock, as `puppet teleop` runs it
-    options = TeleopOptions(http_port=free_port())
+    files = tmp_path_factory.mktemp("studio")
+    options = TeleopOptions(
+        http_port=free_port(), keyframes=files / "k.toml", record=None, by_hand=()
+    )
     out = io.StringIO()
     with Teleop(description, "sim", options, bus=bus, out=out) as session:
         assert f"on http://127.0.0.1:{options.http_port}" in out.getvalue()
@@ -171,3 +175,34 @@ def test_a_second_tab_sees_the_same_puppet_and_drags_it_too(web):
     assert np.linalg.norm(target - before) > 0.005
     assert np.linalg.norm(target - expected) < 0.006
     second.close()
+
+
+def test_record_button_and_hotkey_keyframes_and_by_hand_from_the_panel(web):
+    session, page, _, _ = web
+    controller, studio = session.controller, session.studio
+    page.get_by_role("button", name="Record (R)").click()
+    path = wait_for(lambda: studio.recording, what="recording from the button")
+    wait_for(lambda: studio.recorder.rows > 30, what="rows")
+    page.keyboard.press("r")  # the hotkey (R, no modifier) stops it
+    wait_for(lambda: studio.recording is None, what="recording stopped by the hotkey")
+    assert len(read_recording(path).times) > 30
+    label = page.get_by_text("Keyframe name", exact=True).first  # viser's label has no input id
+    name = label.locator("xpath=ancestor::div[.//input][1]").locator("input").first
+    name.fill("from_web")
+    name.press("Enter")
+    page.get_by_role("button", name="Save keyframe").click()
+    wait_for(lambda: "from_web" in studio.keyframe_names(), what="the keyframe saved")
+    controller.set_joint("head_pan", 0.5)
+    wait_for(lambda: controller.state.jog is None, what="the jog")
+    page.get_by_role("button", name="Go to keyframe").click()
+    i = controller.model.joint_index("head_pan")
+    saved = studio.store.get("from_web")["head_pan"]
+    wait_for(lambda: abs(controller.state.commanded[i] - saved) < 1e-4, what="back at it")
+    page.get_by_text("By hand", exact=True).click()
+    wait_for(lambda: controller.state.by_hand, what="by hand from the checkbox")
+    joint = controller.state.by_hand[0]
+    assert controller.model.moves(joint, session.web.selected)
+    servo = session.bus.servo(controller.puppet.servo(joint).id)
+    wait_for(lambda: servo.control_table["torque_enable"].value == 0, what="its torque off")
+    page.get_by_text("By hand", exact=True).click()
+    wait_for(lambda: not controller.state.by_hand, what="by hand off")
