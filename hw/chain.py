@@ -518,15 +518,16 @@ class ServoChain:
 
     # ---- close ------------------------------------------------------------------------
 
-    def close(self) -> None:
-        """Torque off and close the port; safe from any thread and more than once, and
-        when the port has already gone (the failure is logged)."""
+    def close(self, torque_off: bool = True) -> None:
+        """Torque off (unless `torque_off` is False: the servos hold their last goal)
+        and close the port; safe from any thread and more than once, and when the port
+        has already gone (the failure is logged)."""
         with self.bus.lock:
             if self._closed:
                 return
             self._closed = True
             try:
-                if self._connected and self.bus.is_open:
+                if torque_off and self._connected and self.bus.is_open:
                     item = self.specs[0].servo.items["torque_enable"]
                     self.bus.sync_write(item.address, item.size, {s.id: 0 for s in self.specs})
             except BusError as error:

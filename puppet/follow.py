@@ -81,11 +81,7 @@ class Follower:
 
     def _ramp_step(self, vector: np.ndarray, dt: float) -> np.ndarray:
         if self._ramp is None:
-            goal = self._hold(vector, self.trajectory.vectors[0])
-            goal = np.clip(goal, self.layout.lower, self.layout.upper)
-            self._ramp = plan_moves(
-                np.array([vector, goal]), self.ramp_speed, self.acceleration, 1.0 / dt
-            )
+            self._ramp = self._plan_ramp(vector, dt)
             self._ramp_time = 0.0
         self._ramp_time += dt
         wanted = self._ramp.sample(self._ramp_time)
@@ -93,6 +89,30 @@ class Follower:
             self._ramp = None
             self.phase, self.time = "playing", self.trajectory.start
         return wanted
+
+    def _plan_ramp(self, vector: np.ndarray, dt: float) -> Trajectory:
+        """To the first frame, arriving at the speed the trajectory starts with; a loop's
+        way back also leaves at the speed the trajectory ended with (so neither end
+        jerks), each within the joint's speed and acceleration."""
+        trajectory, layout = self.trajectory, self.layout
+        goal = np.clip(self._hold(vector, trajectory.vectors[0]), layout.lower, layout.upper)
+        arrive = np.clip(trajectory.end_velocity(0) * self.speed, -layout.speed, layout.speed)
+        leave = np.zeros_like(arrive)
+        if self.phase == "loop":
+            leave = np.clip(trajectory.end_velocity(-1) * self.speed, -layout.speed, layout.speed)
+        cap = np.minimum(
+            layout.speed, np.maximum(self.ramp_speed, np.maximum(abs(arrive), abs(leave)))
+        )
+        start = np.clip(vector, layout.lower, layout.upper)
+        points = np.array([start, goal])
+        ramp = plan_moves(points, cap, self.acceleration, 1.0 / dt, None, leave, arrive)
+        outside = np.any(
+            (ramp.vectors < layout.lower - 1e-9) | (ramp.vectors > layout.upper + 1e-9), axis=0
+        )
+        if outside.any():  # too near a range's end to arrive (or leave) moving: at rest
+            arrive, leave = np.where(outside, 0.0, arrive), np.where(outside, 0.0, leave)
+            ramp = plan_moves(points, cap, self.acceleration, 1.0 / dt, None, leave, arrive)
+        return ramp
 
     def _play_step(self, vector: np.ndarray, dt: float) -> np.ndarray:
         trajectory, layout = self.trajectory, self.layout

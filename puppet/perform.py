@@ -219,7 +219,7 @@ def cmd_play(args: argparse.Namespace) -> int:
     chain, _ = open_chain(puppet, args.port)
     controller = Controller(puppet, chain)
     trajectory = trajectory_of(clip, controller.layout, puppet.name, args.ignore_extra)
-    with chain, stop_on_signals() as stop:
+    with _closing(chain, torque_off=args.release), stop_on_signals() as stop:
         controller.start()
         print(
             f"playing {args.file} ({len(clip.times)} frames, {clip.duration:.2f} s) on "
@@ -238,6 +238,18 @@ def cmd_play(args: argparse.Namespace) -> int:
         time.sleep(3 * controller.period)  # the hold (or home's end) reaches the servos
         controller.stop(torque_off=args.release)
     return _play_report(args, status, stop.is_set())
+
+
+@contextlib.contextmanager
+def _closing(chain, torque_off: bool):
+    """Close the chain at the end, torque left on unless `torque_off`; an error on the
+    way out still turns torque off."""
+    try:
+        yield chain
+    except BaseException:
+        chain.close()
+        raise
+    chain.close(torque_off=torque_off)
 
 
 def _clip(recording: Recording, start: float | None, stop: float | None) -> Recording:

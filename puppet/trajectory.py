@@ -59,6 +59,14 @@ class Trajectory:
         w = (t - times[k - 1]) / (times[k] - times[k - 1])
         return (1.0 - w) * self.vectors[k - 1] + w * self.vectors[k]
 
+    def end_velocity(self, end: int) -> np.ndarray:
+        """rad/s at the first (end 0) or last (end -1) sample; 0 where it holds."""
+        if len(self.times) < 2:
+            return np.zeros(self.vectors.shape[1])
+        k = 0 if end == 0 else len(self.times) - 2
+        v = (self.vectors[k + 1] - self.vectors[k]) / (self.times[k + 1] - self.times[k])
+        return np.nan_to_num(v)
+
     def frame(self, t: float) -> int:
         """Index of the last sample at or before t."""
         return max(0, int(np.searchsorted(self.times, t, side="right")) - 1)
@@ -70,14 +78,20 @@ def plan_move(
     velocity: np.ndarray,
     acceleration: np.ndarray,
     duration: float = 0.0,
+    start_velocity: np.ndarray | None = None,
+    goal_velocity: np.ndarray | None = None,
 ) -> ruckig.Trajectory:
-    """A rest-to-rest move (rad) within `velocity` (rad/s) and `acceleration` (rad/s²)
-    per joint, taking at least `duration` s; ValueError if ruckig cannot plan it."""
+    """A move (rad) within `velocity` (rad/s) and `acceleration` (rad/s²) per joint,
+    taking at least `duration` s, from rest (or `start_velocity`, rad/s) to rest (or
+    `goal_velocity`); ValueError if ruckig cannot plan it. A move that starts or
+    ends moving may overshoot its ends."""
     n = len(start)
+    zero = np.zeros(n)
     move = ruckig.InputParameter(n)
     move.current_position, move.target_position = list(start), list(goal)
-    move.current_velocity = move.current_acceleration = [0.0] * n
-    move.target_velocity = move.target_acceleration = [0.0] * n
+    move.current_velocity = list(zero if start_velocity is None else start_velocity)
+    move.target_velocity = list(zero if goal_velocity is None else goal_velocity)
+    move.current_acceleration = move.target_acceleration = list(zero)
     move.max_velocity, move.max_acceleration = list(velocity), list(acceleration)
     move.max_jerk = list(np.asarray(acceleration) / JERK_TIME)
     move.minimum_duration = float(duration)
@@ -94,22 +108,32 @@ def plan_moves(
     acceleration: np.ndarray,
     rate_hz: float,
     durations: Sequence[float] | None = None,
+    start_velocity: np.ndarray | None = None,
+    goal_velocity: np.ndarray | None = None,
 ) -> Trajectory:
-    """Rest-to-rest moves through `waypoints` ((K, S) rad, K >= 1), sampled at
+    """Moves through `waypoints` ((K, S) rad, K >= 1), at rest at each, sampled at
     rate_hz, each within the limits and at least as long as its `durations` entry
-    (s). Each move's length is rounded up to whole samples, so every waypoint is
-    a sample. Joints whose waypoints are NaN hold (they must be NaN throughout)."""
+    (s); the first may start at `start_velocity` and the last end at `goal_velocity`
+    (rad/s) instead of at rest. Each move's length is rounded up to whole samples,
+    so every waypoint is a sample. Joints whose waypoints are NaN hold (they must
+    be NaN throughout)."""
     waypoints = np.atleast_2d(np.asarray(waypoints, dtype=float))
     held = np.isnan(waypoints).any(axis=0)
     moving = ~held
     dt = 1.0 / rate_hz
+    last = len(waypoints) - 1
     times, vectors = [0.0], [waypoints[0]]
     for k in range(1, len(waypoints)):
         wanted = 0.0 if durations is None else durations[k - 1]
         a, b = waypoints[k - 1, moving], waypoints[k, moving]
-        planned = plan_move(a, b, velocity[moving], acceleration[moving], wanted)
+        ends = (
+            None if start_velocity is None or k > 1 else start_velocity[moving],
+            None if goal_velocity is None or k < last else goal_velocity[moving],
+        )
+        limits = velocity[moving], acceleration[moving]
+        planned = plan_move(a, b, *limits, wanted, *ends)
         steps = max(1, math.ceil(planned.duration / dt - 1e-9))
-        planned = plan_move(a, b, velocity[moving], acceleration[moving], steps * dt)
+        planned = plan_move(a, b, *limits, steps * dt, *ends)
         for i in range(1, steps + 1):
             row = np.full(waypoints.shape[1], np.nan)
             row[moving] = b if i == steps else planned.at_time(i * dt)[0]

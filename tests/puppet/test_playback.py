@@ -74,13 +74,15 @@ def test_a_recorded_drag_plays_back_and_the_servos_follow_it(tmp_path):
     measured = np.array([servo_vector(layout, s, "measured") for s in playing])
     period = controller.period
     lags = np.arange(0, 4 * period, 0.001)
-    errors = [
-        np.nanmax(np.abs(measured - [trajectory.sample(t - lag) for t in times])) for lag in lags
+    errors = [  # mean, not max: the first samples read what the ramp-in commanded
+        np.nanmean(np.abs(measured - [trajectory.sample(t - lag) for t in times])) for lag in lags
     ]
     lag = lags[int(np.argmin(errors))]
     tick = max(spec.servo.rad_per_tick for spec in controller.puppet.servos)
     speed = np.abs(np.gradient(trajectory.vectors, trajectory.times, axis=0))
     for t, row in zip(times, measured, strict=True):
+        if t < lag + period:
+            continue  # the servo still reads what the ramp-in commanded
         expected = trajectory.sample(t - lag)
         k = trajectory.frame(t - lag)  # the speed recorded over the last tick or two
         bound = np.maximum(2 * tick, speed[max(0, k - 1) : k + 2].max(axis=0) * period) + 1e-9
@@ -180,3 +182,82 @@ def test_play_holds_torque_on_when_it_stops_and_release_turns_it_off():
     assert all(s.control_table["torque_enable"].value == 1 for s in bus.servos)
     controller.stop()
     assert all(s.control_table["torque_enable"].value == 0 for s in bus.servos)
+
+
+def torque_on_pty(path: str, ids) -> dict[int, int]:
+    """Torque Enable of each servo, read through dynamixel-sdk on the pty."""
+    import hw
+
+    bus = hw.Bus(path)
+    bus.open()
+    try:
+        return {i: bus.read(i, 64, 1).data[0] for i in ids}
+    finally:
+        bus.close()
+
+
+@pytest.mark.parametrize("release", [False, True])
+def test_ctrl_c_stops_play_holding_the_pose_torque_on_or_off_with_release(tmp_path, release):
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    times = np.arange(0, 20, 0.02)
+    slow = Recording("arm7", ("joint1",), times, (0.3 * np.sin(times / 3))[:, None])
+    path = tmp_path / "slow.csv"
+    write_recording(path, slow)
+    command = [sys.executable, "-m", "puppet.cli"]
+    server = subprocess.Popen([*command, "sim", "arm7"], stdout=subprocess.PIPE, text=True)
+    try:
+        port = server.stdout.readline().strip()
+        argv = ["play", str(path), "arm7", "--port", port] + (["--release"] if release else [])
+        player = subprocess.Popen(
+            [*command, *argv], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+        )
+        deadline = time.monotonic() + 60
+        while not player.stderr.readline().startswith("playing"):
+            assert time.monotonic() < deadline and player.poll() is None
+        time.sleep(2.0)  # into the playback
+        player.send_signal(signal.SIGINT)
+        out, err = player.communicate(timeout=30)
+        assert player.returncode == 130, err
+        torque = "torque off" if release else "TORQUE ON"
+        assert re.search(rf"stopped at [\d.]+ s, frame \d+ \(.*{torque}\)", err), err
+        assert "Traceback" not in err
+        ids = [spec.id for spec in puppet.load("arm7").servos]
+        assert set(torque_on_pty(port, ids).values()) == {0 if release else 1}
+    finally:
+        server.send_signal(signal.SIGINT)
+        server.communicate(timeout=20)
+
+
+def test_a_loop_goes_back_to_the_first_frame_by_a_planned_move_and_plays_again():
+    from puppet.follow import Follower
+    from puppet.trajectory import JERK_TIME
+
+    layout = puppet.JointLayout.of(puppet.load("marionette"))
+    start = np.clip(np.zeros(len(layout.joints)), layout.lower, layout.upper)
+    times = np.arange(0, 0.5, 0.01)
+    vectors = np.tile(start, (len(times), 1))
+    jaw = layout.slot("jaw")
+    vectors[:, jaw] = np.linspace(0.05, 0.4, len(times))  # ends far from where it starts
+    follower = Follower(layout, Trajectory(times, vectors), layout.acceleration, loop=True)
+    vector, dt, phases, trace = start.copy(), 0.01, [], []
+    for _ in range(600):
+        wanted = follower.step(vector, dt)
+        vector = layout.limit_step(vector, wanted, dt)
+        phases.append(follower.phase)
+        trace.append(vector[jaw])
+    assert follower.loops >= 2 and "loop" in phases and follower.guarded == []
+    velocity = np.diff(trace) / dt
+    acceleration = np.diff(velocity) / dt
+    back = [k for k in range(1, len(phases) - 2) if phases[k] == "loop"]
+    # The way back leaves at the speed the motion ended with and arrives at the speed
+    # it starts with (0.71 rad/s both): no jerk at either end, within the limits.
+    assert np.abs(acceleration[back]).max() <= layout.acceleration[jaw] * 1.01
+    assert np.abs(np.diff(velocity)).max() <= layout.acceleration[jaw] * dt * 1.01
+    # braking past the last frame: v²/2a, plus v times the jerk ramp to full braking
+    overshoot = 0.72**2 / (2 * layout.acceleration[jaw]) + 0.72 * JERK_TIME
+    assert 0.4 < max(trace) <= 0.4 + overshoot and max(trace) <= layout.upper[jaw]
+    assert min(trace[100:]) >= layout.lower[jaw] - 1e-12

@@ -174,3 +174,49 @@ def test_a_recorder_killed_with_sigkill_loses_at_most_the_last_100_ms(tmp_path):
     rows_per_s = len(recording.times) / recording.duration
     assert 50 < rows_per_s < 120  # one row per tick, from the start
     assert FLUSH_S < 0.1
+
+
+def test_puppet_record_reads_the_measured_pose_for_its_duration(tmp_path, capsys):
+    path = tmp_path / "measured.csv"
+    assert main(["record", "--port", "sim", "-o", str(path), "--duration", "0.5"]) == 0
+    assert f"wrote {path}:" in capsys.readouterr().out
+    recording = read_recording(path)
+    assert recording.source == "measured" and recording.rate_hz == 50
+    assert 15 <= len(recording.times) <= 27 and recording.duration <= 0.5 + 1e-6
+
+
+def test_record_follows_a_joint_moved_by_hand_and_sends_no_goal(tmp_path):
+    import threading
+
+    import puppet
+    from puppet.perform import _record_rows
+
+    description = puppet.load("marionette")
+    bus = puppet.sim_bus(description)
+    chain, _ = puppet.open_chain(description, "sim", bus=bus)
+    spec = description.servo("l_elbow")
+    elbow = bus.servo(spec.id)
+    stop = threading.Event()
+
+    def hand():
+        start = elbow.read(132, 4)
+        for k in range(40):
+            elbow.move_by_hand(start - 10 * k)
+            time.sleep(0.01)
+
+    with chain:
+        chain.connect(configure=False)
+        chain.torque(False)
+        for servo in bus.servos:
+            servo.received.clear()
+        mover = threading.Thread(target=hand)
+        path = tmp_path / "by_hand.csv"
+        with RecordingWriter(path, "marionette", chain.joints, rate_hz=100, source="measured") as w:
+            mover.start()
+            _record_rows(chain, w, 100, 0.6, stop)
+        mover.join()
+    recording = read_recording(path)
+    moved = recording.column("l_elbow")
+    assert moved[0] - moved[-1] == pytest.approx(390 * spec.servo.rad_per_tick, abs=0.01)
+    assert np.ptp(recording.column("r_elbow")) == 0
+    assert not any(servo.received for servo in bus.servos)  # it only reads
