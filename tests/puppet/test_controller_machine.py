@@ -3,8 +3,10 @@
 A hypothesis state machine drives the marionette's controller on the virtual-clock
 simulated bus with drags (near, far and out of reach, with and without an
 orientation), releases, pins, unpins, home, jogs of IK and direct joints (in and
-out of range), priority switches, emergency stops, resumes, stop and start, hand
-moves of torque-off servos, and bad commands. After every step it checks:
+out of range), priority switches, playbacks (too fast, out of range, looped) and
+holds, joints released by hand and taken back, emergency stops, resumes, stop
+and start, hand moves of torque-off servos, and bad commands. After every step
+it checks:
 - every goal a simulated servo received is within the servo's limits, and within
   the joint's speed limit times the time since the one before (or since the
   servo was last measured, after a torque-off spell);
@@ -12,6 +14,7 @@ moves of torque-off servos, and bad commands. After every step it checks:
 - a home that ended left the puppet within 1 mrad of home, and it stays there
   while nothing else is asked;
 - a jog that says reached is within 1 mrad of its target;
+- a servo released by hand receives no goal until it is taken back;
 - no accepted command ever raised in the loop (state.error stays None).
 """
 
@@ -27,6 +30,7 @@ from hypothesis.stateful import RuleBasedStateMachine, invariant, precondition, 
 
 import ik
 import puppet
+from puppet.trajectory import Trajectory
 
 from .conftest import virtual_controller
 
@@ -53,15 +57,18 @@ class ControllerMachine(RuleBasedStateMachine):
         self.checked = {}  # servo id -> how many of its received goals were judged
         self.since = {}  # servo id -> (time, ticks) of the last goal, or of a measurement
         self.stopped = False
+        self.released: set[str] = set()  # joints by hand, since the command's tick
         self.home_held = False  # a home ended and nothing has moved the puppet since
         self._mark_measured()  # before the first goal
         self.ticks(1)
 
     # ---- helpers ------------------------------------------------------------------------
 
-    def _mark_measured(self) -> None:
+    def _mark_measured(self, joints=None) -> None:
         """After a torque-off spell the next goal starts from where the servo is."""
         for spec in self.c.puppet.servos:
+            if joints is not None and spec.joint not in joints:
+                continue
             servo = self.bus.servo(spec.id)
             self.since[spec.id] = (self.bus.now(), servo.control_table["present_position"].value)
             self.checked[spec.id] = len(servo.received)
@@ -90,6 +97,7 @@ class ControllerMachine(RuleBasedStateMachine):
             start = self.checked[spec.id]
             if start >= len(received):
                 continue
+            assert joint not in self.released, (joint, "a goal while released by hand")
             previous = self.since[spec.id]  # the last goal, or where a hand left it
             for when, goal in received[start:]:
                 assert low <= goal <= high, (joint, goal)
@@ -171,6 +179,7 @@ class ControllerMachine(RuleBasedStateMachine):
     def resume(self, n):
         if self.c.state.estopped:
             self._mark_measured()
+            self.released = set()  # resume ends by-hand
         self.c.resume()
         self.moved()
         self.ticks(n)
@@ -181,10 +190,47 @@ class ControllerMachine(RuleBasedStateMachine):
         assert all(s.control_table["torque_enable"].value == 0 for s in self.bus.servos)
         self.bus.advance(0.05)
         self._mark_measured()
+        self.released = set()  # a start drives every joint again
         self.moved()
         self.ticks(2)
 
-    @precondition(lambda self: self.c.state.estopped)
+    @rule(
+        frames=st.lists(st.lists(st.floats(-1.5, 1.5), min_size=3, max_size=3), min_size=1),
+        joints=st.sampled_from([("l_elbow", "jaw", "head_pan"), ("l_knee", "r_knee", "torso_yaw")]),
+        dt=st.floats(0.005, 0.1),
+        speed=st.floats(0.25, 4.0),
+        loop=st.booleans(),
+        n=st.integers(1, 120),
+    )
+    def play(self, frames, joints, dt, speed, loop, n):
+        vectors = np.full((len(frames), len(self.layout.joints)), np.nan)
+        for column, joint in enumerate(joints):
+            k = self.layout.slot(joint)
+            middle, half = (self.layout.lower[k] + self.layout.upper[k]) / 2, 0.75
+            vectors[:, k] = [middle + half * row[column] for row in frames]  # past the ends too
+        times = np.arange(len(frames)) * dt
+        self.c.play(Trajectory(times, vectors), speed, loop)
+        self.moved()
+        self.ticks(n)
+
+    @rule(n=st.integers(1, 5))
+    def hold(self, n):
+        self.c.hold()
+        self.ticks(n)
+
+    @precondition(lambda self: not self.c.state.estopped)
+    @rule(joints=st.sampled_from([(), ("l_knee",), ("l_elbow", "l_shoulder_roll"), ("jaw",)]))
+    def by_hand(self, joints):
+        back = self.released - set(joints)
+        self._mark_measured(back)  # they start again from where the hand left them
+        self.released = set(joints)  # from the next tick's start: no goal in it
+        self.c.by_hand(joints)
+        self.moved()
+        self.ticks(3)
+        for joint in joints:
+            assert self.bus.servo(self.specs[joint].id).control_table["torque_enable"].value == 0
+
+    @precondition(lambda self: self.c.state.estopped or self.released)
     @rule(joint=st.sampled_from(["l_elbow", "r_knee", "head_tilt", "jaw"]), at=st.floats(0, 1))
     def move_by_hand(self, joint, at):
         spec = self.specs[joint]
@@ -207,6 +253,11 @@ class ControllerMachine(RuleBasedStateMachine):
                 lambda c: c.set_priority("hand_first"),
                 lambda c: c.pin("nowhere"),
                 lambda c: c.post(puppet.SetJoint("jaw", float("nan"))),
+                lambda c: c.play(Trajectory(np.zeros(1), np.zeros((1, 3)))),
+                lambda c: c.play(Trajectory(np.zeros(2), np.zeros((2, 18)))),
+                lambda c: c.play(Trajectory.single(np.zeros(18)), speed=0.0),
+                lambda c: c.play(Trajectory.single(np.full(18, np.inf))),
+                lambda c: c.by_hand(["tail"]),
             ]
         )
     )
