@@ -1,7 +1,7 @@
 """The `puppet` command: drag, check, drive, record and play servo puppets.
 
-Commands: teleop, check, scan, calibrate, sim, pose, home, record, play, plot,
-keyframe.
+Commands: teleop, check, scan, calibrate, sim, pose, home, record, play, resolve,
+plot, keyframe.
 
 Every command that touches servos takes --port: a device path, or "sim" (the
 in-process simulated bus on its real-time clock; the default where a puppet's
@@ -219,6 +219,7 @@ def _main(argv: list[str] | None) -> int:
         "home": cmd_home,
         "record": perform.cmd_record,
         "play": perform.cmd_play,
+        "resolve": perform.cmd_resolve,
         "plot": perform.cmd_plot,
         "keyframe": perform.cmd_keyframe,
     }[args.command]

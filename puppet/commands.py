@@ -7,6 +7,8 @@ Being plain data, commands can be logged, recorded and replayed as they are.
 
 from __future__ import annotations
 
+import dataclasses
+import json
 from dataclasses import dataclass
 
 import numpy as np
@@ -120,3 +122,32 @@ def _numbers(value, shape: tuple[int, ...], what: str) -> np.ndarray:
 Command = (
     Drag | Release | Pin | Unpin | SetJoint | SetPriority | Home | Play | Hold | ByHand | Resume
 )
+
+
+KEPT = (Drag, Release, Pin, Unpin, SetJoint, SetPriority, Home, Hold, ByHand)
+"""Commands a recording keeps beside the angles: those that say what the performer
+asked, so that the IK can solve them again on an edited puppet. (Play carries a
+whole trajectory, and Resume belongs to the session, not the performance.)"""
+
+
+def to_json(command: Command) -> str:
+    """One kept command as a line of JSON: {"command": "Drag", "link": ...}."""
+    fields = {f.name: getattr(command, f.name) for f in dataclasses.fields(command)}
+    return json.dumps({"command": type(command).__name__, **fields}, separators=(",", ":"))
+
+
+def from_json(text: str) -> Command:
+    """The command of a to_json line; ValueError saying what is wrong."""
+    try:
+        data = json.loads(text)
+        kind = {c.__name__: c for c in KEPT}[data.pop("command")]
+    except (json.JSONDecodeError, KeyError, TypeError, AttributeError):
+        raise ValueError(f"not a kept command: {text[:60]!r}") from None
+    try:
+        if kind is Drag:
+            return Drag.of(data["link"], data["position"], data.get("orientation"))
+        if kind is ByHand:
+            return ByHand(tuple(data["joints"]))
+        return kind(**data)
+    except (KeyError, TypeError) as error:
+        raise ValueError(f"{kind.__name__} {text[:60]!r}: {error}") from None

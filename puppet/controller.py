@@ -96,6 +96,7 @@ class Controller:
         self._sent = np.full(len(layout.joints), np.nan)  # what hw sent at the last tick (rad)
         self._commands: queue.SimpleQueue[cmd.Command] = queue.SimpleQueue()
         self._subscribers: list[Subscriber] = []
+        self._command_listeners: list[Callable[[float, cmd.Command], None]] = []
         self._lock = threading.RLock()  # one tick at a time
         self._torque_lock = threading.Lock()  # estop, resume and torque-on, in order
         self._estopped = self._torque_on = self._started = False
@@ -188,6 +189,13 @@ class Controller:
         unsubscribe function. A callback that raises is logged and kept."""
         self._subscribers.append(callback)
         return lambda: self._subscribers.remove(callback)
+
+    def on_command(self, callback: Callable[[float, cmd.Command], None]) -> Callable[[], None]:
+        """Call `callback(time, command)` for each command as a tick takes it (from the
+        loop's thread, before that tick's state; time on the controller clock, s);
+        returns an unsubscribe function. A callback that raises is logged and kept."""
+        self._command_listeners.append(callback)
+        return lambda: self._command_listeners.remove(callback)
 
     def start(self) -> None:
         """Connect (idempotent), start from the measured pose, run the loop in a thread."""
@@ -295,7 +303,7 @@ class Controller:
             self._startup()
             now = self.clock()
             self._clock.record(now)
-            self._apply_commands()
+            self._apply_commands(now)
             if not self._estopped:
                 self._move()
                 self._sent = self.chain.write_angles(self._commanded)
@@ -314,10 +322,15 @@ class Controller:
                 log.exception("state subscriber failed")
         return state
 
-    def _apply_commands(self) -> None:
+    def _apply_commands(self, now: float) -> None:
         while not self._commands.empty():
             command = self._commands.get_nowait()
             self._step_error = None
+            for callback in list(self._command_listeners):
+                try:
+                    callback(now, command)
+                except Exception:  # a recorder bug must not stop the puppet
+                    log.exception("command listener failed")
             if isinstance(command, cmd.Resume):
                 self._resume(command)
             elif isinstance(command, cmd.ByHand):

@@ -1,4 +1,5 @@
-"""The CLI's performance commands: record, play, plot, keyframe save / list / build.
+"""The CLI's performance commands: record, play, resolve, plot, keyframe save / list /
+build.
 
 Each checks its files before any servo moves: an output that exists is
 refused without --force (exit 2, the file untouched), and a recording that does
@@ -37,6 +38,7 @@ from .recording import (
     read_recording,
     write_recording,
 )
+from .resolve import resolve
 from .state import Playback
 from .wiring import open_chain
 
@@ -98,6 +100,18 @@ def add_commands(commands, puppets: str, positive) -> None:
     pl.add_argument("--home", action="store_true", help="go home at the end")
     pl.add_argument("--release", action="store_true", help="end torque-off")
     pl.add_argument("--ignore-extra", action="store_true", help="skip joints the puppet lacks")
+
+    rs = commands.add_parser(
+        "resolve",
+        help="solve a teleop recording's drags and pins again, on an edited puppet",
+        description="Run the commands a teleop recording kept (drags, pins, jogs ...) "
+        "through the IK of PUPPET (default: the recording's), and write the new angles "
+        "as a recording that `puppet play` can play.",
+    )
+    rs.add_argument("file", type=Path, help="a teleop recording (CSV, with commands)")
+    rs.add_argument("puppet", nargs="?", help="default: the recording's puppet")
+    rs.add_argument("-o", "--output", type=Path, required=True, help="the new CSV file")
+    rs.add_argument("--force", action="store_true", help="overwrite --output if it exists")
 
     pt = commands.add_parser("plot", help="plot a recording: joint angles, one panel per limb")
     pt.add_argument("file", type=Path, help="a recording (CSV)")
@@ -407,5 +421,25 @@ def _keyframe_build(args: argparse.Namespace) -> int:
     print(
         f"wrote {args.output}: {' -> '.join(args.names)}, {recording.duration:.2f} s, "
         f"{len(recording.times)} rows"
+    )
+    return 0
+
+
+# ---- resolve --------------------------------------------------------------------------
+
+
+def cmd_resolve(args: argparse.Namespace) -> int:
+    recording = read_checked(args.file, "resolve")
+    puppet = _recording_puppet(recording, args.puppet, args.file)
+    check_new(args.output, args.force)
+    solved = resolve(recording, puppet, str(args.file))
+    write_recording(args.output, solved, force=args.force)
+    shared = [j for j in solved.joints if j in recording.joints]
+    change = {j: float(np.abs(solved.column(j) - recording.column(j)).max()) for j in shared}
+    most = max(change, key=change.get) if change else None
+    moved = f"; the largest change: {most} {change[most]:.3f} rad" if most else ""
+    print(
+        f"wrote {args.output}: {len(recording.commands)} commands solved again on "
+        f"{puppet.name}, {len(solved.times)} rows{moved}"
     )
     return 0

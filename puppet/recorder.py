@@ -20,6 +20,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from . import commands as cmd
 from .joints import JointLayout
 from .recording import FLUSH_S, RecordingError, RecordingWriter
 from .state import State
@@ -39,11 +40,25 @@ def servo_vector(layout: JointLayout, state: State, source: str) -> np.ndarray:
     return vector
 
 
+def session_commands(controller) -> list[cmd.Command]:
+    """What a re-solve must know of the session when a recording starts: the
+    priority, the pins that differ from the description's, and the drag."""
+    state = controller.state
+    defaults = set(controller.puppet.default_pins)
+    out: list[cmd.Command] = [cmd.SetPriority(state.priority)]
+    out += [cmd.Unpin(link) for link in sorted(defaults - set(state.pins))]
+    out += [cmd.Pin(link) for link in state.pins if link not in defaults]
+    if state.dragging is not None and state.drag_target is not None:
+        out.append(cmd.Drag.of(state.dragging, state.drag_target))
+    return out
+
+
 class StateRecorder:
     """Writes `controller`'s states to a new CSV at `path` until stop().
 
     source: "commanded" (what the servos are told) or "measured" (what they read);
-    force: overwrite an existing file. RecordingError at once if the file exists
+    force: overwrite an existing file; commands: keep the performer's commands too
+    (recording.py). RecordingError at once if the file exists
     or cannot be written; `error` holds a write failure met later."""
 
     def __init__(
@@ -53,6 +68,7 @@ class StateRecorder:
         *,
         source: str = "commanded",
         force: bool = False,
+        commands: bool = True,
     ) -> None:
         self.layout: JointLayout = controller.layout
         self.source = source
@@ -67,12 +83,18 @@ class StateRecorder:
         self.path = self.writer.path
         self.held = 0
         self.error: RecordingError | None = None
-        self._rows: queue.SimpleQueue[tuple[float, np.ndarray] | None] = queue.SimpleQueue()
+        self._rows: queue.SimpleQueue[tuple[float, np.ndarray | cmd.Command] | None] = (
+            queue.SimpleQueue()
+        )
         self._last = np.full(len(self.layout.joints), np.nan)
         self._t0: float | None = None
         self._thread = threading.Thread(target=self._drain, name="puppet-recorder", daemon=True)
         self._thread.start()
+        if commands:
+            for command in session_commands(controller):
+                self._rows.put((0.0, command))
         self._unsubscribe: Unsubscribe | None = controller.subscribe(self.record)
+        self._unlisten: Unsubscribe | None = controller.on_command(self.keep) if commands else None
 
     @property
     def rows(self) -> int:
@@ -97,6 +119,13 @@ class StateRecorder:
             self._t0 = state.time
         self._rows.put((state.time - self._t0, vector))
 
+    def keep(self, now: float, command: cmd.Command) -> None:
+        """One command as a tick takes it (the controller calls this)."""
+        if isinstance(command, cmd.KEPT):
+            if self._t0 is None:
+                self._t0 = now  # the first row is this tick's
+            self._rows.put((now - self._t0, command))
+
     def _drain(self) -> None:
         """Write queued rows; flush when FLUSH_S passes without one (a stalled loop)."""
         try:
@@ -108,7 +137,11 @@ class StateRecorder:
                     continue
                 if item is None:
                     return
-                self.writer.write(*item)
+                t, what = item
+                if isinstance(what, np.ndarray):
+                    self.writer.write(t, what)
+                else:
+                    self.writer.write_command(t, what)
         except RecordingError as error:
             self.error = error
 
@@ -117,6 +150,9 @@ class StateRecorder:
         if self._unsubscribe is not None:
             self._unsubscribe()
             self._unsubscribe = None
+        if self._unlisten is not None:
+            self._unlisten()
+            self._unlisten = None
         self._rows.put(None)
         self._thread.join()
         self.writer.close()

@@ -11,7 +11,11 @@
     0.000000,0.0000000,...
 
 Metadata first, on `#` lines; then the header; then one row per tick, time in s
-from the start, angles in rad. pandas reads it with `comment="#"`.
+from the start, angles in rad. pandas reads it with `comment="#"`. Among the
+rows, a teleop recording keeps the performer's commands (drag, pin, jog ...),
+each on a `# command: <time> <json>` line before the row of the tick that took
+it (commands.to_json), so that the performance can be solved again on an
+edited puppet (`puppet resolve`).
 
 RecordingWriter writes rows as they come and flushes them at least every
 FLUSH_S, so a crash loses at most that much. Every row ends in a newline: a
@@ -33,7 +37,10 @@ from pathlib import Path
 
 import numpy as np
 
+from .commands import Command, from_json, to_json
+
 FORMAT = "1"
+COMMAND = "# command: "
 FLUSH_S = 0.05  # the writer's flush period: a crash loses at most this (< 100 ms)
 SOURCES = ("commanded", "measured", "planned")
 REQUIRED = ("puppet", "joints", "columns")
@@ -51,7 +58,8 @@ class TruncatedRowWarning(UserWarning):
 class Recording:
     """times: (N,) s from the start, strictly increasing; angles: (N, J) rad, the
     columns in `joints` order. source: what the columns are ("commanded", "measured"
-    or "planned", a motion built from keyframes). meta: every metadata line."""
+    or "planned", a motion built from keyframes). meta: every metadata line.
+    commands: (time in s, command) kept beside the angles, in time order."""
 
     puppet: str
     joints: tuple[str, ...]
@@ -60,6 +68,7 @@ class Recording:
     source: str = "commanded"
     rate_hz: float = float("nan")
     meta: dict[str, str] = field(default_factory=dict)
+    commands: tuple[tuple[float, Command], ...] = ()
 
     @property
     def duration(self) -> float:
@@ -76,6 +85,8 @@ class Recording:
             keep &= self.times >= start
         if stop is not None:
             keep &= self.times <= stop
+        low = -math.inf if start is None else start
+        high = math.inf if stop is None else stop
         return Recording(
             self.puppet,
             self.joints,
@@ -84,6 +95,7 @@ class Recording:
             self.source,
             self.rate_hz,
             dict(self.meta),
+            tuple((t, c) for t, c in self.commands if low <= t <= high),
         )
 
 
@@ -172,6 +184,10 @@ class RecordingWriter:
         if self._clock() - self._last_flush >= FLUSH_S:
             self.flush()
 
+    def write_command(self, t: float, command: Command) -> None:
+        """A kept command, taken at t (s from the start), before that tick's row."""
+        self._write(f"{COMMAND}{t:.6f} {to_json(command)}\n")
+
     def _write(self, text: str) -> None:
         try:
             self._file.write(text)
@@ -210,7 +226,10 @@ def write_recording(path: str | os.PathLike, recording: Recording, force: bool =
         source=recording.source,
         force=force,
     ) as writer:
+        commands = list(recording.commands)
         for t, row in zip(recording.times, recording.angles, strict=True):
+            while commands and commands[0][0] <= t:
+                writer.write_command(*commands.pop(0))
             writer.write(float(t), row)
 
 
@@ -235,9 +254,11 @@ def read_recording(path: str | os.PathLike) -> Recording:
             TruncatedRowWarning,
             stacklevel=2,
         )
-    table = _rows(path, rows, first + 2, len(joints) + 1)
+    table, commands = _rows(path, rows, first + 2, len(joints) + 1)
     rate = _number(meta.get("rate_hz", "nan"))
-    return Recording(meta["puppet"], joints, table[:, 0], table[:, 1:], meta["columns"], rate, meta)
+    return Recording(
+        meta["puppet"], joints, table[:, 0], table[:, 1:], meta["columns"], rate, meta, commands
+    )
 
 
 def _metadata(path: Path, lines: list[str]) -> tuple[dict[str, str], int]:
@@ -277,11 +298,15 @@ def _header(path: Path, lines: list[str], k: int, meta: dict[str, str]) -> tuple
     return joints
 
 
-def _rows(path: Path, rows: list[str], first_line: int, width: int) -> np.ndarray:
+def _rows(path: Path, rows: list[str], first_line: int, width: int):
     table = np.empty((len(rows), width))
-    previous = -math.inf
+    commands: list[tuple[float, Command]] = []
+    previous, count = -math.inf, 0
     for n, line in enumerate(rows):
         where = f"{path}: line {first_line + n}"
+        if line.startswith("#"):
+            commands.append(_command(where, line))
+            continue
         fields = line.split(",")
         if len(fields) != width:
             raise RecordingError(f"{where}: {len(fields)} fields, the header has {width}")
@@ -291,10 +316,24 @@ def _rows(path: Path, rows: list[str], first_line: int, width: int) -> np.ndarra
         if not values[0] > previous:
             raise RecordingError(f"{where}: time {values[0]} s does not increase")
         previous = values[0]
-        table[n] = values
-    if len(rows) == 0:
+        table[count] = values
+        count += 1
+    if count == 0:
         raise RecordingError(f"{path}: no rows")
-    return table
+    return table[:count], tuple(commands)
+
+
+def _command(where: str, line: str) -> tuple[float, Command]:
+    if not line.startswith(COMMAND):
+        raise RecordingError(f"{where}: among the rows, a '#' line must be '{COMMAND}<t> <json>'")
+    stamp, _, text = line[len(COMMAND) :].partition(" ")
+    t = _number(stamp)
+    if not math.isfinite(t):
+        raise RecordingError(f"{where}: command time {stamp!r} is not a number")
+    try:
+        return t, from_json(text)
+    except ValueError as error:
+        raise RecordingError(f"{where}: {error}") from None
 
 
 def _number(text: str) -> float:
