@@ -19,7 +19,7 @@ motion goes through ik.PinDragSolver, as one of its tasks:
   pins are taken again where it left their links;
 - by hand (`ByHand`): the released joints are locked in the solver at their
   measured angles, the link they move is dragged to its pose there, and the
-  other joints keep the pins.
+  other joints keep the pins (pins first, whatever the priority mode).
 Direct joints (`ik = false`) move toward their targets at their speed limit.
 The result passes JointLayout.limit_step: one speed limit for the sum.
 
@@ -286,9 +286,7 @@ class Motion:
             vector = self._hand_pose(vector, measured)
         if self._follower is not None:
             return self._follow_step(vector, dt)
-        q = layout.to_model(vector)
-        for _ in range(self.steps):
-            q = self.solver.step(q, dt / self.steps)
+        q = self._solve(layout.to_model(vector), dt)
         wanted = layout.from_model(vector, q)
         for k, target in self._direct_targets.items():
             speed = min(self.home_speed, layout.speed[k]) if self.homing else layout.speed[k]
@@ -298,6 +296,19 @@ class Motion:
             return self._finish_home(vector, out, dt)
         self._follow_jogs(out, dt)
         return out
+
+    def _solve(self, q: np.ndarray, dt: float) -> np.ndarray:
+        """The solver's steps. While a hand moves the puppet, the pins come first,
+        whatever the priority mode: the hand's link gives way to them, not they to it."""
+        solver, mode = self.solver, self.solver.priority
+        if self._hand_link is not None:
+            solver.priority = "pins_first"
+        try:
+            for _ in range(self.steps):
+                q = solver.step(q, dt / self.steps)
+        finally:
+            solver.priority = mode
+        return q
 
     def _hand_pose(self, vector: np.ndarray, measured: np.ndarray) -> np.ndarray:
         """`vector` with the by-hand joints where the hand put them, and the link they

@@ -18,6 +18,7 @@ import sys
 import tempfile
 import time
 import warnings
+from importlib import resources
 from pathlib import Path
 
 import numpy as np
@@ -90,7 +91,7 @@ def add_commands(commands, puppets: str, positive) -> None:
         "servos holding their last pose, TORQUE ON (the one command that ends so); "
         "--release makes it torque-off.",
     )
-    pl.add_argument("file", type=Path, help="a recording (CSV)")
+    pl.add_argument("file", type=Path, help="a recording (CSV), or a bundled one's name")
     pl.add_argument("puppet", nargs="?", help="default: the recording's puppet")
     pl.add_argument("--port", help="default: the description's")
     pl.add_argument("--speed", type=_speed, default=1.0, help="0.25-4 (default 1)")
@@ -114,7 +115,7 @@ def add_commands(commands, puppets: str, positive) -> None:
     rs.add_argument("--force", action="store_true", help="overwrite --output if it exists")
 
     pt = commands.add_parser("plot", help="plot a recording: joint angles, one panel per limb")
-    pt.add_argument("file", type=Path, help="a recording (CSV)")
+    pt.add_argument("file", type=Path, help="a recording (CSV), or a bundled one's name")
     pt.add_argument("-o", "--output", type=Path, required=True, help="the PNG to write")
     pt.add_argument("--puppet", help="default: the recording's puppet")
     pt.add_argument("--force", action="store_true", help="overwrite --output if it exists")
@@ -140,8 +141,18 @@ def add_commands(commands, puppets: str, positive) -> None:
     make.add_argument("--force", action="store_true", help="overwrite --output if it exists")
 
 
+def bundled_recording(path: Path) -> Path:
+    """`path`, or the bundled recording of that name (e.g. marionette-wave)."""
+    if path.exists() or path.parent != Path():
+        return path
+    bundled = Path(str(resources.files("puppet") / "models" / f"{path.name}.csv"))
+    return bundled if bundled.is_file() else path
+
+
 def read_checked(path: Path, command: str) -> Recording:
-    """read_recording, a cut last row reported in one line."""
+    """read_recording (of a file, or a bundled recording by name), a cut last row
+    reported in one line."""
+    path = bundled_recording(path)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", TruncatedRowWarning)
         recording = read_recording(path)

@@ -68,3 +68,28 @@ def test_by_hand_of_an_arm_holds_the_forearm_where_the_hand_puts_it():
     assert state.by_hand == () and all(
         s.control_table["torque_enable"].value == 1 for s in bus.servos
     )
+
+
+def test_a_pinned_hand_holds_while_its_elbow_is_moved_by_hand_and_the_torso_compensates():
+    controller, bus = virtual_controller()  # drag_first: by hand, the pins come first
+    on_time(controller, bus, 5)
+    model = controller.model
+    controller.pin("l_hand")
+    on_time(controller, bus, 3)
+    q0 = controller.state.commanded.copy()
+    hand = model.link_pose(q0, "l_hand")
+    controller.by_hand(["l_elbow"])
+    on_time(controller, bus, 3)
+    spec = controller.puppet.servo("l_elbow")
+    elbow = bus.servo(spec.id)
+    start = elbow.read(132, 4)
+    for k in range(60):
+        elbow.move_by_hand(start - round(k * 0.003 / spec.servo.rad_per_tick))
+        state = on_time(controller, bus)
+        pose = model.link_pose(state.commanded, "l_hand")
+        assert np.linalg.norm(pose[:3, 3] - hand[:3, 3]) < 0.002
+    q = on_time(controller, bus, 10).commanded
+    assert abs(q[model.joint_index("l_elbow")] - q0[model.joint_index("l_elbow")]) > 0.15
+    upstream = [model.joint_index(j) for j in ("torso_yaw", "l_shoulder_pitch")]
+    assert np.max(np.abs(q[upstream] - q0[upstream])) > 0.02
+    assert controller.state.priority == "drag_first"  # the user's mode is untouched
