@@ -67,15 +67,23 @@ def _ids(text: str) -> list[int]:
     return ids
 
 
-def _positive(text: str) -> float:
-    """A finite number > 0 (seconds, rad/s ...)."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not (math.isfinite(value) and value > 0):
-        raise argparse.ArgumentTypeError(f"{text} must be a number > 0")
-    return value
+def number(check, wanted: str):
+    """An argparse type: a finite number for which `check(value)` holds; else the
+    error says it must be `wanted` (e.g. "a number > 0")."""
+
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+        if not (math.isfinite(value) and check(value)):
+            raise argparse.ArgumentTypeError(f"{text} must be {wanted}")
+        return value
+
+    return parse
+
+
+_positive = number(lambda v: v > 0, "a number > 0")  # seconds, rad/s, Hz ...
 
 
 def _joint_list(text: str) -> tuple[str, ...]:
@@ -164,7 +172,7 @@ def _parser() -> argparse.ArgumentParser:
     home.add_argument("--speed", type=_positive, default=0.5, help="rad/s (default 0.5)")
     home.add_argument("--timeout", type=_positive, default=60.0, help="s to give up after")
 
-    perform.add_commands(commands, puppets, _positive)
+    perform.add_commands(commands, puppets, number)
 
     pose = commands.add_parser("pose", help="print measured joint angles and telemetry")
     pose.add_argument("puppet", nargs="?", default="marionette", help=puppets)

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import math
 import os
 import sys
 import tempfile
@@ -46,28 +45,12 @@ from .wiring import open_chain
 SPEEDS = (0.25, 4.0)
 
 
-def _speed(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not SPEEDS[0] <= value <= SPEEDS[1]:
-        raise argparse.ArgumentTypeError(f"{text} is outside {SPEEDS[0]}-{SPEEDS[1]}")
-    return value
-
-
-def _seconds(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number of seconds") from None
-    if not (math.isfinite(value) and value >= 0):
-        raise argparse.ArgumentTypeError(f"{text} must be a number of seconds >= 0")
-    return value
-
-
-def add_commands(commands, puppets: str, positive) -> None:
-    """The parsers of record, play, plot and keyframe."""
+def add_commands(commands, puppets: str, number) -> None:
+    """The parsers of record, play, resolve, plot and keyframe; `number` makes the
+    argparse type of a checked number (cli.number)."""
+    positive = number(lambda v: v > 0, "a number > 0")
+    speed = number(lambda v: SPEEDS[0] <= v <= SPEEDS[1], f"within {SPEEDS[0]}-{SPEEDS[1]}")
+    seconds = number(lambda v: v >= 0, "a number of seconds >= 0")
     rec = commands.add_parser(
         "record",
         help="record the measured pose to CSV (e.g. while you move the puppet by hand)",
@@ -94,10 +77,10 @@ def add_commands(commands, puppets: str, positive) -> None:
     pl.add_argument("file", type=Path, help="a recording (CSV), or a bundled one's name")
     pl.add_argument("puppet", nargs="?", help="default: the recording's puppet")
     pl.add_argument("--port", help="default: the description's")
-    pl.add_argument("--speed", type=_speed, default=1.0, help="0.25-4 (default 1)")
+    pl.add_argument("--speed", type=speed, default=1.0, help="0.25-4 (default 1)")
     pl.add_argument("--loop", action="store_true", help="again and again, until Ctrl-C")
-    pl.add_argument("--from", dest="start", type=_seconds, help="s into the recording")
-    pl.add_argument("--to", dest="stop", type=_seconds, help="s into the recording")
+    pl.add_argument("--from", dest="start", type=seconds, help="s into the recording")
+    pl.add_argument("--to", dest="stop", type=seconds, help="s into the recording")
     pl.add_argument("--home", action="store_true", help="go home at the end")
     pl.add_argument("--release", action="store_true", help="end torque-off")
     pl.add_argument("--ignore-extra", action="store_true", help="skip joints the puppet lacks")

@@ -122,7 +122,7 @@ def test_cli_refusals_are_one_line_exit_2_and_nothing_on_disk_changes(tmp_path, 
         (["record", "--port", "sim", "-o", str(good)], "good.csv: already exists"),
         (["teleop", "--port", "sim", "--record", str(good)], "good.csv: already exists"),
         (["play", str(tmp_path / "none.csv"), "--port", "sim"], "none.csv: no such file"),
-        (["play", str(good), "--speed", "5"], "argument --speed: 5 is outside 0.25-4.0"),
+        (["play", str(good), "--speed", "5"], "argument --speed: 5 must be within 0.25-4.0"),
     ]
     for argv, message in cases:
         assert exit_code(argv) == 2, argv
