@@ -41,6 +41,7 @@ from .commands import Command, from_json, to_json
 
 FORMAT = "1"
 COMMAND = "# command: "
+_ANGLE = "{:.7f}"
 FLUSH_S = 0.05  # the writer's flush period: a crash loses at most this (< 100 ms)
 SOURCES = ("commanded", "measured", "planned")
 REQUIRED = ("puppet", "joints", "columns")
@@ -176,10 +177,11 @@ class RecordingWriter:
 
     def write(self, t: float, angles: Sequence[float]) -> None:
         """One row: t (s from the start), angles (rad, in `joints` order)."""
-        values = np.asarray(angles, dtype=float)
-        if values.shape != (len(self.joints),) or not np.all(np.isfinite(values)):
+        # As Python floats: they check and format several times faster than numpy's.
+        values = np.asarray(angles, dtype=float).reshape(-1).tolist()
+        if len(values) != len(self.joints) or not all(map(math.isfinite, values)):
             raise RecordingError(f"{self.path}: a row must be {len(self.joints)} finite angles")
-        self._write(f"{t:.6f}," + ",".join(f"{v:.7f}" for v in values) + "\n")
+        self._write(f"{t:.6f}," + ",".join(map(_ANGLE.format, values)) + "\n")
         self.rows += 1
         if self._clock() - self._last_flush >= FLUSH_S:
             self.flush()

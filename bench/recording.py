@@ -1,0 +1,110 @@
+"""What a recording costs and what a crash loses.
+
+    python bench/recording.py [--kills 5] [--ticks 2000]
+
+1. Crash loss: a teleop recorder (the marionette on the simulated bus, dragged
+   at 100 Hz) is killed with SIGKILL after 1-2 s, again and again; the loss is
+   the time between the last row the loop queued (printed by the child after
+   every tick) and the last row on disk. Target: at most 100 ms.
+2. Loop cost: the controller's tick on the virtual-clock bus with and without
+   a StateRecorder subscribed (the loop only converts and queues the row; the
+   writer thread formats, writes and flushes). Reported as medians and their
+   ratio, interleaved in one run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+CHILD = """
+import sys, time
+import puppet
+from puppet.recorder import StateRecorder
+description = puppet.load("marionette")
+chain, bus = puppet.open_chain(description, "sim")
+controller = puppet.Controller(description, chain)
+controller.start()
+recorder = StateRecorder(controller, sys.argv[1])
+controller.subscribe(lambda s: print(s.time - recorder.started, flush=True))
+hand = description.model.link_pose(controller.state.commanded, "l_hand")[:3, 3]
+k = 0
+while True:
+    k += 1
+    controller.drag("l_hand", hand + [0, 0.02 * (k % 50) / 50, 0])
+    time.sleep(0.01)
+"""
+
+
+def crash_loss(folder: Path, run: int, rng: np.random.Generator) -> float:
+    """ms of rows queued but not on disk when the recorder was killed."""
+    from puppet.recording import TruncatedRowWarning, read_recording
+
+    path = folder / f"kill{run}.csv"
+    child = subprocess.Popen([sys.executable, "-c", CHILD, str(path)], stdout=subprocess.PIPE)
+    child.stdout.readline()
+    time.sleep(rng.uniform(1.0, 2.0))
+    os.kill(child.pid, signal.SIGKILL)
+    printed = child.stdout.read().split()
+    child.wait()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", TruncatedRowWarning)
+        recording = read_recording(path)
+    return 1000 * (float(printed[-1]) - recording.times[-1])
+
+
+def tick_cost(ticks: int, folder: Path) -> tuple[float, float]:
+    """Median tick time (µs) without and with a recorder, interleaved in blocks."""
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+    from puppet.recorder import StateRecorder
+    from tests.puppet.conftest import virtual_controller
+
+    controller, bus = virtual_controller()
+    hand = controller.model.link_pose(controller.state.commanded, "l_hand")[:3, 3]
+    plain, recorded = [], []
+    recorder = None
+    for block in range(ticks // 100):
+        if block % 2:
+            recorder = StateRecorder(controller, folder / f"cost{block}.csv")
+        for k in range(100):
+            controller.drag("l_hand", hand + [0, 0.02 * np.sin(k / 10), 0])
+            start = time.perf_counter()
+            controller.tick()
+            (recorded if recorder else plain).append(time.perf_counter() - start)
+            bus.advance(controller.period)
+        if recorder is not None:
+            recorder.stop()
+            recorder = None
+    return 1e6 * float(np.median(plain)), 1e6 * float(np.median(recorded))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--kills", type=int, default=5)
+    parser.add_argument("--ticks", type=int, default=2000)
+    args = parser.parse_args()
+    rng = np.random.default_rng(1)
+    with tempfile.TemporaryDirectory() as folder:
+        losses = [crash_loss(Path(folder), k, rng) for k in range(args.kills)]
+        print(
+            f"SIGKILL loss over {args.kills} kills: median {np.median(losses):.0f} ms, "
+            f"max {max(losses):.0f} ms (target <= 100 ms)"
+        )
+        plain, recorded = tick_cost(args.ticks, Path(folder))
+    print(
+        f"tick median: {plain:.0f} us without a recorder, {recorded:.0f} us with one "
+        f"(ratio {recorded / plain:.2f})"
+    )
+
+
+if __name__ == "__main__":
+    main()
