@@ -105,7 +105,13 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument("--debug", action="store_true", help="show tracebacks and debug logs")
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     puppets = f"a description TOML, or one of {', '.join(bundled())} (default marionette)"
+    _add_teleop(commands, puppets)
+    _add_tools(commands, puppets)
+    perform.add_commands(commands, puppets, number)
+    return parser
 
+
+def _add_teleop(commands, puppets: str) -> None:
     tele = commands.add_parser(
         "teleop",
         help="drag the puppet: a 3-D view in the browser, or the keyboard in a terminal",
@@ -129,6 +135,9 @@ def _parser() -> argparse.ArgumentParser:
     )
     tele.add_argument("--keyframes", type=Path, help="keyframe file (default: beside the puppet)")
 
+
+def _add_tools(commands, puppets: str) -> None:
+    """check, scan, calibrate, sim, home, pose."""
     check = commands.add_parser("check", help="validate a description; table of joints and servos")
     check.add_argument("puppet", nargs="?", default="marionette", help=puppets)
 
@@ -172,14 +181,11 @@ def _parser() -> argparse.ArgumentParser:
     home.add_argument("--speed", type=_positive, default=0.5, help="rad/s (default 0.5)")
     home.add_argument("--timeout", type=_positive, default=60.0, help="s to give up after")
 
-    perform.add_commands(commands, puppets, number)
-
     pose = commands.add_parser("pose", help="print measured joint angles and telemetry")
     pose.add_argument("puppet", nargs="?", default="marionette", help=puppets)
     pose.add_argument("--port", help="default: the description's")
     pose.add_argument("--watch", action="store_true", help="repeat until Ctrl-C")
     pose.add_argument("--interval", type=_positive, default=0.5, help="s between --watch readings")
-    return parser
 
 
 INTERRUPTED = threading.Event()  # a Ctrl-C came, even if a library swallowed it

@@ -49,8 +49,13 @@ def add_commands(commands, puppets: str, number) -> None:
     """The parsers of record, play, resolve, plot and keyframe; `number` makes the
     argparse type of a checked number (cli.number)."""
     positive = number(lambda v: v > 0, "a number > 0")
-    speed = number(lambda v: SPEEDS[0] <= v <= SPEEDS[1], f"within {SPEEDS[0]}-{SPEEDS[1]}")
-    seconds = number(lambda v: v >= 0, "a number of seconds >= 0")
+    _add_record(commands, puppets, positive)
+    _add_play(commands, number)
+    _add_resolve_and_plot(commands)
+    _add_keyframe(commands, puppets, positive)
+
+
+def _add_record(commands, puppets: str, positive) -> None:
     rec = commands.add_parser(
         "record",
         help="record the measured pose to CSV (e.g. while you move the puppet by hand)",
@@ -66,6 +71,10 @@ def add_commands(commands, puppets: str, number) -> None:
     rec.add_argument("--duration", type=positive, help="s to record (default: until Ctrl-C)")
     rec.add_argument("--release", action="store_true", help="torque off first, to move by hand")
 
+
+def _add_play(commands, number) -> None:
+    speed = number(lambda v: SPEEDS[0] <= v <= SPEEDS[1], f"within {SPEEDS[0]}-{SPEEDS[1]}")
+    seconds = number(lambda v: v >= 0, "a number of seconds >= 0")
     pl = commands.add_parser(
         "play",
         help="play a recording back on the puppet (ends with torque ON)",
@@ -85,6 +94,8 @@ def add_commands(commands, puppets: str, number) -> None:
     pl.add_argument("--release", action="store_true", help="end torque-off")
     pl.add_argument("--ignore-extra", action="store_true", help="skip joints the puppet lacks")
 
+
+def _add_resolve_and_plot(commands) -> None:
     rs = commands.add_parser(
         "resolve",
         help="solve a teleop recording's drags and pins again, on an edited puppet",
@@ -103,6 +114,8 @@ def add_commands(commands, puppets: str, number) -> None:
     pt.add_argument("--puppet", help="default: the recording's puppet")
     pt.add_argument("--force", action="store_true", help="overwrite --output if it exists")
 
+
+def _add_keyframe(commands, puppets: str, positive) -> None:
     key = commands.add_parser("keyframe", help="named poses: save, list, build a motion")
     which = key.add_subparsers(dest="action", required=True, metavar="ACTION")
     save = which.add_parser("save", help="keep the measured pose by name")

@@ -5,7 +5,8 @@ so that the web panel's buttons and the keyboard UI's keys do the same thing:
 - record(): start or stop recording the commanded angles; the first take goes
   to --record FILE, later ones beside it as FILE-2.csv, FILE-3.csv ... (or
   <puppet>-<time>.csv in the current folder), never over an existing file;
-- save_keyframe(name): the commanded pose, kept in the keyframe file;
+- save_keyframe(name): the commanded pose, kept in the keyframe file (a name
+  already there is refused, not replaced);
 - go_to(name): a planned move (ruckig, within the speed and acceleration limits)
   to a keyframe;
 - toggle_by_hand(): release the by-hand joints to be moved by hand, or take
@@ -104,7 +105,7 @@ class Studio:
         vector = servo_vector(layout, self.controller.state, "commanded")
         pose = {joint: float(vector[k]) for k, joint in enumerate(layout.joints)}
         try:
-            self.store.save(name, pose, force=True)
+            self.store.save(name, pose)  # a name taken is refused: nothing is lost
         except DescriptionError as error:
             return f"cannot save keyframe: {error}"
         return f"saved keyframe {name!r} to {self.store.path}"

@@ -124,3 +124,20 @@ def test_cli_save_list_build(tmp_path, capsys):
                  "--keyframes", str(keyframes)]) == 2  # fmt: skip
     assert "no keyframe 'nope'" in capsys.readouterr().err
     assert not (tmp_path / "x.csv").exists()
+
+
+def test_the_ui_studio_never_replaces_a_keyframe_and_names_new_ones(tmp_path):
+    from puppet.studio import Studio
+
+    from .conftest import virtual_controller
+
+    controller, bus = virtual_controller()
+    controller.tick()
+    studio = Studio(controller, keyframes=tmp_path / "k.toml")
+    assert "saved keyframe 'key1'" in studio.save_keyframe()
+    assert "saved keyframe 'key2'" in studio.save_keyframe()
+    before = studio.store.path.read_text()
+    said = studio.save_keyframe("key1")
+    assert said.startswith("cannot save keyframe:") and "'key1' exists" in said
+    assert studio.store.path.read_text() == before
+    assert "no keyframe 'nope'" in studio.go_to("nope")
