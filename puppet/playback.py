@@ -14,6 +14,8 @@ from collections.abc import Callable
 
 import numpy as np
 
+import hw
+
 from .controller import Controller
 from .joints import JointLayout
 from .recording import Recording, RecordingError
@@ -71,7 +73,7 @@ def play(
     status: Playback | None = None
     while not stop.wait(poll):
         if controller.error is not None:
-            raise RecordingError(f"the control loop stopped: {controller.error}")
+            raise hw.BusError(f"the control loop stopped: {controller.error}")
         status = controller.state.playback
         if status is None or status is before:
             continue  # the command has not been taken yet

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 import puppet
 from puppet.cli import main
@@ -141,3 +143,32 @@ def test_the_ui_studio_never_replaces_a_keyframe_and_names_new_ones(tmp_path):
     assert said.startswith("cannot save keyframe:") and "'key1' exists" in said
     assert studio.store.path.read_text() == before
     assert "no keyframe 'nope'" in studio.go_to("nope")
+
+
+@settings(
+    max_examples=100, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(
+    edits=st.lists(
+        st.tuples(st.floats(0, 1), st.booleans(), st.sampled_from(list('[]=".-1e9 \n#x'))),
+        min_size=1,
+        max_size=3,
+    )
+)
+def test_a_damaged_keyframe_file_is_refused_in_one_line_never_a_crash(store, edits):
+    text = store.path.read_text()
+    for where, insert, char in edits:
+        at = int(where * len(text))
+        text = text[:at] + char + text[at:] if insert else text[:at] + text[at + 1 :]
+    damaged = store.path.with_name("damaged.toml")
+    damaged.write_text(text)
+    try:
+        keyframes = KeyframeStore(store.puppet, damaged).load()
+    except puppet.DescriptionError as error:
+        assert "\n" not in str(error) and str(damaged) in str(error)
+        return
+    layout = store.layout
+    for pose in keyframes.values():
+        for joint, angle in pose.items():
+            k = layout.slot(joint)
+            assert layout.lower[k] - 1e-9 <= angle <= layout.upper[k] + 1e-9

@@ -12,6 +12,8 @@ import warnings
 import numpy as np
 import pandas as pd
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from puppet.cli import main
 from puppet.recording import (
@@ -220,3 +222,50 @@ def test_record_follows_a_joint_moved_by_hand_and_sends_no_goal(tmp_path):
     assert moved[0] - moved[-1] == pytest.approx(390 * spec.servo.rad_per_tick, abs=0.01)
     assert np.ptp(recording.column("r_elbow")) == 0
     assert not any(servo.received for servo in bus.servos)  # it only reads
+
+
+def _take(tmp_path):
+    path = tmp_path / "take.csv"
+    with RecordingWriter(path, "marionette", JOINTS, rate_hz=100, force=True) as writer:
+        for k in range(6):
+            if k == 2:
+                from puppet import commands as cmd
+
+                writer.write_command(0.02, cmd.Drag.of("l_hand", [0.0, 0.1, 0.2]))
+            writer.write(0.01 * k, [0.1 * k, -0.2])
+    return path
+
+
+@settings(
+    max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(
+    edits=st.lists(
+        st.tuples(st.floats(0, 1), st.integers(0, 3), st.sampled_from(list(",#\n.-e9xn :{}"))),
+        min_size=1,
+        max_size=4,
+    )
+)
+def test_any_damage_is_read_or_refused_in_one_line_never_a_crash(tmp_path, edits):
+    """Random cuts, deletions and insertions: read_recording parses, warns about a cut
+    last row, or raises RecordingError; nothing else, and NaN never gets through."""
+    text = _take(tmp_path).read_text()
+    for where, how, char in edits:
+        at = int(where * len(text))
+        if how == 0:
+            text = text[:at]  # a crash
+        elif how == 1:
+            text = text[:at] + text[at + 1 :]
+        else:
+            text = text[:at] + char + text[at:]
+    damaged = tmp_path / "damaged.csv"
+    damaged.write_text(text)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", TruncatedRowWarning)
+        try:
+            recording = read_recording(damaged)
+        except RecordingError as error:
+            assert "\n" not in str(error) and str(damaged) in str(error)
+            return
+    assert np.all(np.isfinite(recording.angles)) and np.all(np.diff(recording.times) > 0)
+    assert recording.angles.shape[1] == len(recording.joints)
