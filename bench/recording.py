@@ -10,6 +10,9 @@
    a StateRecorder subscribed (the loop only converts and queues the row; the
    writer thread formats, writes and flushes). Reported as medians and their
    ratio, interleaved in one run.
+3. Round trip: a scripted teleop drag recorded and played back; the worst
+   measured sample against the test's bound, max(2 servo ticks, one control
+   period of motion at the recorded speed), after aligning in time.
 """
 
 from __future__ import annotations
@@ -87,6 +90,20 @@ def tick_cost(ticks: int, folder: Path) -> tuple[float, float]:
     return 1e6 * float(np.median(plain)), 1e6 * float(np.median(recorded))
 
 
+def round_trip(folder: Path) -> tuple[float, float]:
+    """The test's round trip (tests/puppet/test_playback.py): the sample nearest its
+    bound, (error, bound) in servo ticks."""
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+    from tests.puppet.conftest import virtual_controller
+    from tests.puppet.test_playback import round_trip as measure
+
+    controller, bus = virtual_controller()
+    _, errors, bounds = measure(controller, bus, folder / "drag.csv")
+    tick = max(spec.servo.rad_per_tick for spec in controller.puppet.servos)
+    worst = np.unravel_index(np.argmax(errors / bounds), errors.shape)
+    return errors[worst] / tick, bounds[worst] / tick
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--kills", type=int, default=5)
@@ -100,9 +117,14 @@ def main() -> None:
             f"max {max(losses):.0f} ms (target <= 100 ms)"
         )
         plain, recorded = tick_cost(args.ticks, Path(folder))
+        print(
+            f"tick median: {plain:.0f} us without a recorder, {recorded:.0f} us with one "
+            f"(ratio {recorded / plain:.2f})"
+        )
+        worst, allowed = round_trip(Path(folder))
     print(
-        f"tick median: {plain:.0f} us without a recorder, {recorded:.0f} us with one "
-        f"(ratio {recorded / plain:.2f})"
+        f"round trip: the worst sample is {worst:.2f} ticks off where "
+        f"max(2 ticks, a period of motion) allows {allowed:.2f} (ratio {worst / allowed:.2f})"
     )
 
 

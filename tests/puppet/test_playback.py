@@ -59,35 +59,43 @@ def play_and_watch(controller, bus, trajectory, speed=1.0, ticks=2000):
     raise AssertionError(f"playback did not end: {state.playback}")
 
 
-def test_a_recorded_drag_plays_back_and_the_servos_follow_it(tmp_path):
-    controller, bus = virtual_controller()
-    recording = scripted_drag(controller, bus, tmp_path / "drag.csv")
+def round_trip(controller, bus, path):
+    """Record a scripted drag, go home, play it back: (times, errors, bounds) of every
+    measured sample after ramp-in (rad, per joint), aligned in time, with the bound
+    max(2 servo ticks, one control period of motion at the recorded speed)."""
+    recording = scripted_drag(controller, bus, path)
     controller.home()
     on_time(controller, bus, 600)  # elsewhere: the playback must ramp in
-    layout = controller.layout
+    layout, period = controller.layout, controller.period
     trajectory = trajectory_of(recording, layout, "marionette")
     playing, state = play_and_watch(controller, bus, trajectory)
     assert state.playback.guarded == ()  # a teleop recording needs no guard
+    assert len(playing) >= 0.9 * len(recording.times)
     # Align in time: the servo's measured angle lags its command by the servo's own
-    # response; find that lag, then every sample after ramp-in must match.
+    # response; find that lag (by the mean error: the first samples read what the
+    # ramp-in commanded), then judge every sample after it.
     times = np.array([s.playback.time for s in playing])
     measured = np.array([servo_vector(layout, s, "measured") for s in playing])
-    period = controller.period
     lags = np.arange(0, 4 * period, 0.001)
-    errors = [  # mean, not max: the first samples read what the ramp-in commanded
-        np.nanmean(np.abs(measured - [trajectory.sample(t - lag) for t in times])) for lag in lags
-    ]
-    lag = lags[int(np.argmin(errors))]
+    cost = [np.nanmean(np.abs(measured - [trajectory.sample(t - g) for t in times])) for g in lags]
+    lag = lags[int(np.argmin(cost))]
     tick = max(spec.servo.rad_per_tick for spec in controller.puppet.servos)
     speed = np.abs(np.gradient(trajectory.vectors, trajectory.times, axis=0))
-    for t, row in zip(times, measured, strict=True):
-        if t < lag + period:
-            continue  # the servo still reads what the ramp-in commanded
-        expected = trajectory.sample(t - lag)
-        k = trajectory.frame(t - lag)  # the speed recorded over the last tick or two
-        bound = np.maximum(2 * tick, speed[max(0, k - 1) : k + 2].max(axis=0) * period) + 1e-9
-        assert np.all(np.abs(row - expected) <= bound), (t, np.abs(row - expected) - bound)
-    assert len(playing) >= 0.9 * len(recording.times)
+    kept = times >= lag + period  # before it, the servo still reads the ramp-in
+    frames = [trajectory.frame(t - lag) for t in times[kept]]  # the speed over a tick or two
+    bounds = np.array(
+        [np.maximum(2 * tick, speed[max(0, k - 1) : k + 2].max(axis=0) * period) for k in frames]
+    )
+    errors = np.abs(measured[kept] - [trajectory.sample(t - lag) for t in times[kept]])
+    return times[kept], errors, bounds
+
+
+def test_a_recorded_drag_plays_back_and_the_servos_follow_it(tmp_path):
+    controller, bus = virtual_controller()
+    times, errors, bounds = round_trip(controller, bus, tmp_path / "drag.csv")
+    assert len(times) > 100
+    over = np.argwhere(errors > bounds + 1e-9)
+    assert len(over) == 0, [(times[i], controller.layout.joints[j]) for i, j in over[:5]]
 
 
 def test_too_fast_frames_are_slowed_and_out_of_range_ones_clamped_never_sent_raw():
