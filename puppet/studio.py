@@ -58,6 +58,16 @@ class Studio:
     def recording(self) -> Path | None:
         return None if self.recorder is None else self.recorder.path
 
+    def recording_status(self) -> str:
+        """One line for the UIs: where the recording goes and how far it is, or why
+        it stopped writing (a full disk, a removed folder)."""
+        recorder = self.recorder
+        if recorder is None:
+            return "not recording"
+        if recorder.error is not None:
+            return f"RECORDING FAILED: {recorder.error}"
+        return f"recording to {recorder.path} ({recorder.rows} rows)"
+
     def record(self) -> str:
         """Start a recording, or stop the one running."""
         if self.recorder is not None:

@@ -244,8 +244,7 @@ class KeyboardTeleop:
 
 
 def _studio_line(studio: Studio, state: State) -> str:
-    recording = studio.recording
-    parts = [f"recording {recording}" if recording else "not recording"]
+    parts = [studio.recording_status()]
     if state.by_hand:
         parts.append(f"by hand: {', '.join(state.by_hand)}")
     if state.playback is not None and state.playback.active:

@@ -193,7 +193,7 @@ def telemetry(ui: WebTeleop, state: State) -> str:
         errors = ", ".join(f"{p} {1000 * state.pin_errors.get(p, 0.0):.1f} mm" for p in state.pins)
         lines.append(f"pins: {errors}")
     if ui.studio.recording is not None:
-        lines.append(f"**recording** to {ui.studio.recording} ({ui.studio.recorder.rows} rows)")
+        lines.append(f"**{ui.studio.recording_status()}**")
     if state.by_hand:
         lines.append(f"**by hand:** {', '.join(state.by_hand)} (torque off)")
     if state.playback is not None and state.playback.active:

@@ -172,3 +172,19 @@ def test_a_damaged_keyframe_file_is_refused_in_one_line_never_a_crash(store, edi
         for joint, angle in pose.items():
             k = layout.slot(joint)
             assert layout.lower[k] - 1e-9 <= angle <= layout.upper[k] + 1e-9
+
+
+def test_a_recording_on_a_full_disk_says_so_in_one_line_and_the_session_goes_on(tmp_path):
+    from puppet.studio import Studio
+
+    from .conftest import virtual_controller
+
+    controller, bus = virtual_controller()
+    controller.tick()
+    studio = Studio(controller, record_to="/dev/full", force=True, keyframes=tmp_path / "k.toml")
+    assert studio.recording_status() == "not recording"
+    said = studio.record()  # /dev/full: every write fails with ENOSPC, as a full disk does
+    assert said.startswith("cannot record: /dev/full: cannot write it: No space left")
+    assert studio.recording is None and studio.recording_status() == "not recording"
+    state = controller.tick()  # the session goes on
+    assert state.error is None

@@ -269,3 +269,18 @@ def test_any_damage_is_read_or_refused_in_one_line_never_a_crash(tmp_path, edits
             return
     assert np.all(np.isfinite(recording.angles)) and np.all(np.diff(recording.times) > 0)
     assert recording.angles.shape[1] == len(recording.joints)
+
+
+def test_play_and_plot_take_a_file_cut_by_a_crash_with_one_warning_line(tmp_path, capsys):
+    path = tmp_path / "cut.csv"
+    times = np.arange(0, 0.5, 0.01)
+    with RecordingWriter(path, "marionette", ("jaw",), rate_hz=100) as writer:
+        for t in times:
+            writer.write(t, [t / 2])
+    path.write_text(path.read_text()[:-4])  # the crash cut the last row
+    assert main(["plot", str(path), "-o", str(tmp_path / "cut.png")]) == 0
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "warning" in err[0] and "the last row was cut short" in err[0]
+    assert main(["play", str(path), "--port", "sim"]) == 0
+    err = [line for line in capsys.readouterr().err.splitlines() if "warning" in line]
+    assert len(err) == 1
