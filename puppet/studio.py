@@ -72,7 +72,12 @@ class Studio:
         """Start a recording, or stop the one running."""
         if self.recorder is not None:
             recorder, self.recorder = self.recorder, None
-            recorder.stop()
+            try:
+                recorder.stop()
+            except RecordingError as error:
+                return f"recording stopped, its end not written: {error}"
+            if recorder.error is not None:
+                return f"recording stopped after {recorder.rows} rows: {recorder.error}"
             return f"recorded {recorder.rows} rows to {recorder.path}"
         path, force = self._next_path()
         try:

@@ -90,13 +90,17 @@ class Teleop:
             check_new(options.record, options.force)  # refused before any servo moves
         self.chain, self.bus = open_chain(puppet, port, rate_hz=options.rate, bus=bus)
         self.controller = Controller(puppet, self.chain, rate_hz=options.rate, realtime=True)
-        self.studio = Studio(
-            self.controller,
-            record_to=options.record,
-            force=options.force,
-            keyframes=options.keyframes,
-            by_hand=options.by_hand,
-        )
+        try:
+            self.studio = Studio(
+                self.controller,
+                record_to=options.record,
+                force=options.force,
+                keyframes=options.keyframes,
+                by_hand=options.by_hand,
+            )
+        except BaseException:  # a wrong --by-hand or keyframe file: the port is let go
+            self.chain.close()
+            raise
         self.web = None
 
     def __enter__(self) -> Teleop:
@@ -130,8 +134,13 @@ class Teleop:
         self.close()
 
     def close(self) -> None:
-        if self.studio.recording is not None:
-            print(f"puppet teleop: {self.studio.record()}", file=self.out)
+        try:
+            if self.studio.recording is not None:
+                print(f"puppet teleop: {self.studio.record()}", file=self.out)
+        finally:
+            self._close_loop()
+
+    def _close_loop(self) -> None:
         self.controller.stop()
         self.chain.close()
         if self.web is not None:
