@@ -29,23 +29,9 @@ from pathlib import Path
 
 import numpy as np
 
-CHILD = """
-import sys, time
-import puppet
-from puppet.recorder import StateRecorder
-description = puppet.load("marionette")
-chain, bus = puppet.open_chain(description, "sim")
-controller = puppet.Controller(description, chain)
-controller.start()
-recorder = StateRecorder(controller, sys.argv[1])
-controller.subscribe(lambda s: print(s.time - recorder.started, flush=True))
-hand = description.model.link_pose(controller.state.commanded, "l_hand")[:3, 3]
-k = 0
-while True:
-    k += 1
-    controller.drag("l_hand", hand + [0, 0.02 * (k % 50) / 50, 0])
-    time.sleep(0.01)
-"""
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+# The crash test's recorder: it prints the time of each row the loop queued.
+from tests.puppet.test_recording import RECORDER as CHILD  # noqa: E402
 
 
 def crash_loss(folder: Path, run: int, rng: np.random.Generator) -> float:
@@ -67,7 +53,6 @@ def crash_loss(folder: Path, run: int, rng: np.random.Generator) -> float:
 
 def tick_cost(ticks: int, folder: Path) -> tuple[float, float]:
     """Median tick time (µs) without and with a recorder, interleaved in blocks."""
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
     from puppet.recorder import StateRecorder
     from tests.puppet.conftest import virtual_controller
 
@@ -93,7 +78,6 @@ def tick_cost(ticks: int, folder: Path) -> tuple[float, float]:
 def round_trip(folder: Path) -> tuple[float, float]:
     """The test's round trip (tests/puppet/test_playback.py): the sample nearest its
     bound, (error, bound) in servo ticks."""
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
     from tests.puppet.conftest import virtual_controller
     from tests.puppet.test_playback import round_trip as measure
 
