@@ -97,8 +97,8 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as folder:
         losses = [crash_loss(Path(folder), k, rng) for k in range(args.kills)]
         print(
-            f"SIGKILL loss over {args.kills} kills: median {np.median(losses):.0f} ms, "
-            f"max {max(losses):.0f} ms (target <= 100 ms)"
+            f"SIGKILL loss over {args.kills} kills: median {round(np.median(losses)):d} ms, "
+            f"max {round(max(losses)):d} ms (target <= 100 ms)"
         )
         plain, recorded = tick_cost(args.ticks, Path(folder))
         print(

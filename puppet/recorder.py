@@ -2,9 +2,10 @@
 
 A StateRecorder subscribes to a Controller: each State becomes one row, the
 commanded or the measured servo vector, time from the first row. The loop's
-thread only queues the row; a writer thread writes and flushes it, so a slow
-disk never delays a tick, and a crash loses at most recording.FLUSH_S plus one
-writer period (together under 100 ms).
+thread only queues the row; a writer thread writes it and flushes whenever it
+has caught up (at least every recording.FLUSH_S), so a slow disk never delays
+a tick, and a crash loses only the rows the writer had not reached (a tick or
+two; the target is at most 100 ms).
 
 A measured angle that is missing (a servo not answering, not read this tick)
 keeps its last value, and the count is kept in `held`; rows start once every
@@ -142,6 +143,8 @@ class StateRecorder:
                     self.writer.write(t, what)
                 else:
                     self.writer.write_command(t, what)
+                if self._rows.empty():  # caught up: to the OS now, one write per batch
+                    self.writer.flush()
         except RecordingError as error:
             self.error = error
 
