@@ -303,7 +303,8 @@ def cmd_teleop(args: argparse.Namespace) -> int:
 def cmd_check(args: argparse.Namespace) -> int:
     puppet = load_checked(args.puppet)
     table = Table(title=f"{puppet.name} ({puppet.path})")
-    for column in ("joint", "ID", "model", "min rad", "max rad", "rad/s", "offset", "dir", "notes"):
+    columns = ("joint", "ID", "model", "min rad", "max rad", "rad/s", "rad/s²", "offset", "dir")
+    for column in (*columns, "notes"):
         table.add_column(column, justify="right" if column in ("ID", "offset", "dir") else "left")
     model = puppet.model
     for spec in puppet.servos:
@@ -321,12 +322,13 @@ def cmd_check(args: argparse.Namespace) -> int:
             f"{low:+.3f}",
             f"{high:+.3f}",
             f"{speed:.2f}",
+            f"{spec.acceleration:.1f}",
             str(spec.ticks_offset),
             f"{spec.direction:+d}",
             note,
         )
     for joint in puppet.passive:
-        table.add_row(joint, "-", "-", "", "", "", "", "", "passive: held at its reference")
+        table.add_row(joint, "-", "-", "", "", "", "", "", "", "passive: held at its reference")
     out.print(table)
     out.print(
         f"bus: {puppet.bus.port} at {puppet.bus.baudrate} bps, Protocol "
