@@ -284,3 +284,26 @@ def test_play_and_plot_take_a_file_cut_by_a_crash_with_one_warning_line(tmp_path
     assert main(["play", str(path), "--port", "sim"]) == 0
     err = [line for line in capsys.readouterr().err.splitlines() if "warning" in line]
     assert len(err) == 1
+
+
+def test_puppet_record_killed_with_sigkill_keeps_all_but_the_last_100_ms(tmp_path):
+    path = tmp_path / "measured.csv"
+    process = subprocess.Popen(
+        [sys.executable, "-m", "puppet.cli", "record", "--port", "sim", "-o", str(path)],
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        assert process.stderr.readline().startswith("recording marionette")
+        began = time.monotonic()  # no earlier than the child's time 0
+        time.sleep(1.5)
+        os.kill(process.pid, signal.SIGKILL)
+        ran = time.monotonic() - began  # no longer than the child ran
+        process.wait(timeout=10)
+    finally:
+        process.kill()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", TruncatedRowWarning)
+        recording = read_recording(path)
+    assert recording.source == "measured"
+    assert recording.times[-1] >= ran - 0.1
