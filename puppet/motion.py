@@ -183,7 +183,9 @@ class Motion:
         """After an emergency stop: drop the drag, jogs, home, playback and by-hand;
         pins are taken again where their links are now."""
         self._set_by_hand(())
-        self._follower = None
+        if self._follower is not None:  # a playback stopped by the estop has ended
+            self.playback = dataclasses.replace(self._follower.status(), active=False)
+            self._follower = None
         self.solver.release()
         self._end_home()
         self._stop_jogs()

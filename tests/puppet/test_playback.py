@@ -269,3 +269,22 @@ def test_a_loop_goes_back_to_the_first_frame_by_a_planned_move_and_plays_again()
     overshoot = 0.72**2 / (2 * layout.acceleration[jaw]) + 0.72 * JERK_TIME
     assert 0.4 < max(trace) <= 0.4 + overshoot and max(trace) <= layout.upper[jaw]
     assert min(trace[100:]) >= layout.lower[jaw] - 1e-12
+
+
+def test_an_estop_ends_a_playback_and_the_state_says_so():
+    controller, bus = virtual_controller()
+    on_time(controller, bus, 3)
+    times = np.arange(0, 2.0, 0.01)
+    start = servo_vector(controller.layout, controller.state, "commanded")
+    vectors = np.tile(start, (len(times), 1))
+    vectors[:, controller.layout.slot("head_pan")] = 0.4 * np.sin(times)
+    controller.play(Trajectory(times, vectors))
+    state = on_time(controller, bus, 30)
+    assert state.playback.active
+    controller.estop()
+    on_time(controller, bus, 2)
+    controller.resume()
+    state = on_time(controller, bus, 3)
+    assert not state.playback.active and not state.estopped
+    held = state.commanded.copy()
+    np.testing.assert_allclose(on_time(controller, bus, 10).commanded, held, atol=1e-9)
