@@ -17,9 +17,9 @@ motion goes through ik.PinDragSolver, as one of its tasks:
 - a playback or a move to a pose (`Play`) bypasses the solver: the Follower
   gives the wanted vector (its ramps are ruckig moves), and at its end the
   pins are taken again where it left their links;
-- by hand (`ByHand`): the released joints are locked in the solver at their
-  measured angles, the link they move is dragged to its pose there, and the
-  other joints keep the pins (pins first, whatever the priority mode).
+- by hand (`ByHand`): puppet.by_hand.HandGuide locks the released joints at
+  their measured angles and drags the link they move; the other joints keep
+  the pins (pins first, whatever the priority mode).
 Direct joints (`ik = false`) move toward their targets at their speed limit.
 The result passes JointLayout.limit_step: one speed limit for the sum.
 
@@ -38,6 +38,7 @@ import numpy as np
 import ik
 
 from . import commands as cmd
+from .by_hand import HandGuide
 from .description import DescriptionError, Puppet
 from .follow import Follower
 from .joints import JointLayout
@@ -81,9 +82,8 @@ class Motion:
         self.homing = False
         self.jog: Jog | None = None
         self.playback: Playback | None = None  # the last Follower's status
-        self.by_hand: tuple[str, ...] = ()
         self._follower: Follower | None = None
-        self._hand_link: str | None = None  # the link the by-hand joints move
+        self.hand = HandGuide(self.model, self.layout, self.solver)
         self._jogs: dict[str, _JogProgress] = {}
         self._direct_targets: dict[int, float] = {}  # servo-vector slot -> rad
         self._set_aside: dict[str, ik.PinView] = {}  # pins during home
@@ -251,22 +251,16 @@ class Motion:
         self._follower = None
         self._retake_pins()
 
+    @property
+    def by_hand(self) -> tuple[str, ...]:
+        """The joints released to be moved by hand (puppet.by_hand)."""
+        return self.hand.joints
+
     def _set_by_hand(self, joints: tuple[str, ...]) -> None:
-        """Lock the released IK joints in the solver; drag the link they all move."""
-        solver, model = self.solver, self.model
-        if self._hand_link is not None:
-            solver.release()
-        solver.unlock_joint()
-        self.by_hand, self._hand_link = tuple(dict.fromkeys(joints)), None
-        in_ik = [j for j in self.by_hand if j in model.joint_names]
-        for joint in in_ik:
-            solver.lock_joint(joint)
-        moved = [model.child_link(j) for j in in_ik]
-        common = [link for link in moved if all(model.moves(j, link) for j in in_ik)]
-        if common:
+        self.hand.release(joints)
+        if self.hand.link is not None:  # the hand's drag ends a playback or home
             self._end_follow()
             self._end_home()
-            self._hand_link = common[0]
         if not self.by_hand:
             self._retake_pins()
 
@@ -285,10 +279,10 @@ class Motion:
         if self.jog is not None and self.jog.reached:
             self.jog = None  # published once as reached; then no jog is active
         if self.by_hand and measured is not None:
-            vector = self._hand_pose(vector, measured)
+            vector = self.hand.pose(vector, measured)
         if self._follower is not None:
             return self._follow_step(vector, dt)
-        q = self._solve(layout.to_model(vector), dt)
+        q = self.hand.solve(layout.to_model(vector), dt, self.steps)
         wanted = layout.from_model(vector, q)
         for k, target in self._direct_targets.items():
             speed = min(self.home_speed, layout.speed[k]) if self.homing else layout.speed[k]
@@ -298,35 +292,6 @@ class Motion:
             return self._finish_home(vector, out, dt)
         self._follow_jogs(out, dt)
         return out
-
-    def _solve(self, q: np.ndarray, dt: float) -> np.ndarray:
-        """The solver's steps. While a hand moves the puppet, the pins come first,
-        whatever the priority mode: the hand's link gives way to them, not they to it."""
-        solver, mode = self.solver, self.solver.priority
-        if self._hand_link is not None:
-            solver.priority = "pins_first"
-        try:
-            for _ in range(self.steps):
-                q = solver.step(q, dt / self.steps)
-        finally:
-            solver.priority = mode
-        return q
-
-    def _hand_pose(self, vector: np.ndarray, measured: np.ndarray) -> np.ndarray:
-        """`vector` with the by-hand joints where the hand put them, and the link they
-        move dragged to its pose there."""
-        vector = np.array(vector, dtype=float)
-        for joint in self.by_hand:
-            k = self.layout.slot(joint)
-            if np.isfinite(measured[k]):
-                vector[k] = measured[k]
-        if self._hand_link is not None:
-            q = self.layout.to_model(vector)
-            pose = self.model.link_pose(
-                np.clip(q, self.model.lower, self.model.upper), self._hand_link
-            )
-            self.solver.drag(self._hand_link, pose[:3, 3], pose[:3, :3])
-        return vector
 
     def _follow_step(self, vector: np.ndarray, dt: float) -> np.ndarray:
         follower = self._follower
