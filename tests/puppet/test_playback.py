@@ -171,14 +171,19 @@ def test_puppet_play_on_sim_reports_guards_and_ends_torque_on(tmp_path, capsys):
     assert "past the recording's end" in capsys.readouterr().err
 
 
-def test_play_holds_torque_on_when_it_stops_and_release_turns_it_off():
-    controller, bus = virtual_controller()
-    on_time(controller, bus, 3)
+def nodding(controller) -> Trajectory:
+    """2 s of the head panning from where the puppet stands, the rest holding."""
     times = np.arange(0, 2.0, 0.01)
     start = servo_vector(controller.layout, controller.state, "commanded")
     vectors = np.tile(start, (len(times), 1))
     vectors[:, controller.layout.slot("head_pan")] = 0.4 * np.sin(times)
-    controller.play(Trajectory(times, vectors))
+    return Trajectory(times, vectors)
+
+
+def test_play_holds_torque_on_when_it_stops_and_release_turns_it_off():
+    controller, bus = virtual_controller()
+    on_time(controller, bus, 3)
+    controller.play(nodding(controller))
     on_time(controller, bus, 60)
     controller.hold()
     state = on_time(controller, bus, 3)
@@ -274,11 +279,7 @@ def test_a_loop_goes_back_to_the_first_frame_by_a_planned_move_and_plays_again()
 def test_an_estop_ends_a_playback_and_the_state_says_so():
     controller, bus = virtual_controller()
     on_time(controller, bus, 3)
-    times = np.arange(0, 2.0, 0.01)
-    start = servo_vector(controller.layout, controller.state, "commanded")
-    vectors = np.tile(start, (len(times), 1))
-    vectors[:, controller.layout.slot("head_pan")] = 0.4 * np.sin(times)
-    controller.play(Trajectory(times, vectors))
+    controller.play(nodding(controller))
     state = on_time(controller, bus, 30)
     assert state.playback.active
     controller.estop()
