@@ -359,11 +359,16 @@ def cmd_plot(args: argparse.Namespace) -> int:
 @contextlib.contextmanager
 def _replacing(path: Path):
     """A temporary file beside `path` that replaces it when the block succeeds."""
-    handle, name = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent or Path())
+    try:
+        handle, name = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent or Path())
+    except OSError as error:
+        raise RecordingError(f"{path}: cannot write there ({error.strerror})") from None
     os.close(handle)
     try:
         yield name
         os.replace(name, path)
+    except OSError as error:
+        raise RecordingError(f"{path}: cannot write it ({error.strerror})") from None
     finally:
         Path(name).unlink(missing_ok=True)
 

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import math
 import os
+import tempfile
 import time
 import warnings
 from collections.abc import Sequence
@@ -118,8 +119,14 @@ def check_new(path: str | os.PathLike, force: bool = False) -> None:
     folder = path.parent
     if not folder.is_dir():
         raise RecordingError(f"{path}: the folder {folder} does not exist")
-    if not os.access(folder, os.W_OK) or (path.exists() and not os.access(path, os.W_OK)):
-        raise RecordingError(f"{path}: cannot write there (permission denied)")
+    if path.exists() and not os.access(path, os.W_OK):
+        raise RecordingError(f"{path}: cannot write it (permission denied)")
+    try:  # really: root passes os.access even where nothing can be made (/sys)
+        handle, probe = tempfile.mkstemp(prefix=f".{path.name}.", dir=folder)
+    except OSError as error:
+        raise RecordingError(f"{path}: cannot write there ({error.strerror})") from None
+    os.close(handle)
+    os.unlink(probe)
 
 
 def create(path: str | os.PathLike, force: bool = False):

@@ -125,6 +125,11 @@ def test_cli_refusals_are_one_line_exit_2_and_nothing_on_disk_changes(tmp_path, 
         (["teleop", "--port", "sim", "--record", str(good)], "good.csv: already exists"),
         (["play", str(tmp_path / "none.csv"), "--port", "sim"], "none.csv: no such file"),
         (["play", str(good), "--speed", "5"], "argument --speed: 5 must be within 0.25-4.0"),
+        # /sys: even root cannot make a file there, though os.access says it may
+        (["plot", str(good), "-o", "/sys/take.png"], "/sys/take.png: cannot write there"),
+        (["record", "--port", "sim", "-o", "/sys/take.csv"], "/sys/take.csv: cannot write"),
+        (["teleop", "--port", "sim", "--record", "/sys/take.csv"], "/sys/take.csv: cannot"),
+        (["keyframe", "build", "rest", "wave_up", "-o", "/sys/m.csv"], "/sys/m.csv: cannot"),
     ]
     for argv, message in cases:
         assert exit_code(argv) == 2, argv
