@@ -43,19 +43,22 @@ from .state import Playback
 from .wiring import open_chain
 
 SPEEDS = (0.25, 4.0)
+MAX_RATE_HZ = 1000.0  # rows per second: the control loop's own top rate
+MAX_MOTION_S = 3600.0  # a motion built from keyframes (the samples are held in memory)
 
 
 def add_commands(commands, puppets: str, number) -> None:
     """The parsers of record, play, resolve, plot and keyframe; `number` makes the
     argparse type of a checked number (cli.number)."""
-    positive = number(lambda v: v > 0, "a number > 0")
-    _add_record(commands, puppets, positive)
+    rate = number(lambda v: 0 < v <= MAX_RATE_HZ, f"a rate in (0, {MAX_RATE_HZ:g}] Hz")
+    _add_record(commands, puppets, number(lambda v: v > 0, "a number > 0"), rate)
     _add_play(commands, number)
     _add_resolve_and_plot(commands)
-    _add_keyframe(commands, puppets, positive)
+    length = number(lambda v: 0 < v <= MAX_MOTION_S, f"a duration in (0, {MAX_MOTION_S:g}] s")
+    _add_keyframe(commands, puppets, length, rate)
 
 
-def _add_record(commands, puppets: str, positive) -> None:
+def _add_record(commands, puppets: str, positive, rate) -> None:
     rec = commands.add_parser(
         "record",
         help="record the measured pose to CSV (e.g. while you move the puppet by hand)",
@@ -67,7 +70,7 @@ def _add_record(commands, puppets: str, positive) -> None:
     rec.add_argument("--port", help="default: the description's")
     rec.add_argument("-o", "--output", type=Path, required=True, help="the new CSV file")
     rec.add_argument("--force", action="store_true", help="overwrite --output if it exists")
-    rec.add_argument("--rate", type=positive, default=50.0, help="rows per second (default 50)")
+    rec.add_argument("--rate", type=rate, default=50.0, help="rows per second (default 50)")
     rec.add_argument("--duration", type=positive, help="s to record (default: until Ctrl-C)")
     rec.add_argument("--release", action="store_true", help="torque off first, to move by hand")
 
@@ -115,7 +118,7 @@ def _add_resolve_and_plot(commands) -> None:
     pt.add_argument("--force", action="store_true", help="overwrite --output if it exists")
 
 
-def _add_keyframe(commands, puppets: str, positive) -> None:
+def _add_keyframe(commands, puppets: str, length, rate) -> None:
     key = commands.add_parser("keyframe", help="named poses: save, list, build a motion")
     which = key.add_subparsers(dest="action", required=True, metavar="ACTION")
     save = which.add_parser("save", help="keep the measured pose by name")
@@ -132,8 +135,8 @@ def _add_keyframe(commands, puppets: str, positive) -> None:
     make.add_argument("-o", "--output", type=Path, required=True, help="the new CSV file")
     make.add_argument("--puppet", default="marionette", help=puppets)
     make.add_argument("--keyframes", type=Path, help="default: beside the description")
-    make.add_argument("--duration", type=positive, help="total s (default: as fast as allowed)")
-    make.add_argument("--rate", type=positive, default=100.0, help="rows per second")
+    make.add_argument("--duration", type=length, help="total s (default: as fast as allowed)")
+    make.add_argument("--rate", type=rate, default=100.0, help="rows per second")
     make.add_argument("--force", action="store_true", help="overwrite --output if it exists")
 
 
