@@ -25,6 +25,9 @@ from .state import Guarded, Playback
 from .trajectory import Trajectory, plan_moves
 
 
+KEPT = 100  # guarded episodes a Follower reports; later ones are only counted
+
+
 class Follower:
     """Follows `trajectory` (servo vectors, NaN: hold) from the puppet's pose.
 
@@ -49,7 +52,8 @@ class Follower:
         self.phase = "ramp-in"
         self.time = trajectory.start
         self.loops = 0
-        self.guarded: list[Guarded] = []
+        self.guarded: tuple[Guarded, ...] = ()  # the first KEPT episodes that ended
+        self.unkept = 0  # episodes past those (a long loop repeats the same ones)
         self._ramp: Trajectory | None = None
         self._ramp_time = 0.0
         self._open: dict[str, Guarded] = {}  # episodes still going, by kind
@@ -68,7 +72,8 @@ class Follower:
             len(trajectory.times),
             self.speed,
             self.loops,
-            tuple(self.guarded) + tuple(self._open.values()),
+            self.guarded + tuple(self._open.values()),
+            unkept=self.unkept,
         )
 
     def step(self, vector: np.ndarray, dt: float) -> np.ndarray:
@@ -162,7 +167,10 @@ class Follower:
     def _close(self, kind: str) -> None:
         episode = self._open.pop(kind, None)
         if episode is not None:
-            self.guarded.append(episode)
+            if len(self.guarded) < KEPT:  # the status is built every tick: keep it short
+                self.guarded += (episode,)
+            else:
+                self.unkept += 1
 
     @staticmethod
     def _hold(vector: np.ndarray, target: np.ndarray) -> np.ndarray:

@@ -328,7 +328,8 @@ def _play_report(args: argparse.Namespace, status: Playback | None, interrupted:
     for episode in status.guarded if status else ():
         print(f"  guarded: {describe(episode)}")
     if status is not None and status.guarded:
-        print(f"  {len(status.guarded)} stretch(es) guarded: limits or speed bounds")
+        more = f" (and {status.unkept} more)" if status.unkept else ""
+        print(f"  {len(status.guarded)} stretch(es) guarded{more}: limits or speed bounds")
     if interrupted:
         where = f"{status.time:.2f} s, frame {status.frame + 1}" if status else "the start"
         print(f"puppet play: stopped at {where} ({torque})", file=sys.stderr)

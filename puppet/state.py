@@ -53,7 +53,8 @@ class Playback:
     """A trajectory being followed. phase: "ramp-in" (to the first frame at the safe
     speed), "playing", "loop" (back to the first frame), "done". time: s into the
     trajectory; frame / frames: its sample index and count; speed: the asked rate
-    (1 = as recorded); loops: completed loops; guarded: every Guarded episode;
+    (1 = as recorded); loops: completed loops; guarded: the Guarded episodes (the
+    first 100 that ended, and the one going on), unkept: how many more ended;
     active: still being followed (False once it ended, or another command stopped
     it)."""
 
@@ -66,6 +67,7 @@ class Playback:
     loops: int = 0
     guarded: tuple[Guarded, ...] = ()
     active: bool = True
+    unkept: int = 0
 
 
 @dataclass(frozen=True)

@@ -262,7 +262,7 @@ def test_a_loop_goes_back_to_the_first_frame_by_a_planned_move_and_plays_again()
         vector = layout.limit_step(vector, wanted, dt)
         phases.append(follower.phase)
         trace.append(vector[jaw])
-    assert follower.loops >= 2 and "loop" in phases and follower.guarded == []
+    assert follower.loops >= 2 and "loop" in phases and follower.guarded == ()
     velocity = np.diff(trace) / dt
     acceleration = np.diff(velocity) / dt
     back = [k for k in range(1, len(phases) - 2) if phases[k] == "loop"]
@@ -289,3 +289,21 @@ def test_an_estop_ends_a_playback_and_the_state_says_so():
     assert not state.playback.active and not state.estopped
     held = state.commanded.copy()
     np.testing.assert_allclose(on_time(controller, bus, 10).commanded, held, atol=1e-9)
+
+
+def test_a_long_guarded_loop_keeps_its_report_short():
+    from puppet.follow import KEPT, Follower
+
+    layout = puppet.JointLayout.of(puppet.load("marionette"))
+    start = np.clip(np.zeros(len(layout.joints)), layout.lower, layout.upper)
+    times = np.arange(0, 0.2, 0.01)
+    vectors = np.tile(start, (len(times), 1))
+    jaw = layout.slot("jaw")
+    vectors[:, jaw] = np.where(np.arange(len(times)) % 10 < 5, 0.0, 0.45)  # jumps: guarded
+    follower = Follower(layout, Trajectory(times, vectors), layout.acceleration, loop=True)
+    vector = start.copy()
+    while follower.loops < 60:
+        vector = layout.limit_step(vector, follower.step(vector, 0.01), 0.01)
+    status = follower.status()
+    assert len(status.guarded) <= KEPT + 2 and status.unkept > 0
+    assert all(episode.kind == "speed" for episode in status.guarded)
