@@ -24,7 +24,6 @@ from .joints import JointLayout
 from .state import Guarded, Playback
 from .trajectory import Trajectory, plan_moves
 
-
 KEPT = 100  # guarded episodes a Follower reports; later ones are only counted
 
 
