@@ -119,27 +119,33 @@ class Follower:
         return ramp
 
     def _play_step(self, vector: np.ndarray, dt: float) -> np.ndarray:
-        trajectory, layout = self.trajectory, self.layout
+        layout = self.layout
         advance = self.speed * dt
-        wanted = self._hold(vector, trajectory.sample(self.time + advance))
+        wanted, excess = self._frame(vector, self.time + advance)
+        # Clamped first: a frame out of range must not slow the clock, only a fast one.
         need = np.max(np.abs(wanted - vector) / (layout.speed * dt), initial=0.0)
         if need > 1.0 + 1e-9:
             advance /= need
-            wanted = self._hold(vector, trajectory.sample(self.time + advance))
+            wanted, excess = self._frame(vector, self.time + advance)
             slow = np.abs(wanted - vector) >= 0.99 * layout.speed * dt
             self._note("speed", self.time, np.flatnonzero(slow), 1.0 / need, min)
         else:
             self._close("speed")
-        clipped = np.clip(wanted, layout.lower, layout.upper)
-        excess = np.abs(clipped - wanted)
         if np.any(excess > 1e-9):
             self._note("range", self.time, np.flatnonzero(excess > 1e-9), excess.max(), max)
         else:
             self._close("range")
         self.time += advance
-        if self.time >= trajectory.times[-1] - 1e-9:
+        if self.time >= self.trajectory.times[-1] - 1e-9:
             self._at_end()
-        return clipped
+        return wanted
+
+    def _frame(self, vector: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """The trajectory at t, holding where it is NaN and clamped into the ranges;
+        and by how much each joint was clamped (rad)."""
+        wanted = self._hold(vector, self.trajectory.sample(t))
+        clamped = np.clip(wanted, self.layout.lower, self.layout.upper)
+        return clamped, np.abs(clamped - wanted)
 
     def _at_end(self) -> None:
         self.time = self.trajectory.times[-1]

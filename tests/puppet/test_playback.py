@@ -307,3 +307,25 @@ def test_a_long_guarded_loop_keeps_its_report_short():
     status = follower.status()
     assert len(status.guarded) <= KEPT + 2 and status.unkept > 0
     assert all(episode.kind == "speed" for episode in status.guarded)
+
+
+def test_frames_out_of_range_are_clamped_without_slowing_the_playback():
+    from puppet.follow import Follower
+
+    layout = puppet.JointLayout.of(puppet.load("marionette"))
+    start = np.clip(np.zeros(len(layout.joints)), layout.lower, layout.upper)
+    times = np.arange(0, 1.0, 0.01)
+    vectors = np.tile(start, (len(times), 1))
+    jaw, pan = layout.slot("jaw"), layout.slot("head_pan")
+    vectors[:, jaw] = layout.upper[jaw] + 0.3  # out of range all along
+    vectors[:, pan] = 0.3 * times  # slow, in range
+    follower = Follower(layout, Trajectory(times, vectors), layout.acceleration)
+    vector, steps = start.copy(), 0
+    while follower.phase == "ramp-in":
+        vector = layout.limit_step(vector, follower.step(vector, 0.01), 0.01)
+    while not follower.done:
+        vector = layout.limit_step(vector, follower.step(vector, 0.01), 0.01)
+        steps += 1
+    assert steps <= len(times) + 1  # in real time: the clamp did not slow the clock
+    assert {episode.kind for episode in follower.status().guarded} == {"range"}
+    assert vector[jaw] == pytest.approx(layout.upper[jaw])
