@@ -22,6 +22,7 @@ def test_drags_pins_estops_and_resumes_from_several_threads():
     stop = threading.Event()
     failures: list[BaseException] = []
     estop_checks: list[bool] = []
+    stopped_at: list[tuple[float, dict[int, int]]] = []  # (time, id -> ticks) torque-off
 
     def guarded(body):
         def run():
@@ -51,6 +52,8 @@ def test_drags_pins_estops_and_resumes_from_several_threads():
         state = controller.state
         servos_off = not any(torque_values(bus))
         estop_checks.append(state.estopped and not state.torque and servos_off)
+        where = {s.id: s.control_table["present_position"].value for s in bus.servos}
+        stopped_at.append((bus.now(), where))  # torque off: the servos stay there
         controller.resume()
 
     threads = [guarded(f) for f in (dragger, dragger, pinner, pinner, stopper)]
@@ -75,10 +78,30 @@ def test_drags_pins_estops_and_resumes_from_several_threads():
         times = np.array([t for t, _ in received])
         low, high = spec.tick_limits
         assert low <= goals.min() and goals.max() <= high
-        steps = np.abs(np.diff(goals)) * spec.servo.rad_per_tick
+        # A resume starts again from where each servo stands, not from its last goal
+        # (a weak servo, the jaw, may lag a tick or two behind it): the first goal after
+        # an estop is judged from the position the servo held while torque-off.
+        pieces = np.searchsorted(times, [t for t, _ in stopped_at])
+        starts = {int(k): w[spec.id] for k, (_, w) in zip(pieces, stopped_at, strict=True)}
+        previous = np.array(
+            [starts.get(k + 1, goals[k]) for k in range(len(goals) - 1)], dtype=float
+        )
+        since = np.array(
+            [
+                times[k + 1] - times[k] if k + 1 not in starts else 2 * controller.period
+                for k in range(len(goals) - 1)
+            ]  # fmt: skip
+        )
+        steps = np.abs(goals[1:] - previous) * spec.servo.rad_per_tick
         # hw times a step from the end of the previous send less its wire time; the
         # in-process simulator stamps a goal as its first byte arrives, one wire time
         # early (the virtual-clock state machine needs no allowance).
         wire = chain.bus.sync_write_time(4, len(chain.specs))
-        allowed = spec.speed_limit * (np.diff(times) + wire) + spec.servo.rad_per_tick
-        assert np.all(steps <= allowed), spec.joint
+        rebased = np.array([k + 1 in starts for k in range(len(goals) - 1)])
+        rounding = np.where(rebased, 2, 1) * spec.servo.rad_per_tick  # one more: P read twice
+        allowed = spec.speed_limit * (since + wire) + rounding
+        bad = np.flatnonzero(steps > allowed)
+        assert len(bad) == 0, [
+            (spec.joint, int(k), float(steps[k]), float(allowed[k]), float(since[k]))
+            for k in bad[:3]
+        ]
