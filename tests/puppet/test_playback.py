@@ -245,14 +245,20 @@ def test_ctrl_c_stops_play_holding_the_pose_torque_on_or_off_with_release(tmp_pa
         server.communicate(timeout=20)
 
 
+def standing(seconds: float):
+    """The marionette's layout, a pose in range, and `seconds` of frames (10 ms apart)
+    holding it: (layout, start, times, vectors), for a Follower on its own."""
+    layout = puppet.JointLayout.of(puppet.load("marionette"))
+    start = np.clip(np.zeros(len(layout.joints)), layout.lower, layout.upper)
+    times = np.arange(0, seconds, 0.01)
+    return layout, start, times, np.tile(start, (len(times), 1))
+
+
 def test_a_loop_goes_back_to_the_first_frame_by_a_planned_move_and_plays_again():
     from puppet.follow import Follower
     from puppet.trajectory import JERK_TIME
 
-    layout = puppet.JointLayout.of(puppet.load("marionette"))
-    start = np.clip(np.zeros(len(layout.joints)), layout.lower, layout.upper)
-    times = np.arange(0, 0.5, 0.01)
-    vectors = np.tile(start, (len(times), 1))
+    layout, start, times, vectors = standing(0.5)
     jaw = layout.slot("jaw")
     vectors[:, jaw] = np.linspace(0.05, 0.4, len(times))  # ends far from where it starts
     follower = Follower(layout, Trajectory(times, vectors), layout.acceleration, loop=True)
@@ -294,10 +300,7 @@ def test_an_estop_ends_a_playback_and_the_state_says_so():
 def test_a_long_guarded_loop_keeps_its_report_short():
     from puppet.follow import KEPT, Follower
 
-    layout = puppet.JointLayout.of(puppet.load("marionette"))
-    start = np.clip(np.zeros(len(layout.joints)), layout.lower, layout.upper)
-    times = np.arange(0, 0.2, 0.01)
-    vectors = np.tile(start, (len(times), 1))
+    layout, start, times, vectors = standing(0.2)
     jaw = layout.slot("jaw")
     vectors[:, jaw] = np.where(np.arange(len(times)) % 10 < 5, 0.0, 0.45)  # jumps: guarded
     follower = Follower(layout, Trajectory(times, vectors), layout.acceleration, loop=True)
@@ -312,10 +315,7 @@ def test_a_long_guarded_loop_keeps_its_report_short():
 def test_frames_out_of_range_are_clamped_without_slowing_the_playback():
     from puppet.follow import Follower
 
-    layout = puppet.JointLayout.of(puppet.load("marionette"))
-    start = np.clip(np.zeros(len(layout.joints)), layout.lower, layout.upper)
-    times = np.arange(0, 1.0, 0.01)
-    vectors = np.tile(start, (len(times), 1))
+    layout, start, times, vectors = standing(1.0)
     jaw, pan = layout.slot("jaw"), layout.slot("head_pan")
     vectors[:, jaw] = layout.upper[jaw] + 0.3  # out of range all along
     vectors[:, pan] = 0.3 * times  # slow, in range
