@@ -221,6 +221,7 @@ def _record_rows(chain, writer: RecordingWriter, rate: float, duration, stop) ->
         last = np.where(missing, last, angles)
         if np.all(np.isfinite(last)):
             writer.write(now - start, last)
+            writer.flush()  # no control loop to spare here: every row to the OS at once
         if sys.stderr.isatty():
             print(f"\r  {now - start:6.1f} s, {writer.rows} rows", end="", file=sys.stderr)
         deadline += period
