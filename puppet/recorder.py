@@ -8,8 +8,7 @@ a tick, and a crash loses only the rows the writer had not reached (a tick or
 two; the target is at most 100 ms).
 
 A measured angle that is missing (a servo not answering, not read this tick)
-keeps its last value, and the count is kept in `held`; rows start once every
-servo has been read.
+keeps its last value; rows start once every servo has been read.
 """
 
 from __future__ import annotations
@@ -82,7 +81,6 @@ class StateRecorder:
             force=force,
         )
         self.path = self.writer.path
-        self.held = 0
         self.error: RecordingError | None = None
         self._rows: queue.SimpleQueue[tuple[float, np.ndarray | cmd.Command] | None] = (
             queue.SimpleQueue()
@@ -111,7 +109,6 @@ class StateRecorder:
         vector = servo_vector(self.layout, state, self.source)
         missing = ~np.isfinite(vector)
         if missing.any():
-            self.held += int(np.count_nonzero(np.isfinite(self._last[missing])))
             vector = np.where(missing, self._last, vector)
         self._last = vector
         if not np.all(np.isfinite(vector)):

@@ -21,6 +21,7 @@ def test_a_knee_moved_by_hand_and_the_rest_keeps_the_feet_pinned():
     controller.by_hand(["l_knee"])
     state = on_time(controller, bus, 3)
     assert state.by_hand == ("l_knee",) and state.dragging == "l_thigh"
+    assert controller.solver.locked_joints == ("l_knee",)  # no task moves it
     assert knee.control_table["torque_enable"].value == 0
     assert not any(f.what == "torque off" for f in state.faults)  # on purpose: no fault
     knee.received.clear()
@@ -43,6 +44,7 @@ def test_a_knee_moved_by_hand_and_the_rest_keeps_the_feet_pinned():
     controller.by_hand(())
     state = on_time(controller, bus, 5)
     assert state.by_hand == () and state.dragging is None
+    assert controller.solver.locked_joints == ()
     assert knee.control_table["torque_enable"].value == 1
     goals = [g for _, g in knee.received]
     assert goals and abs(spec.to_angle(goals[0]) - here) <= 2 * spec.servo.rad_per_tick
