@@ -5,6 +5,7 @@ Knows nothing of servos. Units: rad and m; poses are (4, 4) world-frame arrays.
 
 from pathlib import Path
 
+from .compiled import kernel_ready, warm_up
 from .constraints import (
     DiagonalRows,
     Drag,
@@ -49,6 +50,8 @@ __all__ = [
     "StepReport",
     "check_position",
     "check_rotation",
+    "kernel_ready",
     "load_urdf",
     "pose_error",
+    "warm_up",
 ]

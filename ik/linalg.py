@@ -5,9 +5,14 @@ SR inverse (Nakamura & Hanafusa): A* = A^T (A A^T + k I)^-1, which minimises
 bounded solution instead of exploding.
 
 Damping schedule: with sigma a singular value of the (scaled, dimensionless)
-task Jacobian, k(sigma) = floor + k0 (1 - sigma / w0)^2 when sigma < w0, else
-k = floor. The largest gain sigma / (sigma^2 + k) therefore stays below
-1 / (2 sqrt(k0)) at a singularity.
+task Jacobian and lambda = sigma^2 the eigenvalue of its Gram matrix,
+k = floor + k0 (1 - lambda / w0^2)^2 when sigma < w0, else k = floor. The
+largest gain sigma / (sigma^2 + k) therefore stays below 1 / (2 sqrt(k0)) at a
+singularity. The schedule is smooth in lambda, which is what an
+eigendecomposition gives to within rounding (1e-16 of the block's norm): a
+schedule in sigma = sqrt(lambda) would turn that rounding into 1e-8 changes of
+k at a rank-deficient block (a pose pin on a limb of fewer than six joints),
+and the step would not be reproducible beyond 1e-8 rad.
 
 Level 1 is damped *per direction*: A A^T = U diag(sigma^2) U^T is inverted as
 U diag(1 / (sigma_i^2 + k(sigma_i))) U^T, so only the weak directions (those
@@ -20,6 +25,10 @@ directions of W still let a 90-DOF tree's feet slip 19 mm; with the floor alone
 a direction leaks only where sigma is below about sqrt(floor), where the link
 barely moves with it.
 Level 2 keeps one k for the block (its solution is not projected further).
+
+A block whose every singular value is at least w0 (G - w0^2 I positive
+definite, one Cholesky) is damped by the floor alone, so the eigendecomposition
+is skipped there; its sigma is then reported as w0, a lower bound.
 """
 
 from __future__ import annotations
@@ -38,30 +47,39 @@ class Damping:
     w0: float = 0.1
     floor: float = 1e-6
 
-    def of(self, sigma: np.ndarray) -> np.ndarray:
-        """k for each singular value sigma (dimensionless)."""
-        weak = np.clip(1.0 - sigma / self.w0, 0.0, None)
+    def of(self, lam: np.ndarray) -> np.ndarray:
+        """k for each Gram eigenvalue lam = sigma^2 (dimensionless)."""
+        weak = np.clip(1.0 - lam / (self.w0 * self.w0), 0.0, None)
         return self.floor + self.k0 * weak * weak
+
+    def well_conditioned(self, gram: np.ndarray) -> bool:
+        """Whether every eigenvalue of gram is above w0^2 (k is then the floor)."""
+        shifted = gram - (self.w0 * self.w0) * np.eye(len(gram))
+        return lapack.dpotrf(shifted, lower=0, clean=0)[1] == 0
 
     def __call__(self, gram: np.ndarray) -> tuple[float, float]:
         """(k, sigma) for the Gram matrix A A^T of a block: sigma its smallest singular
         value, k the schedule's damping there (one k for the whole block)."""
         if gram.shape[0] == 0:
             return self.floor, np.inf
-        lam = lapack.dsyevd(gram, compute_v=0)[0][0]
-        sigma = float(np.sqrt(max(lam, 0.0)))
-        return float(self.of(np.array(sigma))), sigma
+        if self.well_conditioned(gram):
+            return self.floor, self.w0
+        lam = max(lapack.dsyevd(gram, compute_v=0)[0][0], 0.0)
+        return float(self.of(np.array(lam))), float(np.sqrt(lam))
 
     def inverses(self, gram: np.ndarray) -> tuple[np.ndarray, np.ndarray, float, float]:
         """(task inverse, null-space inverse, largest k, smallest sigma) of a Gram
         matrix A A^T = U diag(sigma^2) U^T: the task inverse damps each direction by
         its own k(sigma_i), the null-space one by the floor alone."""
+        if self.well_conditioned(gram):
+            inverse = spd_solve(gram + self.floor * np.eye(len(gram)), np.eye(len(gram)))
+            return inverse, inverse, self.floor, self.w0
         lam, U, info = lapack.dsyevd(gram, compute_v=1)
         if info != 0 or not np.all(np.isfinite(lam)):
             raise np.linalg.LinAlgError("eigendecomposition of a task block failed")
         lam = np.maximum(lam, 0.0)
         sigma = np.sqrt(lam)
-        k = self.of(sigma)
+        k = self.of(lam)
         task = (U / (lam + k)) @ U.T
         null = (U / (lam + self.floor)) @ U.T
         return task, null, float(k.max()), float(sigma[0])

@@ -24,6 +24,7 @@ twist (v, omega) in the world frame.
 
 from __future__ import annotations
 
+import math
 import os
 from dataclasses import dataclass
 
@@ -227,6 +228,8 @@ class Model:
     def check_q(self, q) -> np.ndarray:
         """q as a float array of shape (nq,); ValueError on a wrong shape or NaN."""
         arr = np.asarray(q, dtype=float)
+        if arr.shape == (self.nq,) and math.isfinite(arr.sum()):
+            return arr  # the hot path; a sum that overflows takes the exact check below
         if arr.shape != (self.nq,):
             raise ValueError(
                 f"q must have shape ({self.nq},) for model '{self.name}', got {arr.shape}"

@@ -37,12 +37,14 @@ State kept between steps (so step(q, dt) is a function of q, dt and this):
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass, field
 from types import MappingProxyType
 
 import numpy as np
 
 from . import so3
+from .compiled import CompiledStep
 from .constraints import (
     AXES,
     DiagonalRows,
@@ -61,6 +63,10 @@ from .model import Model
 PRIORITIES = ("drag_first", "pins_first")
 ROTATION_TOLERANCE = 1e-6  # max |R R^T - I| of an accepted rotation matrix
 POSITION_BOUND = 1e4  # targets beyond this many model lengths from the origin are refused
+# A joint that passes its bound by less than this (rad or m) is clipped, not locked and
+# re-solved: a joint resting on its bound would otherwise be locked or not as rounding
+# falls (1e-17 rad), and the re-solve would move the others by 1e-9 rad.
+CLAMP_SLACK = 1e-10
 POSITIVE_OPTIONS = ("max_step", "drag_speed", "drag_rate")  # 0 would freeze the solver
 
 
@@ -82,6 +88,11 @@ class SolverOptions:
     velocity_limit: per-coordinate speed cap (rad/s or m/s), default the model's.
     idle_posture: relax toward the reference even when nothing is dragged.
     resolve_iterations: how many times the clamp may lock joints and re-solve.
+    compiled: run the step in ik.kernel (numba; the same commands within 1e-9
+        rad, several times faster) once it is compiled, which happens in the
+        background (ik.warm_up, ik.kernel_ready); until then, and with False,
+        this module's numpy code runs, the readable reference. Floating-base
+        models always take the numpy code.
     """
 
     gain_drag: float = 20.0
@@ -106,6 +117,7 @@ class SolverOptions:
     velocity_limit: np.ndarray | None = None
     idle_posture: bool = False
     resolve_iterations: int = 3
+    compiled: bool = True
 
     def __post_init__(self):
         for f in dataclasses.fields(self):
@@ -146,7 +158,9 @@ class StepReport:
     pin_errors: link -> (position m, orientation rad) on the pin's held axes.
     joint_errors: joint -> |target - q| (rad or m) of each joint target.
     active_limits: joints whose limit rows were on; clamped: joints locked at a
-    bound. damping: (k1, k2) used; sigma: smallest singular values per level.
+    bound. damping: (k1, k2) used; sigma: smallest singular value per level where it
+    is below the level's damping threshold w0, else w0 (a lower bound: the
+    damping is then the floor, and the eigendecomposition was skipped).
     scale: how much of level 2 the speed limits let through (1 = not limited;
     negative: level 1 itself was scaled by -scale).
     """
@@ -199,7 +213,11 @@ class PinDragSolver:
             Damping(o.damping_k0, o.damping_w0, o.damping_floor),
             Damping(o.damping2_k0, o.damping2_w0, o.damping2_floor),
         )
-        self.report = StepReport()
+        self._report: StepReport | None = StepReport()
+        self._raw = None  # a compiled step's RawReport, made a StepReport when read
+        self._uncaptured = False  # a pin waits for its first step to take its target
+        compiled = o.compiled and not model.floating_base
+        self._compiled = CompiledStep(self) if compiled else None
 
     # -- commands -------------------------------------------------------------
     @property
@@ -239,16 +257,28 @@ class PinDragSolver:
         orientation free. Call again as the target moves.
         """
         index = self.model.link_index(link)
-        target = np.eye(4)
-        target[:3, 3] = check_position(self.model, position, "drag position")
-        if orientation is not None:
-            target[:3, :3] = check_rotation(orientation, "drag orientation")
+        position = check_position(self.model, position, "drag position")
+        rotation = None if orientation is None else check_rotation(orientation, "drag orientation")
         pt = None if point is None else _finite(point, (3,), "drag point")
         axes = "position" if orientation is None else "pose"
-        same = self._drag is not None and self._drag.link == index and self._drag.axes == axes
-        if same and (pt is None) == (self._drag.point is None):
+        drag = self._drag
+        same = drag is not None and drag.link == index and drag.axes == axes
+        if same and pt is None and drag.point is None:
             # The same drag moves on: keep its task set and its feed-forward memory.
-            self._drag.target, self._drag.point = target, pt
+            target = drag.target.copy()
+            target[:3, 3] = position
+            if rotation is not None:
+                target[:3, :3] = rotation
+            drag.target = target
+            return
+        target = np.eye(4)
+        target[:3, 3] = position
+        if rotation is not None:
+            target[:3, :3] = rotation
+        if same:
+            # A new point on the same drag: new rows, the same feed-forward memory.
+            drag.target, drag.point = target, pt
+            self._task_set = None
             return
         o = self.options
         self._drag = Drag(
@@ -280,6 +310,7 @@ class PinDragSolver:
         target = _pin_target(target, axes)
         self._pins[link] = LinkTask(index, link, target, axes, pt, w, self.options.gain_pin)
         self._task_set = None
+        self._uncaptured |= target is None
 
     def unpin(self, link: str) -> None:
         """Remove the pin on `link`; ModelError if the link is unknown, no-op if unpinned."""
@@ -339,6 +370,13 @@ class PinDragSolver:
             }
         )
 
+    @property
+    def report(self) -> StepReport:
+        """What the last step did (see StepReport)."""
+        if self._report is None:
+            self._report = _report_of(self._raw, self.model)
+        return self._report
+
     # -- stepping -------------------------------------------------------------
     def step(self, q, dt: float) -> np.ndarray:
         """One control step of length dt (s) from the commanded q; returns a new q.
@@ -348,19 +386,28 @@ class PinDragSolver:
         An out-of-range q is first clipped into range.
         """
         model = self.model
+        dt = _check_dt(dt)
+        fast = self._compiled is not None and self._compiled.ready
+        if fast and not self._uncaptured:
+            q_new, self._raw = self._compiled.step(model.check_q(q), dt)
+            self._report = None
+            return q_new
         q = np.minimum(np.maximum(model.check_q(q), model.lower), model.upper)
-        if not (np.isfinite(dt) and dt > 0):
-            raise SolverError(f"dt must be a positive number of seconds, not {dt!r}")
         kin = model.kinematics(q)
         for pin in self._pins.values():
             if pin.target is None:
                 pin.target = _point_pose(kin, pin)
+        self._uncaptured = False
+        if self._compiled is not None:
+            self._compiled.captured()
+        if fast:
+            return self.step(q, dt)
         levels, report = self._levels(kin, dt)
         if levels is None:
-            self.report = StepReport(**report)
+            self._report = StepReport(**report)
             return q
         qdot, clamped, scale, sol = self._velocity(q, levels, dt)
-        self.report = StepReport(
+        self._report = StepReport(
             **report,
             clamped=tuple(model.joint_names[i] for i in np.flatnonzero(clamped & ~self._locked)),
             damping=sol.damping,
@@ -447,7 +494,7 @@ class PinDragSolver:
                 )
                 qdot[free], scale = priority_scale(sol.primary, sol.qdot, cap[free] / dt)
             q_new = q + qdot * dt
-            over = (q_new > model.upper) | (q_new < model.lower)
+            over = (q_new > model.upper + CLAMP_SLACK) | (q_new < model.lower - CLAMP_SLACK)
             if not over.any() or attempt == o.resolve_iterations:
                 break
             qdot = qdot.copy()
@@ -462,6 +509,24 @@ class PinDragSolver:
             R = so3.exp(qdot[3:6] * dt) @ so3.exp(q[3:6])
             q_new[3:6] = so3.log(R)
         return np.minimum(np.maximum(q_new, self.model.lower), self.model.upper)
+
+
+def _report_of(raw, model: Model) -> StepReport:
+    n = 1 if raw.dragging else 0
+    names = model.joint_names
+    info = raw.info
+    return StepReport(
+        drag_error=float(raw.errors[0, 0]) if raw.dragging else np.nan,
+        drag_orientation_error=float(raw.errors[0, 1]) if raw.dragging else np.nan,
+        pin_errors=dict(zip(raw.pins, map(tuple, raw.errors[n:].tolist()), strict=True)),
+        joint_errors=dict(zip(raw.joints, raw.joint_errors.tolist(), strict=True)),
+        active_limits=tuple(names[i] for i in np.flatnonzero(raw.active)),
+        clamped=tuple(names[i] for i in np.flatnonzero(raw.clamped)),
+        damping=(float(info[0]), float(info[1])),
+        sigma=(float(info[2]), float(info[3])),
+        scale=float(info[4]),
+        moved=bool(info[5]),
+    )
 
 
 def _stack(rows: list[Rows]) -> tuple[np.ndarray, np.ndarray]:
@@ -487,7 +552,27 @@ def _point_pose(kin, task: LinkTask) -> np.ndarray:
     return T
 
 
+def _check_dt(dt) -> float:
+    try:
+        value = float(dt)
+    except (TypeError, ValueError):
+        value = float("nan")
+    if not (math.isfinite(value) and value > 0):
+        raise SolverError(f"dt must be a positive number of seconds, not {dt!r}")
+    return value
+
+
 def _finite(x, shape, what: str) -> np.ndarray:
+    plain = type(x) in (list, tuple) or (type(x) is np.ndarray and x.ndim == 1)
+    if shape == (3,) and plain and len(x) == 3:
+        # The drag's hot path (every control tick): plain floats, no array calls.
+        try:
+            a, b, c = (float(v) for v in x)
+        except (TypeError, ValueError):
+            pass
+        else:
+            if math.isfinite(a) and math.isfinite(b) and math.isfinite(c):
+                return np.array((a, b, c))
     try:
         arr = np.array(x, dtype=float)
     except (TypeError, ValueError):
@@ -504,7 +589,7 @@ def check_position(model: Model, position, what: str = "position") -> np.ndarray
     or further than POSITION_BOUND model lengths from the origin."""
     p = _finite(position, (3,), what)
     bound = POSITION_BOUND * model.characteristic_length
-    if np.max(np.abs(p)) > bound:
+    if max(abs(p[0]), abs(p[1]), abs(p[2])) > bound:
         raise SolverError(f"{what} {p.tolist()} is further than {bound:g} m from the origin")
     return p
 

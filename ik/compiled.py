@@ -1,0 +1,221 @@
+"""CompiledStep: PinDragSolver's state packed as arrays for ik.kernel.step.
+
+The model's constants are packed once; a task set's arrays when the solver
+rebuilds it (a drag, pin or unpin); per step only the drag target, dt and the
+priority are written. A call hands the kernel 17 flat arrays, because numba
+types every argument on every call (about 0.3 microseconds each) and a tuple
+costs that for each of its items. What the kernel reports stays one flat array
+until someone reads PinDragSolver.report.
+"""
+
+from __future__ import annotations
+
+import threading
+from dataclasses import dataclass
+
+import numpy as np
+
+from .constraints import LinkTaskSet
+
+_WARM = threading.Event()  # set once ik.kernel is compiled (or loaded from its cache)
+_WARMING: list[threading.Thread] = []
+_WARM_LOCK = threading.Lock()
+_WARM_URDF = """<robot name="warm-up"><link name="a"/><link name="b"/><link name="c"/>
+<joint name="j1" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
+<limit lower="-1" upper="1" velocity="1" effort="1"/></joint>
+<joint name="j2" type="revolute"><parent link="b"/><child link="c"/><axis xyz="0 1 0"/>
+<origin xyz="0 0 0.1"/><limit lower="-1" upper="1" velocity="1" effort="1"/></joint></robot>"""
+
+
+def warm_up() -> None:
+    """Compile ik.kernel (or load it from numba's cache) in a background thread.
+
+    Until it is ready, compiled solvers step with ik.solver's numpy code, which
+    gives the same commands: a first run (a compile of 15-60 s) never waits, and
+    a later start (half a second to load the cache) does not either."""
+    with _WARM_LOCK:
+        if _WARMING:
+            return
+        thread = threading.Thread(target=_compile, name="ik-kernel-compile", daemon=True)
+        _WARMING.append(thread)
+        thread.start()
+
+
+def kernel_ready(timeout: float | None = 0.0) -> bool:
+    """Whether the compiled step is ready; waits up to `timeout` s (None: for good)."""
+    warm_up()
+    return _WARM.wait(timeout)
+
+
+def _compile() -> None:
+    from . import model, solver
+
+    m = model.load_urdf(_WARM_URDF)
+    s = solver.PinDragSolver(m)
+    s.pin("b")
+    s.drag("c", [0.05, 0.0, 0.1])
+    s.move_joint("j1", 0.5)
+    step = CompiledStep(s)
+    step.step(m.neutral() + 0.1, 0.01)  # every kernel signature PinDragSolver uses
+    _WARM.set()
+
+
+@dataclass(frozen=True)
+class RawReport:
+    """A compiled step's outcome as the kernel left it (see StepReport)."""
+
+    pins: tuple[str, ...]
+    joints: tuple[str, ...]
+    dragging: bool
+    out: np.ndarray  # errors (k, 2), joint errors (m,), clamped (nv,), info (7,)
+    active: np.ndarray  # (nv,) int8, the limit rows that were on
+
+    @property
+    def errors(self) -> np.ndarray:
+        k = len(self.pins) + self.dragging
+        return self.out[: 2 * k].reshape(k, 2)
+
+    @property
+    def joint_errors(self) -> np.ndarray:
+        k = 2 * (len(self.pins) + self.dragging)
+        return self.out[k : k + len(self.joints)]
+
+    @property
+    def clamped(self) -> np.ndarray:
+        start = 2 * (len(self.pins) + self.dragging) + len(self.joints)
+        return self.out[start:-7] > 0
+
+    @property
+    def info(self) -> np.ndarray:
+        """[k1, k2, sigma1, sigma2, scale, moved, failed]."""
+        return self.out[-7:]
+
+
+class _Tasks:
+    """A LinkTaskSet's arrays in the kernel's layout (see kernel.task_rows)."""
+
+    def __init__(self, task_set: LinkTaskSet | None, pins: tuple[str, ...], dragging: bool):
+        tasks = [] if task_set is None else task_set.tasks
+        k = len(tasks)
+        self.set, self.pins, self.dragging = task_set, pins, dragging
+        self.task_i = np.zeros((k, 7), np.int64)
+        self.task_f = np.zeros((k, 12))
+        self.targets = np.zeros((k, 4, 4))
+        if task_set is not None:
+            self.task_i[:, 0] = task_set.links
+            self.task_i[:, 1:] = task_set.held
+            for i, t in enumerate(tasks):
+                if t.point is not None:
+                    self.task_f[i, :3] = t.point
+            self.task_f[:, 3] = task_set.gains
+            self.task_f[:, 4:6] = task_set.caps
+            self.task_f[:, 6:] = task_set.scale
+        self.filled = False
+
+    def fill(self) -> None:
+        """Copy the tasks' targets in (a pin's target is captured at its first step)."""
+        for i, t in enumerate(self.set.tasks if self.set else ()):
+            self.targets[i] = t.target
+        self.filled = True
+
+
+class CompiledStep:
+    """PinDragSolver.step through ik.kernel.step, for fixed-base models."""
+
+    def __init__(self, solver):
+        from .solver import CLAMP_SLACK
+
+        warm_up()
+        self.solver = solver
+        model, tree, o = solver.model, solver.model._tree, solver.options
+        self.node_i = np.column_stack((tree.parent_frame, tree.master, tree.rev_mask > 0)).astype(
+            np.int64
+        )
+        self.node_f = np.column_stack((tree.mult, tree.offset, tree.axis)).astype(float)
+        self.basis = np.ascontiguousarray(tree.basis)
+        self.link_frame = tree.link_frame.astype(np.int64)
+        self.link_offset = np.ascontiguousarray(tree.link_offset)
+        lim, posture = solver._limits, solver._posture
+        weights = np.zeros(model.nv)
+        weights[posture.joints] = posture.weight
+        rows = (model.lower, model.upper, solver._vmax, lim._hi, lim._lo, lim._hi_off,
+                lim._lo_off, weights, model.continuous, posture.reference)  # fmt: skip
+        self.joint_data = np.array(rows, dtype=float)
+        self.reference = posture.reference
+        d1, d2 = solver._damping
+        self.params = np.array(
+            [0, o.idle_posture, o.gain_limit, o.gain_posture, o.max_step,
+             o.resolve_iterations, lim.weight, 0, 0,
+             d1.k0, d1.w0, d1.floor, d2.k0, d2.w0, d2.floor, CLAMP_SLACK], dtype=float
+        )  # fmt: skip
+        self.previous = np.eye(4)
+        self.tasks: _Tasks | None = None
+        self.joints_key: tuple | None = None
+        self.joint_tasks = np.zeros((0, 3))
+
+    @property
+    def ready(self) -> bool:
+        return _WARM.is_set()
+
+    def step(self, q: np.ndarray, dt: float) -> tuple[np.ndarray, RawReport]:
+        """One step from an in-range or not q (the kernel clips it)."""
+        from . import kernel  # numba loads here, not when ik is imported
+
+        s = self.solver
+        tasks = self._tasks()
+        drag, params = s._drag, self.params
+        params[0] = s.priority == "drag_first"
+        params[7] = params[8] = 0.0
+        if drag is not None:
+            tasks.targets[0] = drag.target
+            params[7] = 1.0
+            if drag.previous is not None:
+                self.previous[:] = drag.previous
+                params[8] = 1.0
+        if s._posture.reference is not self.reference:
+            self.reference = s._posture.reference
+            self.joint_data[9] = self.reference
+        joint_tasks = self._joint_tasks()
+        k, m, nv = len(tasks.task_i), len(joint_tasks), len(q)
+        out = np.empty(2 * k + m + nv + 7)
+        active = s._limits.active
+        q_new = kernel.step(
+            q, dt, self.joint_data, self.node_i, self.node_f, self.basis, self.link_frame,
+            self.link_offset, tasks.task_i, tasks.task_f, tasks.targets, self.previous,
+            joint_tasks, params, active, s._locked, out,
+        )  # fmt: skip
+        if drag is not None:
+            drag.previous = drag.target.copy()
+        if out[-1]:  # ik.linalg raises the same
+            raise np.linalg.LinAlgError("eigendecomposition of a task block failed")
+        raw = RawReport(tasks.pins, tuple(s._joint_targets), drag is not None, out, active.copy())
+        return q_new, raw
+
+    def _tasks(self) -> _Tasks:
+        s = self.solver
+        if s._task_set is None and (s._drag or s._pins):
+            tasks = ([s._drag] if s._drag else []) + list(s._pins.values())
+            s._task_set = LinkTaskSet(tasks, s.model.characteristic_length)
+        if self.tasks is None or self.tasks.set is not s._task_set:
+            self.tasks = _Tasks(s._task_set, tuple(s._pins), s._drag is not None)
+        if not self.tasks.filled:
+            self.tasks.fill()
+        return self.tasks
+
+    def captured(self) -> None:
+        """A pin took its target: refill the targets at the next step."""
+        if self.tasks is not None:
+            self.tasks.filled = False
+
+    def _joint_tasks(self) -> np.ndarray:
+        targets = self.solver._joint_targets
+        if not targets:
+            return _NO_JOINTS
+        key = tuple(targets.values())
+        if key != self.joints_key:
+            self.joints_key = key
+            self.joint_tasks = np.array(key, dtype=float).reshape(-1, 3)
+        return self.joint_tasks
+
+
+_NO_JOINTS = np.zeros((0, 3))

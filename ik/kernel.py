@@ -1,0 +1,769 @@
+"""The compiled PinDragSolver step: ik.solver's maths in one numba function.
+
+ik.solver (with ik.constraints and ik.linalg) stays the readable reference;
+this is the same step, written so that a control tick costs a few dozen
+microseconds and grows linearly with the tree:
+
+- Kinematics walk the tree once, parent first, and a task's Jacobian walks
+  only its link's ancestors: O(links + depth per task), no (links x nodes)
+  ancestor matrix.
+- On wide trees (over WOODBURY_WIDTH coordinates), level 2 is solved without
+  forming any nv x nv matrix. With F = J1 (level 1's
+  rows), N = (F F^T + floor I)^-1, W = I - F^T N F, S = J2 W and D the summed
+  diagonal weights, its normal matrix is
+
+      A = S^T S + W D W + k2 I = D' + U M U^T,   D' = D + k2 I,
+      U = [F^T, D F^T, S^T],   M^-1 = [[0, -N^-1, 0], [-N^-1, -F D F^T, 0], [0, 0, I]]
+
+  so A^-1 b = D'^-1 b - D'^-1 U K^-1 U^T D'^-1 b with K = M^-1 + U^T D'^-1 U
+  (Woodbury): one m x m solve, m = 2 r1 + r2 rows, and O(nv m^2) work.
+- The eigendecompositions are LAPACK's dsyevd, as in ik.linalg.
+
+tests/ik/test_kernel.py holds both to the same commands within 1e-9 rad.
+Floating-base models take ik.solver's numpy path.
+
+Every array is float64 or int64 and C-contiguous; ik.compiled.CompiledStep
+packs them. `info` out: [k1, k2, sigma1, sigma2, scale, moved, failed].
+
+The code is plain loops over scalars on purpose: numba compiles every numpy
+array expression, `@` layout and np.linalg routine separately (a second or more
+each; a minute for a first version written with them), loops in a fraction of
+that, and at these sizes (tens of rows) loops run as fast as BLAS.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+CACHE = True  # compiled once per machine into __pycache__; later starts load it
+# Sums may be reassociated (vectorised) and multiply-adds fused: rounding-level
+# differences only. Not the full fastmath: limits and caps are often infinite.
+LOOPS = {"reassoc", "contract"}
+# Trees wider than this (and than twice their rows) solve level 2 by Woodbury, linear
+# in the tree; narrower ones form the nv x nv matrix, which is as cheap there and
+# better conditioned: where D is much larger than k2, W D W + k2 I nearly cancels
+# in Woodbury's small matrix, and rounding grows a millionfold (1e-9 rad seen).
+WOODBURY_WIDTH = 256
+# Up to this width W is formed and W D W multiplied out, as ik.linalg does: the
+# low-rank expansion of W D W cancels terms of size D down to D floor / sigma^2.
+EXPLICIT_WIDTH = 64
+# error_model="numpy": x / 0 is inf or nan, as in ik.solver, not a ZeroDivisionError.
+
+
+@njit(cache=CACHE, error_model="numpy")
+def frames_of(q, node_i, node_f, basis):
+    """World frames (n + 1, 4, 4) of a fixed-base tree: the root, then each node's
+    child frame, parent first. A node's local transform is b0 + s b1 + c b2 + t b3
+    of its basis (ik.model), (s, c, t) = (sin, 1 - cos, 0) of its angle when
+    revolute, (0, 0, offset) when prismatic. node_i: (parent frame, master,
+    revolute); node_f: (multiplier, offset, axis)."""
+    n = node_i.shape[0]
+    frames = np.zeros((n + 1, 4, 4))
+    local = np.empty((4, 4))
+    for a in range(4):
+        frames[0, a, a] = 1.0
+    for i in range(n):
+        theta = node_f[i, 0] * q[node_i[i, 1]] + node_f[i, 1]
+        s, c, t = 0.0, 0.0, theta
+        if node_i[i, 2]:
+            s, c, t = np.sin(theta), 1.0 - np.cos(theta), 0.0
+        b = basis[i + 1]
+        for e in range(16):
+            local[e // 4, e % 4] = b[0, e] + s * b[1, e] + c * b[2, e] + t * b[3, e]
+        _compose(frames[node_i[i, 0]], local, frames[i + 1])
+    return frames
+
+
+@njit(cache=CACHE, error_model="numpy")
+def _compose(A, B, out):
+    """out = A @ B for rigid transforms (last rows 0 0 0 1)."""
+    for r in range(3):
+        for c in range(4):
+            out[r, c] = A[r, 0] * B[0, c] + A[r, 1] * B[1, c] + A[r, 2] * B[2, c]
+        out[r, 3] += A[r, 3]
+    out[3, 0], out[3, 1], out[3, 2], out[3, 3] = 0.0, 0.0, 0.0, 1.0
+
+
+@njit(cache=CACHE, error_model="numpy")
+def _point_jacobian(frames, frame, p, node_i, node_f, J):
+    """J (6, nv) = the world Jacobian of world point p, moved by `frame`: each
+    ancestor node adds m (z x (p - o), z) (revolute) or m (z, 0) to its master's column."""
+    J[:] = 0.0
+    z = np.empty(3)
+    while frame != 0:
+        j = frame - 1
+        R = frames[frame]
+        for a in range(3):
+            z[a] = R[a, 0] * node_f[j, 2] + R[a, 1] * node_f[j, 3] + R[a, 2] * node_f[j, 4]
+        col, m = node_i[j, 1], node_f[j, 0]
+        if node_i[j, 2]:
+            d0, d1, d2 = p[0] - R[0, 3], p[1] - R[1, 3], p[2] - R[2, 3]
+            J[0, col] += m * (z[1] * d2 - z[2] * d1)
+            J[1, col] += m * (z[2] * d0 - z[0] * d2)
+            J[2, col] += m * (z[0] * d1 - z[1] * d0)
+            for a in range(3):
+                J[3 + a, col] += m * z[a]
+        else:
+            for a in range(3):
+                J[a, col] += m * z[a]
+        frame = node_i[j, 0]
+
+
+@njit(cache=CACHE, error_model="numpy")
+def _rot_log(R, exact, out):
+    """Rotation vector (rad) of R into out (3,): so3.log when exact, else so3.log_many's
+    formula (the task errors use that one; both turn to so3.log near pi)."""
+    c = 0.5 * (R[0, 0] + R[1, 1] + R[2, 2] - 1.0)
+    w0, w1, w2 = 0.5 * (R[2, 1] - R[1, 2]), 0.5 * (R[0, 2] - R[2, 0]), 0.5 * (R[1, 0] - R[0, 1])
+    if c <= -0.99:
+        _log_near_pi(R, c, w0, w1, w2, out)
+        return
+    if exact and c > 0.9999:
+        f = 1.0 + (1.0 - min(c, 1.0)) / 3.0
+    elif exact:
+        theta = np.arccos(c)
+        f = theta / np.sin(theta)
+    else:
+        theta = np.arccos(min(max(c, -1.0), 1.0))
+        s = np.sin(theta)
+        f = theta / s if s > 1e-9 else 1.0
+    out[0], out[1], out[2] = w0 * f, w1 * f, w2 * f
+
+
+@njit(cache=CACHE, error_model="numpy")
+def _log_near_pi(R, c, w0, w1, w2, out):
+    """so3.log's branch near pi: the axis from the symmetric part, the sign from w."""
+    k, best = 0, -np.inf
+    for a in range(3):
+        if R[a, a] - c > best:
+            k, best = a, R[a, a] - c
+    u = np.empty(3)
+    for a in range(3):
+        u[a] = (0.5 * (R[a, k] + R[k, a]) - (c if a == k else 0.0)) / np.sqrt(max(best, 1e-300))
+    norm = np.sqrt(u[0] ** 2 + u[1] ** 2 + u[2] ** 2)
+    sign = -1.0 if u[0] * w0 + u[1] * w1 + u[2] * w2 < 0 else 1.0
+    angle = np.arctan2(np.sqrt(w0 * w0 + w1 * w1 + w2 * w2), c)
+    for a in range(3):
+        out[a] = sign * u[a] / norm * angle
+
+
+@njit(cache=CACHE, error_model="numpy")
+def _r_rt(A, B):
+    """A[:3, :3] @ B[:3, :3].T."""
+    out = np.empty((3, 3))
+    for i in range(3):
+        for j in range(3):
+            out[i, j] = A[i, 0] * B[j, 0] + A[i, 1] * B[j, 1] + A[i, 2] * B[j, 2]
+    return out
+
+
+@njit(cache=CACHE, error_model="numpy")
+def task_rows(frames, tree, tasks, drag, dt, errors):
+    """Rows of the link tasks in task order, as constraints.LinkTaskSet.rows.
+
+    tree: (node_i, node_f, link_frame, link_offset, nv); tasks: (task_i: link, six
+    held flags; task_f: point (link frame, m), gain, caps, six row scales;
+    targets); drag: (n_drag, previous target, has_previous), the drag being
+    task 0 when n_drag is 1. Writes the position and orientation error norms
+    into errors (k, 2). Returns (J, v), held rows only, pre-weighted."""
+    node_i, node_f, link_frame, link_offset, nv = tree
+    task_i, task_f, targets = tasks
+    n_drag, previous, has_previous = drag
+    k = task_i.shape[0]
+    rows = 0
+    for i in range(k):
+        for a in range(6):
+            rows += task_i[i, 1 + a]
+    J, v = np.empty((rows, nv)), np.empty(rows)
+    Ji, pose, e, rot, p = np.empty((6, nv)), np.empty((4, 4)), np.empty(6), np.empty(3), np.empty(3)
+    row = 0
+    for i in range(k):
+        held = task_i[i, 1:]
+        frame = link_frame[task_i[i, 0]]
+        _compose(frames[frame], link_offset[task_i[i, 0]], pose)
+        for a in range(3):
+            p[a] = pose[a, 3] + pose[a, 0] * task_f[i, 0] + pose[a, 1] * task_f[i, 1]
+            p[a] += pose[a, 2] * task_f[i, 2]
+        _point_jacobian(frames, frame, p, node_i, node_f, Ji)
+        for a in range(3):
+            e[a] = (targets[i, a, 3] - p[a]) * held[a]
+            e[3 + a] = 0.0
+        if held[3]:
+            _rot_log(_r_rt(targets[i], pose), False, rot)
+            for a in range(3):
+                e[3 + a] = rot[a] * held[3 + a]
+        errors[i, 0] = np.sqrt(e[0] ** 2 + e[1] ** 2 + e[2] ** 2)
+        errors[i, 1] = np.sqrt(e[3] ** 2 + e[4] ** 2 + e[5] ** 2)
+        g = min(task_f[i, 3] * dt, 1.0)
+        for a in range(6):
+            e[a] *= g / dt
+        if i < n_drag and has_previous:
+            for a in range(3):
+                e[a] += (targets[i, a, 3] - previous[a, 3]) * ((1 - g) / dt)
+            if held[3]:
+                _rot_log(_r_rt(targets[i], previous), True, rot)
+                for a in range(3):
+                    e[3 + a] += rot[a] * ((1 - g) / dt)
+        for half in range(2):
+            norm = np.sqrt(e[3 * half] ** 2 + e[3 * half + 1] ** 2 + e[3 * half + 2] ** 2)
+            factor = min(1.0, task_f[i, 4 + half] / max(norm, 1e-300))
+            for a in range(3 * half, 3 * half + 3):
+                e[a] *= factor
+        for a in range(6):
+            if held[a]:
+                for c in range(nv):
+                    J[row, c] = Ji[a, c] * task_f[i, 6 + a]
+                v[row] = e[a] * task_f[i, 6 + a]
+                row += 1
+    return J, v
+
+
+@njit(cache=CACHE, error_model="numpy")
+def diagonal_rows(q, dt, active, joint_data, params, use_posture):
+    """Summed weight d and weighted-mean target r of the limit and posture rows
+    (constraints.JointLimits, Posture; PinDragSolver's _combine). Updates
+    `active` (+1 upper, -1 lower) with the hysteresis. joint_data, params: see step."""
+    n = q.shape[0]
+    hi, lo, hi_off, lo_off = joint_data[3], joint_data[4], joint_data[5], joint_data[6]
+    post_w, continuous, reference = joint_data[7], joint_data[8], joint_data[9]
+    weight = params[6]
+    d, r = np.zeros(n), np.zeros(n)
+    g_lim = min(params[2] * dt, 1.0) / dt
+    g_post = min(params[3] * dt, 1.0) / dt
+    for i in range(n):
+        was = active[i]
+        up = q[i] > (hi_off[i] if was == 1 else hi[i])
+        down = q[i] < (lo_off[i] if was == -1 else lo[i])
+        active[i] = int(up) - int(down)
+        d[i] = abs(active[i]) * weight
+        t_lim = 0.0
+        if active[i] == 1:
+            t_lim = min(0.0, hi[i] - q[i]) * g_lim
+        elif active[i] == -1:
+            t_lim = max(0.0, lo[i] - q[i]) * g_lim
+        wt = d[i] * t_lim
+        if use_posture:
+            err = reference[i] - q[i]
+            if continuous[i] > 0:
+                err = (err + np.pi) % (2 * np.pi) - np.pi
+            d[i] += post_w[i]
+            wt += post_w[i] * (err * g_post)
+        r[i] = wt / d[i] if d[i] > 0 else 0.0
+    return d, r
+
+
+@njit(cache=CACHE, error_model="numpy")
+def _damping_of(lam, k0, w0, floor):
+    """ik.linalg.Damping.of for one Gram eigenvalue lam."""
+    weak = max(1.0 - lam / (w0 * w0), 0.0)
+    return floor + k0 * weak * weak
+
+
+@njit(cache=CACHE, fastmath=LOOPS, error_model="numpy")
+def _minus(A, B):
+    """A - B, elementwise (a loop: numba's checked array arithmetic compiles slowly)."""
+    out = np.empty_like(A)
+    a, b, o = A.ravel(), B.ravel(), out.ravel()
+    for i in range(a.shape[0]):
+        o[i] = a[i] - b[i]
+    return out
+
+
+@njit(cache=CACHE, error_model="numpy")
+def _abt(A, B, alpha):
+    """A diag(alpha) B.T for A (r, n), B (s, n), alpha (n,) > 0 (BLAS dgemm: at tens
+    of rows it is twice as fast as a loop)."""
+    root = np.sqrt(alpha)
+    As, Bs = np.empty_like(A), np.empty_like(B)
+    for i in range(A.shape[0]):
+        for k in range(A.shape[1]):
+            As[i, k] = A[i, k] * root[k]
+    for i in range(B.shape[0]):
+        for k in range(B.shape[1]):
+            Bs[i, k] = B[i, k] * root[k]
+    if A.shape[0] == 0 or B.shape[0] == 0 or A.shape[1] == 0:
+        return np.zeros((A.shape[0], B.shape[0]))
+    return np.dot(As, Bs.T)
+
+
+@njit(cache=CACHE, fastmath=LOOPS, error_model="numpy")
+def _ab(A, B):
+    """A @ B for A (r, s), B (s, n)."""
+    out = np.zeros((A.shape[0], B.shape[1]))
+    for i in range(A.shape[0]):
+        for k in range(A.shape[1]):
+            a = A[i, k]
+            for j in range(B.shape[1]):
+                out[i, j] += a * B[k, j]
+    return out
+
+
+@njit(cache=CACHE, fastmath=LOOPS, error_model="numpy")
+def _ax(A, x):
+    """A @ x."""
+    out = np.zeros(A.shape[0])
+    for i in range(A.shape[0]):
+        acc = 0.0
+        for k in range(A.shape[1]):
+            acc += A[i, k] * x[k]
+        out[i] = acc
+    return out
+
+
+@njit(cache=CACHE, fastmath=LOOPS, error_model="numpy")
+def _atx(A, x):
+    """A.T @ x."""
+    out = np.zeros(A.shape[1])
+    for k in range(A.shape[0]):
+        for j in range(A.shape[1]):
+            out[j] += x[k] * A[k, j]
+    return out
+
+
+@njit(cache=CACHE, fastmath=LOOPS, error_model="numpy")
+def _lu_solve(K, x):
+    """K^-1 x by LU with partial pivoting (K symmetric indefinite here); overwrites both."""
+    n = K.shape[0]
+    for c in range(n):
+        p = c
+        for i in range(c + 1, n):
+            if abs(K[i, c]) > abs(K[p, c]):
+                p = i
+        if p != c:
+            for j in range(n):
+                K[c, j], K[p, j] = K[p, j], K[c, j]
+            x[c], x[p] = x[p], x[c]
+        if K[c, c] == 0.0:
+            continue
+        for i in range(c + 1, n):
+            f = K[i, c] / K[c, c]
+            for j in range(c + 1, n):
+                K[i, j] -= f * K[c, j]
+            x[i] -= f * x[c]
+    for c in range(n - 1, -1, -1):
+        acc = x[c]
+        for j in range(c + 1, n):
+            acc -= K[c, j] * x[j]
+        x[c] = acc / K[c, c] if K[c, c] != 0.0 else 0.0
+    return x
+
+
+@njit(cache=CACHE, error_model="numpy")
+def _woodbury(F, gram_floor, S, d, k2, b):
+    """A^-1 b for A = S^T S + W D W + k2 I (see the module docstring);
+    gram_floor = F F^T + floor I = N^-1."""
+    r1, r2, n = F.shape[0], S.shape[0], b.shape[0]
+    m = 2 * r1 + r2
+    dinv, x = np.empty(n), np.empty(n)
+    for i in range(n):
+        dinv[i] = 1.0 / (d[i] + k2)
+        x[i] = b[i] * dinv[i]
+    if m == 0:
+        return x
+    Ut = np.empty((m, n))
+    for i in range(n):
+        for a in range(r1):
+            Ut[a, i] = F[a, i]
+            Ut[r1 + a, i] = F[a, i] * d[i]
+        for a in range(r2):
+            Ut[2 * r1 + a, i] = S[a, i]
+    K = _abt(Ut, Ut, dinv)
+    for i in range(r1):
+        for j in range(r1):
+            fdf = 0.0
+            for c in range(n):
+                fdf += F[i, c] * d[c] * F[j, c]
+            K[i, r1 + j] -= gram_floor[i, j]
+            K[r1 + i, j] -= gram_floor[i, j]
+            K[r1 + i, r1 + j] -= fdf
+    for i in range(2 * r1, m):
+        K[i, i] += 1.0
+    z = _lu_solve(K, _ax(Ut, x))
+    back = _atx(Ut, z)
+    for i in range(n):
+        x[i] -= dinv[i] * back[i]
+    return x
+
+
+@njit(cache=CACHE, error_model="numpy")
+def _dense_solve(F, null, S, d, k2, b):
+    """A^-1 b for A = S^T S + W D W + k2 I formed as an nv x nv matrix (Cholesky), as
+    ik.linalg does: better conditioned than Woodbury when D is tiny beside k2's
+    floor, and as cheap while the tree is no wider than twice its rows.
+    W D W = D - F^T C - C^T F + B^T (F D F^T) B with B = null F, C = B D."""
+    n, r1 = b.shape[0], F.shape[0]
+    A = _abt(np.ascontiguousarray(S.T), np.ascontiguousarray(S.T), np.ones(S.shape[0]))
+    if r1 and n <= EXPLICIT_WIDTH:  # W itself, then W D W: as ik.linalg rounds
+        W = -_ab(np.ascontiguousarray(F.T), _ab(null, F))
+        for i in range(n):
+            W[i, i] += 1.0
+        A = _minus(A, -_abt(W, W, np.maximum(d, 1e-300)))
+    elif r1:
+        B = _ab(null, F)
+        C = B * d
+        FT, CT, BT = np.ascontiguousarray(F.T), np.ascontiguousarray(C.T), np.ascontiguousarray(B.T)
+        E = _abt(F, F, d)
+        BE = _ab(BT, E)
+        A = _minus(A, _minus(_minus(_abt(FT, CT, np.ones(r1)), _abt(BE, BT, np.ones(r1))),
+                             -_abt(CT, FT, np.ones(r1))))  # fmt: skip
+    explicit = r1 > 0 and n <= EXPLICIT_WIDTH
+    for i in range(n):
+        A[i, i] += k2 if explicit else d[i] + k2
+    L, ok = _cholesky(A, 0.0)
+    if not ok:
+        return _lu_solve(A, b.copy())
+    return _cholesky_solve(L, b)
+
+
+@njit(cache=CACHE, error_model="numpy")
+def _project(F, null, x):
+    """W x = x - F^T null F x, into level 1's null space (null = (F F^T + floor I)^-1)."""
+    back = _atx(F, _ax(null, _ax(F, x)))
+    for i in range(x.shape[0]):
+        x[i] -= back[i]
+    return x
+
+
+@njit(cache=CACHE, fastmath=LOOPS, error_model="numpy")
+def _cholesky(G, shift):
+    """Lower Cholesky factor of G + shift I, and whether G + shift I is positive definite."""
+    n = G.shape[0]
+    L = np.zeros((n, n))
+    for j in range(n):
+        acc = G[j, j] + shift
+        for k in range(j):
+            acc -= L[j, k] * L[j, k]
+        if not acc > 0.0:  # also catches NaN
+            return L, False
+        L[j, j] = np.sqrt(acc)
+        for i in range(j + 1, n):
+            acc = G[i, j]
+            for k in range(j):
+                acc -= L[i, k] * L[j, k]
+            L[i, j] = acc / L[j, j]
+    return L, True
+
+
+@njit(cache=CACHE, fastmath=LOOPS, error_model="numpy")
+def _spd_inverse(L):
+    """(L L^T)^-1 from a Cholesky factor L."""
+    n = L.shape[0]
+    inv = np.zeros((n, n))
+    for c in range(n):
+        x = np.zeros(n)
+        x[c] = 1.0
+        for i in range(n):
+            acc = x[i]
+            for k in range(i):
+                acc -= L[i, k] * x[k]
+            x[i] = acc / L[i, i]
+        for i in range(n - 1, -1, -1):
+            acc = x[i]
+            for k in range(i + 1, n):
+                acc -= L[k, i] * x[k]
+            x[i] = acc / L[i, i]
+        inv[:, c] = x
+    return inv
+
+
+@njit(cache=CACHE, error_model="numpy")
+def _level_one(J1, v1, damp):
+    """(x1, null, k1, sigma1, ok) as ik.linalg.Damping.inverses: x1 = J1* v1 damped per
+    direction, null = (J1 J1^T + floor I)^-1. A block with every singular value
+    above w0 takes the floor everywhere (one Cholesky, no eigendecomposition)."""
+    n, r1 = J1.shape[1], J1.shape[0]
+    gram = _abt(J1, J1, np.ones(n))
+    _, ok = _cholesky(gram, -damp[1] * damp[1])
+    if ok:
+        L, _ = _cholesky(gram, damp[2])
+        null = _spd_inverse(L)
+        return _atx(J1, _ax(null, v1)), null, damp[2], damp[1], True
+    lam, U = np.linalg.eigh(gram)
+    for i in range(r1):
+        if not np.isfinite(lam[i]):
+            return np.zeros(n), gram, 0.0, 0.0, False
+    k1 = 0.0
+    scaled, inv_floor = np.empty((r1, r1)), np.empty((r1, r1))
+    for j in range(r1):
+        lam[j] = max(lam[j], 0.0)
+        kj = _damping_of(lam[j], damp[0], damp[1], damp[2])
+        k1 = max(k1, kj)
+        for i in range(r1):
+            scaled[i, j] = U[i, j] / (lam[j] + kj)
+            inv_floor[i, j] = U[i, j] / (lam[j] + damp[2])
+    x1 = _atx(J1, _ax(scaled, _atx(U, v1)))
+    return x1, _abt(inv_floor, U, np.ones(r1)), k1, np.sqrt(lam[0]), True
+
+
+@njit(cache=CACHE, error_model="numpy")
+def _level_two_damping(S, k0, w0, floor):
+    """(k2, sigma2) of ik.linalg.Damping.__call__ for the block S."""
+    gram = _abt(S, S, np.ones(S.shape[1]))
+    _, ok = _cholesky(gram, -w0 * w0)
+    if ok:
+        return floor, w0
+    lam2 = _smallest_eigenvalue(gram)
+    return _damping_of(lam2, k0, w0, floor), np.sqrt(lam2)
+
+
+@njit(cache=CACHE, fastmath=LOOPS, error_model="numpy")
+def _smallest_eigenvalue(G):
+    """The smallest eigenvalue of a symmetric positive semi-definite G, clipped at 0.
+
+    Inverse iteration and its Rayleigh quotient x^T G x, which is exact to
+    rounding once x is within 1e-8 of the eigenvector: a few solves when the
+    smallest eigenvalue stands apart (a rank-deficient block, the usual case),
+    and LAPACK's dsyevd when it converges slowly (a near-tie, as between the
+    feet of identical humanoids). dsyevd alone costs as much as the rest of
+    a 30-joint step."""
+    n = G.shape[0]
+    trace = 0.0
+    for i in range(n):
+        trace += G[i, i]
+    L, ok = _cholesky(G, 1e-13 * trace + 1e-300)
+    if not ok:
+        return max(np.linalg.eigvalsh(G)[0], 0.0)
+    x = np.ones(n) / np.sqrt(n)
+    mu = np.inf
+    for _ in range(30):
+        y = _cholesky_solve(L, x)
+        norm = np.sqrt(np.sum(y * y))
+        for i in range(n):
+            x[i] = y[i] / norm
+        before, mu = mu, np.sum(x * _ax(G, x))
+        if abs(mu - before) <= 1e-14 * trace:
+            return max(mu, 0.0)
+    return max(np.linalg.eigvalsh(G)[0], 0.0)
+
+
+@njit(cache=CACHE, fastmath=LOOPS, error_model="numpy")
+def _cholesky_solve(L, b):
+    """(L L^T)^-1 b."""
+    n = L.shape[0]
+    x = b.copy()
+    for i in range(n):
+        acc = x[i]
+        for k in range(i):
+            acc -= L[i, k] * x[k]
+        x[i] = acc / L[i, i]
+    for i in range(n - 1, -1, -1):
+        acc = x[i]
+        for k in range(i + 1, n):
+            acc -= L[k, i] * x[k]
+        x[i] = acc / L[i, i]
+    return x
+
+
+@njit(cache=CACHE, error_model="numpy")
+def two_level(J1, v1, J2, v2, d, r, damp, info):
+    """ik.linalg.prioritized_solve. Returns (qdot, x1, ok); info[:4] gets k1, k2,
+    sigma1, sigma2. damp: [k0, w0, floor] of level 1, then of level 2."""
+    n, r1, r2 = J1.shape[1], J1.shape[0], J2.shape[0]
+    ones = np.ones(n)
+    k1, s1, k2, s2 = damp[2], np.inf, damp[5], np.inf
+    x1, null = np.zeros(n), np.zeros((r1, r1))
+    S = J2.copy()
+    if r1:
+        x1, null, k1, s1, ok = _level_one(J1, v1, damp)
+        if not ok:
+            return x1, x1, False
+        S = _minus(S, _ab(_abt(J2, J1, ones), _ab(null, J1)))
+    b = np.zeros(n)
+    if r2:
+        k2, s2 = _level_two_damping(S, damp[3], damp[4], damp[5])
+        b = _atx(S, _minus(v2, _ax(J2, x1)))
+    c = np.empty(n)
+    for i in range(n):
+        c[i] = d[i] * (r[i] - x1[i])
+    if r1:
+        c = _project(J1, null, c)
+    gram = _abt(J1, J1, ones)
+    for i in range(r1):
+        gram[i, i] += damp[2]
+    rhs = _minus(b, -c)
+    if n > WOODBURY_WIDTH and n > 2 * (2 * r1 + r2):
+        y = _woodbury(J1, gram, S, d, k2, rhs)
+    else:
+        y = _dense_solve(J1, null, S, d, k2, rhs)
+    if r1:
+        y = _project(J1, null, y)
+    info[0], info[1], info[2], info[3] = k1, k2, s1, s2
+    return _minus(x1, -y), x1, True
+
+
+@njit(cache=CACHE, error_model="numpy")
+def priority_scale(primary, total, cap):
+    """ik.linalg.priority_scale: (qdot, s)."""
+    n = total.shape[0]
+    fits, primary_fits = True, True
+    for i in range(n):
+        fits &= abs(total[i]) <= cap[i]
+        primary_fits &= abs(primary[i]) <= cap[i]
+    if fits:
+        return total.copy(), 1.0
+    if not primary_fits:
+        k = np.inf
+        for i in range(n):
+            k = min(k, cap[i] / max(abs(primary[i]), 1e-300))
+        return primary * k, -k
+    s = np.inf
+    for i in range(n):
+        b = total[i] - primary[i]
+        if b != 0.0:
+            s = min(s, (cap[i] - np.sign(b) * primary[i]) / abs(b))
+    s = min(max(s, 0.0), 1.0)
+    out = np.empty(n)
+    for i in range(n):
+        out[i] = primary[i] + s * (total[i] - primary[i])
+    return out, s
+
+
+@njit(cache=CACHE, error_model="numpy")
+def _columns(J, v, qdot, locked):
+    """J's free columns, and v less what the locked columns already contribute."""
+    free = 0
+    for c in range(J.shape[1]):
+        free += not locked[c]
+    out, rest = np.empty((J.shape[0], free)), v.copy()
+    for i in range(J.shape[0]):
+        f = 0
+        for c in range(J.shape[1]):
+            if locked[c]:
+                rest[i] -= J[i, c] * qdot[c]
+            else:
+                out[i, f] = J[i, c]
+                f += 1
+    return out, rest
+
+
+@njit(cache=CACHE, error_model="numpy")
+def _free(x, locked):
+    """x's entries where not locked."""
+    out = np.empty(x.shape[0] - locked.sum())
+    f = 0
+    for i in range(x.shape[0]):
+        if not locked[i]:
+            out[f] = x[i]
+            f += 1
+    return out
+
+
+@njit(cache=CACHE, error_model="numpy")
+def velocity(q, dt, levels, d, r, bounds, cap, locked, damp, iterations, info):
+    """Solve, scale to the speed caps, and lock joints that would leave range, as
+    PinDragSolver._velocity. Returns (qdot, locked); info[:5] gets k, sigma, scale."""
+    J1, v1, J2, v2 = levels
+    lower, upper, slack = bounds
+    n = q.shape[0]
+    locked = locked.copy()
+    qdot = np.zeros(n)
+    for attempt in range(iterations + 1):
+        if locked.sum() == 0:
+            x, x1, ok = two_level(J1, v1, J2, v2, d, r, damp, info)
+            if not ok:
+                return qdot, locked, False
+            qdot, info[4] = priority_scale(x1, x, cap)
+        else:
+            A1, b1 = _columns(J1, v1, qdot, locked)
+            A2, b2 = _columns(J2, v2, qdot, locked)
+            x, x1, ok = two_level(A1, b1, A2, b2, _free(d, locked), _free(r, locked), damp, info)
+            if not ok:
+                return qdot, locked, False
+            part, info[4] = priority_scale(x1, x, _free(cap, locked))
+            f = 0
+            for i in range(n):
+                if not locked[i]:
+                    qdot[i] = part[f]
+                    f += 1
+        over = False
+        for i in range(n):
+            over |= not (lower[i] - slack <= q[i] + qdot[i] * dt <= upper[i] + slack)
+        if not over or attempt == iterations:
+            break
+        for i in range(n):
+            after = q[i] + qdot[i] * dt
+            if after > upper[i] + slack or after < lower[i] - slack:
+                qdot[i] = ((upper[i] if after > upper[i] else lower[i]) - q[i]) / dt
+                locked[i] = True
+    return qdot, locked, True
+
+
+@njit(cache=CACHE, error_model="numpy")
+def step(q, dt, joint_data, node_i, node_f, basis, link_frame, link_offset, task_i, task_f,
+         targets, previous, joint_tasks, params, active, locked, out):  # fmt: skip
+    """One PinDragSolver step (see ik.solver) from q (clipped into range). Returns the
+    new q (rad or m). Arrays as ik.compiled.CompiledStep packs them:
+
+    joint_data (10, nv): lower, upper, speed limit, soft upper, soft lower, their
+        switch-off points, posture weight, continuous (0/1), reference.
+    node_i (n, 3), node_f (n, 5), basis: the tree (frames_of); link_frame (L,),
+        link_offset (L, 4, 4): where each link sits.
+    task_i, task_f, targets, previous: the link tasks (task_rows).
+    joint_tasks (m, 3): joint index, target, rate of the joint targets.
+    params: drag_first, idle_posture, K_L, K_D, max_step, resolve_iterations,
+        limit weight, n_drag, has_previous, the damping (k0, w0, floor) x 2, and
+        the clamp's slack (ik.solver.CLAMP_SLACK).
+    active (nv,) int8: the limit rows' state, updated. locked (nv,) bool.
+    out: errors (k, 2), joint errors (m,), clamped (nv,), info (7,), flat."""
+    nv, k, m = q.shape[0], task_i.shape[0], joint_tasks.shape[0]
+    lower, upper = joint_data[0], joint_data[1]
+    out[:] = 0.0
+    errors = out[: 2 * k].reshape((k, 2))
+    info = out[2 * k + m + nv :]
+    info[0], info[1], info[2], info[3], info[4], info[5], info[6] = 0, 0, np.inf, np.inf, 1, 0, 0
+    x = np.empty(nv)
+    for i in range(nv):
+        x[i] = min(max(q[i], lower[i]), upper[i])
+    n_drag = int(params[7])
+    frames = frames_of(x, node_i, node_f, basis)
+    tree = (node_i, node_f, link_frame, link_offset, nv)
+    drag = (n_drag, previous, params[8] > 0)
+    J, v = task_rows(frames, tree, (task_i, task_f, targets), drag, dt, errors)
+    moving = n_drag > 0 or params[1] > 0
+    for i in range(m):
+        out[2 * k + i] = abs(joint_tasks[i, 1] - x[int(joint_tasks[i, 0])])
+        moving |= out[2 * k + i] > 0
+    use_posture = n_drag > 0 or params[1] > 0
+    d, r = diagonal_rows(x, dt, active, joint_data, params, use_posture)
+    still = not moving
+    for i in range(n_drag, k):
+        still &= errors[i, 0] <= 1e-12 and errors[i, 1] <= 1e-12
+    if still:
+        return x
+    levels = _levels(x, dt, J, v, task_i, joint_tasks, n_drag, params[0] > 0)
+    cap = np.empty(nv)
+    for i in range(nv):
+        cap[i] = min(params[4], joint_data[2, i] * dt) / dt
+    bounds = (lower, upper, params[15])
+    damp = params[9:15]
+    qdot, now, ok = velocity(x, dt, levels, d, r, bounds, cap, locked, damp, int(params[5]), info)
+    info[6] = not ok
+    for i in range(nv):
+        out[2 * k + m + i] = now[i] and not locked[i]
+        x[i] = min(max(x[i] + qdot[i] * dt, lower[i]), upper[i])
+    info[5] = ok
+    return x
+
+
+@njit(cache=CACHE, error_model="numpy")
+def _levels(q, dt, J, v, task_i, joint_tasks, n_drag, drag_first):
+    """(J1, v1, J2, v2): the drag's and joint targets' rows, and the pins' rows, in
+    the order the priority mode gives them."""
+    nv, m = q.shape[0], joint_tasks.shape[0]
+    split = 0
+    for a in range(6 * n_drag):
+        split += task_i[0, 1 + a]
+    driven, vd = np.zeros((split + m, nv)), np.empty(split + m)
+    for i in range(split):
+        vd[i] = v[i]
+        for c in range(nv):
+            driven[i, c] = J[i, c]
+    for i in range(m):
+        j, target, rate = int(joint_tasks[i, 0]), joint_tasks[i, 1], joint_tasks[i, 2]
+        driven[split + i, j] = 1.0
+        vd[split + i] = min(max((target - q[j]) / dt, -rate), rate)
+    pins, vp = J[split:].copy(), v[split:].copy()
+    if drag_first:
+        return driven, vd, pins, vp
+    return pins, vp, driven, vd

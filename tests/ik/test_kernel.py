@@ -1,0 +1,175 @@
+"""The compiled step (ik.kernel) gives ik.solver's numpy commands to 1e-9 rad.
+
+Both solvers get the same q at every step (the numpy one's command), so a
+difference never compounds: each step is compared on its own, over random
+drags, pins, points, joint targets, locked joints, priorities, idle posture and
+starts at the range's ends (which make the clamp lock joints and re-solve).
+
+Where a step is ill-conditioned (redundant pins resting on joint limits: weights
+of 10 beside a damping floor of 1e-6), the numpy step itself moves by more than
+1e-9 rad when its input moves by 1e-15 rad; there the bound is ten times that
+sensitivity, measured on a copy of the numpy solver.
+"""
+
+import copy
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import ik
+from ik import kernel, so3
+
+from .conftest import URDF
+
+MARIONETTE = Path(__file__).parents[2] / "puppet" / "models" / "marionette.urdf"
+MODELS = {
+    "arm7": ik.load_urdf(URDF / "arm7.urdf"),
+    "humanoid": ik.load_urdf(URDF / "humanoid.urdf"),  # mimic joints
+    "marionette": ik.load_urdf(MARIONETTE),
+}
+TOLERANCE = 1e-9  # rad
+
+
+@pytest.fixture(scope="module", autouse=True)
+def compiled_kernel():
+    assert ik.kernel_ready(timeout=None)  # compiled (minutes on a fresh machine) or loaded
+
+
+vectors = st.lists(st.floats(-1.0, 1.0), min_size=3, max_size=3)
+
+
+@st.composite
+def scenarios(draw):
+    model = MODELS[draw(st.sampled_from(sorted(MODELS)))]
+    unit = np.array(draw(st.lists(st.floats(0, 1), min_size=model.nq, max_size=model.nq)))
+    ends = draw(st.lists(st.booleans(), min_size=model.nq, max_size=model.nq))
+    unit = np.where(ends, np.round(unit), unit)  # some joints start at a bound
+    lo = np.where(np.isfinite(model.lower), model.lower, -np.pi)
+    hi = np.where(np.isfinite(model.upper), model.upper, np.pi)
+    q = lo + (hi - lo) * unit
+    links = st.sampled_from(model.link_names)
+    axes = st.sampled_from(["position", "orientation", "pose"])
+    pins = draw(st.lists(st.tuples(links, axes), max_size=4, unique_by=lambda p: p[0]))
+    joints = st.sampled_from(model.joint_names)
+    return dict(
+        model=model,
+        q=q,
+        pins=pins,
+        point=draw(st.none() | vectors),
+        drag=draw(st.none() | links),
+        oriented=draw(st.booleans()),
+        offsets=draw(st.lists(vectors, min_size=1, max_size=4)),
+        jogs=draw(st.lists(st.tuples(joints, st.floats(-3, 3)), max_size=2)),
+        locked=draw(st.lists(joints, max_size=2)),
+        dt=draw(st.floats(0.002, 0.05)),
+        priority=draw(st.sampled_from(["drag_first", "pins_first"])),
+        idle_posture=draw(st.booleans()),
+    )
+
+
+def pair(case):
+    solvers = []
+    for compiled in (True, False):
+        s = ik.PinDragSolver(
+            case["model"],
+            priority=case["priority"],
+            idle_posture=case["idle_posture"],
+            compiled=compiled,
+        )
+        for link, axes in case["pins"]:
+            s.pin(link, axes=axes)
+        for joint, angle in case["jogs"]:
+            s.move_joint(joint, angle)
+        for joint in case["locked"]:
+            s.lock_joint(joint)
+        solvers.append(s)
+    return solvers
+
+
+def drag_all(solvers, case, start, offset):
+    if case["drag"] is None:
+        return
+    rotation = None
+    if case["oriented"]:
+        rotation = so3.exp(np.array(offset))
+    point = None if case["point"] is None else 0.1 * np.array(case["point"])
+    for s in solvers:
+        s.drag(case["drag"], start + 0.5 * np.array(offset), rotation, point)
+
+
+@settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(scenarios())
+def test_compiled_and_numpy_steps_agree(case):
+    model, q = case["model"], case["q"]
+    compiled, reference = pair(case)
+    assert compiled._compiled.ready and reference._compiled is None
+    start = model.link_pose(q, case["drag"] or model.link_names[0])[:3, 3]
+    for offset in case["offsets"]:
+        drag_all((compiled, reference), case, start, offset)
+        for _ in range(4):
+            probe = copy.deepcopy(reference, {id(model): model})
+            q_ref = reference.step(q, case["dt"])
+            q_fast = compiled.step(q, case["dt"])
+            noise = np.max(np.abs(probe.step(q + 1e-15, case["dt"]) - q_ref))
+            assert np.max(np.abs(q_fast - q_ref)) <= max(TOLERANCE, 10 * noise)
+            a, b = compiled.report, reference.report
+            assert a.active_limits == b.active_limits and a.moved == b.moved
+            assert set(a.clamped) == set(b.clamped)
+            assert a.pin_errors.keys() == b.pin_errors.keys()
+            for link, err in a.pin_errors.items():
+                assert np.allclose(err, b.pin_errors[link], atol=1e-9)
+            assert np.isclose(a.drag_error, b.drag_error, atol=1e-9, equal_nan=True)
+            assert np.allclose(a.damping, b.damping, rtol=1e-6, atol=1e-12)
+            q = q_ref
+
+
+def test_floating_base_takes_the_numpy_step():
+    model = ik.load_urdf(URDF / "humanoid.urdf", floating_base=True)
+    assert ik.PinDragSolver(model)._compiled is None
+
+
+def test_a_point_change_on_the_same_drag_moves_the_point(arm):
+    """Changing only the dragged point rebuilds the rows (it used to keep the old one)."""
+    for compiled in (True, False):
+        s = ik.PinDragSolver(arm, compiled=compiled)
+        q = np.clip(arm.neutral() + 0.3, arm.lower, arm.upper)
+        tip = arm.link_pose(q, "tool")
+        s.drag("tool", tip[:3, 3], point=[0.0, 0.0, 0.0])
+        s.step(q, 0.01)
+        s.drag("tool", tip[:3, 3], point=[0.0, 0.0, 0.2])
+        s.step(q, 0.01)
+        assert s.report.drag_error == pytest.approx(0.2, rel=1e-6)
+
+
+@pytest.mark.parametrize("case", ["separate", "rank-deficient", "tie", "zero"])
+def test_smallest_eigenvalue_matches_lapack(case):
+    rng = np.random.default_rng(7)
+    values = {
+        "separate": [1e-3, 0.5, 1.0, 2.0, 3.0],
+        "rank-deficient": [0.0, 0.0, 0.4, 1.0, 2.0],
+        "tie": [5e-3, 5e-3 + 1e-15, 5.1e-3, 1.0, 2.0],
+        "zero": [0.0] * 5,
+    }[case]
+    U, _ = np.linalg.qr(rng.standard_normal((5, 5)))
+    G = (U * values) @ U.T
+    G = 0.5 * (G + G.T)
+    expected = max(np.linalg.eigvalsh(G)[0], 0.0)
+    assert kernel._smallest_eigenvalue(G) == pytest.approx(expected, abs=1e-14)
+
+
+def test_woodbury_and_dense_solves_match_the_normal_matrix():
+    rng = np.random.default_rng(3)
+    n, r1, r2, floor, k2 = 12, 3, 4, 1e-6, 0.02
+    F, S = rng.standard_normal((r1, n)), rng.standard_normal((r2, n))
+    d = np.where(rng.random(n) < 0.3, 10.0, 1e-4)
+    b = rng.standard_normal(n)
+    gram = F @ F.T + floor * np.eye(r1)
+    W = np.eye(n) - F.T @ np.linalg.solve(gram, F)
+    A = S.T @ S + W @ np.diag(d) @ W + k2 * np.eye(n)
+    expected = np.linalg.solve(A, b)
+    null = np.linalg.inv(gram)
+    assert np.allclose(kernel._woodbury(F, gram, S, d, k2, b), expected, atol=1e-10)
+    assert np.allclose(kernel._dense_solve(F, null, S, d, k2, b), expected, atol=1e-12)
