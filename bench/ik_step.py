@@ -1,172 +1,165 @@
-"""Microseconds per PinDragSolver.step() with one drag and three pose pins.
+"""Microseconds per IK control step, ours against the lean Pinocchio + numpy SR step.
 
-    python bench/ik_step.py [--steps N]
+    python bench/ik_step.py [--steps N] [--quick] [--scale]
 
-Runs the 7-DOF arm and the 30-DOF humanoid test models. When Pinocchio (`pin`)
-is installed, it also runs the very same PinDragSolver code with Pinocchio
-computing the kinematics (poses and Jacobians) in this process, and prints
-our / reference ratios: the ratio is the price of our numpy kinematics.
-Medians are what count on a shared machine.
+What is timed is one control step as the controller calls it: drag() with the
+new target, then step(). Each case (bench/robots.py: g1, human, talos, the
+panda with an elbow pin, and trees of two and three humanoids) runs our
+compiled step, our numpy step and the lean reference (bench/lean_sr.py)
+interleaved, step by step, in one process with one BLAS thread, and prints
+medians, p95s and our / reference ratios, for drag_first and pins_first.
+Targets (issue 13): <= 0.5x at 29-36 joints, <= 0.7x at 72 and 108.
+
+--scale prints load and step times of chains of 10 to 5,000 links (a drag at
+the tip, a pose pin in the middle), which should grow about linearly.
 """
 
 from __future__ import annotations
 
 import argparse
+import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
-import ik
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import robots  # noqa: E402
+from cpu_timing import Row, markdown  # noqa: E402
 
-HERE = Path(__file__).resolve().parent.parent / "tests" / "ik" / "urdf"
-CASES = {
-    "arm7": (
-        "arm7.urdf",
-        "tool",
-        ["link2", "link4", "link6"],
-        {"joint2": 0.5, "joint4": -1.2, "joint6": 0.6},
-    ),
-    "humanoid": (
-        "humanoid.urdf",
-        "l_hand",
-        ["r_hand", "l_foot", "r_foot"],
-        {"l_elbow": -1.0, "r_elbow": -1.0, "l_knee": 0.8, "r_knee": 0.8},
-    ),
-}
+import ik  # noqa: E402
+
+PRIORITIES = ("drag_first", "pins_first")
 
 
-def start_pose(model: ik.Model, bends: dict[str, float]) -> np.ndarray:
-    q = model.neutral()
-    for name, value in bends.items():
-        q[model.joint_index(name)] = value
-    return q
+class Ours:
+    """PinDragSolver on a case, dragging its link along a circle-ish path."""
 
+    def __init__(self, case: robots.Case, model: ik.Model, priority: str, compiled: bool):
+        self.case = case
+        self.solver = ik.PinDragSolver(model, priority=priority, compiled=compiled)
+        for link in case.pins:
+            self.solver.pin(link)
+        for link in case.position_pins:
+            self.solver.pin(link, axes="position")
+        self.q = robots.start_pose(model.lower, model.upper)
+        self.start = model.link_pose(self.q, case.drag)[:3, 3]
 
-def time_ours(model, drag, pins, q0, steps, iterations):
-    solver = ik.PinDragSolver(model)
-    for link in pins:
-        solver.pin(link)
-    p0 = model.link_pose(q0, drag)[:3, 3]
-    q, out = q0, []
-    for k in range(steps):
-        solver.drag(drag, p0 + np.array([0.0, 0.0, 0.05]) * np.sin(k / 50))
+    def tick(self, offset: np.ndarray) -> float:
         t0 = time.perf_counter()
-        for _ in range(iterations):
-            q = solver.step(q, 0.01)
-        out.append(time.perf_counter() - t0)
-    return np.array(out) * 1e6
+        self.solver.drag(self.case.drag, self.start + offset)
+        self.q = self.solver.step(self.q, 0.01)
+        return time.perf_counter() - t0
 
 
-class PinocchioKinematics:
-    """ik.Kinematics' interface (pose, point_jacobians) computed by Pinocchio."""
+class Lean:
+    """The lean reference on the same case and start pose."""
 
-    def __init__(self, ref: PinocchioModel, q: np.ndarray):
-        pin = ref.pin
-        self.q = q
-        self.ref = ref
-        pq = ref.to_pin(q)
-        pin.computeJointJacobians(ref.pm, ref.data, pq)
-        pin.updateFramePlacements(ref.pm, ref.data)
-
-    def pose(self, link: int) -> np.ndarray:
-        return self.ref.data.oMf[self.ref.frames[link]].homogeneous
-
-    def point_jacobians(self, links, points=None):
-        ref, pin = self.ref, self.ref.pin
-        poses = np.array([ref.data.oMf[ref.frames[i]].homogeneous for i in links])
-        J = (
-            np.array(
-                [pin.getFrameJacobian(ref.pm, ref.data, ref.frames[i], ref.world) for i in links]
-            )
-            @ ref.columns
-        )
-        return poses, J
-
-
-class PinocchioModel:
-    """Wraps an ik.Model so that PinDragSolver runs on Pinocchio's kinematics."""
-
-    def __init__(self, path: Path, model: ik.Model):
+    def __init__(self, case: robots.Case, model: ik.Model):
         import pinocchio as pin
+        from lean_sr import LeanStep
 
-        self.pin, self.model = pin, model
-        self.pm = pin.buildModelFromUrdf(str(path))
-        self.data = self.pm.createData()
-        self.world = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-        self.frames = [self.pm.getFrameId(name) for name in model.link_names]
-        # Pinocchio q/v index of each of our joints; its mimic joints as regular ones.
-        self.columns = np.zeros((self.pm.nv, model.nv))
-        self.slots = []
-        for jid in range(1, self.pm.njoints):
-            name, joint = self.pm.names[jid], self.pm.joints[jid]
-            master, mult, offset = self._master(name)
-            self.columns[joint.idx_v, model.joint_index(master)] = mult
-            self.slots.append((joint.idx_q, joint.nq, model.joint_index(master), mult, offset))
+        self.ref = LeanStep(case.urdf, case.drag, case.pins, case.position_pins)
+        self.q = pin.neutral(self.ref.model)
+        ours = robots.start_pose(model.lower, model.upper)
+        for i, name in enumerate(model.joint_names):
+            if self.ref.model.existJointName(name):
+                joint = self.ref.model.joints[self.ref.model.getJointId(name)]
+                if joint.nq == 1:
+                    self.q[joint.idx_q] = ours[i]
+        self.start = self.ref.start(self.q)
 
-    def _master(self, name):
-        tree = self.model._tree
-        for node, j in enumerate(tree.node_names):
-            if j == name:
-                return self.model.joint_names[tree.master[node]], tree.mult[node], tree.offset[node]
-        raise KeyError(name)
-
-    def to_pin(self, q):
-        pq = np.zeros(self.pm.nq)
-        for iq, nq, master, mult, offset in self.slots:
-            theta = mult * q[master] + offset
-            if nq == 2:
-                pq[iq], pq[iq + 1] = np.cos(theta), np.sin(theta)
-            else:
-                pq[iq] = theta
-        return pq
-
-    def kinematics(self, q):
-        return PinocchioKinematics(self, self.model.check_q(q))
-
-    def __getattr__(self, name):
-        return getattr(self.model, name)
+    def tick(self, offset: np.ndarray) -> float:
+        t0 = time.perf_counter()
+        self.ref.drag(self.start + offset)
+        self.q = self.ref.step(self.q)
+        return time.perf_counter() - t0
 
 
-def time_reference(path, model, drag, pins, q0, steps):
-    wrapped = PinocchioModel(path, model)
-    return time_ours(wrapped, drag, pins, q0, steps, 1)
+def path(k: int) -> np.ndarray:
+    """The drag's offset at step k (m): 10 cm loops, one every 6 s at 100 Hz."""
+    a = 2 * np.pi * k / 600
+    return np.array([0.1 * np.sin(a), 0.05 * np.sin(2 * a), 0.1 * (np.cos(a) - 1)])
+
+
+def interleaved(runners: dict, steps: int) -> dict[str, np.ndarray]:
+    """Microseconds per tick of each runner, the runners taking turns every step."""
+    times = {name: [] for name in runners}
+    for k in range(steps):
+        offset = path(k)
+        for name, runner in runners.items():
+            times[name].append(runner.tick(offset))
+    return {name: np.array(t) * 1e6 for name, t in times.items()}
+
+
+def have_pinocchio() -> bool:
+    try:
+        import pinocchio  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def peer_rows(steps: int) -> list[Row]:
+    """Rows of the peer cases, or a line saying what is missing."""
+    if not have_pinocchio():
+        print("skipped: the lean reference needs Pinocchio (pip install pin)")
+        return []
+    trees = [c for c in (robots.humanoid_tree(2), robots.humanoid_tree(3)) if c]
+    cases = robots.peer_cases() + trees
+    if not cases:
+        print("skipped: the peers' URDFs need example-robot-data (pip install example-robot-data)")
+        return []
+    ik.kernel_ready(timeout=None)
+    rows = []
+    for case in cases:
+        model = ik.load_urdf(case.urdf)
+        for priority in PRIORITIES:
+            runners = {
+                "compiled": Ours(case, model, priority, True),
+                "numpy": Ours(case, model, priority, False),
+                "lean": Lean(case, model),
+            }
+            t = interleaved(runners, steps)
+            ref = float(np.median(t["lean"]))
+            what = f"{case.name} ({model.nv}), {priority}"
+            for name in ("compiled", "numpy"):
+                rows.append(Row("IK step", f"{what}: {name}", t[name], "lean SR step", ref))
+            rows.append(Row("IK step", f"{what}: lean SR step", t["lean"], "", None))
+    return rows
+
+
+def scale_rows(sizes=(10, 100, 1000, 5000), steps: int = 60) -> list[Row]:
+    """Load and step times of chains of `sizes` links (no reference: printed growth)."""
+    ik.kernel_ready(timeout=None)
+    rows = []
+    for links in sizes:
+        case = robots.chain(links)
+        t0 = time.perf_counter()
+        model = ik.load_urdf(case.urdf)
+        load = time.perf_counter() - t0
+        runner = Ours(case, model, "drag_first", True)
+        runner.q *= 0.1  # nearly straight: nothing near a limit
+        runner.start = model.link_pose(runner.q, case.drag)[:3, 3]
+        t = interleaved({"ours": runner}, steps if links < 5000 else max(10, steps // 4))
+        rows.append(Row("IK scale", f"chain of {links} links: load", np.array([load * 1e6])))
+        rows.append(Row("IK scale", f"chain of {links} links: step", t["ours"]))
+    return rows
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--steps", type=int, default=3000)
+    parser.add_argument("--steps", type=int, default=1500)
+    parser.add_argument("--quick", action="store_true", help="300 steps a case")
+    parser.add_argument("--scale", action="store_true", help="chains of 10 to 5,000 links")
     args = parser.parse_args()
-    try:
-        import pinocchio  # noqa: F401
+    from puppet.controller import single_blas_thread
 
-        have_pin = True
-    except ImportError:
-        have_pin = False
-        print("pinocchio (pip install pin) not installed: no reference ratio")
-    header = (
-        f"{'model':10} {'dof':>4} {'variant':14} {'median':>8} {'p95':>8} {'min':>8} {'ratio':>6}"
-    )
-    print(header + "   (microseconds per step)")
-    for name, (file, drag, pins, bends) in CASES.items():
-        model = ik.load_urdf(HERE / file)
-        q0 = start_pose(model, bends)
-        ref_med = None
-        if have_pin:
-            ref = time_reference(HERE / file, model, drag, pins, q0, args.steps)
-            ref_med = np.median(ref)
-        for variant, iterations in (("1 iteration", 1), ("2 iterations", 2)):
-            t = time_ours(model, drag, pins, q0, args.steps, iterations)
-            ratio = f"{np.median(t) / ref_med:6.2f}" if ref_med and iterations == 1 else ""
-            print(
-                f"{name:10} {model.nq:4d} {variant:14} {np.median(t):8.1f} "
-                f"{np.percentile(t, 95):8.1f} {t.min():8.1f} {ratio:>6}"
-            )
-        if ref_med is not None:
-            print(
-                f"{name:10} {model.nq:4d} {'pinocchio ref':14} {ref_med:8.1f} "
-                f"{np.percentile(ref, 95):8.1f} {ref.min():8.1f}"
-            )
+    single_blas_thread()
+    if args.scale:
+        print(markdown(scale_rows(steps=20 if args.quick else 60)))
+        return
+    print(markdown(peer_rows(300 if args.quick else args.steps)))
 
 
 if __name__ == "__main__":

@@ -90,7 +90,8 @@ def humanoid_tree(copies: int) -> Case | None:
 
 def _root_link(robot) -> str:
     children = {j.find("child").get("link") for j in robot.iterchildren("joint")}
-    return next(link.get("name") for link in robot.iterchildren("link") if link.get("name") not in children)
+    names = (link.get("name") for link in robot.iterchildren("link"))
+    return next(name for name in names if name not in children)
 
 
 def chain(links: int) -> Case:

@@ -125,7 +125,6 @@ class CompiledStep:
     def __init__(self, solver):
         from .solver import CLAMP_SLACK
 
-        warm_up()
         self.solver = solver
         model, tree, o = solver.model, solver.model._tree, solver.options
         self.node_i = np.column_stack((tree.parent_frame, tree.master, tree.rev_mask > 0)).astype(
@@ -155,7 +154,12 @@ class CompiledStep:
 
     @property
     def ready(self) -> bool:
-        return _WARM.is_set()
+        """Whether the kernel is compiled; the first ask starts compiling it (a solver
+        that never steps, as in `puppet check`, never loads numba)."""
+        if _WARM.is_set():
+            return True
+        warm_up()
+        return False
 
     def step(self, q: np.ndarray, dt: float) -> tuple[np.ndarray, RawReport]:
         """One step from an in-range or not q (the kernel clips it)."""

@@ -24,6 +24,7 @@ twist (v, omega) in the world frame.
 
 from __future__ import annotations
 
+import functools
 import math
 import os
 from dataclasses import dataclass
@@ -53,9 +54,28 @@ class _Tree:
     pris_mask: np.ndarray  # (n,) float 1.0 where prismatic
     link_frame: np.ndarray  # (n_links,) int
     link_offset: np.ndarray  # (n_links, 4, 4)
-    ancestors: np.ndarray  # (n_links, n) float 0/1: node moves the link
-    to_q: np.ndarray  # (n, n_q) node column -> q column (multipliers)
+    nq: int
     node_names: tuple[str, ...]  # the URDF joint behind each node
+
+    # Dense (links x nodes) and (nodes x q) matrices for the numpy Kinematics: made
+    # when first used, since a 5,000-link chain would spend seconds and 400 MB on
+    # them at load (the compiled step walks the tree instead).
+    @functools.cached_property
+    def ancestors(self) -> np.ndarray:
+        """(n_links, n) float 0/1: node moves the link."""
+        n = len(self.parent_frame)
+        moved = np.zeros((n + 1, n))  # by frame, parent first: a frame inherits its parent's
+        for node in range(n):
+            moved[node + 1] = moved[self.parent_frame[node]]
+            moved[node + 1, node] = 1.0
+        return moved[self.link_frame]
+
+    @functools.cached_property
+    def to_q(self) -> np.ndarray:
+        """(n, n_q) node column -> q column (multipliers)."""
+        out = np.zeros((len(self.master), self.nq))
+        out[np.arange(len(self.master)), self.master] = self.mult
+        return out
 
 
 class Kinematics:
@@ -370,13 +390,6 @@ def _pack_tree(nodes, parent_frame, origins, master, mult, offset, link_frame, r
     links = robot.links
     lf = np.array([link_frame[name][0] for name in links], dtype=int)
     lo = np.array([link_frame[name][1] for name in links]).reshape(len(links), 4, 4)
-    anc = np.zeros((len(links), n))
-    for li, frame in enumerate(lf):
-        while frame != 0:
-            anc[li, frame - 1] = 1.0
-            frame = pf[frame - 1]
-    to_q = np.zeros((n, nq))
-    to_q[np.arange(n), master] = mult
     return _Tree(
         pf,
         basis,
@@ -389,8 +402,7 @@ def _pack_tree(nodes, parent_frame, origins, master, mult, offset, link_frame, r
         (~revolute).astype(float),
         lf,
         lo,
-        anc,
-        to_q,
+        nq,
         tuple(j.name for j in nodes),
     )
 

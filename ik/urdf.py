@@ -215,11 +215,13 @@ def _check_tree(links: tuple[str, ...], joints: tuple[JointRecord, ...], where: 
             f"{where}: the URDF has {len(roots)} roots ({', '.join(roots)}); "
             "it must have exactly one"
         )
+    rooted = {roots[0]}  # links known to reach the root: each link is walked once
     for name in links:  # a cycle detached from the root shows as a link not reaching it
-        seen, link = set(), name
-        while link in parent_of:
-            if link in seen:
+        path, link = [], name
+        while link not in rooted:
+            if link in path:
                 raise ModelError(f"{where}: links around '{link}' form a kinematic loop")
-            seen.add(link)
+            path.append(link)
             link = parent_of[link].parent
+        rooted.update(path)
     return roots[0]

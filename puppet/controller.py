@@ -45,6 +45,21 @@ Subscriber = Callable[[State], None]
 ESTOP_ATTEMPTS = 3  # torque-off sync writes per tick until every servo confirms
 
 
+_BLAS_LIMIT: list = []
+
+
+def single_blas_thread() -> None:
+    """Limit BLAS (OpenBLAS, MKL) to one thread in this process, once.
+
+    The IK's matrices have tens of rows: extra threads only spin and take the
+    core the control loop needs (16 ms medians at 72 joints with the default
+    threads on a busy machine, 1.8 ms with one)."""
+    if not _BLAS_LIMIT:
+        from threadpoolctl import threadpool_limits
+
+        _BLAS_LIMIT.append(threadpool_limits(1, user_api="blas"))
+
+
 class Controller:
     """Drives `chain` so that `puppet` follows drags and holds pins (module docstring).
 
@@ -205,6 +220,7 @@ class Controller:
             if self.running:
                 return
             self._stop.clear()
+            single_blas_thread()
             self._thread = threading.Thread(target=self._run, name="puppet-loop", daemon=True)
             self._thread.start()
 

@@ -1,0 +1,114 @@
+"""Every benchmark, one Markdown table: `python -m bench [--quick]`.
+
+Each row is a median and a p95 (microseconds) and its ratio against the
+reference measured in the same run, interleaved:
+- IK step: the lean SR step on Pinocchio + numpy (bench/lean_sr.py);
+- IK scale: none (the growth from 10 to 5,000 links is the result);
+- sim cycle: the same sync write + read through the SDK's own PortHandler on a
+  serial stand-in that replays the status packets from memory;
+- hw cycle: the bare SDK's GroupSyncWrite + GroupSyncRead on the same bus;
+- and both against the cycle's wire time at 1 and 4 Mbps.
+Parts that need something absent (Pinocchio, example-robot-data) are skipped
+with a line saying so. About 8 minutes on 2 cores; --quick about 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import platform
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+import bus_cycle  # noqa: E402
+import ik_step  # noqa: E402
+import sim_cycle  # noqa: E402
+from cpu_timing import Row, interleaved_samples, markdown  # noqa: E402
+
+
+def bus_rows(quick: bool) -> list[Row]:
+    cycles, repeats = (100, 7) if quick else (300, 15)
+    rows = []
+    n = 12
+    bus = sim_cycle.sim.SimBus(
+        [sim_cycle.sim.SimServo(i, return_delay_time=0) for i in range(1, n + 1)]
+    )
+    port = bus.port_handler()
+    port.openPort()
+    write, read = sim_cycle.groups(port, n)
+    start = bus.now()
+    write.txPacket()
+    read.txRxPacket()
+    wire = (bus.now() - start) * 1e6
+    replay = sim_cycle.ReplayPortHandler(sim_cycle.recorded_reply(bus, port, n))
+    replay.openPort()
+    ours, sdk = interleaved_samples(
+        sim_cycle.cycle(port, n), sim_cycle.cycle(replay, n), cycles, repeats
+    )
+    ref = sorted(sdk)[len(sdk) // 2] * 1e6
+    case = f"{n} servos, sync write + read, CPU"
+    rows.append(Row("sim cycle", case, [t * 1e6 for t in ours], "SDK on a replaying port", ref))
+    rows.append(Row("sim cycle", case, [t * 1e6 for t in ours], "wire at 1 Mbps", wire))
+    rows.append(Row("sim cycle", case, [t * 1e6 for t in ours], "wire at 4 Mbps", wire / 4))
+    n = 6
+    bus, mine = bus_cycle.chain_cycle(n)
+    _, bare = bus_cycle.sdk_cycle(n)
+    wire = bus_cycle.wire_time(bus, mine) * 1e6
+    a, b = interleaved_samples(mine, bare, cycles, repeats)
+    ref = sorted(b)[len(b) // 2] * 1e6
+    case = f"{n} servos, write_angles + read_angles, CPU"
+    rows.append(Row("hw cycle", case, [t * 1e6 for t in a], "bare SDK group calls", ref))
+    rows.append(Row("hw cycle", case, [t * 1e6 for t in a], "wire at 1 Mbps", wire))
+    rows.append(Row("hw cycle", case, [t * 1e6 for t in a], "wire at 4 Mbps", wire / 4))
+    return rows
+
+
+def plot_growth(sizes, rows: list[Row], path: Path) -> None:
+    """Load and step time against links, log-log, beside a line of slope 1."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    load = [r.median / 1e6 for r in rows if r.case.endswith("load")]
+    step = [r.median / 1e6 for r in rows if r.case.endswith("step")]
+    fig, ax = plt.subplots(figsize=(7, 4.5), dpi=110)
+    ax.loglog(sizes, load, "o-", label="load the URDF (s)")
+    ax.loglog(sizes, step, "s-", label="one IK step, compiled (s)")
+    ax.loglog(sizes, [step[-1] * n / sizes[-1] for n in sizes], "k:", label="linear growth")
+    ax.set_xlabel("links in the chain")
+    ax.set_ylabel("seconds")
+    ax.set_title("ik: load and step time of a chain (drag at the tip, pose pin mid-way)")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="fewer steps and cycles")
+    parser.add_argument("--plot", type=Path, help="write the IK growth curves here (PNG)")
+    args = parser.parse_args()
+    from puppet.controller import single_blas_thread
+
+    single_blas_thread()
+    began = time.perf_counter()
+    rows = ik_step.peer_rows(300 if args.quick else 1500)
+    sizes = (10, 100, 1000) if args.quick else (10, 100, 1000, 5000)
+    scale = ik_step.scale_rows(sizes, steps=20 if args.quick else 60)
+    rows += scale
+    if args.plot:
+        plot_growth(sizes, scale, args.plot)
+    rows += bus_rows(args.quick)
+    print(markdown(rows))
+    command = "python -m bench" + (" --quick" if args.quick else "")
+    machine = platform.processor() or platform.machine()
+    took = time.perf_counter() - began
+    print(f"\n`{command}` on {machine}, Python {platform.python_version()}: {took:.0f} s")
+
+
+if __name__ == "__main__":
+    main()
