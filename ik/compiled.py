@@ -11,13 +11,14 @@ until someone reads PinDragSolver.report.
 from __future__ import annotations
 
 import threading
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
 from .constraints import LinkTaskSet
 
 _WARM = threading.Event()  # set once ik.kernel is compiled (or loaded from its cache)
+_KERNEL: list = []  # ik.kernel, once _WARM is set (an import per call costs a microsecond)
 _WARMING: list[threading.Thread] = []
 _WARM_LOCK = threading.Lock()
 _WARM_URDF = """<robot name="warm-up"><link name="a"/><link name="b"/><link name="c"/>
@@ -56,13 +57,16 @@ def _compile() -> None:
     s.drag("c", [0.05, 0.0, 0.1])
     s.move_joint("j1", 0.5)
     step = CompiledStep(s)
+    from . import kernel
+
+    _KERNEL.append(kernel)
     step.step(m.neutral() + 0.1, 0.01)  # every kernel signature PinDragSolver uses
     _WARM.set()
 
 
-@dataclass(frozen=True)
-class RawReport:
-    """A compiled step's outcome as the kernel left it (see StepReport)."""
+class RawReport(NamedTuple):
+    """A compiled step's outcome as the kernel left it (see StepReport). A named
+    tuple: a frozen dataclass costs microseconds to make, every tick."""
 
     pins: tuple[str, ...]
     joints: tuple[str, ...]
@@ -162,9 +166,7 @@ class CompiledStep:
         return False
 
     def step(self, q: np.ndarray, dt: float) -> tuple[np.ndarray, RawReport]:
-        """One step from an in-range or not q (the kernel clips it)."""
-        from . import kernel  # numba loads here, not when ik is imported
-
+        """One step from an in-range or not q (the kernel clips it); only once ready."""
         s = self.solver
         tasks = self._tasks()
         drag, params = s._drag, self.params
@@ -183,7 +185,7 @@ class CompiledStep:
         k, m, nv = len(tasks.task_i), len(joint_tasks), len(q)
         out = np.empty(2 * k + m + nv + 7)
         active = s._limits.active
-        q_new = kernel.step(
+        q_new = _KERNEL[0].step(
             q, dt, self.joint_data, self.node_i, self.node_f, self.basis, self.link_frame,
             self.link_offset, tasks.task_i, tasks.task_f, tasks.targets, self.previous,
             joint_tasks, params, active, s._locked, out,

@@ -272,19 +272,37 @@ def _minus(A, B):
 
 @njit(cache=CACHE, error_model="numpy")
 def _abt(A, B, alpha):
-    """A diag(alpha) B.T for A (r, n), B (s, n), alpha (n,) > 0 (BLAS dgemm: at tens
-    of rows it is twice as fast as a loop)."""
+    """A diag(alpha) B.T for A (r, n), B (s, n), alpha (n,) > 0: a loop below about
+    30,000 multiply-adds (a BLAS call costs microseconds of its own), BLAS dgemm
+    above (twice as fast as a loop at tens of rows)."""
+    r, s, n = A.shape[0], B.shape[0], A.shape[1]
+    if r * s * n < 30000 or r == 0 or s == 0 or n == 0:
+        return _abt_loop(A, B, alpha)
     root = np.sqrt(alpha)
-    As, Bs = np.empty_like(A), np.empty_like(B)
-    for i in range(A.shape[0]):
-        for k in range(A.shape[1]):
+    As, Bs = np.empty((r, n)), np.empty((s, n))
+    for i in range(r):
+        for k in range(n):
             As[i, k] = A[i, k] * root[k]
-    for i in range(B.shape[0]):
-        for k in range(B.shape[1]):
+    for i in range(s):
+        for k in range(n):
             Bs[i, k] = B[i, k] * root[k]
-    if A.shape[0] == 0 or B.shape[0] == 0 or A.shape[1] == 0:
-        return np.zeros((A.shape[0], B.shape[0]))
     return np.dot(As, Bs.T)
+
+
+@njit(cache=CACHE, fastmath=LOOPS, error_model="numpy")
+def _abt_loop(A, B, alpha):
+    r, s, n = A.shape[0], B.shape[0], A.shape[1]
+    out = np.empty((r, s))
+    scaled = np.empty(n)
+    for i in range(r):
+        for k in range(n):
+            scaled[k] = A[i, k] * alpha[k]
+        for j in range(s):
+            acc = 0.0
+            for k in range(n):
+                acc += scaled[k] * B[j, k]
+            out[i, j] = acc
+    return out
 
 
 @njit(cache=CACHE, fastmath=LOOPS, error_model="numpy")
@@ -410,6 +428,11 @@ def _dense_solve(F, null, S, d, k2, b):
     explicit = r1 > 0 and n <= EXPLICIT_WIDTH
     for i in range(n):
         A[i, i] += k2 if explicit else d[i] + k2
+    if n >= 48:  # LAPACK's blocked Cholesky: a loop's n^3 / 6 does not vectorise well
+        for i in range(n):
+            if not A[i, i] > 0.0:
+                return _lu_solve(A, b.copy())
+        return _cholesky_solve(np.linalg.cholesky(A), b)
     L, ok = _cholesky(A, 0.0)
     if not ok:
         return _lu_solve(A, b.copy())
@@ -525,15 +548,18 @@ def _smallest_eigenvalue(G):
     if not ok:
         return max(np.linalg.eigvalsh(G)[0], 0.0)
     x = np.ones(n) / np.sqrt(n)
-    mu = np.inf
-    for _ in range(30):
+    mu, change = np.inf, np.inf
+    for iteration in range(30):
         y = _cholesky_solve(L, x)
         norm = np.sqrt(np.sum(y * y))
         for i in range(n):
             x[i] = y[i] / norm
         before, mu = mu, np.sum(x * _ax(G, x))
-        if abs(mu - before) <= 1e-14 * trace:
+        last, change = change, abs(mu - before)
+        if change <= 1e-14 * trace:
             return max(mu, 0.0)
+        if iteration >= 3 and change > 0.25 * last:  # a near-tie: it would crawl
+            break
     return max(np.linalg.eigvalsh(G)[0], 0.0)
 
 
