@@ -282,3 +282,19 @@ def test_an_estop_after_a_resume_request_wins():
     assert state.estopped and all(s.control_table["torque_enable"].value == 0 for s in bus.servos)
     controller.resume()
     assert not run(controller, bus, 2).estopped
+
+
+def test_a_started_controller_runs_blas_on_one_thread():
+    """BLAS threads would take the core the loop needs; start() limits them to one."""
+    from threadpoolctl import threadpool_info
+
+    description = puppet.load("arm7")
+    chain, _ = puppet.open_chain(description, "sim")
+    controller = puppet.Controller(description, chain)
+    controller.start()
+    try:
+        blas = [pool for pool in threadpool_info() if pool["user_api"] == "blas"]
+        assert blas and all(pool["num_threads"] == 1 for pool in blas)
+    finally:
+        controller.stop()
+        chain.close()
