@@ -19,6 +19,7 @@ Protocol 1.0 packet:
 from __future__ import annotations
 
 import functools
+import struct
 from dataclasses import dataclass
 
 HEADER2 = b"\xff\xff\xfd\x00"
@@ -40,12 +41,30 @@ def _crc_table() -> list[int]:
 _CRC_TABLE = _crc_table()
 
 
+def _crc_table16() -> list[int]:
+    """The CRC register after two whole bytes: a 16-bit CRC shifts its register out in
+    16 bits, so crc' = T16[crc ^ (b0 << 8 | b1)], half the Python steps of T8."""
+    table = []
+    for word in range(1 << 16):
+        crc = ((word << 8) ^ _CRC_TABLE[(word >> 8) & 0xFF]) & 0xFFFF
+        table.append(((crc << 8) ^ _CRC_TABLE[(crc >> 8) & 0xFF]) & 0xFFFF)
+    return table
+
+
+# At import (60 ms), not at the first packet: a servo on the real clock must answer
+# its first ping within the host's timeout.
+_CRC_TABLE16 = _crc_table16()
+
+
 @functools.lru_cache(maxsize=4096)  # status packets repeat while servos hold still
 def crc16(data: bytes) -> int:
     """CRC-16 of Protocol 2.0 (polynomial 0x8005, init 0, no reflection, no final xor)."""
-    crc = 0
-    for byte in data:
-        crc = ((crc << 8) ^ _CRC_TABLE[((crc >> 8) ^ byte) & 0xFF]) & 0xFFFF
+    crc, even = 0, len(data) & ~1
+    table = _CRC_TABLE16
+    for (word,) in struct.iter_unpack(">H", data[:even]):
+        crc = table[crc ^ word]
+    if even != len(data):
+        crc = ((crc << 8) ^ _CRC_TABLE[((crc >> 8) ^ data[-1]) & 0xFF]) & 0xFFFF
     return crc
 
 
