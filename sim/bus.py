@@ -256,11 +256,13 @@ class SimBus:
             if abs(settings.baudrate - baudrate) > 0.03 * settings.baudrate:
                 continue
             if servo.hears(now):
-                layer = next((d for d in layers if servo.id not in d), None)
-                if layer is None:
-                    layer = {}
-                    layers.append(layer)
-                layer[servo.id] = servo
+                sid = servo.id
+                for layer in layers:
+                    if sid not in layer:
+                        layer[sid] = servo
+                        break
+                else:
+                    layers.append({sid: servo})
         return layers
 
     def _handle(self, protocol: float, frame: bytes, baudrate: float, now: float) -> list[Reply]:

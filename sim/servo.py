@@ -292,9 +292,10 @@ class SimServo:
             self.drive.stop()
         self._evolve(now - self._time)
         self._time = now
-        for fault, until in list(self._injected.items()):
-            if until <= now:
-                del self._injected[fault]
+        if self._injected:
+            for fault, until in list(self._injected.items()):
+                if until <= now:
+                    del self._injected[fault]
 
     def _evolve(self, dt: float) -> None:
         if dt <= 0.0:
