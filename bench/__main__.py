@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import platform
+import statistics
 import sys
 import time
 from pathlib import Path
@@ -47,7 +48,7 @@ def bus_rows(quick: bool) -> list[Row]:
     ours, sdk = interleaved_samples(
         sim_cycle.cycle(port, n), sim_cycle.cycle(replay, n), cycles, repeats
     )
-    ref = sorted(sdk)[len(sdk) // 2] * 1e6
+    ref = statistics.median(sdk) * 1e6
     case = f"{n} servos, sync write + read, CPU"
     rows.append(Row("sim cycle", case, [t * 1e6 for t in ours], "SDK on a replaying port", ref))
     rows.append(Row("sim cycle", case, [t * 1e6 for t in ours], "wire at 1 Mbps", wire))
@@ -57,7 +58,7 @@ def bus_rows(quick: bool) -> list[Row]:
     _, bare = bus_cycle.sdk_cycle(n)
     wire = bus_cycle.wire_time(bus, mine) * 1e6
     a, b = interleaved_samples(mine, bare, cycles, repeats)
-    ref = sorted(b)[len(b) // 2] * 1e6
+    ref = statistics.median(b) * 1e6
     case = f"{n} servos, write_angles + read_angles, CPU"
     rows.append(Row("hw cycle", case, [t * 1e6 for t in a], "bare SDK group calls", ref))
     rows.append(Row("hw cycle", case, [t * 1e6 for t in a], "wire at 1 Mbps", wire))

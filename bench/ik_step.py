@@ -147,9 +147,20 @@ def scale_rows(sizes=(10, 100, 1000, 5000), steps: int = 60) -> list[Row]:
     return rows
 
 
+def _count(text: str) -> int:
+    """A whole number of steps, at least 10 (a median of nothing is NaN)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a whole number: {text!r}") from None
+    if value < 10:
+        raise argparse.ArgumentTypeError(f"at least 10 steps, not {value}")
+    return value
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--steps", type=int, default=1500)
+    parser.add_argument("--steps", type=_count, default=1500, help="steps a case (>= 10)")
     parser.add_argument("--quick", action="store_true", help="300 steps a case")
     parser.add_argument("--scale", action="store_true", help="chains of 10 to 5,000 links")
     args = parser.parse_args()

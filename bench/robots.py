@@ -18,7 +18,7 @@ ROBOTS = Path(sysconfig.get_paths()["purelib"]) / "cmeel.prefix/share/example-ro
 
 @dataclass(frozen=True)
 class Case:
-    """A benchmark task on a URDF (file path, or XML text in `xml`)."""
+    """A benchmark task on a URDF (its XML text)."""
 
     name: str
     urdf: str  # the XML text
@@ -36,23 +36,25 @@ def _read(relative: str) -> str | None:
     return path.read_text() if path.exists() else None
 
 
+# name, URDF under ROBOTS, dragged link, pose pins, position pins
+PEERS = (
+    ("g1", "g1_description/urdf/g1_29dof_rev_1_0.urdf", "left_rubber_hand",
+     ("right_rubber_hand", "left_ankle_roll_link", "right_ankle_roll_link"), ()),
+    ("human", "human_description/robots/human.urdf", "left_hand",
+     ("right_hand", "left_foot", "right_foot"), ()),
+    ("talos", "talos_data/robots/talos_reduced.urdf", "wrist_left_ft_tool_link",
+     ("wrist_right_ft_tool_link", "left_sole_link", "right_sole_link"), ()),
+    ("panda", "panda_description/urdf/panda.urdf", "panda_hand", (), ("panda_link4",)),
+)  # fmt: skip
+
+
 def peer_cases() -> list[Case]:
     """The issue's four peers' tasks (empty when example-robot-data is absent)."""
     cases = []
-    g1 = _read("g1_description/urdf/g1_29dof_rev_1_0.urdf")
-    if g1:
-        pins = ("right_rubber_hand", "left_ankle_roll_link", "right_ankle_roll_link")
-        cases.append(Case("g1", g1, "left_rubber_hand", pins))
-    human = _read("human_description/robots/human.urdf")
-    if human:
-        cases.append(Case("human", human, "left_hand", ("right_hand", "left_foot", "right_foot")))
-    talos = _read("talos_data/robots/talos_reduced.urdf")
-    if talos:
-        pins = ("wrist_right_ft_tool_link", "left_sole_link", "right_sole_link")
-        cases.append(Case("talos", talos, "wrist_left_ft_tool_link", pins))
-    panda = _read("panda_description/urdf/panda.urdf")
-    if panda:
-        cases.append(Case("panda", panda, "panda_hand", (), ("panda_link4",)))
+    for name, relative, drag, pins, position_pins in PEERS:
+        text = _read(relative)
+        if text:
+            cases.append(Case(name, text, drag, pins, position_pins))
     return cases
 
 

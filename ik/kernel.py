@@ -261,12 +261,13 @@ def _damping_of(lam, k0, w0, floor):
 
 
 @njit(cache=CACHE, fastmath=LOOPS, error_model="numpy")
-def _minus(A, B):
-    """A - B, elementwise (a loop: numba's checked array arithmetic compiles slowly)."""
+def _add(A, B, sign):
+    """A + sign B, elementwise, sign +-1 (a loop: numba's checked array arithmetic
+    compiles slowly)."""
     out = np.empty_like(A)
     a, b, o = A.ravel(), B.ravel(), out.ravel()
     for i in range(a.shape[0]):
-        o[i] = a[i] - b[i]
+        o[i] = a[i] + sign * b[i]
     return out
 
 
@@ -416,15 +417,16 @@ def _dense_solve(F, null, S, d, k2, b):
         W = -_ab(np.ascontiguousarray(F.T), _ab(null, F))
         for i in range(n):
             W[i, i] += 1.0
-        A = _minus(A, -_abt(W, W, np.maximum(d, 1e-300)))
+        A = _add(A, _abt(W, W, np.maximum(d, 1e-300)), 1.0)
     elif r1:
         B = _ab(null, F)
         C = B * d
         FT, CT, BT = np.ascontiguousarray(F.T), np.ascontiguousarray(C.T), np.ascontiguousarray(B.T)
         E = _abt(F, F, d)
         BE = _ab(BT, E)
-        A = _minus(A, _minus(_minus(_abt(FT, CT, np.ones(r1)), _abt(BE, BT, np.ones(r1))),
-                             -_abt(CT, FT, np.ones(r1))))  # fmt: skip
+        ones_r = np.ones(r1)
+        FC = _add(_abt(FT, CT, ones_r), _abt(CT, FT, ones_r), 1.0)  # F^T C + C^T F
+        A = _add(_add(A, FC, -1.0), _abt(BE, BT, ones_r), 1.0)
     explicit = r1 > 0 and n <= EXPLICIT_WIDTH
     for i in range(n):
         A[i, i] += k2 if explicit else d[i] + k2
@@ -468,44 +470,35 @@ def _cholesky(G, shift):
     return L, True
 
 
-@njit(cache=CACHE, fastmath=LOOPS, error_model="numpy")
+@njit(cache=CACHE, error_model="numpy")
 def _spd_inverse(L):
-    """(L L^T)^-1 from a Cholesky factor L."""
+    """(L L^T)^-1 from a Cholesky factor L, column by column."""
     n = L.shape[0]
-    inv = np.zeros((n, n))
+    inv = np.empty((n, n))
     for c in range(n):
-        x = np.zeros(n)
-        x[c] = 1.0
-        for i in range(n):
-            acc = x[i]
-            for k in range(i):
-                acc -= L[i, k] * x[k]
-            x[i] = acc / L[i, i]
-        for i in range(n - 1, -1, -1):
-            acc = x[i]
-            for k in range(i + 1, n):
-                acc -= L[k, i] * x[k]
-            x[i] = acc / L[i, i]
-        inv[:, c] = x
+        unit = np.zeros(n)
+        unit[c] = 1.0
+        inv[:, c] = _cholesky_solve(L, unit)
     return inv
 
 
 @njit(cache=CACHE, error_model="numpy")
 def _level_one(J1, v1, damp):
-    """(x1, null, k1, sigma1, ok) as ik.linalg.Damping.inverses: x1 = J1* v1 damped per
-    direction, null = (J1 J1^T + floor I)^-1. A block with every singular value
-    above w0 takes the floor everywhere (one Cholesky, no eigendecomposition)."""
+    """(x1, null, gram, k1, sigma1, ok) as ik.linalg.Damping.inverses: x1 = J1* v1
+    damped per direction, null = (J1 J1^T + floor I)^-1, gram = J1 J1^T. A block
+    with every singular value above w0 takes the floor everywhere (one Cholesky,
+    no eigendecomposition)."""
     n, r1 = J1.shape[1], J1.shape[0]
     gram = _abt(J1, J1, np.ones(n))
     _, ok = _cholesky(gram, -damp[1] * damp[1])
     if ok:
         L, _ = _cholesky(gram, damp[2])
         null = _spd_inverse(L)
-        return _atx(J1, _ax(null, v1)), null, damp[2], damp[1], True
+        return _atx(J1, _ax(null, v1)), null, gram, damp[2], damp[1], True
     lam, U = np.linalg.eigh(gram)
     for i in range(r1):
         if not np.isfinite(lam[i]):
-            return np.zeros(n), gram, 0.0, 0.0, False
+            return np.zeros(n), gram, gram, 0.0, 0.0, False
     k1 = 0.0
     scaled, inv_floor = np.empty((r1, r1)), np.empty((r1, r1))
     for j in range(r1):
@@ -516,7 +509,7 @@ def _level_one(J1, v1, damp):
             scaled[i, j] = U[i, j] / (lam[j] + kj)
             inv_floor[i, j] = U[i, j] / (lam[j] + damp[2])
     x1 = _atx(J1, _ax(scaled, _atx(U, v1)))
-    return x1, _abt(inv_floor, U, np.ones(r1)), k1, np.sqrt(lam[0]), True
+    return x1, _abt(inv_floor, U, np.ones(r1)), gram, k1, np.sqrt(lam[0]), True
 
 
 @njit(cache=CACHE, error_model="numpy")
@@ -588,26 +581,26 @@ def two_level(J1, v1, J2, v2, d, r, damp, info):
     n, r1, r2 = J1.shape[1], J1.shape[0], J2.shape[0]
     ones = np.ones(n)
     k1, s1, k2, s2 = damp[2], np.inf, damp[5], np.inf
-    x1, null = np.zeros(n), np.zeros((r1, r1))
+    x1, null, gram = np.zeros(n), np.zeros((r1, r1)), np.zeros((r1, r1))
     S = J2.copy()
     if r1:
-        x1, null, k1, s1, ok = _level_one(J1, v1, damp)
+        x1, null, gram, k1, s1, ok = _level_one(J1, v1, damp)
         if not ok:
             return x1, x1, False
-        S = _minus(S, _ab(_abt(J2, J1, ones), _ab(null, J1)))
+        S = _add(S, _ab(_abt(J2, J1, ones), _ab(null, J1)), -1.0)
     b = np.zeros(n)
     if r2:
         k2, s2 = _level_two_damping(S, damp[3], damp[4], damp[5])
-        b = _atx(S, _minus(v2, _ax(J2, x1)))
+        b = _atx(S, _add(v2, _ax(J2, x1), -1.0))
     c = np.empty(n)
     for i in range(n):
         c[i] = d[i] * (r[i] - x1[i])
     if r1:
         c = _project(J1, null, c)
-    gram = _abt(J1, J1, ones)
+    gram = gram.copy()  # N^-1 = J1 J1^T + floor I, for Woodbury
     for i in range(r1):
         gram[i, i] += damp[2]
-    rhs = _minus(b, -c)
+    rhs = _add(b, c, 1.0)
     if n > WOODBURY_WIDTH and n > 2 * (2 * r1 + r2):
         y = _woodbury(J1, gram, S, d, k2, rhs)
     else:
@@ -615,7 +608,7 @@ def two_level(J1, v1, J2, v2, d, r, damp, info):
     if r1:
         y = _project(J1, null, y)
     info[0], info[1], info[2], info[3] = k1, k2, s1, s2
-    return _minus(x1, -y), x1, True
+    return _add(x1, y, 1.0), x1, True
 
 
 @njit(cache=CACHE, error_model="numpy")
