@@ -33,6 +33,7 @@ from collections.abc import Callable
 import numpy as np
 
 import hw
+import ik
 
 from . import commands as cmd
 from .description import Puppet
@@ -46,6 +47,7 @@ ESTOP_ATTEMPTS = 3  # torque-off sync writes per tick until every servo confirms
 
 
 _BLAS_LIMIT: list = []
+KERNEL_WAIT_S = 8.0  # longest start() waits for the compiled IK step (s)
 
 
 def single_blas_thread() -> None:
@@ -221,6 +223,11 @@ class Controller:
                 return
             self._stop.clear()
             single_blas_thread()
+            # Let numba load the compiled IK step (1-3 s, holding the GIL) before the loop
+            # runs, not during its first seconds (a 100 Hz recording came out at 45 Hz).
+            # A first run on a machine compiles for a minute: then the loop starts on the
+            # numpy step after this wait and switches when the kernel is ready.
+            ik.kernel_ready(timeout=KERNEL_WAIT_S)
             self._thread = threading.Thread(target=self._run, name="puppet-loop", daemon=True)
             self._thread.start()
 
