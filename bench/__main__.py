@@ -33,23 +33,11 @@ def bus_rows(quick: bool) -> list[Row]:
     cycles, repeats = (100, 7) if quick else (300, 15)
     rows = []
     n = 12
-    bus = sim_cycle.sim.SimBus(
-        [sim_cycle.sim.SimServo(i, return_delay_time=0) for i in range(1, n + 1)]
-    )
-    port = bus.port_handler()
-    port.openPort()
-    write, read = sim_cycle.groups(port, n)
-    start = bus.now()
-    write.txPacket()
-    read.txRxPacket()
-    wire = (bus.now() - start) * 1e6
-    replay = sim_cycle.ReplayPortHandler(sim_cycle.recorded_reply(bus, port, n))
-    replay.openPort()
-    ours, sdk = interleaved_samples(
-        sim_cycle.cycle(port, n), sim_cycle.cycle(replay, n), cycles, repeats
-    )
+    mine, sdk_alone, wire = sim_cycle.moving_cycles(n)
+    wire *= 1e6
+    ours, sdk = interleaved_samples(mine, sdk_alone, cycles, repeats)
     ref = statistics.median(sdk) * 1e6
-    case = f"{n} servos, sync write + read, CPU"
+    case = f"{n} moving servos, sync write + read, CPU"
     rows.append(Row("sim cycle", case, [t * 1e6 for t in ours], "SDK on a replaying port", ref))
     rows.append(Row("sim cycle", case, [t * 1e6 for t in ours], "wire at 1 Mbps", wire))
     rows.append(Row("sim cycle", case, [t * 1e6 for t in ours], "wire at 4 Mbps", wire / 4))

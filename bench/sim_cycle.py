@@ -2,24 +2,26 @@
 
     python bench/sim_cycle.py [--cycles 300] [--repeats 15]
 
-For N = 6, 12 and 24 XL330 servos (Return Delay 0, 1 Mbps, virtual clock) it
-prints the median CPU time of a write+read cycle on the SimBus, the same cycle
+For N = 6, 12 and 24 XL330 servos (torque on, Return Delay 0, 1 Mbps,
+virtual clock), whose goals change every cycle so that they move, it prints the median CPU time of a write+read cycle on the SimBus, the same cycle
 with the SDK alone (the status packets replayed from memory, so only the SDK's
 own packet building, CRC and parsing is left), their ratio, and the wire time
 the cycle would take on a real 1 Mbps bus (measured on the virtual clock).
-Target: <= 0.5 ms for N = 12 on the SimBus.
+Target (issue 13): ratio <= 2.0 for N = 12, goal 1.5.
 """
 
 from __future__ import annotations
 
 import argparse
+import itertools
+import math
 
 import dynamixel_sdk as dxl
 from cpu_timing import interleaved_medians
 
 import sim
 
-GOAL, PRESENT = 116, 132
+TORQUE_ENABLE, GOAL, PRESENT = 64, 116, 132
 
 
 class ReplaySerial:
@@ -70,10 +72,22 @@ def groups(port: dxl.PortHandler, n: int):
 
 
 def cycle(port: dxl.PortHandler, n: int):
-    """One sync write + one sync read through the SDK, as a function."""
+    """One sync write + one sync read through the SDK, as a function. The goals
+    change every cycle (a sweep of +-400 ticks), so the servos move, as in teleop."""
     write, read = groups(port, n)
+    goals = [
+        [
+            list((2048 + round(400 * math.sin(0.05 * k + id_))).to_bytes(4, "little"))
+            for k in range(64)
+        ]
+        for id_ in range(1, n + 1)
+    ]
+    step = itertools.count()
 
     def run() -> None:
+        k = next(step) % 64
+        for id_ in range(1, n + 1):
+            write.changeParam(id_, goals[id_ - 1][k])
         write.txPacket()
         if read.txRxPacket() != dxl.COMM_SUCCESS:
             raise RuntimeError("sync read failed")
@@ -91,10 +105,15 @@ def recorded_reply(bus: sim.SimBus, port: dxl.PortHandler, n: int) -> bytes:
     return reply
 
 
-def measure(n: int, cycles: int, repeats: int) -> dict[str, float]:
+def moving_cycles(n: int):
+    """The SimBus cycle and the SDK-alone cycle for n torque-on servos, and the
+    cycle's wire time (s) on the virtual clock."""
     bus = sim.SimBus([sim.SimServo(i, return_delay_time=0) for i in range(1, n + 1)])
     port = bus.port_handler()
     port.openPort()
+    handler = dxl.PacketHandler(2.0)
+    for id_ in range(1, n + 1):
+        handler.write1ByteTxRx(port, id_, TORQUE_ENABLE, 1)
     write, read = groups(port, n)
     start = bus.now()
     write.txPacket()
@@ -102,7 +121,12 @@ def measure(n: int, cycles: int, repeats: int) -> dict[str, float]:
     wire = bus.now() - start
     replay = ReplayPortHandler(recorded_reply(bus, port, n))
     replay.openPort()
-    ours, sdk = interleaved_medians(cycle(port, n), cycle(replay, n), cycles, repeats)
+    return cycle(port, n), cycle(replay, n), wire
+
+
+def measure(n: int, cycles: int, repeats: int) -> dict[str, float]:
+    ours, sdk, wire = moving_cycles(n)
+    ours, sdk = interleaved_medians(ours, sdk, cycles, repeats)
     return {"sim": ours, "sdk": sdk, "wire": wire}
 
 

@@ -32,6 +32,7 @@ from .protocol import ProtocolError, checksum1, crc16, decode1, decode2
 from .servo import SimServo
 
 GAP_S = 0.0015
+WAIT_EPSILON_S = 1e-6  # past a deadline, as a timed-out host is
 MAX_LENGTH2 = 1024
 
 
@@ -107,6 +108,7 @@ class SimBus:
         self._now = 0.0
         self._clock = self._make_clock(clock)
         self._servos: list[SimServo] = []
+        self._layers: tuple | None = None  # (key, tuned-in servos, their layers)
         self._inbox = bytearray()
         self._last_byte = 0.0
         self._flight: deque[tuple[float, bytes]] = deque()
@@ -149,6 +151,7 @@ class SimBus:
             self._configure(servo)
             servo.attach(self.lock, self.now)
             self._servos.append(servo)
+            self._layers = None
 
     def _configure(self, servo: SimServo) -> None:
         """A servo whose Baud Rate (or Protocol Type) was not given follows the bus."""
@@ -168,6 +171,7 @@ class SimBus:
         with self.lock:
             servo = self.servo(id)
             self._servos.remove(servo)
+            self._layers = None
             servo.detach()
             return servo
 
@@ -248,22 +252,25 @@ class SimBus:
     def _listeners(self, protocol: float, baudrate: float, now: float) -> list[dict[int, SimServo]]:
         """The servos that hear this packet, by ID: one dict per layer, so that servos
         that share an ID (an ID item rewritten) each act on it."""
-        layers: list[dict[int, SimServo]] = []
-        for servo in self._servos:
-            settings = servo.settings
-            if settings.protocol != protocol:
-                continue
-            if abs(settings.baudrate - baudrate) > 0.03 * settings.baudrate:
-                continue
-            if servo.hears(now):
-                sid = servo.id
-                for layer in layers:
-                    if sid not in layer:
-                        layer[sid] = servo
-                        break
-                else:
-                    layers.append({sid: servo})
-        return layers
+        tuned = self._tuned_in(protocol, baudrate)
+        if all(servo.hears(now) for servo in tuned):
+            return self._layers[2]
+        return _layered([servo for servo in tuned if servo.hears(now)])
+
+    def _tuned_in(self, protocol: float, baudrate: float) -> list[SimServo]:
+        """The servos set to this protocol and baud rate (3 % tolerance), cached until
+        a servo's control table changes (ID, Baud Rate and Protocol Type are items)."""
+        versions = [servo.table.version for servo in self._servos]
+        key = (protocol, baudrate, versions)
+        if self._layers is None or self._layers[0] != key:
+            tuned = [
+                servo
+                for servo in self._servos
+                if servo.settings.protocol == protocol
+                and abs(servo.settings.baudrate - baudrate) <= 0.03 * servo.settings.baudrate
+            ]
+            self._layers = (key, tuned, _layered(tuned))
+        return self._layers[1]
 
     def _handle(self, protocol: float, frame: bytes, baudrate: float, now: float) -> list[Reply]:
         layers = self._listeners(protocol, baudrate, now)
@@ -276,7 +283,7 @@ class SimBus:
             if crc16(frame[:-2]) != (frame[-2] | frame[-1] << 8):
                 return crc_error2(frame[4], listeners)
             try:
-                return dispatch2(decode2(frame), listeners, now)
+                return dispatch2(decode2(frame, verified=True), listeners, now)
             except ProtocolError:
                 return []
         if checksum1(frame[2:-1]) != frame[-1]:
@@ -285,6 +292,12 @@ class SimBus:
 
     def _schedule(self, replies: list[Reply], byte_time: float, now: float) -> None:
         t = now
+        faults = self.faults
+        if not (faults.loss or faults.corrupt or faults.delay_jitter):
+            for reply in replies:  # the same arithmetic as below, without fault draws
+                t = t + reply.servo.return_delay + len(reply.frame) * byte_time
+                self._flight.append((t, reply.frame))
+            return
         for reply in replies:
             start = t + reply.servo.return_delay + self.faults.jitter()
             t = start + len(reply.frame) * byte_time
@@ -295,6 +308,32 @@ class SimBus:
         now = self.now()
         while self._flight and self._flight[0][0] <= now:
             self._arrived += self._flight.popleft()[1]
+
+    def receive_by(self, size: int, deadline: float) -> bytes:
+        """Up to `size` bytes, as `receive`; on the virtual clock, a host that finds
+        nothing waits (the clock jumps) for the next status packet if it lands by
+        `deadline` (s)."""
+        with self.lock:
+            self._land()
+            flight = self._flight
+            if not self._arrived and self._clock is None and flight and flight[0][0] <= deadline:
+                self._now = max(self._now, flight[0][0])
+                self._land()
+            data = bytes(self._arrived[:size])
+            del self._arrived[:size]
+            return data
+
+    def wait_out(self, deadline: float) -> None:
+        """Virtual clock: a host that finds nothing and expects nothing by `deadline`
+        (s) has waited until just after it."""
+        with self.lock:
+            if self._clock is not None:
+                return
+            self._land()
+            if self._arrived:
+                return
+            if not self._flight or self._flight[0][0] > deadline:
+                self._now = max(self._now, deadline + WAIT_EPSILON_S)
 
     def receive(self, size: int) -> bytes:
         """Up to `size` bytes that have reached the host by now."""
@@ -334,6 +373,20 @@ class SimBus:
         from .port import serve_pty
 
         return serve_pty(self)
+
+
+def _layered(servos: list[SimServo]) -> list[dict[int, SimServo]]:
+    """Servos by ID, one dict per layer: a second servo on an ID opens a new layer."""
+    layers: list[dict[int, SimServo]] = []
+    for servo in servos:
+        sid = servo.id
+        for layer in layers:
+            if sid not in layer:
+                layer[sid] = servo
+                break
+        else:
+            layers.append({sid: servo})
+    return layers
 
 
 def _collide(replies: list[Reply]) -> list[Reply]:

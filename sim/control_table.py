@@ -472,6 +472,17 @@ class ControlTable(Mapping[str, ItemValue]):
             if item.name != "goal_position":
                 self.version += 1
 
+    def poke_item(self, item: Item, data: bytes) -> bytes:
+        """Write one whole item's raw bytes; returns the bytes it held before."""
+        start, stop = item.address, item.address + item.size
+        before = bytes(self.data[start:stop])
+        if before != data:
+            self.data[start:stop] = data
+            self._memo.pop(item.name, None)
+            if item.name != "goal_position":
+                self.version += 1
+        return before
+
     def bounds(self, item: Item) -> tuple[int, int]:
         """The item's range now (raw), resolving bounds that follow other items."""
 

@@ -10,9 +10,9 @@ their fast forms); Status Return Level 0 answers only ping, 1 also reads.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from typing import NamedTuple
 
-from .protocol import BROADCAST, HEADER2, STATUS, Packet, crc16, encode1, encode2, stuff
+from .protocol import BROADCAST, HEADER2, STATUS, Packet, crc16, encode1, status2, stuff
 from .refusals import Refusal
 from .servo import SimServo
 
@@ -23,8 +23,7 @@ READS = frozenset({READ, SYNC_READ, FAST_SYNC_READ, BULK_READ, FAST_BULK_READ})
 CLEAR_MULTI_TURN = bytes([0x01, 0x44, 0x58, 0x4C, 0x22])
 
 
-@dataclass(frozen=True)
-class Reply:
+class Reply(NamedTuple):
     """One status packet (bytes on the wire) and the servo that sends it first."""
 
     servo: SimServo
@@ -44,7 +43,7 @@ def _answers(servo: SimServo, instruction: int) -> bool:
 
 
 def _status2(servo: SimServo, refusal: Refusal | None, params: bytes = b"") -> bytes:
-    return encode2(Packet(servo.id, STATUS, params, servo.error_byte(refusal)))
+    return status2(servo.id, servo.error_byte(refusal), params)
 
 
 def _status1(servo: SimServo, refusal: Refusal | None, params: bytes = b"") -> bytes:

@@ -64,25 +64,29 @@ class Drive:
             self.theta += yield_velocity * dt
             self.velocity, self.accel = yield_velocity, 0.0
             return
-        while dt > 0.0 and not self.settled:
-            h = min(SUBSTEP_S, dt)
-            self._substep(h)
+        # The substep's arithmetic, on locals: this loop runs for every servo on every
+        # packet that reaches it.
+        theta, velocity, accel, target = self.theta, self.velocity, self.accel, self.target
+        vmax, amax = self.vmax, self.amax
+        while dt > 0.0 and not (theta == target and velocity == 0.0):
+            h = dt if dt < SUBSTEP_S else SUBSTEP_S  # min(SUBSTEP_S, dt)
+            distance = target - theta
+            direction = 1.0 if distance > 0 else -1.0
+            step = amax * h
+            # The largest speed from which braking by a·h per substep stops at the goal.
+            brake = step * (math.sqrt(0.25 + 2.0 * abs(distance) / (step * h)) - 0.5)
+            want = direction * (brake if brake < vmax else vmax)  # min(), NaN alike
+            dv = want - velocity
+            dv = dv if dv < step else step
+            dv = dv if dv > -step else -step
+            v_new = velocity + dv
+            theta_new = theta + v_new * h
+            accel = dv / h
+            if (target - theta_new) * direction <= 0.0 and abs(v_new) <= 1.5 * step:
+                theta, velocity = target, 0.0
+            else:
+                theta, velocity = theta_new, v_new
             dt -= h
-        if self.settled:
-            self.accel = 0.0
-
-    def _substep(self, h: float) -> None:
-        distance = self.target - self.theta
-        direction = 1.0 if distance > 0 else -1.0
-        step = self.amax * h
-        # The largest speed from which braking by a·h per substep stops exactly at the goal.
-        brake = step * (math.sqrt(0.25 + 2.0 * abs(distance) / (step * h)) - 0.5)
-        want = direction * min(self.vmax, brake)
-        dv = max(-step, min(step, want - self.velocity))
-        v_new = self.velocity + dv
-        theta_new = self.theta + v_new * h
-        self.accel = dv / h
-        if (self.target - theta_new) * direction <= 0.0 and abs(v_new) <= 1.5 * step:
-            self.theta, self.velocity = self.target, 0.0
-        else:
-            self.theta, self.velocity = theta_new, v_new
+        if theta == target and velocity == 0.0:
+            accel = 0.0
+        self.theta, self.velocity, self.accel = theta, velocity, accel

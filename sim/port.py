@@ -30,7 +30,6 @@ import dynamixel_sdk
 if TYPE_CHECKING:
     from .bus import SimBus
 
-_EPSILON_S = 1e-6
 _TERMIOS_BAUD = {
     getattr(termios, f"B{rate}"): rate
     for rate in (
@@ -115,17 +114,10 @@ class SimPortHandler(dynamixel_sdk.PortHandler):
         return (self.packet_start_time + self.packet_timeout) / 1000.0
 
     def readPort(self, length: int) -> bytes:  # noqa: N802
-        if self.bus.virtual and self.ser.in_waiting == 0:
-            arrival = self.bus.next_arrival()
-            if arrival is not None and arrival <= self._deadline():
-                self.bus.jump_to(arrival)
-        return self.ser.read(length)
+        return self.bus.receive_by(length, self._deadline())
 
     def isPacketTimeout(self) -> bool:  # noqa: N802
-        if self.bus.virtual and self.ser.in_waiting == 0:
-            arrival = self.bus.next_arrival()
-            if arrival is None or arrival > self._deadline():
-                self.bus.jump_to(self._deadline() + _EPSILON_S)
+        self.bus.wait_out(self._deadline())
         return super().isPacketTimeout()
 
 

@@ -98,12 +98,20 @@ def encode2(packet: Packet) -> bytes:
     payload = bytes([packet.instruction])
     if packet.error is not None:
         payload += bytes([packet.error])
-    body = stuff(payload + packet.params)
+    return _frame2(packet.id, payload + packet.params)
+
+
+def status2(id_: int, error: int, params: bytes) -> bytes:
+    """Bytes of a Protocol 2.0 status packet: encode2 of Packet(id_, STATUS, params, error)."""
+    return _frame2(id_, bytes((STATUS, error)) + params)
+
+
+def _frame2(id_: int, payload: bytes) -> bytes:
+    body = stuff(payload)
     length = len(body) + 2
-    head = HEADER2 + bytes([packet.id, length & 0xFF, length >> 8])
-    frame = head + body
+    frame = HEADER2 + bytes((id_, length & 0xFF, length >> 8)) + body
     crc = crc16(frame)
-    return frame + bytes([crc & 0xFF, crc >> 8])
+    return frame + bytes((crc & 0xFF, crc >> 8))
 
 
 def encode1(packet: Packet) -> bytes:
@@ -117,15 +125,16 @@ class ProtocolError(ValueError):
     """A packet whose length, CRC or checksum does not add up."""
 
 
-def decode2(frame: bytes, *, status: bool = False) -> Packet:
-    """Decode one whole Protocol 2.0 frame (header to CRC); ProtocolError if corrupt."""
+def decode2(frame: bytes, *, status: bool = False, verified: bool = False) -> Packet:
+    """Decode one whole Protocol 2.0 frame (header to CRC); ProtocolError if corrupt.
+    `verified`: the caller has checked the CRC already."""
     if len(frame) < 10 or not frame.startswith(HEADER2):
         raise ProtocolError(f"not a Protocol 2.0 packet: {frame.hex(' ')}")
     length = frame[5] | frame[6] << 8
     if len(frame) != 7 + length:
         raise ProtocolError(f"length field {length} does not match {len(frame) - 7} bytes")
     crc = frame[-2] | frame[-1] << 8
-    if crc16(frame[:-2]) != crc:
+    if not verified and crc16(frame[:-2]) != crc:
         raise ProtocolError(f"bad CRC {crc:04x}, expected {crc16(frame[:-2]):04x}")
     body = unstuff(frame[7:-2])
     if status:

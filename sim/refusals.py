@@ -13,7 +13,7 @@ error. Bounds are checked against the values the same packet writes.
 from __future__ import annotations
 
 from enum import IntEnum
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 if TYPE_CHECKING:
     from .control_table import Item
@@ -41,9 +41,70 @@ class Refusal(IntEnum):
         )
 
 
+class WholeItemRule(NamedTuple):
+    """What a write of one whole item is checked against, valid while the control
+    table's version (every item but Goal Position) stands: a refusal whatever the
+    value, or the value's range [lo, hi] and, for Goal Position, the position limits."""
+
+    version: int
+    general: bool  # not one whole plain item: take the general path
+    refusal: Refusal | None
+    signed: bool
+    lo: int
+    hi: int
+    out_of_range: Refusal
+    limit_lo: int
+    limit_hi: int
+
+
 def check_write(servo: SimServo, address: int, data: bytes) -> Refusal | None:
     """The refusal a write of `data` at `address` earns, or None if the servo accepts it."""
-    table, spec = servo.table, servo.spec
+    rules, key = servo.write_rules, (address, len(data))
+    rule = rules.get(key)
+    if rule is None or rule.version != servo.table.version:
+        rule = rules[key] = _whole_item_rule(servo, address, len(data))
+    if rule.general:
+        return _check_any_write(servo, address, data)
+    if rule.refusal is not None:
+        return rule.refusal
+    value = int.from_bytes(data, "little", signed=rule.signed)
+    if not rule.lo <= value <= rule.hi:
+        return rule.out_of_range
+    if not rule.limit_lo <= value <= rule.limit_hi:
+        return Refusal.DATA_LIMIT
+    return None
+
+
+def _whole_item_rule(servo: SimServo, address: int, size: int) -> WholeItemRule:
+    """The rule of a write of exactly one item with no value-specific check (or one
+    that sends the write down the general path). Every input it reads is counted by
+    the table's version: bounds follow RW items; torque, Lock and the Bus Watchdog
+    are RW items."""
+    table = servo.table
+    version = table.version
+    item = table.item_at(address)
+    if item is None or item.size != size or item.name in ("protocol_type", "torque_enable"):
+        return WholeItemRule(version, True, None, False, 0, 0, Refusal.DATA_RANGE, 0, 0)
+    refusal = None
+    if not item.writable or _eeprom_locked(servo, item):
+        refusal = Refusal.ACCESS
+    elif item.name in GOAL_ITEMS and _tripped(servo):
+        refusal = Refusal.DATA_RANGE
+    lo, hi = table.bounds(item)
+    follows = isinstance(item.lo, str) or isinstance(item.hi, str)
+    limit_lo, limit_hi = -(1 << 40), 1 << 40
+    if item.name == "goal_position" and not _multi_turn(servo):
+        limit_lo, limit_hi = _position_limits(servo)
+    out = Refusal.DATA_LIMIT if follows else Refusal.DATA_RANGE
+    return WholeItemRule(version, False, refusal, item.signed, lo, hi, out, limit_lo, limit_hi)
+
+
+def _tripped(servo: SimServo) -> bool:
+    return servo.spec.protocol == 2.0 and servo.table.value("bus_watchdog") == -1
+
+
+def _check_any_write(servo: SimServo, address: int, data: bytes) -> Refusal | None:
+    table = servo.table
     end = address + len(data)
     if not data:
         return Refusal.DATA_LENGTH
@@ -56,7 +117,7 @@ def check_write(servo: SimServo, address: int, data: bytes) -> Refusal | None:
     partial = items[0].address < address or items[-1].address + items[-1].size > end
     if partial and servo.protocol == 2.0:
         return Refusal.DATA_LENGTH
-    tripped = spec.protocol == 2.0 and table.value("bus_watchdog") == -1
+    tripped = _tripped(servo)
     if len(items) == 1 and items[0].address == address and items[0].size == len(data):
         item = items[0]  # the common case: one whole item, checked without a trial write
         if tripped and item.name in GOAL_ITEMS:
@@ -100,12 +161,22 @@ def _check_value(servo: SimServo, item: Item, value: int) -> Refusal | None:
 
 
 def _within_position_limits(servo: SimServo, goal: int) -> bool:
+    if _multi_turn(servo):
+        return True
+    lo, hi = _position_limits(servo)
+    return lo <= goal <= hi
+
+
+def _multi_turn(servo: SimServo) -> bool:
+    """Extended and current-based position modes take any goal (multi-turn)."""
+    return servo.spec.protocol == 2.0 and servo.table.value("operating_mode") != 3
+
+
+def _position_limits(servo: SimServo) -> tuple[int, int]:
     table = servo.table
     if servo.spec.protocol == 2.0:
-        if table.value("operating_mode") != 3:
-            return True  # extended and current-based position modes are multi-turn
-        return table.value("min_position_limit") <= goal <= table.value("max_position_limit")
-    return table.value("cw_angle_limit") <= goal <= table.value("ccw_angle_limit")
+        return table.value("min_position_limit"), table.value("max_position_limit")
+    return table.value("cw_angle_limit"), table.value("ccw_angle_limit")
 
 
 def _shut_down(servo: SimServo) -> bool:

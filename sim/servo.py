@@ -13,6 +13,7 @@ Load is a fraction of stall torque, signed in the Present Position direction.
 
 from __future__ import annotations
 
+import functools
 import math
 import threading
 from collections import deque
@@ -23,7 +24,7 @@ from .control_table import ControlTable, ModelSpec, model_spec
 from .errors import SimError
 from .motion import Drive
 from .refusals import Refusal, check_write
-from .telemetry import profile_limits, publish
+from .telemetry import profile_limits, publish, time_based
 
 AMBIENT_C = 25.0
 HEAT_RISE_C = 60.0  # steady-state rise at stall torque, scaling with load²
@@ -71,6 +72,11 @@ class Settings:
     watchdog: int
     temperature_limit: int
     volt_limits: tuple[float, float]
+    torque_limit: float  # fraction of stall torque the motor may use (see _torque_of)
+    torque_hardware: float  # the same, by the Current Limit alone
+    inertia_per_accel: float  # load per tick/s² of horn acceleration
+    positioning: bool  # a position mode: the horn follows Goal Position
+    profile: tuple[float, float] | None  # velocity, acceleration limits (None: time-based)
 
 
 class SimServo:
@@ -99,6 +105,7 @@ class SimServo:
         self._plugged_before = False
         self._settings: Settings | None = None
         self._settings_version = -1
+        self.write_rules: dict = {}  # (address, size) -> refusals.WholeItemRule
         self.baud_given = "baud_rate" in initial
         self.received: deque[tuple[float, int]] = deque(maxlen=RECEIVED_LEN)
         self.external_load = 0.0
@@ -141,13 +148,14 @@ class SimServo:
         table, spec = self.table, self.spec
         two = spec.protocol == 2.0
         protocol = {1: 1.0, 2: 2.0}.get(table.value("protocol_type")) if two else 1.0
+        sign = -1 if two and table.value("drive_mode") & 1 else 1
         return Settings(
             protocol=protocol,
             baudrate=spec.baud_rate(table.value("baud_rate")),
             return_delay=table.value("return_delay_time") * 2e-6,
             status_return_level=table.value("status_return_level"),
             torque_on=table.value("torque_enable") == 1,
-            sign=-1 if two and table.value("drive_mode") & 1 else 1,
+            sign=sign,
             offset=table.value("homing_offset") if two else 0,
             watchdog=table.value("bus_watchdog") if two else 0,
             temperature_limit=table.value("temperature_limit"),
@@ -155,6 +163,12 @@ class SimServo:
                 table.value("min_voltage_limit") / 10,
                 table.value("max_voltage_limit") / 10,
             ),
+            torque_limit=self._torque_of(hardware=False),
+            torque_hardware=self._torque_of(hardware=True),
+            inertia_per_accel=sign / self._a_phys,
+            positioning=not two or table.value("operating_mode") in (3, 4, 5),
+            # A time-based profile's limits depend on the distance to go.
+            profile=None if time_based(self) else profile_limits(self, 0),
         )
 
     @property
@@ -176,9 +190,9 @@ class SimServo:
         return self.settings.status_return_level
 
     def hears(self, now: float) -> bool:
-        """Whether the servo is powered, booted and not silenced right now."""
-        self.update(now)
-        return now >= self._boot_until and "silent" not in self._injected
+        """Whether the servo is powered, booted and not silenced right now. (A servo
+        that hears a packet is brought up to `now` by the instruction it acts on.)"""
+        return now >= self._boot_until and self._injected.get("silent", -math.inf) <= now
 
     # ---- test access (no bus) ---------------------------------------------------------
 
@@ -301,13 +315,16 @@ class SimServo:
         if dt <= 0.0:
             return
         load = 0.0
-        settings = self.settings
-        stuck = "overload" in self._injected  # a load the motor cannot move
-        if settings.torque_on and (self.external_load or stuck or not self.drive.settled):
-            load = self.load
-            self.drive.run(dt, self._yield_velocity())
-            limit = self._torque_available(hardware=True)
-            saturated = stuck or abs(self.external_load) >= limit > 0
+        settings, drive, injected = self.settings, self.drive, self._injected
+        external = self.external_load
+        stuck = "overload" in injected  # a load the motor cannot move
+        if settings.torque_on and (
+            external or stuck or drive.theta != drive.target or drive.velocity
+        ):
+            limit = settings.torque_limit
+            load = max(-limit, min(limit, settings.inertia_per_accel * drive.accel - external))
+            drive.run(dt, self._yield_velocity() if external else 0.0)
+            saturated = stuck or abs(external) >= settings.torque_hardware > 0
             self._overload_s = self._overload_s + dt if saturated else 0.0
         else:
             self._overload_s = 0.0
@@ -317,12 +334,14 @@ class SimServo:
             self._temperature = steady + (self._temperature - steady) * decay
             if abs(self._temperature - AMBIENT_C) < 1e-3 and not load:
                 self._temperature = AMBIENT_C
-        if self._injected or self._overload_s >= OVERLOAD_S or self._out_of_limits(settings):
+        if injected or self._overload_s >= OVERLOAD_S or self._out_of_limits(settings):
             self._check_conditions()
 
     def _out_of_limits(self, settings: Settings) -> bool:
         low, high = settings.volt_limits
-        return self._temperature > settings.temperature_limit or not low <= self.volts <= high
+        # An injected voltage fault is handled by the caller before this is asked.
+        volts = self.volts if self._injected else self.supply_voltage
+        return self._temperature > settings.temperature_limit or not low <= volts <= high
 
     def _watchdog_deadline(self) -> float | None:
         settings = self.settings
@@ -360,18 +379,22 @@ class SimServo:
     def _ticks_per_s_per_unit(self) -> float:
         return self.spec.velocity_unit_rpm * self.spec.ticks_per_rev / 60.0
 
-    @property
+    @functools.cached_property
     def _v_phys(self) -> float:
         """No-load speed, ticks/s."""
         return self.spec.no_load_rpm * self.spec.ticks_per_rev / 60.0
 
-    @property
+    @functools.cached_property
     def _a_phys(self) -> float:
         return self._v_phys / SATURATION_S
 
     def _torque_available(self, hardware: bool = False) -> float:
         """Fraction of stall torque the motor may use now (Current/Torque Limit,
         and Goal Current in current-based position mode)."""
+        settings = self.settings
+        return settings.torque_hardware if hardware else settings.torque_limit
+
+    def _torque_of(self, hardware: bool) -> float:
         table, spec = self.table, self.spec
         if spec.protocol == 1.0:
             return table.value("torque_limit") / 1023.0
@@ -386,6 +409,8 @@ class SimServo:
         return available
 
     def _yield_velocity(self) -> float:
+        if not self.external_load:
+            return 0.0
         excess = abs(self.external_load) - self._torque_available()
         if excess <= 0.0:
             return 0.0
@@ -401,11 +426,14 @@ class SimServo:
     @property
     def load(self) -> float:
         """Motor torque, fraction of stall torque, signed in Present Position direction."""
-        if not self.torque_on:
-            return 0.0
-        inertia = self._sign * self.drive.accel / self._a_phys
-        limit = self._torque_available()
-        return max(-limit, min(limit, inertia - self.external_load))
+        settings = self.settings
+        return self._load(settings) if settings.torque_on else 0.0
+
+    def _load(self, settings: Settings) -> float:
+        limit = settings.torque_limit
+        return max(
+            -limit, min(limit, settings.inertia_per_accel * self.drive.accel - self.external_load)
+        )
 
     def _conditions(self) -> set[str]:
         table = self.table
@@ -476,11 +504,21 @@ class SimServo:
     def write_request(self, address: int, data: bytes, now: float) -> Refusal | None:
         """A write instruction: every touched item is checked before any is changed."""
         refusal = check_write(self, address, data)
-        if refusal is None:
-            old = bytes(self.table.data)
-            self.table.poke(address, data)
-            self._changed(old, address, len(data), now)
-        return refusal
+        if refusal is not None:
+            return refusal
+        table = self.table
+        item = table.item_at(address)
+        if item is not None and item.size == len(data):  # one whole item, as goals are
+            before = table.poke_item(item, data)
+            if item.name == "goal_position":
+                self._on_goal(int.from_bytes(data, "little", signed=item.signed), now)
+            elif before != data:
+                self._on_write(item.name, now)
+            return None
+        old = bytes(table.data)
+        table.poke(address, data)
+        self._changed(old, address, len(data), now)
+        return None
 
     def reg_write(self, address: int, data: bytes) -> Refusal | None:
         refusal = check_write(self, address, data)
@@ -556,10 +594,7 @@ class SimServo:
             else:
                 self.drive.release()
         elif name == "goal_position":
-            goal = table.value("goal_position")
-            self.received.append((now, goal))
-            if self.torque_on:
-                self._plan(goal)
+            self._on_goal(table.value("goal_position"), now)
         elif name == "bus_watchdog":
             self._last_comm = now
         elif name in ("homing_offset", "drive_mode"):
@@ -567,9 +602,15 @@ class SimServo:
         if name in CONDITION_ITEMS:
             self._check_conditions()
 
+    def _on_goal(self, goal: int, now: float) -> None:
+        self.received.append((now, goal))
+        if self.settings.torque_on:
+            self._plan(goal)
+
     def _plan(self, goal: int) -> None:
         """A new goal position (table units): set the profile's limits and target."""
-        if self.spec.protocol == 2.0 and self.table.value("operating_mode") not in (3, 4, 5):
+        settings = self.settings
+        if not settings.positioning:
             return  # velocity, current and PWM modes are not simulated: the horn holds
-        vmax, amax = profile_limits(self, goal)
-        self.drive.plan(self._theta_of(goal), vmax, amax)
+        vmax, amax = settings.profile or profile_limits(self, goal)
+        self.drive.plan(settings.sign * (goal - settings.offset), vmax, amax)

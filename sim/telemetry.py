@@ -11,9 +11,10 @@ from __future__ import annotations
 
 import struct
 from collections.abc import Callable
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 if TYPE_CHECKING:
+    from .control_table import Item
     from .servo import SimServo
 
 REV_PER_MIN2 = 214.577  # Profile Acceleration unit (X-series), rev/min²
@@ -29,26 +30,23 @@ _FORMATS = {
 }
 
 
-_LAYOUT: dict[tuple[str, str], tuple[struct.Struct, int, int, int] | None] = {}
+class Telemetry(NamedTuple):
+    """One telemetry item: its bytes [start, stop), how it is packed, its raw range,
+    and where its value comes from."""
+
+    start: int
+    stop: int
+    packer: struct.Struct
+    lo: int
+    hi: int
+    source: Source
 
 
-def _layout(servo: SimServo, name: str) -> tuple[struct.Struct, int, int, int] | None:
-    item = servo.spec.by_name.get(name)
-    if item is None:
-        return None
+def _telemetry(item: Item, source: Source) -> Telemetry:
     bits = 8 * item.size
     lo, hi = (-(1 << (bits - 1)), (1 << (bits - 1)) - 1) if item.signed else (0, (1 << bits) - 1)
-    return struct.Struct(_FORMATS[(item.size, item.signed)]), item.address, lo, hi
-
-
-def _put(servo: SimServo, name: str, value: float) -> None:
-    key = (servo.spec.name, name)
-    if key not in _LAYOUT:
-        _LAYOUT[key] = _layout(servo, name)
-    layout = _LAYOUT[key]
-    if layout is not None:
-        packer, address, lo, hi = layout
-        packer.pack_into(servo.table.data, address, max(lo, min(hi, round(value))))
+    packer = struct.Struct(_FORMATS[(item.size, item.signed)])
+    return Telemetry(item.address, item.address + item.size, packer, lo, hi, source)
 
 
 def _direction_bit(value: float) -> int:
@@ -57,7 +55,8 @@ def _direction_bit(value: float) -> int:
 
 
 def _position(servo: SimServo) -> float:
-    return servo._sign * servo.drive.theta + servo._offset
+    settings = servo.settings
+    return settings.sign * servo.drive.theta + settings.offset
 
 
 def _velocity(servo: SimServo) -> float:
@@ -91,15 +90,16 @@ _SOURCES1: dict[str, Source] = {
     "present_load": lambda servo: _direction_bit(servo.load * 1023),
     "present_voltage": lambda servo: servo.volts * 10,
 }
-_PLAN: dict[str, list[tuple[int, int, str, Source]]] = {}
+_PLAN: dict[str, list[Telemetry]] = {}
+_WINDOWS: dict[tuple[str, int, int], list[Telemetry]] = {}
 
 
-def _plan_for(servo: SimServo) -> list[tuple[int, int, str, Source]]:
+def _plan_for(servo: SimServo) -> list[Telemetry]:
     plan = _PLAN.get(servo.spec.name)
     if plan is None:
         sources = _SOURCES2 if servo.spec.protocol == 2.0 else _SOURCES1
         plan = [
-            (item.address, item.address + item.size, item.name, sources[item.name])
+            _telemetry(item, sources[item.name])
             for item in servo.spec.items
             if item.name in sources
         ]
@@ -110,10 +110,16 @@ def _plan_for(servo: SimServo) -> list[tuple[int, int, str, Source]]:
 def publish(servo: SimServo, address: int = 0, length: int = 1 << 16) -> None:
     """Write the telemetry items (present position, velocity, load, voltage,
     temperature, moving, tick) that overlap [address, address + length)."""
-    end = address + length
-    for start, stop, name, source in _plan_for(servo):
-        if start < end and address < stop:
-            _put(servo, name, source(servo))
+    key = (servo.spec.name, address, length)
+    window = _WINDOWS.get(key)
+    if window is None:
+        end = address + length
+        window = [t for t in _plan_for(servo) if t.start < end and address < t.stop]
+        _WINDOWS[key] = window
+    data = servo.table.data
+    for telemetry in window:
+        value = max(telemetry.lo, min(telemetry.hi, round(telemetry.source(servo))))
+        telemetry.packer.pack_into(data, telemetry.start, value)
 
 
 def _moving_status(servo: SimServo) -> int:
@@ -139,11 +145,16 @@ def profile_limits(servo: SimServo, goal: int) -> tuple[float, float]:
     limit = table.value("velocity_limit")
     v_cap = min(v_phys, limit * unit) if limit else v_phys
     velocity, accel = table.value("profile_velocity"), table.value("profile_acceleration")
-    if table.value("drive_mode") & 0b100:
+    if time_based(servo):
         return _time_based(servo, goal, velocity, accel, v_cap)
     v = min(v_cap, velocity * unit) if velocity else v_cap
     a = accel * REV_PER_MIN2 / 3600.0 * spec.ticks_per_rev if accel else a_phys
     return v, min(a, a_phys)
+
+
+def time_based(servo: SimServo) -> bool:
+    """Drive Mode's time-based profile bit (Protocol 2.0)."""
+    return servo.spec.protocol == 2.0 and bool(servo.table.value("drive_mode") & 0b100)
 
 
 def _time_based(
