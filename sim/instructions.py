@@ -159,9 +159,9 @@ def _read_each(targets: list[tuple[int, int, int]], servos: Servos, inst: int) -
     replies = []
     for id_, address, length in targets:
         servo = servos.get(id_)
-        if servo is not None and _answers(servo, inst):
+        if servo is not None and servo.settings.status_return_level in (1, 2):  # _answers
             refusal, data = servo.read_request(address, length)
-            replies.append(Reply(servo, _status2(servo, refusal, data)))
+            replies.append(Reply(servo, status2(id_, servo.error_byte(refusal), data)))
     return replies
 
 

@@ -298,7 +298,8 @@ class SimServo:
         """Bring motion, heat, watchdog and faults up to sim time `now` (s)."""
         if now <= self._time:
             return
-        trip = self._watchdog_deadline() if self.settings.watchdog > 0 else None
+        settings = self.settings
+        trip = self._watchdog_deadline() if settings.watchdog > 0 and settings.torque_on else None
         if trip is not None and trip < now:
             self._evolve(trip - self._time)
             self._time = trip
@@ -497,9 +498,10 @@ class SimServo:
 
     def read_request(self, address: int, length: int) -> tuple[Refusal | None, bytes]:
         publish(self, address, length)
-        if address + length > len(self.table.data) or length == 0:
+        data = self.table.data
+        if address + length > len(data) or length == 0:
             return Refusal.ACCESS, b""
-        return None, bytes(self.table.data[address : address + length])
+        return None, bytes(data[address : address + length])
 
     def write_request(self, address: int, data: bytes, now: float) -> Refusal | None:
         """A write instruction: every touched item is checked before any is changed."""
