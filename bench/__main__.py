@@ -42,8 +42,7 @@ def bus_rows(quick: bool) -> list[Row]:
     rows.append(Row("sim cycle", case, [t * 1e6 for t in ours], "wire at 1 Mbps", wire))
     rows.append(Row("sim cycle", case, [t * 1e6 for t in ours], "wire at 4 Mbps", wire / 4))
     n = 6
-    bus, mine = bus_cycle.chain_cycle(n)
-    _, bare = bus_cycle.sdk_cycle(n)
+    bus, mine, bare = bus_cycle.cycles(n)
     wire = bus_cycle.wire_time(bus, mine) * 1e6
     a, b = interleaved_samples(mine, bare, cycles, repeats)
     ref = statistics.median(b) * 1e6

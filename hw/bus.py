@@ -30,9 +30,9 @@ import stat
 import termios
 import threading
 import warnings
-from collections.abc import Iterable, Iterator, Mapping
-from dataclasses import dataclass
+from collections.abc import Iterable, Mapping
 from pathlib import Path
+from typing import NamedTuple
 
 import dynamixel_sdk as dxl
 import serial
@@ -48,8 +48,7 @@ PTY_LATENCY_MS = 8.0  # a program at the far end of a pty (`puppet sim`) is sche
 BROADCAST = dxl.BROADCAST_ID
 
 
-@dataclass(frozen=True)
-class Status:
+class Status(NamedTuple):
     """A status packet's ERR byte and data (bytes, little-endian)."""
 
     error: int
@@ -58,6 +57,31 @@ class Status:
     def value(self, signed: bool = False, offset: int = 0, size: int | None = None) -> int:
         chunk = self.data[offset : offset + (size or len(self.data) - offset)]
         return int.from_bytes(chunk, "little", signed=signed)
+
+
+class _Transaction:
+    """Bus._transaction as a plain context manager: it runs twice a control cycle,
+    and a generator-based one costs several microseconds more."""
+
+    __slots__ = ("bus",)
+
+    def __init__(self, bus: Bus) -> None:
+        self.bus = bus
+
+    def __enter__(self) -> None:
+        self.bus.lock.acquire()
+
+    def __exit__(self, kind: type | None, error: BaseException | None, trace: object) -> None:
+        bus = self.bus
+        try:
+            if kind is not None and issubclass(kind, PORT_ERRORS):
+                if bus.port is not None:
+                    bus.port.is_using = False  # the SDK set it and never got to clear it
+                raise BusError(
+                    f"{bus.name} failed: {error} (is the adapter still plugged in?)"
+                ) from None
+        finally:
+            bus.lock.release()
 
 
 class StuffingPacketHandler(dxl.Protocol2PacketHandler):
@@ -222,19 +246,10 @@ class Bus:
                 with contextlib.suppress(*PORT_ERRORS):
                     self.port.closePort()
 
-    @contextlib.contextmanager
-    def _transaction(self) -> Iterator[None]:
+    def _transaction(self) -> _Transaction:
         """Hold the bus lock for one transaction; a port that fails under it (an adapter
         pulled out, a pty closed) becomes a BusError naming the port."""
-        with self.lock:
-            try:
-                yield
-            except PORT_ERRORS as error:
-                if self.port is not None:
-                    self.port.is_using = False  # the SDK set it and never got to clear it
-                raise BusError(
-                    f"{self.name} failed: {error} (is the adapter still plugged in?)"
-                ) from None
+        return _Transaction(self)
 
     def _port(self) -> dxl.PortHandler:
         if not self.is_open:

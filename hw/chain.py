@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import atexit
 import logging
+import math
 import threading
 import time
 import weakref
@@ -67,7 +68,8 @@ class ServoChain:
         self._present = servo.items["present_position"]
         self._map = TickMap(self.specs)
         self._index = {joint: k for k, joint in enumerate(self.joints)}
-        self._sent = np.zeros(len(self.specs), dtype=np.int64)  # last goals (or measured), ticks
+        self._sent = [0] * len(self.specs)  # last goals (or measured), ticks
+        self._everyone = [True] * len(self.specs)
         self._last_write = 0.0
         self._missing: dict[str, float] = {}
         self._failed: dict[str, int] = {}  # joint -> failed position reads in a row
@@ -297,12 +299,14 @@ class ServoChain:
             if self.bus.protocol == 2.0 and (dt > 0.8 * self.watchdog or self._rearm):
                 self._rearm_watchdogs()
             goals = self._map.limit(targets, self._sent, dt)
-            present = np.array(
-                [j not in self._missing and j not in self._released for j in self.joints]
-            )
-            self._sent = np.where(present, goals, self._sent)
-            ids = [spec.id for spec in self.specs]
-            values = {ids[k]: int(goals[k]) for k in np.flatnonzero(present)}
+            if self._missing or self._released:
+                present = [j not in self._missing and j not in self._released for j in self.joints]
+            else:
+                present = self._everyone
+            values = {}
+            for k, (spec, here) in enumerate(zip(self.specs, present, strict=True)):
+                if here:
+                    values[spec.id] = self._sent[k] = goals[k]
             self.bus.sync_write(self._goal.address, self._goal.size, values)
             # The next dt counts from when these goals can have arrived at the latest:
             # the end of the send, less the packet's own wire time. From `now` instead,
@@ -310,21 +314,22 @@ class ServoChain:
             # load) would delay this goal's arrival and let the next one come early.
             wire = self.bus.sync_write_time(self._goal.size, len(values))
             self._last_write = self.clock() - wire
-            return np.where(present, self._map.to_angles(goals), np.nan)
+            sent = [goal if here else math.nan for goal, here in zip(goals, present, strict=True)]
+            return self._map.to_angles(sent)
 
-    def _targets(self, q: Sequence[float] | Mapping[str, float]) -> np.ndarray:
+    def _targets(self, q: Sequence[float] | Mapping[str, float]) -> list[float]:
         if isinstance(q, Mapping):
             unknown = set(q) - set(self.joints)
             if unknown:
                 raise SpecError(f"no joint {sorted(unknown)[0]!r} in the chain")
-            return np.array([q.get(joint, np.nan) for joint in self.joints], dtype=float)
+            return [float(q.get(joint, math.nan)) for joint in self.joints]
         targets = np.asarray(q, dtype=float).reshape(-1)
         if targets.shape != (len(self.specs),):
             raise SpecError(
                 f"write_angles got {targets.size} angles for "
                 f"{len(self.specs)} joints ({', '.join(self.joints)})"
             )
-        return targets
+        return targets.tolist()
 
     def _rearm_watchdogs(self) -> None:
         item = self.specs[0].servo.items["bus_watchdog"]
@@ -342,13 +347,15 @@ class ServoChain:
             self._require()
             present = [spec for spec in self.specs if spec.joint not in self._missing]
             got = self._group_read(present, self._present.address, self._present.size)
-            ticks = np.full(len(self.specs), np.nan)
+            ticks = [math.nan] * len(self.specs)
             now = self.clock()
+            signed = self._present.signed
             for k, spec in enumerate(self.specs):
                 status = got.get(spec.id)
                 if status is not None:
-                    ticks[k] = status.value(self._present.signed)
-                    self._failed.pop(spec.joint, None)
+                    ticks[k] = int.from_bytes(status.data, "little", signed=signed)
+                    if self._failed:
+                        self._failed.pop(spec.joint, None)
                 elif spec.joint not in self._missing:
                     failed = self._failed.get(spec.joint, 0) + 1
                     self._failed[spec.joint] = failed

@@ -12,7 +12,7 @@ always inside [min_angle, max_angle].
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -234,7 +234,7 @@ class ServoSpec:
 
 
 class TickMap:
-    """The maps and limits of a chain's specs as arrays, for whole-chain commands.
+    """The maps and limits of a chain's specs, for whole-chain commands.
 
     `limit` does for every joint at once what the module docstring says: clip to
     [min_angle, max_angle], round to ticks, stay within speed_limit·dt of the last
@@ -242,31 +242,62 @@ class TickMap:
     Mode bit 2) a servo takes Profile Velocity ms for any step, so dt counts up to
     that long only: after a pause of the host, a long dt would otherwise allow a
     big step that the servo then takes in one profile time, far too fast.
+
+    The joints are few (a puppet has 6 to 30), so the maps are plain lists: one
+    numpy call costs more here than the whole loop over the joints.
     """
 
     def __init__(self, specs: list[ServoSpec]) -> None:
-        self.offset = np.array([s.ticks_offset for s in specs], dtype=float)
-        self.scale = np.array([s.direction / s.servo.rad_per_tick for s in specs])
-        ranges = np.array([s.angle_range for s in specs], dtype=float)
-        self.low_angle, self.high_angle = ranges[:, 0], ranges[:, 1]
-        ticks = np.array([s.tick_limits for s in specs], dtype=np.int64)
-        self.low_tick, self.high_tick = ticks[:, 0], ticks[:, 1]
-        self.ticks_per_s = np.array([s.speed_limit / s.servo.rad_per_tick for s in specs])
-        self.move_time = np.array([_move_time(s) for s in specs])
+        self.offset = [float(s.ticks_offset) for s in specs]
+        self.scale = [s.direction / s.servo.rad_per_tick for s in specs]
+        ranges = [s.angle_range for s in specs]
+        self.low_angle = [float(low) for low, _ in ranges]
+        self.high_angle = [float(high) for _, high in ranges]
+        ticks = [s.tick_limits for s in specs]
+        self.low_tick = [int(low) for low, _ in ticks]
+        self.high_tick = [int(high) for _, high in ticks]
+        self.ticks_per_s = [s.speed_limit / s.servo.rad_per_tick for s in specs]
+        self.move_time = [float(_move_time(s)) for s in specs]
+        self._joints = tuple(
+            zip(
+                self.offset,
+                self.scale,
+                self.low_angle,
+                self.high_angle,
+                self.low_tick,
+                self.high_tick,
+                self.ticks_per_s,
+                self.move_time,
+                strict=True,
+            )
+        )
 
-    def to_angles(self, ticks: np.ndarray) -> np.ndarray:
-        """Ticks -> rad, per joint."""
-        return (ticks - self.offset) / self.scale
+    def to_angles(self, ticks: Sequence[float]) -> np.ndarray:
+        """Ticks -> rad, per joint (NaN stays NaN)."""
+        return np.array(
+            [(t - o) / k for t, o, k in zip(ticks, self.offset, self.scale, strict=True)]
+        )
 
-    def limit(self, targets: np.ndarray, last: np.ndarray, dt: float) -> np.ndarray:
-        """Goals (int ticks) for target angles (rad; NaN holds the last goal)."""
-        hold = ~np.isfinite(targets)
-        angles = np.clip(np.where(hold, 0.0, targets), self.low_angle, self.high_angle)
-        wanted = np.rint(self.offset + self.scale * angles).astype(np.int64)
-        step = np.floor(self.ticks_per_s * np.minimum(dt, self.move_time) + 1e-9)
-        step = step.astype(np.int64)
-        goals = np.clip(np.where(hold, last, wanted), last - step, last + step)
-        return np.clip(goals, self.low_tick, self.high_tick)
+    def limit(self, targets: Sequence[float], last: Sequence[int], dt: float) -> list[int]:
+        """Goals (ticks) for target angles (rad; NaN or inf holds the last goal)."""
+        goals = []
+        inf = math.inf
+        # Comparisons, not min()/max() calls: this runs for every joint every tick.
+        # Each clamp is max-then-min, as np.clip is.
+        for target, held, joint in zip(targets, last, self._joints, strict=True):
+            offset, scale, low, high, low_tick, high_tick, speed, move_time = joint
+            if -inf < target < inf:  # NaN and inf hold
+                angle = low if target < low else target
+                angle = high if angle > high else angle
+                wanted = round(offset + scale * angle)
+            else:
+                wanted = held
+            step = math.floor(speed * (dt if dt < move_time else move_time) + 1e-9)
+            goal = held - step if wanted < held - step else wanted
+            goal = held + step if goal > held + step else goal
+            goal = low_tick if goal < low_tick else goal
+            goals.append(high_tick if goal > high_tick else goal)
+        return goals
 
 
 def _move_time(spec: ServoSpec) -> float:
