@@ -23,6 +23,7 @@ resume() posted before an estop() is cancelled by it: the last one wins.
 
 from __future__ import annotations
 
+import gc
 import logging
 import os
 import queue
@@ -60,6 +61,18 @@ def single_blas_thread() -> None:
         from threadpoolctl import threadpool_limits
 
         _BLAS_LIMIT.append(threadpool_limits(1, user_api="blas"))
+
+
+def freeze_loaded_objects() -> None:
+    """Move every object alive now (numba, the model, the UI's libraries: about a
+    million) out of the garbage collector's reach (`gc.freeze`).
+
+    A full collection scanned them all: 100-120 ms with numba loaded, a dozen
+    overruns at once. After this, a collection scans only what was made since,
+    and the loop makes little that lives. Called on every start: what a session
+    loaded since the last start is frozen too."""
+    gc.collect()
+    gc.freeze()
 
 
 class Controller:
@@ -228,6 +241,7 @@ class Controller:
             # A first run on a machine compiles for a minute: then the loop starts on the
             # numpy step after this wait and switches when the kernel is ready.
             ik.kernel_ready(timeout=KERNEL_WAIT_S)
+            freeze_loaded_objects()
             self._thread = threading.Thread(target=self._run, name="puppet-loop", daemon=True)
             self._thread.start()
 

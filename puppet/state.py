@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 from collections import deque
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -147,8 +148,17 @@ class TickClock:
         self.ticks += 1
 
     def timing(self) -> Timing:
-        if len(self.starts) < 2:
+        """Mean period and the 99th percentile of |period - nominal| (linear
+        interpolation, as np.percentile), in plain Python: it runs every tick, and
+        numpy's percentile costs several times more on 200 numbers."""
+        starts = list(self.starts)
+        if len(starts) < 2:
             return Timing(self.nominal, overruns=self.overruns, ticks=self.ticks)
-        periods = np.diff(np.array(self.starts))
-        jitter = float(np.percentile(np.abs(periods - self.nominal), 99))
-        return Timing(self.nominal, float(periods.mean()), jitter, self.overruns, self.ticks)
+        nominal = self.nominal
+        deviation = sorted(abs(b - a - nominal) for a, b in itertools.pairwise(starts))
+        at = 0.99 * (len(deviation) - 1)
+        low = int(at)
+        high = min(low + 1, len(deviation) - 1)
+        jitter = deviation[low] + (deviation[high] - deviation[low]) * (at - low)
+        period = (starts[-1] - starts[0]) / (len(starts) - 1)
+        return Timing(nominal, period, jitter, self.overruns, self.ticks)

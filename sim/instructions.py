@@ -54,16 +54,18 @@ def _status1(servo: SimServo, refusal: Refusal | None, params: bytes = b"") -> b
 
 
 def dispatch2(packet: Packet, servos: Servos, now: float) -> list[Reply]:
-    """Carry out one Protocol 2.0 instruction; the status packets it earns."""
-    for servo in servos.values() if packet.id == BROADCAST else [servos.get(packet.id)]:
-        if servo is not None:
-            servo.touch(now)
+    """Carry out one Protocol 2.0 instruction; the status packets it earns. Every
+    servo that hears a broadcast restarts its Bus Watchdog; only those it acts on
+    are brought up to `now` (the rest catch up when next observed)."""
     if packet.id == BROADCAST:
+        for servo in servos.values():
+            servo.heard(now)
         handler = _BROADCAST2.get(packet.instruction)
         return handler(packet, servos, now) if handler else []
     servo = servos.get(packet.id)
     if servo is None:
         return []
+    servo.touch(now)
     handler = _UNICAST2.get(packet.instruction)
     if handler is None:
         refusal, params, after = Refusal.INSTRUCTION, b"", None
@@ -137,12 +139,15 @@ _UNICAST2 = {
 
 
 def _broadcast_ping(packet: Packet, servos: Servos, now: float) -> list[Reply]:
+    for servo in servos.values():
+        servo.update(now)
     return [Reply(s, _status2(s, None, s.ping_params())) for _, s in sorted(servos.items())]
 
 
 def _broadcast_each(packet: Packet, servos: Servos, now: float) -> list[Reply]:
     """Write, reg write, action, reboot, factory reset to everyone; nobody answers."""
     for servo in servos.values():
+        servo.update(now)
         handler = _UNICAST2[packet.instruction]
         _, _, after = handler(servo, packet.params, now)
         if after is not None:
@@ -154,12 +159,17 @@ def _sync_targets(params: bytes) -> tuple[int, int, bytes]:
     return _word(params, 0), _word(params, 2), params[4:]
 
 
-def _read_each(targets: list[tuple[int, int, int]], servos: Servos, inst: int) -> list[Reply]:
+def _read_each(
+    targets: list[tuple[int, int, int]], servos: Servos, inst: int, now: float
+) -> list[Reply]:
     """Sync and bulk read: each listed servo answers in turn with its own status packet."""
     replies = []
     for id_, address, length in targets:
         servo = servos.get(id_)
-        if servo is not None and servo.settings.status_return_level in (1, 2):  # _answers
+        if servo is None:
+            continue
+        servo.update(now)
+        if servo.settings.status_return_level in (1, 2):  # _answers of a read
             refusal, data = servo.read_request(address, length)
             replies.append(Reply(servo, status2(id_, servo.error_byte(refusal), data)))
     return replies
@@ -169,7 +179,7 @@ def _sync_read(packet: Packet, servos: Servos, now: float) -> list[Reply]:
     if len(packet.params) < 5:
         return []
     address, length, ids = _sync_targets(packet.params)
-    return _read_each([(id_, address, length) for id_ in ids], servos, SYNC_READ)
+    return _read_each([(id_, address, length) for id_ in ids], servos, SYNC_READ, now)
 
 
 def _sync_write(packet: Packet, servos: Servos, now: float) -> list[Reply]:
@@ -182,6 +192,7 @@ def _sync_write(packet: Packet, servos: Servos, now: float) -> list[Reply]:
     for at in range(0, len(body), stride):
         servo = servos.get(body[at])
         if servo is not None:
+            servo.update(now)
             servo.write_request(address, body[at + 1 : at + stride], now)
     return []
 
@@ -194,7 +205,7 @@ def _bulk_targets(params: bytes) -> list[tuple[int, int, int]]:
 
 
 def _bulk_read(packet: Packet, servos: Servos, now: float) -> list[Reply]:
-    return _read_each(_bulk_targets(packet.params), servos, BULK_READ)
+    return _read_each(_bulk_targets(packet.params), servos, BULK_READ, now)
 
 
 def _bulk_write(packet: Packet, servos: Servos, now: float) -> list[Reply]:
@@ -204,6 +215,7 @@ def _bulk_write(packet: Packet, servos: Servos, now: float) -> list[Reply]:
         data = params[at + 5 : at + 5 + length]
         servo = servos.get(id_)
         if servo is not None and len(data) == length:
+            servo.update(now)
             servo.write_request(address, data, now)
         at += 5 + length
     return []
@@ -223,19 +235,22 @@ def _fast_reply(parts: list[tuple[SimServo, int, int]], expected: list[int]) -> 
         return []  # a reply no length field can declare: a broadcast stays silent
     head = HEADER2 + bytes([BROADCAST, declared & 0xFF, declared >> 8, STATUS])
     frame = bytearray(head)
+    crc, done = 0, 0  # the CRC of frame[:done], carried on rather than redone per servo
     for segment in segments:
         frame += stuff(segment)
-        crc = crc16(bytes(frame))
+        crc = crc16(bytes(frame[done:]), crc)
         frame += bytes([crc & 0xFF, crc >> 8])
+        done = len(frame) - 2
     return [Reply(first, bytes(frame))]
 
 
-def _fast_chain(targets: list[tuple[int, int, int]], servos: Servos) -> list[Reply]:
+def _fast_chain(targets: list[tuple[int, int, int]], servos: Servos, now: float) -> list[Reply]:
     parts = []
     for id_, address, length in targets:
         servo = servos.get(id_)
         if servo is None or servo.table.value("firmware_version") < servo.spec.fast_read_firmware:
             break
+        servo.update(now)
         if not _answers(servo, FAST_SYNC_READ):
             break
         parts.append((servo, address, length))
@@ -246,11 +261,11 @@ def _fast_sync_read(packet: Packet, servos: Servos, now: float) -> list[Reply]:
     if len(packet.params) < 5:
         return []
     address, length, ids = _sync_targets(packet.params)
-    return _fast_chain([(id_, address, length) for id_ in ids], servos)
+    return _fast_chain([(id_, address, length) for id_ in ids], servos, now)
 
 
 def _fast_bulk_read(packet: Packet, servos: Servos, now: float) -> list[Reply]:
-    return _fast_chain(_bulk_targets(packet.params), servos)
+    return _fast_chain(_bulk_targets(packet.params), servos, now)
 
 
 _BROADCAST2 = {

@@ -57,9 +57,10 @@ _CRC_TABLE16 = _crc_table16()
 
 
 @functools.lru_cache(maxsize=4096)  # status packets repeat while servos hold still
-def crc16(data: bytes) -> int:
-    """CRC-16 of Protocol 2.0 (polynomial 0x8005, init 0, no reflection, no final xor)."""
-    crc, even = 0, len(data) & ~1
+def crc16(data: bytes, crc: int = 0) -> int:
+    """CRC-16 of Protocol 2.0 (polynomial 0x8005, init 0, no reflection, no final xor).
+    `crc`: the CRC of the bytes before `data`, to go on from there."""
+    even = len(data) & ~1
     table = _CRC_TABLE16
     for (word,) in struct.iter_unpack(">H", data[:even]):
         crc = table[crc ^ word]

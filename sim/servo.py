@@ -356,6 +356,16 @@ class SimServo:
         self.update(now)
         self._last_comm = now
 
+    def heard(self, now: float) -> None:
+        """A broadcast arrived: the Bus Watchdog restarts. Motion and heat catch up
+        when the servo is next acted on or observed, unless the watchdog ran out
+        before this packet: the trip must happen first."""
+        settings = self.settings
+        armed = settings.watchdog > 0 and settings.torque_on
+        if armed and self._last_comm + settings.watchdog * 0.02 < now:
+            self.update(now)
+        self._last_comm = now
+
     # ---- physics ----------------------------------------------------------------------
 
     @property

@@ -7,9 +7,12 @@ import time
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import ik
 import puppet
+from puppet.state import TickClock
 
 from .conftest import run, virtual_controller
 
@@ -298,3 +301,25 @@ def test_a_started_controller_runs_blas_on_one_thread():
     finally:
         controller.stop()
         chain.close()
+
+
+def test_tick_timing_is_numpys_mean_period_and_99th_percentile_jitter():
+    """TickClock computes its statistics in plain Python; numpy is the reference."""
+
+    @settings(max_examples=60, deadline=None)
+    @given(st.lists(st.floats(0.0, 0.05), min_size=1, max_size=260))
+    def check(periods):
+        clock = TickClock(0.01, window=200)
+        t = 0.0
+        clock.record(t)
+        for period in periods:
+            t += period
+            clock.record(t)
+        timing = clock.timing()
+        kept = np.diff(np.array(clock.starts))
+        assert timing.period == pytest.approx(kept.mean(), rel=1e-9, abs=1e-12)
+        expected = np.percentile(np.abs(kept - 0.01), 99)
+        assert timing.jitter == pytest.approx(expected, rel=1e-9, abs=1e-12)
+        assert timing.ticks == len(periods) + 1
+
+    check()

@@ -45,6 +45,16 @@ def test_crc_matches_the_sdk_on_random_frames():
         assert crc16(data) == SDK2.updateCRC(0, list(data), len(data))
 
 
+def test_crc_carried_on_from_a_prefix_matches_the_sdk_over_the_whole():
+    """The fast sync read's per-servo CRCs go on from the CRC so far."""
+    rng = random.Random(7)
+    for _ in range(200):
+        data = bytes(rng.randrange(256) for _ in range(rng.randrange(2, 80)))
+        cut = rng.randrange(1, len(data))
+        whole = SDK2.updateCRC(0, list(data), len(data))
+        assert crc16(data[cut:], crc16(data[:cut])) == whole
+
+
 def test_stuffing_round_trip_and_length():
     params = bytes.fromhex("74 00 FF FF FD 00 FF FF FD")  # two headers inside the payload
     frame = encode2(Packet(3, 0x03, params))
