@@ -152,6 +152,8 @@ class CompiledStep:
              d1.k0, d1.w0, d1.floor, d2.k0, d2.w0, d2.floor, CLAMP_SLACK], dtype=float
         )  # fmt: skip
         self.previous = np.eye(4)
+        self._entry = None  # the kernel's compiled entry point for these argument types
+        self._entry_for: tuple = (None, None)  # the task arrays it was found for
         self.tasks: _Tasks | None = None
         self.joints_key: tuple | None = None
         self.joint_tasks = np.zeros((0, 3))
@@ -185,17 +187,38 @@ class CompiledStep:
         k, m, nv = len(tasks.task_i), len(joint_tasks), len(q)
         out = np.empty(2 * k + m + nv + 7)
         active = s._limits.active
-        q_new = _KERNEL[0].step(
+        args = (
             q, dt, self.joint_data, self.node_i, self.node_f, self.basis, self.link_frame,
             self.link_offset, tasks.task_i, tasks.task_f, tasks.targets, self.previous,
             joint_tasks, params, active, s._locked, out,
         )  # fmt: skip
+        q_new = self._call(args, tasks, joint_tasks)
         if drag is not None:
             drag.previous = drag.target.copy()
         if out[-1]:  # ik.linalg raises the same
             raise np.linalg.LinAlgError("eigendecomposition of a task block failed")
         raw = RawReport(tasks.pins, tuple(s._joint_targets), drag is not None, out, active.copy())
         return q_new, raw
+
+    def _call(self, args: tuple, tasks: _Tasks, joint_tasks: np.ndarray) -> np.ndarray:
+        """The kernel on `args`, through its compiled entry point once the argument
+        types are known. numba's dispatcher works out the type of each of the 17
+        arguments on every call (12 us of a 40 us panda step); they change only
+        with the task arrays (made here) or with a q that is not a plain
+        contiguous writable float array (then the dispatcher decides)."""
+        q = args[0]
+        plain = q.dtype == np.float64 and q.flags.c_contiguous and q.flags.writeable
+        known = self._entry_for
+        if plain and self._entry is not None and known[0] is tasks and known[1] is joint_tasks:
+            return self._entry(*args)
+        kernel = _KERNEL[0].step
+        q_new = kernel(*args)
+        if plain:
+            key = tuple(kernel.typeof_pyval(a) for a in args)
+            compiled = kernel.overloads.get(key)
+            self._entry = None if compiled is None else compiled.entry_point
+            self._entry_for = (tasks, joint_tasks)
+        return q_new
 
     def _tasks(self) -> _Tasks:
         s = self.solver

@@ -567,7 +567,7 @@ def _finite(x, shape, what: str) -> np.ndarray:
     if shape == (3,) and plain and len(x) == 3:
         # The drag's hot path (every control tick): plain floats, no array calls.
         try:
-            a, b, c = (float(v) for v in x)
+            a, b, c = float(x[0]), float(x[1]), float(x[2])
         except (TypeError, ValueError):
             pass
         else:

@@ -144,6 +144,37 @@ def test_a_point_change_on_the_same_drag_moves_the_point(arm):
         assert s.report.drag_error == pytest.approx(0.2, rel=1e-6)
 
 
+def test_the_kernels_entry_point_takes_any_q_and_task_change(arm):
+    """Steps go through the kernel's cached entry point once the argument types are
+    known. A read-only q, a strided q and a new task set must give what a fresh
+    solver gives (the dispatcher decides for them)."""
+    q0 = np.clip(arm.neutral() + 0.3, arm.lower, arm.upper)
+    tip = arm.link_pose(q0, "tool")[:3, 3]
+
+    def run(make_q):
+        s = ik.PinDragSolver(arm)
+        q = q0.copy()
+        for k in range(6):
+            if k == 3:
+                s.pin("link2")  # a new task set: new task arrays
+            s.drag("tool", tip + [0.0, 0.01 * k, 0.0])
+            q = s.step(make_q(q), 0.01)
+        return q
+
+    plain = run(lambda q: q.copy())
+    frozen = run(lambda q: _read_only(q))
+    strided = run(lambda q: np.repeat(q, 2)[::2])
+    assert np.allclose(frozen, plain, atol=1e-12)
+    assert np.allclose(strided, plain, atol=1e-12)
+    assert not np.allclose(plain, q0)
+
+
+def _read_only(q: np.ndarray) -> np.ndarray:
+    q = q.copy()
+    q.flags.writeable = False
+    return q
+
+
 @pytest.mark.parametrize("case", ["separate", "rank-deficient", "tie", "zero"])
 def test_smallest_eigenvalue_matches_lapack(case):
     rng = np.random.default_rng(7)
