@@ -3,10 +3,11 @@
     python bench/sim_cycle.py [--cycles 300] [--repeats 15]
 
 For N = 6, 12 and 24 XL330 servos (torque on, Return Delay 0, 1 Mbps,
-virtual clock), whose goals change every cycle so that they move, it prints the median CPU time of a write+read cycle on the SimBus, the same cycle
-with the SDK alone (the status packets replayed from memory, so only the SDK's
-own packet building, CRC and parsing is left), their ratio, and the wire time
-the cycle would take on a real 1 Mbps bus (measured on the virtual clock).
+virtual clock), whose goals change every cycle so that they move, it prints
+the median CPU time of a write+read cycle on the SimBus, the same cycle with
+the SDK alone (the status packets replayed from memory, so only the SDK's own
+packet building, CRC and parsing is left), their ratio, and the wire time the
+cycle would take on a real 1 Mbps bus (measured on the virtual clock).
 Target (issue 13): ratio <= 2.0 for N = 12, goal 1.5.
 """
 
