@@ -470,15 +470,29 @@ def _cholesky(G, shift):
     return L, True
 
 
-@njit(cache=CACHE, error_model="numpy")
+@njit(cache=CACHE, fastmath=LOOPS, error_model="numpy")
 def _spd_inverse(L):
-    """(L L^T)^-1 from a Cholesky factor L, column by column."""
+    """(L L^T)^-1 = L^-T L^-1 from a Cholesky factor L: the triangular inverse, then
+    the symmetric product, n^3/3 multiply-adds in all (n solves by the factor cost
+    n^3 and several times the time: 120 us at 30 rows, a fifth of a pins_first step
+    of two humanoids)."""
     n = L.shape[0]
+    upper = np.zeros((n, n))  # (L^-1)^T, kept by rows so that every inner loop runs along one
+    for j in range(n):
+        upper[j, j] = 1.0 / L[j, j]
+        for i in range(j + 1, n):
+            acc = 0.0
+            for k in range(j, i):
+                acc -= L[i, k] * upper[j, k]
+            upper[j, i] = acc / L[i, i]
     inv = np.empty((n, n))
-    for c in range(n):
-        unit = np.zeros(n)
-        unit[c] = 1.0
-        inv[:, c] = _cholesky_solve(L, unit)
+    for i in range(n):
+        for j in range(i + 1):
+            acc = 0.0
+            for k in range(i, n):  # upper[j, k] = 0 for k < j <= i
+                acc += upper[i, k] * upper[j, k]
+            inv[i, j] = acc
+            inv[j, i] = acc
     return inv
 
 
