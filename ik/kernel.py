@@ -419,14 +419,23 @@ def _dense_solve(F, null, S, d, k2, b):
             W[i, i] += 1.0
         A = _add(A, _abt(W, W, np.maximum(d, 1e-300)), 1.0)
     elif r1:
+        # B^T E B - F^T C - C^T F = Y + Y^T with Y = [B; F]^T [E B / 2; -C]: one
+        # n x n product of inner width 2 r1 instead of three of width r1.
         B = _ab(null, F)
-        C = B * d
-        FT, CT, BT = np.ascontiguousarray(F.T), np.ascontiguousarray(C.T), np.ascontiguousarray(B.T)
         E = _abt(F, F, d)
-        BE = _ab(BT, E)
-        ones_r = np.ones(r1)
-        FC = _add(_abt(FT, CT, ones_r), _abt(CT, FT, ones_r), 1.0)  # F^T C + C^T F
-        A = _add(_add(A, FC, -1.0), _abt(BE, BT, ones_r), 1.0)
+        EB = _ab(E, B)
+        left, right = np.empty((n, 2 * r1)), np.empty((n, 2 * r1))
+        for a in range(r1):
+            for i in range(n):
+                left[i, a], left[i, r1 + a] = B[a, i], F[a, i]
+                right[i, a], right[i, r1 + a] = 0.5 * EB[a, i], -B[a, i] * d[i]
+        Y = _abt(left, right, np.ones(2 * r1))
+        for i in range(n):
+            for j in range(i + 1):
+                sym = Y[i, j] + Y[j, i]
+                A[i, j] += sym
+                if i != j:
+                    A[j, i] += sym
     explicit = r1 > 0 and n <= EXPLICIT_WIDTH
     for i in range(n):
         A[i, i] += k2 if explicit else d[i] + k2

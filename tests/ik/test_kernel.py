@@ -126,6 +126,29 @@ def test_compiled_and_numpy_steps_agree(case):
             q = q_ref
 
 
+@pytest.mark.parametrize("priority", ["drag_first", "pins_first"])
+def test_compiled_and_numpy_agree_on_a_tree_wider_than_the_explicit_form(priority):
+    """80 coordinates: level 2 takes the low-rank form of W D W (the hypothesis test's
+    models are all narrower). Three arm tips pinned as poses, the fourth dragged."""
+    model = ik.load_urdf(URDF / "octopus80.urdf")
+    assert model.nq > kernel.EXPLICIT_WIDTH
+    solvers = [ik.PinDragSolver(model, priority=priority, compiled=c) for c in (True, False)]
+    q = np.clip(0.3 * np.sin(np.arange(model.nq)), model.lower, model.upper)
+    tip = model.link_pose(q, "a0_l19")[:3, 3]
+    for s in solvers:
+        for arm in (1, 2, 3):
+            s.pin(f"a{arm}_l19")
+    for k in range(12):
+        target = tip + 0.05 * np.array([np.cos(k / 3), np.sin(k / 3), -0.5])
+        steps = []
+        for s in solvers:
+            s.drag("a0_l19", target)
+            steps.append(s.step(q, 0.01))
+        assert np.abs(steps[0] - steps[1]).max() <= TOLERANCE
+        assert np.abs(steps[0] - q).max() > 1e-4  # it moves
+        q = steps[1]
+
+
 def test_floating_base_takes_the_numpy_step():
     model = ik.load_urdf(URDF / "humanoid.urdf", floating_base=True)
     assert ik.PinDragSolver(model)._compiled is None
@@ -191,9 +214,14 @@ def test_smallest_eigenvalue_matches_lapack(case):
     assert kernel._smallest_eigenvalue(G) == pytest.approx(expected, abs=1e-14)
 
 
-def test_woodbury_and_dense_solves_match_the_normal_matrix():
+@pytest.mark.parametrize(
+    ("n", "r1", "r2"),
+    [(12, 3, 4), (80, 30, 3), (80, 3, 30)],  # the explicit W, then the low-rank form
+)
+def test_woodbury_and_dense_solves_match_the_normal_matrix(n, r1, r2):
+    assert (n <= kernel.EXPLICIT_WIDTH) == (n == 12)
     rng = np.random.default_rng(3)
-    n, r1, r2, floor, k2 = 12, 3, 4, 1e-6, 0.02
+    floor, k2 = 1e-6, 0.02
     F, S = rng.standard_normal((r1, n)), rng.standard_normal((r2, n))
     d = np.where(rng.random(n) < 0.3, 10.0, 1e-4)
     b = rng.standard_normal(n)
