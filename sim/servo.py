@@ -24,7 +24,14 @@ from .control_table import ControlTable, ModelSpec, model_spec
 from .errors import SimError
 from .motion import Drive
 from .refusals import Refusal, check_write
-from .telemetry import profile_limits, publish, time_based
+from .telemetry import (
+    TimedProfile,
+    profile_limits,
+    publish,
+    time_based,
+    time_based_limits,
+    timed_profile,
+)
 
 AMBIENT_C = 25.0
 HEAT_RISE_C = 60.0  # steady-state rise at stall torque, scaling with load²
@@ -77,6 +84,7 @@ class Settings:
     inertia_per_accel: float  # load per tick/s² of horn acceleration
     positioning: bool  # a position mode: the horn follows Goal Position
     profile: tuple[float, float] | None  # velocity, acceleration limits (None: time-based)
+    timed: TimedProfile | None  # the time-based profile's items (None: velocity-based)
 
 
 class SimServo:
@@ -168,6 +176,7 @@ class SimServo:
             inertia_per_accel=sign / self._a_phys,
             positioning=not two or table.value("operating_mode") in (3, 4, 5),
             # A time-based profile's limits depend on the distance to go.
+            timed=timed_profile(self),
             profile=None if time_based(self) else profile_limits(self, 0),
         )
 
@@ -624,5 +633,5 @@ class SimServo:
         settings = self.settings
         if not settings.positioning:
             return  # velocity, current and PWM modes are not simulated: the horn holds
-        vmax, amax = settings.profile or profile_limits(self, goal)
+        vmax, amax = settings.profile or time_based_limits(self, goal, settings.timed)
         self.drive.plan(settings.sign * (goal - settings.offset), vmax, amax)

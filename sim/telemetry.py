@@ -142,11 +142,11 @@ def profile_limits(servo: SimServo, goal: int) -> tuple[float, float]:
         accel = table.value("goal_acceleration") if "goal_acceleration" in spec.by_name else 0
         a = accel * MX_ACCEL_DEG_S2 / 360.0 * spec.ticks_per_rev if accel else a_phys
         return v, min(a, a_phys)
-    limit = table.value("velocity_limit")
-    v_cap = min(v_phys, limit * unit) if limit else v_phys
+    timed = timed_profile(servo)
+    if timed is not None:
+        return time_based_limits(servo, goal, timed)
+    v_cap = _velocity_cap(servo)
     velocity, accel = table.value("profile_velocity"), table.value("profile_acceleration")
-    if time_based(servo):
-        return _time_based(servo, goal, velocity, accel, v_cap)
     v = min(v_cap, velocity * unit) if velocity else v_cap
     a = accel * REV_PER_MIN2 / 3600.0 * spec.ticks_per_rev if accel else a_phys
     return v, min(a, a_phys)
@@ -157,11 +157,34 @@ def time_based(servo: SimServo) -> bool:
     return servo.spec.protocol == 2.0 and bool(servo.table.value("drive_mode") & 0b100)
 
 
-def _time_based(
-    servo: SimServo, goal: int, total_ms: int, accel_ms: int, v_cap: float
-) -> tuple[float, float]:
+class TimedProfile(NamedTuple):
+    """A time-based profile's items: Profile Velocity and Profile Acceleration (ms),
+    and the velocity cap (ticks/s) of the Velocity Limit and the motor."""
+
+    total_ms: int
+    accel_ms: int
+    v_cap: float
+
+
+def _velocity_cap(servo: SimServo) -> float:
+    limit = servo.table.value("velocity_limit")
+    v_phys = servo._v_phys
+    return min(v_phys, limit * servo._ticks_per_s_per_unit) if limit else v_phys
+
+
+def timed_profile(servo: SimServo) -> TimedProfile | None:
+    """The time-based profile's items, or None when the profile is velocity-based."""
+    if not time_based(servo):
+        return None
+    table = servo.table
+    velocity, accel = table.value("profile_velocity"), table.value("profile_acceleration")
+    return TimedProfile(velocity, accel, _velocity_cap(servo))
+
+
+def time_based_limits(servo: SimServo, goal: int, timed: TimedProfile) -> tuple[float, float]:
     """Drive Mode's time-based profile: reach the goal in Profile Velocity ms,
     accelerating for Profile Acceleration ms (at most half of it)."""
+    total_ms, accel_ms, v_cap = timed
     a_phys = servo._a_phys
     distance = abs(servo._theta_of(goal) - servo.drive.theta)
     if total_ms == 0 or distance == 0:
