@@ -1,19 +1,22 @@
 """Achieved control-loop rate and jitter with the marionette's servos on the simulated bus.
 
-    python bench/loop_rate.py [--seconds 5]
+    python bench/loop_rate.py [--seconds 5] [--baud 4000000]
     python bench/loop_rate.py --ui [--seconds 10] [--rounds 2]
 
 Runs puppet.Controller in its own thread at 100 Hz and at 200 Hz against the
 in-process simulated bus on the real-time clock (17 IK servos + the jaw, drag of
 l_hand with both feet pinned, a target circling at 0.5 Hz), and prints the
 achieved rate, the median and 99th-percentile deviation of the tick period from
-nominal, the overruns, and the median CPU time of one tick (the reference: what
-the loop must fit into one period).
+nominal, the overruns, and the median CPU time and wire time of one tick (the
+reference: what the loop must fit into one period; on the real clock the loop
+waits out the wire). --baud runs the bus at another speed (the XL330 takes up
+to 4 Mbps).
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
 import statistics
 import time
@@ -22,11 +25,22 @@ import numpy as np
 
 import puppet
 
+STATE_EVERY = 20  # ticks over which every servo's telemetry is read once
 
-def run(rate_hz: float, seconds: float) -> dict[str, float]:
+
+def marionette(baudrate: int | None = None) -> puppet.Puppet:
+    """The bundled marionette, on another bus speed if `baudrate` (bps) is given."""
     description = puppet.load("marionette")
+    if baudrate is None:
+        return description
+    bus = dataclasses.replace(description.bus, baudrate=baudrate)
+    return dataclasses.replace(description, bus=bus)
+
+
+def run(rate_hz: float, seconds: float, baudrate: int | None = None) -> dict[str, float]:
+    description = marionette(baudrate)
     chain, _ = puppet.open_chain(description, "sim", rate_hz=rate_hz)
-    controller = puppet.Controller(description, chain, rate_hz=rate_hz, state_every=20)
+    controller = puppet.Controller(description, chain, rate_hz=rate_hz, state_every=STATE_EVERY)
     starts: list[float] = []
     controller.subscribe(lambda state: starts.append(state.time))
     controller.start()
@@ -35,7 +49,7 @@ def run(rate_hz: float, seconds: float) -> dict[str, float]:
     overruns = controller.state.timing.overruns
     controller.stop()
     chain.close()
-    return _timing(starts, rate_hz, overruns) | {"tick_cpu": tick_cost(rate_hz)}
+    return _timing(starts, rate_hz, overruns) | tick_cost(rate_hz, baudrate)
 
 
 def _timing(starts: list[float], rate_hz: float, overruns: int) -> dict[str, float]:
@@ -123,21 +137,26 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
-def tick_cost(rate_hz: float, ticks: int = 300) -> float:
-    """Median wall time of one synchronous tick on the virtual clock (no sleeping)."""
-    description = puppet.load("marionette")
+def tick_cost(rate_hz: float, baudrate: int | None = None, ticks: int = 300) -> dict[str, float]:
+    """Median wall time of one synchronous tick on the virtual clock (no sleeping:
+    the CPU's share), and the tick's wire time on that clock (the bus's share,
+    which the real clock makes the loop wait for)."""
+    description = marionette(baudrate)
     bus = puppet.sim_bus(description, clock="virtual")
     chain, _ = puppet.open_chain(description, "sim", rate_hz=rate_hz, bus=bus, clock=bus.now)
-    controller = puppet.Controller(description, chain, rate_hz=rate_hz, clock=bus.now)
+    controller = puppet.Controller(
+        description, chain, rate_hz=rate_hz, clock=bus.now, state_every=STATE_EVERY
+    )
     target = description.model.link_pose(controller.tick().commanded, "l_hand")[:3, 3]
-    samples = []
+    samples, wire = [], []
     for k in range(ticks):
         controller.drag("l_hand", target + 0.02 * np.array([0, math.cos(k / 50), math.sin(k / 50)]))
-        start = time.perf_counter()
+        start, sim_start = time.perf_counter(), bus.now()
         controller.tick()
         samples.append(time.perf_counter() - start)
+        wire.append(bus.now() - sim_start)
         bus.advance(1.0 / rate_hz)
-    return statistics.median(samples)
+    return {"tick_cpu": statistics.median(samples), "tick_wire": statistics.median(wire)}
 
 
 def main_ui(seconds: float, rounds: int) -> None:
@@ -163,18 +182,24 @@ def main() -> None:
     parser.add_argument("--seconds", type=float, default=None)
     parser.add_argument("--ui", action="store_true", help="with and without the web UI")
     parser.add_argument("--rounds", type=int, default=2)
+    parser.add_argument(
+        "--baud", type=int, default=None, help="bus speed (bps); default the marionette's 1 Mbps"
+    )
     args = parser.parse_args()
     if args.ui:
         main_ui(args.seconds or 10.0, args.rounds)
         return
     args.seconds = args.seconds or 5.0
-    print("target Hz  achieved Hz  median |dT-T| ms  p99 |dT-T| ms  overruns  tick ms (period ms)")
+    print(
+        "target Hz  achieved Hz  median |dT-T| ms  p99 |dT-T| ms  overruns"
+        "  tick CPU ms  tick wire ms (period ms)"
+    )
     for rate in (100.0, 200.0):
-        m = run(rate, args.seconds)
+        m = run(rate, args.seconds, args.baud)
         print(
             f"{rate:9.0f}  {m['rate']:11.1f}  {m['median_dev'] * 1e3:16.3f}  "
-            f"{m['p99_dev'] * 1e3:13.3f}  {m['overruns']:8d}  {m['tick_cpu'] * 1e3:7.2f} "
-            f"({1e3 / rate:.1f})"
+            f"{m['p99_dev'] * 1e3:13.3f}  {m['overruns']:8d}  {m['tick_cpu'] * 1e3:11.2f}"
+            f"  {m['tick_wire'] * 1e3:12.2f} ({1e3 / rate:.1f})"
         )
 
 
