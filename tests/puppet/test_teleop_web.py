@@ -45,7 +45,9 @@ def web(tmp_path_factory):
         http_port=free_port(), keyframes=files / "k.toml", record=None, by_hand=()
     )
     out = io.StringIO()
-    with Teleop(description, "sim", options, bus=bus, out=out) as session:
+    chdir = pytest.MonkeyPatch.context()  # a take without a path is named in the cwd
+    with chdir as patch, Teleop(description, "sim", options, bus=bus, out=out) as session:
+        patch.chdir(files)
         assert f"on http://127.0.0.1:{options.http_port}" in out.getvalue()
         with sync_playwright() as pw:
             browser = launch_chromium(pw)
