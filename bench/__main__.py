@@ -31,26 +31,31 @@ from cpu_timing import Row, interleaved_samples, markdown  # noqa: E402
 
 def bus_rows(quick: bool) -> list[Row]:
     cycles, repeats = (100, 7) if quick else (300, 15)
-    rows = []
     n = 12
     mine, sdk_alone, wire = sim_cycle.moving_cycles(n)
-    wire *= 1e6
-    ours, sdk = interleaved_samples(mine, sdk_alone, cycles, repeats)
-    ref = statistics.median(sdk) * 1e6
-    case = f"{n} moving servos, sync write + read, CPU"
-    rows.append(Row("sim cycle", case, [t * 1e6 for t in ours], "SDK on a replaying port", ref))
-    rows.append(Row("sim cycle", case, [t * 1e6 for t in ours], "wire at 1 Mbps", wire))
-    rows.append(Row("sim cycle", case, [t * 1e6 for t in ours], "wire at 4 Mbps", wire / 4))
+    sim = _cycle_rows(
+        "sim cycle", f"{n} moving servos, sync write + read, CPU",
+        interleaved_samples(mine, sdk_alone, cycles, repeats), "SDK on a replaying port", wire,
+    )  # fmt: skip
     n = 6
     bus, mine, bare = bus_cycle.cycles(n)
-    wire = bus_cycle.wire_time(bus, mine) * 1e6
-    a, b = interleaved_samples(mine, bare, cycles, repeats)
-    ref = statistics.median(b) * 1e6
-    case = f"{n} servos, write_angles + read_angles, CPU"
-    rows.append(Row("hw cycle", case, [t * 1e6 for t in a], "bare SDK group calls", ref))
-    rows.append(Row("hw cycle", case, [t * 1e6 for t in a], "wire at 1 Mbps", wire))
-    rows.append(Row("hw cycle", case, [t * 1e6 for t in a], "wire at 4 Mbps", wire / 4))
-    return rows
+    wire = bus_cycle.wire_time(bus, mine)
+    hw = _cycle_rows(
+        "hw cycle", f"{n} servos, write_angles + read_angles, CPU",
+        interleaved_samples(mine, bare, cycles, repeats), "bare SDK group calls", wire,
+    )  # fmt: skip
+    return sim + hw
+
+
+def _cycle_rows(name: str, case: str, samples, reference: str, wire_s: float) -> list[Row]:
+    """A cycle's rows: against its reference's median (same run), and against its wire
+    time (s) at 1 and 4 Mbps."""
+    ours, ref = ([t * 1e6 for t in side] for side in samples)
+    return [
+        Row(name, case, ours, reference, statistics.median(ref)),
+        Row(name, case, ours, "wire at 1 Mbps", wire_s * 1e6),
+        Row(name, case, ours, "wire at 4 Mbps", wire_s * 1e6 / 4),
+    ]
 
 
 def plot_growth(sizes, rows: list[Row], path: Path) -> None:

@@ -250,27 +250,13 @@ class TickMap:
     def __init__(self, specs: list[ServoSpec]) -> None:
         self.offset = [float(s.ticks_offset) for s in specs]
         self.scale = [s.direction / s.servo.rad_per_tick for s in specs]
-        ranges = [s.angle_range for s in specs]
-        self.low_angle = [float(low) for low, _ in ranges]
-        self.high_angle = [float(high) for _, high in ranges]
-        ticks = [s.tick_limits for s in specs]
-        self.low_tick = [int(low) for low, _ in ticks]
-        self.high_tick = [int(high) for _, high in ticks]
-        self.ticks_per_s = [s.speed_limit / s.servo.rad_per_tick for s in specs]
-        self.move_time = [float(_move_time(s)) for s in specs]
+        # Per joint: offset, scale, angle range (rad), tick limits, ticks/s, move time (s).
         self._joints = tuple(
-            zip(
-                self.offset,
-                self.scale,
-                self.low_angle,
-                self.high_angle,
-                self.low_tick,
-                self.high_tick,
-                self.ticks_per_s,
-                self.move_time,
-                strict=True,
-            )
-        )
+            (offset, scale, float(s.angle_range[0]), float(s.angle_range[1]),
+             int(s.tick_limits[0]), int(s.tick_limits[1]),
+             s.speed_limit / s.servo.rad_per_tick, float(_move_time(s)))
+            for s, offset, scale in zip(specs, self.offset, self.scale, strict=True)
+        )  # fmt: skip
 
     def to_angles(self, ticks: Sequence[float]) -> np.ndarray:
         """Ticks -> rad, per joint (NaN stays NaN)."""

@@ -169,7 +169,7 @@ def _read_each(
         if servo is None:
             continue
         servo.update(now)
-        if servo.settings.status_return_level in (1, 2):  # _answers of a read
+        if _answers(servo, inst):
             refusal, data = servo.read_request(address, length)
             replies.append(Reply(servo, status2(id_, servo.error_byte(refusal), data)))
     return replies

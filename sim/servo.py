@@ -28,7 +28,6 @@ from .telemetry import (
     TimedProfile,
     profile_limits,
     publish,
-    time_based,
     time_based_limits,
     timed_profile,
 )
@@ -157,6 +156,7 @@ class SimServo:
         two = spec.protocol == 2.0
         protocol = {1: 1.0, 2: 2.0}.get(table.value("protocol_type")) if two else 1.0
         sign = -1 if two and table.value("drive_mode") & 1 else 1
+        timed = timed_profile(self)
         return Settings(
             protocol=protocol,
             baudrate=spec.baud_rate(table.value("baud_rate")),
@@ -176,8 +176,8 @@ class SimServo:
             inertia_per_accel=sign / self._a_phys,
             positioning=not two or table.value("operating_mode") in (3, 4, 5),
             # A time-based profile's limits depend on the distance to go.
-            timed=timed_profile(self),
-            profile=None if time_based(self) else profile_limits(self, 0),
+            timed=timed,
+            profile=None if timed is not None else profile_limits(self, 0),
         )
 
     @property
