@@ -17,6 +17,7 @@ import numpy as np
 
 from .constraints import LinkTaskSet
 
+_FLOAT64 = np.dtype(np.float64)  # native-order float64; any other q takes the dispatcher
 _WARM = threading.Event()  # set once ik.kernel is compiled (or loaded from its cache)
 _KERNEL: list = []  # ik.kernel, once _WARM is set (an import per call costs a microsecond)
 _WARMING: list[threading.Thread] = []
@@ -152,6 +153,7 @@ class CompiledStep:
              d1.k0, d1.w0, d1.floor, d2.k0, d2.w0, d2.floor, CLAMP_SLACK], dtype=float
         )  # fmt: skip
         self.previous = np.eye(4)
+        self._flags = (False, False, False)  # params[0], [7], [8] as last written
         self._entry = None  # the kernel's compiled entry point for these argument types
         self._entry_for: tuple = (None, None)  # the task arrays it was found for
         self.tasks: _Tasks | None = None
@@ -172,14 +174,14 @@ class CompiledStep:
         s = self.solver
         tasks = self._tasks()
         drag, params = s._drag, self.params
-        params[0] = s.priority == "drag_first"
-        params[7] = params[8] = 0.0
+        flags = (s.priority == "drag_first", drag is not None)
+        flags += (flags[1] and drag.previous is not None,)
+        if flags != self._flags:  # a numpy item write costs more than this compare
+            params[0], params[7], params[8] = self._flags = flags
         if drag is not None:
             tasks.targets[0] = drag.target
-            params[7] = 1.0
-            if drag.previous is not None:
+            if flags[2]:
                 self.previous[:] = drag.previous
-                params[8] = 1.0
         if s._posture.reference is not self.reference:
             self.reference = s._posture.reference
             self.joint_data[9] = self.reference
@@ -194,7 +196,7 @@ class CompiledStep:
         )  # fmt: skip
         q_new = self._call(args, tasks, joint_tasks)
         if drag is not None:
-            drag.previous = drag.target.copy()
+            drag.previous = drag.target  # drag() replaces the target, never writes into it
         if out[-1]:  # ik.linalg raises the same
             raise np.linalg.LinAlgError("eigendecomposition of a task block failed")
         raw = RawReport(tasks.pins, tuple(s._joint_targets), drag is not None, out, active.copy())
@@ -207,7 +209,8 @@ class CompiledStep:
         with the task arrays (made here) or with a q that is not a plain
         contiguous writable float array (then the dispatcher decides)."""
         q = args[0]
-        plain = q.dtype == np.float64 and q.flags.c_contiguous and q.flags.writeable
+        flags = q.flags
+        plain = q.dtype is _FLOAT64 and flags.c_contiguous and flags.writeable
         known = self._entry_for
         if plain and self._entry is not None and known[0] is tasks and known[1] is joint_tasks:
             return self._entry(*args)

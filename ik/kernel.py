@@ -48,6 +48,11 @@ WOODBURY_WIDTH = 256
 # Up to this width W is formed and W D W multiplied out, as ik.linalg does: the
 # low-rank expansion of W D W cancels terms of size D down to D floor / sigma^2.
 EXPLICIT_WIDTH = 64
+# Matrix products of at least this many multiply-adds call BLAS (numba's np.dot, no
+# Python in between): from about 2,000 it is 2-5 times faster than a loop here.
+BLAS_MACS = 2000
+# Cholesky factors of at least this order come from LAPACK; below, the loop is faster.
+LAPACK_CHOLESKY = 128
 # error_model="numpy": x / 0 is inf or nan, as in ik.solver, not a ZeroDivisionError.
 
 
@@ -273,21 +278,16 @@ def _add(A, B, sign):
 
 @njit(cache=CACHE, error_model="numpy")
 def _abt(A, B, alpha):
-    """A diag(alpha) B.T for A (r, n), B (s, n), alpha (n,) > 0: a loop below about
-    30,000 multiply-adds (a BLAS call costs microseconds of its own), BLAS dgemm
-    above (twice as fast as a loop at tens of rows)."""
+    """A diag(alpha) B.T for A (r, n), B (s, n), alpha (n,): a loop below BLAS_MACS
+    multiply-adds, BLAS dgemm above."""
     r, s, n = A.shape[0], B.shape[0], A.shape[1]
-    if r * s * n < 30000 or r == 0 or s == 0 or n == 0:
+    if r * s * n < BLAS_MACS or r == 0 or s == 0 or n == 0:
         return _abt_loop(A, B, alpha)
-    root = np.sqrt(alpha)
-    As, Bs = np.empty((r, n)), np.empty((s, n))
+    scaled = np.empty((r, n))
     for i in range(r):
         for k in range(n):
-            As[i, k] = A[i, k] * root[k]
-    for i in range(s):
-        for k in range(n):
-            Bs[i, k] = B[i, k] * root[k]
-    return np.dot(As, Bs.T)
+            scaled[i, k] = A[i, k] * alpha[k]
+    return np.dot(scaled, B.T)
 
 
 @njit(cache=CACHE, fastmath=LOOPS, error_model="numpy")
@@ -306,9 +306,35 @@ def _abt_loop(A, B, alpha):
     return out
 
 
+@njit(cache=CACHE, error_model="numpy")
+def _dot_t(A, B):
+    """A B^T for A (r, n), B (s, n) (_abt without weights)."""
+    r, s, n = A.shape[0], B.shape[0], A.shape[1]
+    if r * s * n < BLAS_MACS or r == 0 or s == 0 or n == 0:
+        return _abt_loop(A, B, np.ones(n))
+    return np.dot(A, B.T)
+
+
+@njit(cache=CACHE, fastmath=LOOPS, error_model="numpy")
+def _gram_t(S):
+    """S^T S for S (r, n): a sum of r outer products, or BLAS above BLAS_MACS."""
+    r, n = S.shape
+    if r * n * n >= BLAS_MACS and r > 0:
+        return np.dot(S.T, S)
+    out = np.zeros((n, n))
+    for k in range(r):
+        for i in range(n):
+            a = S[k, i]
+            for j in range(n):
+                out[i, j] += a * S[k, j]
+    return out
+
+
 @njit(cache=CACHE, fastmath=LOOPS, error_model="numpy")
 def _ab(A, B):
-    """A @ B for A (r, s), B (s, n)."""
+    """A @ B for A (r, s), B (s, n): a loop below BLAS_MACS multiply-adds, BLAS above."""
+    if A.shape[0] * A.shape[1] * B.shape[1] >= BLAS_MACS and A.shape[1] > 0:
+        return np.dot(A, B)
     out = np.zeros((A.shape[0], B.shape[1]))
     for i in range(A.shape[0]):
         for k in range(A.shape[1]):
@@ -406,22 +432,23 @@ def _woodbury(F, gram_floor, S, d, k2, b):
 
 
 @njit(cache=CACHE, error_model="numpy")
-def _dense_solve(F, null, S, d, k2, b):
+def _dense_solve(F, NF, S, d, k2, b):
     """A^-1 b for A = S^T S + W D W + k2 I formed as an nv x nv matrix (Cholesky), as
     ik.linalg does: better conditioned than Woodbury when D is tiny beside k2's
     floor, and as cheap while the tree is no wider than twice its rows.
-    W D W = D - F^T C - C^T F + B^T (F D F^T) B with B = null F, C = B D."""
+    NF = null F, with null = (F F^T + floor I)^-1.
+    W D W = D - F^T C - C^T F + B^T (F D F^T) B with B = NF, C = B D."""
     n, r1 = b.shape[0], F.shape[0]
-    A = _abt(np.ascontiguousarray(S.T), np.ascontiguousarray(S.T), np.ones(S.shape[0]))
+    A = _gram_t(S)
     if r1 and n <= EXPLICIT_WIDTH:  # W itself, then W D W: as ik.linalg rounds
-        W = -_ab(np.ascontiguousarray(F.T), _ab(null, F))
+        W = -_ab(np.ascontiguousarray(F.T), NF)
         for i in range(n):
             W[i, i] += 1.0
         A = _add(A, _abt(W, W, np.maximum(d, 1e-300)), 1.0)
     elif r1:
         # B^T E B - F^T C - C^T F = Y + Y^T with Y = [B; F]^T [E B / 2; -C]: one
         # n x n product of inner width 2 r1 instead of three of width r1.
-        B = _ab(null, F)
+        B = NF
         E = _abt(F, F, d)
         EB = _ab(E, B)
         left, right = np.empty((n, 2 * r1)), np.empty((n, 2 * r1))
@@ -429,7 +456,7 @@ def _dense_solve(F, null, S, d, k2, b):
             for i in range(n):
                 left[i, a], left[i, r1 + a] = B[a, i], F[a, i]
                 right[i, a], right[i, r1 + a] = 0.5 * EB[a, i], -B[a, i] * d[i]
-        Y = _abt(left, right, np.ones(2 * r1))
+        Y = _dot_t(left, right)
         for i in range(n):
             for j in range(i + 1):
                 sym = Y[i, j] + Y[j, i]
@@ -439,7 +466,7 @@ def _dense_solve(F, null, S, d, k2, b):
     explicit = r1 > 0 and n <= EXPLICIT_WIDTH
     for i in range(n):
         A[i, i] += k2 if explicit else d[i] + k2
-    if n >= 48:  # LAPACK's blocked Cholesky: a loop's n^3 / 6 does not vectorise well
+    if n >= LAPACK_CHOLESKY:  # blocked: the loop's n^3 / 6 falls behind from here
         for i in range(n):
             if not A[i, i] > 0.0:
                 return _lu_solve(A, b.copy())
@@ -451,9 +478,9 @@ def _dense_solve(F, null, S, d, k2, b):
 
 
 @njit(cache=CACHE, error_model="numpy")
-def _project(F, null, x):
-    """W x = x - F^T null F x, into level 1's null space (null = (F F^T + floor I)^-1)."""
-    back = _atx(F, _ax(null, _ax(F, x)))
+def _project(F, NF, x):
+    """W x = x - F^T NF x, into level 1's null space (NF = (F F^T + floor I)^-1 F)."""
+    back = _atx(F, _ax(NF, x))
     for i in range(x.shape[0]):
         x[i] -= back[i]
     return x
@@ -512,7 +539,7 @@ def _level_one(J1, v1, damp):
     with every singular value above w0 takes the floor everywhere (one Cholesky,
     no eigendecomposition)."""
     n, r1 = J1.shape[1], J1.shape[0]
-    gram = _abt(J1, J1, np.ones(n))
+    gram = _dot_t(J1, J1)
     _, ok = _cholesky(gram, -damp[1] * damp[1])
     if ok:
         L, _ = _cholesky(gram, damp[2])
@@ -532,13 +559,13 @@ def _level_one(J1, v1, damp):
             scaled[i, j] = U[i, j] / (lam[j] + kj)
             inv_floor[i, j] = U[i, j] / (lam[j] + damp[2])
     x1 = _atx(J1, _ax(scaled, _atx(U, v1)))
-    return x1, _abt(inv_floor, U, np.ones(r1)), gram, k1, np.sqrt(lam[0]), True
+    return x1, _dot_t(inv_floor, U), gram, k1, np.sqrt(lam[0]), True
 
 
 @njit(cache=CACHE, error_model="numpy")
 def _level_two_damping(S, k0, w0, floor):
     """(k2, sigma2) of ik.linalg.Damping.__call__ for the block S."""
-    gram = _abt(S, S, np.ones(S.shape[1]))
+    gram = _dot_t(S, S)
     _, ok = _cholesky(gram, -w0 * w0)
     if ok:
         return floor, w0
@@ -602,15 +629,15 @@ def two_level(J1, v1, J2, v2, d, r, damp, info):
     """ik.linalg.prioritized_solve. Returns (qdot, x1, ok); info[:4] gets k1, k2,
     sigma1, sigma2. damp: [k0, w0, floor] of level 1, then of level 2."""
     n, r1, r2 = J1.shape[1], J1.shape[0], J2.shape[0]
-    ones = np.ones(n)
     k1, s1, k2, s2 = damp[2], np.inf, damp[5], np.inf
-    x1, null, gram = np.zeros(n), np.zeros((r1, r1)), np.zeros((r1, r1))
+    x1, null, gram, NF = np.zeros(n), np.zeros((r1, r1)), np.zeros((r1, r1)), np.zeros((r1, n))
     S = J2.copy()
     if r1:
         x1, null, gram, k1, s1, ok = _level_one(J1, v1, damp)
         if not ok:
             return x1, x1, False
-        S = _add(S, _ab(_abt(J2, J1, ones), _ab(null, J1)), -1.0)
+        NF = _ab(null, J1)
+        S = _add(S, _ab(_dot_t(J2, J1), NF), -1.0)
     b = np.zeros(n)
     if r2:
         k2, s2 = _level_two_damping(S, damp[3], damp[4], damp[5])
@@ -619,7 +646,7 @@ def two_level(J1, v1, J2, v2, d, r, damp, info):
     for i in range(n):
         c[i] = d[i] * (r[i] - x1[i])
     if r1:
-        c = _project(J1, null, c)
+        c = _project(J1, NF, c)
     gram = gram.copy()  # N^-1 = J1 J1^T + floor I, for Woodbury
     for i in range(r1):
         gram[i, i] += damp[2]
@@ -627,9 +654,9 @@ def two_level(J1, v1, J2, v2, d, r, damp, info):
     if n > WOODBURY_WIDTH and n > 2 * (2 * r1 + r2):
         y = _woodbury(J1, gram, S, d, k2, rhs)
     else:
-        y = _dense_solve(J1, null, S, d, k2, rhs)
+        y = _dense_solve(J1, NF, S, d, k2, rhs)
     if r1:
-        y = _project(J1, null, y)
+        y = _project(J1, NF, y)
     info[0], info[1], info[2], info[3] = k1, k2, s1, s2
     return _add(x1, y, 1.0), x1, True
 

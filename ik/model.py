@@ -248,8 +248,8 @@ class Model:
     def check_q(self, q) -> np.ndarray:
         """q as a float array of shape (nq,); ValueError on a wrong shape or NaN."""
         arr = np.asarray(q, dtype=float)
-        if arr.shape == (self.nq,) and math.isfinite(arr.sum()):
-            return arr  # the hot path; a sum that overflows takes the exact check below
+        if arr.shape == (self.nq,) and math.isfinite(np.vdot(arr, arr)):
+            return arr  # the hot path; a square sum that overflows takes the exact check
         if arr.shape != (self.nq,):
             raise ValueError(
                 f"q must have shape ({self.nq},) for model '{self.name}', got {arr.shape}"

@@ -231,4 +231,4 @@ def test_woodbury_and_dense_solves_match_the_normal_matrix(n, r1, r2):
     expected = np.linalg.solve(A, b)
     null = np.linalg.inv(gram)
     assert np.allclose(kernel._woodbury(F, gram, S, d, k2, b), expected, atol=1e-10)
-    assert np.allclose(kernel._dense_solve(F, null, S, d, k2, b), expected, atol=1e-12)
+    assert np.allclose(kernel._dense_solve(F, null @ F, S, d, k2, b), expected, atol=1e-12)
