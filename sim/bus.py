@@ -314,13 +314,15 @@ class SimBus:
         nothing waits (the clock jumps) for the next status packet if it lands by
         `deadline` (s)."""
         with self.lock:
-            self._land()
-            flight = self._flight
-            if not self._arrived and self._clock is None and flight and flight[0][0] <= deadline:
-                self._now = max(self._now, flight[0][0])
-                self._land()
-            data = bytes(self._arrived[:size])
-            del self._arrived[:size]
+            flight, arrived = self._flight, self._arrived
+            if flight:  # _land, inline: the SDK reads each status packet in two calls
+                now, first = self.now(), flight[0][0]
+                if not arrived and self._clock is None and now < first <= deadline:
+                    now = self._now = first
+                while flight and flight[0][0] <= now:
+                    arrived += flight.popleft()[1]
+            data = bytes(arrived[:size])
+            del arrived[:size]
             return data
 
     def wait_out(self, deadline: float) -> None:

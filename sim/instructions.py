@@ -168,8 +168,8 @@ def _read_each(
         servo = servos.get(id_)
         if servo is None:
             continue
-        servo.update(now)
-        if _answers(servo, inst):
+        level = servo.update(now).status_return_level
+        if level == 2 or level == 1:  # (the reads' rule in _answers)
             refusal, data = servo.read_request(address, length)
             replies.append(Reply(servo, status2(id_, servo.error_byte(refusal), data)))
     return replies

@@ -303,29 +303,33 @@ class SimServo:
         self._boot_until += shift
         self._injected = {fault: until + shift for fault, until in self._injected.items()}
 
-    def update(self, now: float) -> None:
-        """Bring motion, heat, watchdog and faults up to sim time `now` (s)."""
-        if now <= self._time:
-            return
+    def update(self, now: float) -> Settings:
+        """Bring motion, heat, watchdog and faults up to sim time `now` (s); returns
+        the settings in force then (a caller on a packet's path needs them next)."""
         settings = self.settings
-        trip = self._watchdog_deadline() if settings.watchdog > 0 and settings.torque_on else None
-        if trip is not None and trip < now:
-            self._evolve(trip - self._time)
-            self._time = trip
-            self.table.set("bus_watchdog", -1)
-            self.drive.stop()
-        self._evolve(now - self._time)
+        if now <= self._time:
+            return settings
+        if settings.watchdog > 0 and settings.torque_on:
+            trip = self._last_comm + settings.watchdog * 0.02
+            if trip < now:
+                self._evolve(trip - self._time, settings)
+                self._time = trip
+                self.table.set("bus_watchdog", -1)
+                self.drive.stop()
+                settings = self.settings
+        self._evolve(now - self._time, settings)
         self._time = now
         if self._injected:
             for fault, until in list(self._injected.items()):
                 if until <= now:
                     del self._injected[fault]
+        return self.settings  # a fault the physics raised may have changed the table
 
-    def _evolve(self, dt: float) -> None:
+    def _evolve(self, dt: float, settings: Settings) -> None:
         if dt <= 0.0:
             return
         load = 0.0
-        settings, drive, injected = self.settings, self.drive, self._injected
+        drive, injected = self.drive, self._injected
         external = self.external_load
         stuck = "overload" in injected  # a load the motor cannot move
         if settings.torque_on and (
@@ -338,20 +342,17 @@ class SimServo:
             self._overload_s = self._overload_s + dt if saturated else 0.0
         else:
             self._overload_s = 0.0
-        if load or self._temperature != AMBIENT_C:
+        temperature = self._temperature
+        if load or temperature != AMBIENT_C:
             steady = AMBIENT_C + HEAT_RISE_C * load * load
-            decay = math.exp(-dt / HEAT_TAU_S)
-            self._temperature = steady + (self._temperature - steady) * decay
-            if abs(self._temperature - AMBIENT_C) < 1e-3 and not load:
-                self._temperature = AMBIENT_C
-        if injected or self._overload_s >= OVERLOAD_S or self._out_of_limits(settings):
+            temperature = steady + (temperature - steady) * math.exp(-dt / HEAT_TAU_S)
+            if abs(temperature - AMBIENT_C) < 1e-3 and not load:
+                temperature = AMBIENT_C
+            self._temperature = temperature
+        if injected or self._overload_s >= OVERLOAD_S or temperature > settings.temperature_limit:
             self._check_conditions()
-
-    def _out_of_limits(self, settings: Settings) -> bool:
-        low, high = settings.volt_limits
-        # An injected voltage fault is handled by the caller before this is asked.
-        volts = self.volts if self._injected else self.supply_voltage
-        return self._temperature > settings.temperature_limit or not low <= volts <= high
+        elif not settings.volt_limits[0] <= self.supply_voltage <= settings.volt_limits[1]:
+            self._check_conditions()  # (an injected voltage fault took the branch above)
 
     def _watchdog_deadline(self) -> float | None:
         settings = self.settings
@@ -625,12 +626,13 @@ class SimServo:
 
     def _on_goal(self, goal: int, now: float) -> None:
         self.received.append((now, goal))
-        if self.settings.torque_on:
-            self._plan(goal)
-
-    def _plan(self, goal: int) -> None:
-        """A new goal position (table units): set the profile's limits and target."""
         settings = self.settings
+        if settings.torque_on:
+            self._plan(goal, settings)
+
+    def _plan(self, goal: int, settings: Settings | None = None) -> None:
+        """A new goal position (table units): set the profile's limits and target."""
+        settings = settings or self.settings
         if not settings.positioning:
             return  # velocity, current and PWM modes are not simulated: the horn holds
         vmax, amax = settings.profile or time_based_limits(self, goal, settings.timed)
