@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import itertools
 from collections import deque
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -140,22 +139,25 @@ class TickClock:
     def __init__(self, nominal: float, window: int = 200) -> None:
         self.nominal = nominal
         self.starts: deque[float] = deque(maxlen=window + 1)
+        self.deviations: deque[float] = deque(maxlen=window)  # |period - nominal| (s)
         self.overruns = 0
         self.ticks = 0
 
     def record(self, start: float) -> None:
+        if self.starts:
+            self.deviations.append(abs(start - self.starts[-1] - self.nominal))
         self.starts.append(start)
         self.ticks += 1
 
     def timing(self) -> Timing:
         """Mean period and the 99th percentile of |period - nominal| (linear
-        interpolation, as np.percentile), in plain Python: it runs every tick, and
-        numpy's percentile costs several times more on 200 numbers."""
-        starts = list(self.starts)
+        interpolation, as np.percentile). It runs every tick: the deviations are
+        kept as they come, so a tick costs one sort in C, not a loop over them."""
+        starts = self.starts
         if len(starts) < 2:
             return Timing(self.nominal, overruns=self.overruns, ticks=self.ticks)
         nominal = self.nominal
-        deviation = sorted(abs(b - a - nominal) for a, b in itertools.pairwise(starts))
+        deviation = sorted(self.deviations)
         at = 0.99 * (len(deviation) - 1)
         low = int(at)
         high = min(low + 1, len(deviation) - 1)
