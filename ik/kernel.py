@@ -537,7 +537,12 @@ def _level_one(J1, v1, damp):
     """(x1, null, gram, k1, sigma1, ok) as ik.linalg.Damping.inverses: x1 = J1* v1
     damped per direction, null = (J1 J1^T + floor I)^-1, gram = J1 J1^T. A block
     with every singular value above w0 takes the floor everywhere (one Cholesky,
-    no eigendecomposition)."""
+    no eigendecomposition).
+
+    Otherwise gram is taken apart into the blocks it is diagonal in (pins that share
+    no joint: every cross term is exactly 0), and each is inverted on its own, by
+    Cholesky where it is well conditioned and by its eigendecomposition where it is
+    not. The inverses are functions of gram, so the blocks give them whole."""
     n, r1 = J1.shape[1], J1.shape[0]
     gram = _dot_t(J1, J1)
     _, ok = _cholesky(gram, -damp[1] * damp[1])
@@ -545,21 +550,69 @@ def _level_one(J1, v1, damp):
         L, _ = _cholesky(gram, damp[2])
         null = _spd_inverse(L)
         return _atx(J1, _ax(null, v1)), null, gram, damp[2], damp[1], True
-    lam, U = np.linalg.eigh(gram)
-    for i in range(r1):
-        if not np.isfinite(lam[i]):
+    block = _blocks(gram)
+    task, null = np.zeros((r1, r1)), np.zeros((r1, r1))
+    k1, s1 = 0.0, np.inf
+    for b in range(r1):
+        rows = np.flatnonzero(block == b)
+        m = rows.shape[0]
+        if m == 0:
+            continue
+        sub = np.empty((m, m))
+        for i in range(m):
+            for j in range(m):
+                sub[i, j] = gram[rows[i], rows[j]]
+        sub_task, sub_null, kb, sb, ok = _block_inverses(sub, damp)
+        if not ok:
             return np.zeros(n), gram, gram, 0.0, 0.0, False
-    k1 = 0.0
-    scaled, inv_floor = np.empty((r1, r1)), np.empty((r1, r1))
-    for j in range(r1):
+        for i in range(m):
+            for j in range(m):
+                task[rows[i], rows[j]] = sub_task[i, j]
+                null[rows[i], rows[j]] = sub_null[i, j]
+        k1, s1 = max(k1, kb), min(s1, sb)
+    return _atx(J1, _ax(task, v1)), null, gram, k1, s1, True
+
+
+@njit(cache=CACHE, error_model="numpy")
+def _blocks(G):
+    """Each row's block of a symmetric G: the smallest row linked to it through
+    nonzero entries. G is block diagonal in these blocks, under a permutation."""
+    r = G.shape[0]
+    block = np.arange(r)
+    for i in range(r):
+        for j in range(i):
+            if G[i, j] != 0.0 and block[i] != block[j]:
+                old, new = max(block[i], block[j]), min(block[i], block[j])
+                for k in range(r):
+                    if block[k] == old:
+                        block[k] = new
+    return block
+
+
+@njit(cache=CACHE, error_model="numpy")
+def _block_inverses(G, damp):
+    """(task, null, k, sigma, ok) of Damping.inverses for one block G."""
+    r = G.shape[0]
+    _, fine = _cholesky(G, -damp[1] * damp[1])
+    if fine:
+        L, _ = _cholesky(G, damp[2])
+        null = _spd_inverse(L)
+        return null, null, damp[2], damp[1], True
+    lam, U = np.linalg.eigh(G)
+    for i in range(r):
+        if not np.isfinite(lam[i]):
+            return G, G, 0.0, 0.0, False
+    k = 0.0
+    scaled, inv_floor = np.empty((r, r)), np.empty((r, r))
+    for j in range(r):
         lam[j] = max(lam[j], 0.0)
         kj = _damping_of(lam[j], damp[0], damp[1], damp[2])
-        k1 = max(k1, kj)
-        for i in range(r1):
+        k = max(k, kj)
+        for i in range(r):
             scaled[i, j] = U[i, j] / (lam[j] + kj)
             inv_floor[i, j] = U[i, j] / (lam[j] + damp[2])
-    x1 = _atx(J1, _ax(scaled, _atx(U, v1)))
-    return x1, _dot_t(inv_floor, U), gram, k1, np.sqrt(lam[0]), True
+    U = np.ascontiguousarray(U)
+    return _dot_t(scaled, U), _dot_t(inv_floor, U), k, np.sqrt(lam[0]), True
 
 
 @njit(cache=CACHE, error_model="numpy")

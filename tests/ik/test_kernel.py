@@ -214,6 +214,34 @@ def test_smallest_eigenvalue_matches_lapack(case):
     assert kernel._smallest_eigenvalue(G) == pytest.approx(expected, abs=1e-14)
 
 
+@pytest.mark.parametrize("sizes", [(6, 6, 6), (3, 1, 5), (7,), (2, 4)])
+def test_level_one_by_blocks_matches_the_whole_gram(sizes):
+    """Pins that share no joint, their rows interleaved, one of them near-singular:
+    level 1 taken block by block gives Damping.inverses of the whole Gram matrix."""
+    from ik.linalg import Damping
+
+    rng = np.random.default_rng(11)
+    n = 3 * sum(sizes)
+    J = np.zeros((sum(sizes), n))
+    row = col = 0
+    for b, m in enumerate(sizes):
+        block = rng.standard_normal((m, 2 * m))
+        if b == 0:
+            block[0] = block[-1] + 1e-3 * rng.standard_normal(2 * m)  # sigma << w0
+        J[row : row + m, col : col + 2 * m] = block
+        row, col = row + m, col + 3 * m
+    J = J[rng.permutation(len(J))]
+    v = rng.standard_normal(len(J))
+    damping = Damping(k0=0.05, w0=0.1, floor=1e-6)
+    damp = np.array([0.05, 0.1, 1e-6, 0.05, 0.1, 1e-6])
+    task, null, k, sigma = damping.inverses(J @ J.T)
+    x1, got_null, _, k1, s1, ok = kernel._level_one(J, v, damp)
+    assert ok
+    assert np.allclose(x1, J.T @ (task @ v), atol=1e-9)
+    assert np.allclose(got_null, null, atol=1e-9 * np.abs(null).max())
+    assert k1 == pytest.approx(k, rel=1e-9) and s1 == pytest.approx(sigma, rel=1e-6)
+
+
 @pytest.mark.parametrize(
     ("n", "r1", "r2"),
     [(12, 3, 4), (80, 30, 3), (80, 3, 30)],  # the explicit W, then the low-rank form
