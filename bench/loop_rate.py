@@ -16,9 +16,12 @@ to 4 Mbps).
 from __future__ import annotations
 
 import argparse
+import contextlib
 import dataclasses
 import math
 import statistics
+import subprocess
+import sys
 import time
 
 import numpy as np
@@ -37,19 +40,48 @@ def marionette(baudrate: int | None = None) -> puppet.Puppet:
     return dataclasses.replace(description, bus=bus)
 
 
-def run(rate_hz: float, seconds: float, baudrate: int | None = None) -> dict[str, float]:
+def run(
+    rate_hz: float, seconds: float, baudrate: int | None = None, port: str = "sim"
+) -> dict[str, float]:
+    """The loop on `port`: "sim" (the servos simulated in this process, their CPU
+    time taken from the loop's) or a device path (`serve_sim` in another process)."""
     description = marionette(baudrate)
-    chain, _ = puppet.open_chain(description, "sim", rate_hz=rate_hz)
+    chain, _ = puppet.open_chain(description, port, rate_hz=rate_hz)
     controller = puppet.Controller(description, chain, rate_hz=rate_hz, state_every=STATE_EVERY)
     starts: list[float] = []
-    controller.subscribe(lambda state: starts.append(state.time))
+    cpu: list[float] = []  # the loop thread's CPU clock at each tick (subscribers run there)
+    controller.subscribe(lambda state: (starts.append(state.time), cpu.append(time.thread_time())))
     controller.start()
     centre = description.model.link_pose(controller.state.commanded, "l_hand")[:3, 3]
     _circle(controller, centre, seconds)
     overruns = controller.state.timing.overruns
     controller.stop()
     chain.close()
-    return _timing(starts, rate_hz, overruns) | tick_cost(rate_hz, baudrate)
+    loop_cpu = {"loop_cpu": statistics.median(np.diff(cpu[len(cpu) // 10 :]))}
+    return _timing(starts, rate_hz, overruns) | loop_cpu | tick_cost(rate_hz, baudrate)
+
+
+def serve_sim(baudrate: int | None) -> None:
+    """The marionette's simulated servos on a pty until Ctrl-C or SIGTERM; the device
+    path is the first line of stdout (as `puppet sim`, at any bus speed)."""
+    from sim.port import serve_until_signalled
+
+    bus = puppet.sim_bus(marionette(baudrate))
+    serve_until_signalled(bus, "the marionette's servos on {path}")
+
+
+@contextlib.contextmanager
+def sim_process(baudrate: int | None):
+    """`serve_sim` in a child process, on the other core; yields its device path."""
+    command = [sys.executable, __file__, "--serve-sim"]
+    if baudrate is not None:
+        command += ["--baud", str(baudrate)]
+    child = subprocess.Popen(command, stdout=subprocess.PIPE, text=True)
+    try:
+        yield child.stdout.readline().strip()
+    finally:
+        child.terminate()
+        child.wait(10)
 
 
 def _timing(starts: list[float], rate_hz: float, overruns: int) -> dict[str, float]:
@@ -185,21 +217,31 @@ def main() -> None:
     parser.add_argument(
         "--baud", type=int, default=None, help="bus speed (bps); default the marionette's 1 Mbps"
     )
+    parser.add_argument(
+        "--pty",
+        action="store_true",
+        help="the servos simulated in a child process on a pty, as `puppet sim` serves them",
+    )
+    parser.add_argument("--serve-sim", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args()
+    if args.serve_sim:
+        serve_sim(args.baud)
+        return
     if args.ui:
         main_ui(args.seconds or 10.0, args.rounds)
         return
     args.seconds = args.seconds or 5.0
     print(
         "target Hz  achieved Hz  median |dT-T| ms  p99 |dT-T| ms  overruns"
-        "  tick CPU ms  tick wire ms (period ms)"
+        "  loop CPU ms  tick CPU ms  tick wire ms (period ms)"
     )
     for rate in (100.0, 200.0):
-        m = run(rate, args.seconds, args.baud)
+        with sim_process(args.baud) if args.pty else contextlib.nullcontext("sim") as port:
+            m = run(rate, args.seconds, args.baud, port)
         print(
             f"{rate:9.0f}  {m['rate']:11.1f}  {m['median_dev'] * 1e3:16.3f}  "
-            f"{m['p99_dev'] * 1e3:13.3f}  {m['overruns']:8d}  {m['tick_cpu'] * 1e3:11.2f}"
-            f"  {m['tick_wire'] * 1e3:12.2f} ({1e3 / rate:.1f})"
+            f"{m['p99_dev'] * 1e3:13.3f}  {m['overruns']:8d}  {m['loop_cpu'] * 1e3:11.2f}"
+            f"  {m['tick_cpu'] * 1e3:11.2f}  {m['tick_wire'] * 1e3:12.2f} ({1e3 / rate:.1f})"
         )
 
 

@@ -30,6 +30,7 @@ import dynamixel_sdk
 if TYPE_CHECKING:
     from .bus import SimBus
 
+SPIN_S = 0.0002  # a host's last wait for a status packet is polled, not slept (s)
 _TERMIOS_BAUD = {
     getattr(termios, f"B{rate}"): rate
     for rate in (
@@ -114,7 +115,21 @@ class SimPortHandler(dynamixel_sdk.PortHandler):
         return (self.packet_start_time + self.packet_timeout) / 1000.0
 
     def readPort(self, length: int) -> bytes:  # noqa: N802
-        return self.bus.receive_by(length, self._deadline())
+        """Up to `length` bytes. On the real clock, a host that finds nothing sleeps
+        until just before the next status packet lands: the SDK polls in a loop, and
+        on a shared core that spin took the CPU (and the GIL) from everything else
+        for the whole wire time. The last SPIN_S is polled, as a sleep overshoots."""
+        deadline = self._deadline()
+        data = self.bus.receive_by(length, deadline)
+        if data or self.bus.virtual:
+            return data
+        arrival = self.bus.next_arrival()
+        if arrival is None:
+            return data
+        wait = min(arrival, deadline) - self.bus.now() - SPIN_S
+        if wait > 0:
+            time.sleep(wait)
+        return self.bus.receive_by(length, deadline)
 
     def isPacketTimeout(self) -> bool:  # noqa: N802
         self.bus.wait_out(self._deadline())
