@@ -32,6 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import so3
+from .collision import SelfCollision, Shape
 from .errors import ModelError
 from .urdf import RobotRecord, read_urdf
 
@@ -202,6 +203,16 @@ class Model:
         self._child_link = {j.name: j.child for j in actuated}
         self._tree = _build_tree(robot, self)
         self.characteristic_length = self._measure_length()
+        self.shapes: tuple[Shape, ...] = robot.shapes  # collision geometry, link frames
+
+    def self_collision(
+        self, exclude=(), home=None, shapes: tuple[Shape, ...] | None = None
+    ) -> SelfCollision:
+        """The pairs of links that may collide and their distances (ik.collision):
+        `shapes` (default the URDF's, see ik.urdf.collision_shapes), less pairs on
+        one body or joined by a joint, the link pairs in `exclude`, and the pairs
+        that overlap at `home` (rad or m; default neutral()), which it reports."""
+        return SelfCollision(self, self.shapes if shapes is None else shapes, exclude, home)
 
     # -- sizes and names ------------------------------------------------------
     @property

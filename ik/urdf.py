@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 from lxml import etree
 
+from .collision import Shape
 from .errors import ModelError
 
 SUPPORTED = ("revolute", "continuous", "prismatic", "fixed")
@@ -48,6 +49,7 @@ class RobotRecord:
     links: tuple[str, ...]
     joints: tuple[JointRecord, ...]
     root: str
+    shapes: tuple[Shape, ...] = ()  # collision geometry (see collision_shapes)
 
 
 def read_urdf(source: str | os.PathLike) -> RobotRecord:
@@ -82,7 +84,39 @@ def read_urdf(source: str | os.PathLike) -> RobotRecord:
     links = tuple(link.name for link in robot.links)
     joints = tuple(_joint_record(j, where, lines.get(j.name)) for j in robot.joints)
     root = _check_tree(links, joints, where)
-    return RobotRecord(robot.name or "robot", where, links, joints, root)
+    shapes = collision_shapes(robot)
+    return RobotRecord(robot.name or "robot", where, links, joints, root, shapes)
+
+
+def collision_shapes(robot) -> tuple[Shape, ...]:
+    """Each link's collision geometry: its <collision> primitives if it has any, else
+    shapes that hold its <visual> primitives. A box stays a box, a sphere a sphere,
+    a cylinder becomes the capsule of its radius and axis segment (which holds it).
+    Meshes are left out (a puppet description can give their shapes)."""
+    shapes = []
+    for link in robot.links:
+        parts = [c for c in link.collisions if _primitive(c.geometry)] or link.visuals
+        for part in parts:
+            shape = _shape_of(link.name, part)
+            if shape is not None:
+                shapes.append(shape)
+    return tuple(shapes)
+
+
+def _primitive(geometry) -> bool:
+    return any(g is not None for g in (geometry.box, geometry.sphere, geometry.cylinder))
+
+
+def _shape_of(link: str, part) -> Shape | None:
+    g = part.geometry
+    origin = np.eye(4) if part.origin is None else np.asarray(part.origin, float)
+    if g.box is not None:
+        return Shape.box(link, np.asarray(g.box.size, float), origin)
+    if g.sphere is not None:
+        return Shape.sphere(link, float(g.sphere.radius), origin)
+    if g.cylinder is not None:
+        return Shape.capsule(link, float(g.cylinder.radius), 0.5 * float(g.cylinder.length), origin)
+    return None
 
 
 def _read_source(source: str | os.PathLike) -> tuple[bytes, str]:

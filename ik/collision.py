@@ -1,0 +1,363 @@
+"""Self-collision geometry: convex shapes on links, their distances and Jacobians.
+
+Every shape is a *core* swept by a radius, in its link's frame:
+
+    sphere   a point,                      radius r
+    capsule  a segment along the local z,  radius r   (half length h)
+    box      a box,                        radius 0   (half extents e)
+
+All three cores are boxes with half extents e = (0, 0, 0), (0, 0, h) or e, so
+one support function serves them: the point of the core farthest along a
+world direction u is
+
+    s(u) = c + R sign(R^T u) * e,      (c, R) the core's world pose.
+
+The distance of two shapes is the distance of their cores less both radii. The
+cores' distance and the two closest points (witnesses) come from GJK (Gilbert,
+Johnson and Keerthi 1988) on the Minkowski difference A - B, whose support is
+s_A(u) - s_B(-u): the point of the simplex nearest the origin, v, is kept as
+barycentric weights of the support points, so that the witnesses are the same
+weights of the A and B support points.
+
+Where the witnesses differ, n = (p_A - p_B) / |p_A - p_B| and the distance's
+gradient in q is n^T (J_A(p_A) - J_B(p_B)) (linear-velocity rows of the two
+witness points, each fixed in its link): the witnesses move, but to first order
+that changes no distance (they are extremal).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+GJK_ITERATIONS = 64
+GJK_TOLERANCE = 1e-12  # relative progress below which v is the nearest point (m^2 / m^2)
+HOME_CONTACT_M = 1e-4  # pairs this close at home touch by design (a foot on its plate)
+
+
+@dataclass(frozen=True)
+class Shape:
+    """One convex shape of a link: `kind` "sphere", "capsule" or "box"; `origin`
+    (4, 4) its pose in the link frame; `half` (3,) the core's half extents (m);
+    `radius` the sweep (m)."""
+
+    link: str
+    kind: str
+    origin: np.ndarray
+    half: np.ndarray
+    radius: float
+
+    @staticmethod
+    def sphere(link: str, radius: float, origin: np.ndarray | None = None) -> Shape:
+        return Shape(link, "sphere", _pose(origin), np.zeros(3), float(radius))
+
+    @staticmethod
+    def capsule(
+        link: str, radius: float, half_length: float, origin: np.ndarray | None = None
+    ) -> Shape:
+        """A segment of half length `half_length` along the origin's z, swept by `radius`."""
+        half = np.array([0.0, 0.0, float(half_length)])
+        return Shape(link, "capsule", _pose(origin), half, float(radius))
+
+    @staticmethod
+    def box(link: str, size, origin: np.ndarray | None = None) -> Shape:
+        """A box of edge lengths `size` (3,) m, centred on the origin."""
+        return Shape(link, "box", _pose(origin), 0.5 * np.asarray(size, float), 0.0)
+
+    @property
+    def bound(self) -> float:
+        """Radius of a sphere about the shape's centre that holds it (m)."""
+        return float(np.linalg.norm(self.half)) + self.radius
+
+
+def _pose(origin: np.ndarray | None) -> np.ndarray:
+    return np.eye(4) if origin is None else np.asarray(origin, float)
+
+
+class Core:
+    """A shape's core posed in the world: centre c (3,), rotation R (3, 3)."""
+
+    __slots__ = ("centre", "rotation", "half")
+
+    def __init__(self, pose: np.ndarray, half: np.ndarray) -> None:
+        self.centre, self.rotation, self.half = pose[:3, 3], pose[:3, :3], half
+
+    def support(self, u: np.ndarray) -> np.ndarray:
+        """The core's farthest point along world direction u (m)."""
+        local = self.rotation.T @ u
+        return self.centre + self.rotation @ np.where(local >= 0.0, self.half, -self.half)
+
+
+@dataclass(frozen=True)
+class Closest:
+    """Two cores' distance (m, >= 0; 0 when they meet) and witnesses (world, m)."""
+
+    distance: float
+    on_a: np.ndarray
+    on_b: np.ndarray
+
+
+def core_distance(a: Core, b: Core) -> Closest:
+    """GJK distance of two cores (see the module docstring)."""
+    u = a.centre - b.centre
+    if not np.any(u):
+        u = np.array([1.0, 0.0, 0.0])
+    pa, pb = a.support(-u), b.support(u)
+    points = [(pa - pb, pa, pb)]
+    v, weights = points[0][0], np.ones(1)
+    for _ in range(GJK_ITERATIONS):
+        vv = float(v @ v)
+        if vv <= 1e-24:
+            return _meet(points, weights)
+        sa, sb = a.support(-v), b.support(v)
+        w = sa - sb
+        if vv - float(v @ w) <= GJK_TOLERANCE * vv:
+            break  # no support point comes nearer: v is the nearest point of A - B
+        points.append((w, sa, sb))
+        v, weights, points = _nearest_on_simplex(points)
+        if len(points) == 4:
+            return _meet(points, weights)  # the origin is inside: the cores overlap
+    return _witnesses(points, weights)
+
+
+def _witnesses(points, weights) -> Closest:
+    on_a = sum(w * p[1] for w, p in zip(weights, points, strict=True))
+    on_b = sum(w * p[2] for w, p in zip(weights, points, strict=True))
+    return Closest(float(np.linalg.norm(on_a - on_b)), on_a, on_b)
+
+
+def _meet(points, weights) -> Closest:
+    closest = _witnesses(points, weights)
+    return Closest(0.0, closest.on_a, closest.on_b)
+
+
+def _nearest_on_simplex(points):
+    """(v, weights, the points that carry it): the simplex's point nearest the
+    origin, as barycentric weights, with the points of weight 0 dropped."""
+    w = [p[0] for p in points]
+    if len(points) == 2:
+        weights = _segment(w[0], w[1])
+    elif len(points) == 3:
+        weights = _triangle(w[0], w[1], w[2])
+    else:
+        weights = _tetrahedron(w[0], w[1], w[2], w[3])
+    keep = [i for i, x in enumerate(weights) if x > 0.0]
+    points = [points[i] for i in keep]
+    weights = np.array([weights[i] for i in keep])
+    v = sum(x * p[0] for x, p in zip(weights, points, strict=True))
+    return v, weights, points
+
+
+def _segment(a: np.ndarray, b: np.ndarray) -> list[float]:
+    ab = b - a
+    denominator = float(ab @ ab)
+    t = 0.0 if denominator <= 0.0 else min(max(-float(a @ ab) / denominator, 0.0), 1.0)
+    return [1.0 - t, t]
+
+
+def _triangle(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> list[float]:
+    """Barycentric weights of the point of triangle abc nearest the origin
+    (Ericson, Real-Time Collision Detection, 5.1.5, with p = 0)."""
+    ab, ac = b - a, c - a
+    d1, d2 = -float(ab @ a), -float(ac @ a)
+    if d1 <= 0.0 and d2 <= 0.0:
+        return [1.0, 0.0, 0.0]
+    d3, d4 = -float(ab @ b), -float(ac @ b)
+    if d3 >= 0.0 and d4 <= d3:
+        return [0.0, 1.0, 0.0]
+    vc = d1 * d4 - d3 * d2
+    if vc <= 0.0 and d1 >= 0.0 and d3 <= 0.0:
+        t = d1 / (d1 - d3)
+        return [1.0 - t, t, 0.0]
+    d5, d6 = -float(ab @ c), -float(ac @ c)
+    if d6 >= 0.0 and d5 <= d6:
+        return [0.0, 0.0, 1.0]
+    vb = d5 * d2 - d1 * d6
+    if vb <= 0.0 and d2 >= 0.0 and d6 <= 0.0:
+        t = d2 / (d2 - d6)
+        return [1.0 - t, 0.0, t]
+    va = d3 * d6 - d5 * d4
+    if va <= 0.0 and (d4 - d3) >= 0.0 and (d5 - d6) >= 0.0:
+        t = (d4 - d3) / ((d4 - d3) + (d5 - d6))
+        return [0.0, 1.0 - t, t]
+    total = va + vb + vc
+    if not total > 0.0:  # a degenerate (flat) triangle: its best edge
+        return _best_edge(a, b, c)
+    return [va / total, vb / total, vc / total]
+
+
+def _best_edge(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> list[float]:
+    best, weights = np.inf, [1.0, 0.0, 0.0]
+    for i, j in ((0, 1), (0, 2), (1, 2)):
+        p, q = (a, b, c)[i], (a, b, c)[j]
+        s, t = _segment(p, q)
+        point = s * p + t * q
+        if float(point @ point) < best:
+            best = float(point @ point)
+            weights = [0.0, 0.0, 0.0]
+            weights[i], weights[j] = s, t
+    return weights
+
+
+def _tetrahedron(a, b, c, d) -> list[float]:
+    """Weights of the tetrahedron's point nearest the origin: the origin itself
+    (all four weights > 0) when inside, else the nearest of the faces it sees."""
+    vertices = (a, b, c, d)
+    best, weights, outside = np.inf, None, False
+    for face, apex in (((0, 1, 2), 3), ((0, 1, 3), 2), ((0, 2, 3), 1), ((1, 2, 3), 0)):
+        p, q, r = (vertices[i] for i in face)
+        normal = np.cross(q - p, r - p)
+        side_origin, side_apex = -float(normal @ p), float(normal @ (vertices[apex] - p))
+        if side_origin * side_apex >= 0.0 and side_apex != 0.0:
+            continue  # the origin is on the apex's side of this face
+        outside = True
+        face_weights = _triangle(p, q, r)
+        point = sum(x * y for x, y in zip(face_weights, (p, q, r), strict=True))
+        if float(point @ point) < best:
+            best = float(point @ point)
+            weights = [0.0] * 4
+            for i, x in zip(face, face_weights, strict=True):
+                weights[i] = x
+    if not outside:
+        return list(_inside_weights(a, b, c, d))
+    return weights
+
+
+def _inside_weights(a, b, c, d) -> np.ndarray:
+    """Barycentric weights of the origin inside tetrahedron abcd (all > 0)."""
+    M = np.column_stack((b - a, c - a, d - a))
+    try:
+        t = np.linalg.solve(M, -a)
+    except np.linalg.LinAlgError:
+        return np.array([0.25, 0.25, 0.25, 0.25])
+    weights = np.array([1.0 - t.sum(), t[0], t[1], t[2]])
+    return np.maximum(weights, 1e-300)
+
+
+@dataclass(frozen=True)
+class Contact:
+    """Two shapes' distance at one configuration.
+
+    distance: signed (m; < 0 when they overlap by as much as their radii show).
+    on_a, on_b: the witness points on the cores, each in its own link's frame (m).
+    normal: world unit vector from b's witness to a's.
+    row: (nv,) the distance's gradient in the velocity coordinates (m per rad or m).
+    shapes: the two shapes' indices in SelfCollision.shapes.
+    """
+
+    link_a: str
+    link_b: str
+    distance: float
+    on_a: np.ndarray
+    on_b: np.ndarray
+    normal: np.ndarray
+    row: np.ndarray
+    shapes: tuple[int, int]
+
+
+class SelfCollision:
+    """The pairs of a model's shapes that may meet, and their distances.
+
+    Pairs on one rigid body or on two bodies joined by a joint never count, nor
+    pairs of links named in `exclude`, nor pairs that already overlap or touch
+    (within HOME_CONTACT_M) at `home` (rad or m; default the model's neutral
+    pose), which `overlapping_at_home` reports: their contact is part of the
+    design (a bracket inside a horn, a foot on its plate).
+    """
+
+    def __init__(self, model, shapes, exclude=(), home: np.ndarray | None = None) -> None:
+        self.model = model
+        self.shapes: tuple[Shape, ...] = tuple(shapes)
+        tree = model._tree
+        links = [model.link_index(s.link) for s in self.shapes]
+        self._links = np.array(links, dtype=int)
+        self._frames = tree.link_frame[self._links]
+        self._offsets = tree.link_offset[self._links] @ np.array([s.origin for s in self.shapes])
+        self._bounds = np.array([s.bound for s in self.shapes])
+        skip = {frozenset(pair) for pair in exclude}
+        pairs = [
+            (i, j)
+            for i in range(len(links))
+            for j in range(i)
+            if not self._adjacent(self._frames[i], self._frames[j])
+            and frozenset((self.shapes[i].link, self.shapes[j].link)) not in skip
+        ]
+        kin = model.kinematics(model.neutral() if home is None else home)
+        at_home = {pair: self._distance(kin, *pair) for pair in pairs}
+        self.overlapping_at_home: tuple[tuple[str, str, float], ...] = tuple(
+            (self.shapes[i].link, self.shapes[j].link, d)
+            for (i, j), d in at_home.items()
+            if d <= HOME_CONTACT_M
+        )
+        kept = [pair for pair, d in at_home.items() if d > HOME_CONTACT_M]
+        self._a = np.array([i for i, _ in kept], dtype=int)
+        self._b = np.array([j for _, j in kept], dtype=int)
+
+    @property
+    def pairs(self) -> tuple[tuple[str, str], ...]:
+        """The candidate pairs, as link names."""
+        names = [shape.link for shape in self.shapes]
+        return tuple((names[i], names[j]) for i, j in zip(self._a, self._b, strict=True))
+
+    def _adjacent(self, fa: int, fb: int) -> bool:
+        parent = self.model._tree.parent_frame
+        up_a = parent[fa - 1] if fa > 0 else -1
+        up_b = parent[fb - 1] if fb > 0 else -1
+        return fa == fb or up_a == fb or up_b == fa
+
+    def _posed(self, kin) -> np.ndarray:
+        """(S, 4, 4) world poses of every shape."""
+        return kin.frames[self._frames] @ self._offsets
+
+    def distance(self, kin, i: int, j: int) -> float:
+        """Signed distance (m) of shapes i and j at kin's configuration."""
+        return self._distance(kin, i, j)
+
+    def _distance(self, kin, i: int, j: int) -> float:
+        poses = self._posed(kin)
+        closest = core_distance(
+            Core(poses[i], self.shapes[i].half), Core(poses[j], self.shapes[j].half)
+        )
+        return closest.distance - self.shapes[i].radius - self.shapes[j].radius
+
+    def near(self, kin, within: float) -> list[Contact]:
+        """The candidate pairs closer than `within` (m) at kin's configuration, with
+        their distances and gradients. Bounding spheres first: a pair whose spheres
+        are further apart than `within` costs one vectorised subtraction."""
+        if len(self._a) == 0:
+            return []
+        poses = self._posed(kin)
+        centres = poses[:, :3, 3]
+        gaps = np.linalg.norm(centres[self._a] - centres[self._b], axis=1)
+        gaps -= self._bounds[self._a] + self._bounds[self._b]
+        return [
+            contact
+            for k in np.flatnonzero(gaps < within)
+            if (contact := self._contact(kin, poses, self._a[k], self._b[k])).distance < within
+        ]
+
+    def _contact(self, kin, poses: np.ndarray, i: int, j: int) -> Contact:
+        a, b = self.shapes[i], self.shapes[j]
+        closest = core_distance(Core(poses[i], a.half), Core(poses[j], b.half))
+        gap = closest.on_a - closest.on_b
+        if closest.distance > 0.0:
+            normal = gap / closest.distance
+        else:  # the cores meet: no witness direction, the centres' is the best guess
+            between = poses[i][:3, 3] - poses[j][:3, 3]
+            norm = np.linalg.norm(between)
+            normal = between / norm if norm > 0 else np.array([0.0, 0.0, 1.0])
+        link_a, link_b = self._links[i], self._links[j]
+        points = [
+            _in_link(kin.pose(link_a), closest.on_a),
+            _in_link(kin.pose(link_b), closest.on_b),
+        ]
+        _, J = kin.point_jacobians([link_a, link_b], points)
+        row = normal @ (J[0, :3] - J[1, :3])
+        distance = closest.distance - a.radius - b.radius
+        return Contact(a.link, b.link, distance, points[0], points[1], normal, row, (i, j))
+
+
+def _in_link(pose: np.ndarray, point: np.ndarray) -> np.ndarray:
+    """A world point in the frame of a link at `pose`."""
+    return pose[:3, :3].T @ (point - pose[:3, 3])

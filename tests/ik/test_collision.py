@@ -1,0 +1,148 @@
+"""ik.collision: GJK distances against a brute-force minimisation, and distance
+gradients against finite differences on a real URDF."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.optimize import minimize
+from scipy.spatial.transform import Rotation
+
+import ik
+from ik.collision import Core, Shape, core_distance
+
+KINDS = ("sphere", "capsule", "box")
+
+
+def _shape(kind: str, rng: np.random.Generator) -> Shape:
+    if kind == "sphere":
+        return Shape.sphere("a", rng.uniform(0.005, 0.03))
+    if kind == "capsule":
+        return Shape.capsule("a", rng.uniform(0.005, 0.02), rng.uniform(0.0, 0.05))
+    return Shape.box("a", rng.uniform(0.002, 0.08, 3))
+
+
+def _pose(rng: np.random.Generator, spread: float) -> np.ndarray:
+    T = np.eye(4)
+    T[:3, :3] = Rotation.random(random_state=rng.integers(1 << 31)).as_matrix()
+    T[:3, 3] = rng.uniform(-spread, spread, 3)
+    return T
+
+
+def _brute_force(a: Core, b: Core, rng: np.random.Generator) -> float:
+    """min |p_a - p_b| over both cores, each point c + R (e * t), t in [-1, 1]^3."""
+
+    def gap(x):
+        pa = a.centre + a.rotation @ (a.half * x[:3])
+        pb = b.centre + b.rotation @ (b.half * x[3:])
+        return float((pa - pb) @ (pa - pb))
+
+    best = np.inf
+    for _ in range(4):  # convex: every start ends at the minimum, up to tolerance
+        result = minimize(
+            gap,
+            rng.uniform(-1, 1, 6),
+            method="L-BFGS-B",
+            bounds=[(-1, 1)] * 6,
+            options={"ftol": 1e-24, "gtol": 1e-16, "maxiter": 2000},
+        )
+        best = min(best, result.fun)
+    return float(np.sqrt(max(best, 0.0)))
+
+
+@settings(max_examples=80, deadline=None)
+@given(st.sampled_from(KINDS), st.sampled_from(KINDS), st.integers(0, 2**31), st.floats(0.0, 0.12))
+def test_gjk_distance_matches_a_brute_force_minimisation(kind_a, kind_b, seed, spread):
+    rng = np.random.default_rng(seed)
+    a, b = _shape(kind_a, rng), _shape(kind_b, rng)
+    core_a = Core(_pose(rng, spread) @ a.origin, a.half)
+    core_b = Core(_pose(rng, spread) @ b.origin, b.half)
+    closest = core_distance(core_a, core_b)
+    expected = _brute_force(core_a, core_b, rng)
+    assert closest.distance == pytest.approx(expected, abs=2e-7)
+    if closest.distance > 0:
+        # the witnesses lie on their cores and are as far apart as reported
+        assert np.linalg.norm(closest.on_a - closest.on_b) == pytest.approx(closest.distance)
+        for core, point in ((core_a, closest.on_a), (core_b, closest.on_b)):
+            local = core.rotation.T @ (point - core.centre)
+            assert np.all(np.abs(local) <= core.half + 1e-9)
+
+
+def test_touching_boxes_and_a_sphere_inside_a_box_meet():
+    box = Shape.box("a", [0.1, 0.1, 0.1])
+    moved = np.eye(4)
+    moved[0, 3] = 0.1  # face to face
+    closest = core_distance(Core(np.eye(4), box.half), Core(moved, box.half))
+    assert closest.distance == pytest.approx(0.0, abs=1e-12)
+    inside = core_distance(Core(np.eye(4), box.half), Core(np.eye(4), np.zeros(3)))
+    assert inside.distance == 0.0
+
+
+def test_parallel_capsules_side_by_side():
+    capsule = Shape.capsule("a", 0.01, 0.05)
+    beside = np.eye(4)
+    beside[1, 3] = 0.05
+    closest = core_distance(Core(np.eye(4), capsule.half), Core(beside, capsule.half))
+    assert closest.distance == pytest.approx(0.05, abs=1e-12)
+    assert closest.on_a[1] == pytest.approx(0.0) and closest.on_b[1] == pytest.approx(0.05)
+
+
+MARIONETTE = Path(__file__).resolve().parents[2] / "puppet" / "models" / "marionette.urdf"
+
+
+@pytest.fixture(scope="module")
+def marionette():
+    return ik.load_urdf(MARIONETTE)
+
+
+def test_the_marionettes_shapes_come_from_its_urdf_visuals(marionette):
+    collision = marionette.self_collision()
+    assert len(collision.shapes) == 29 and {s.kind for s in collision.shapes} == {"box", "capsule"}
+    pairs = {frozenset(p) for p in collision.pairs}
+    assert frozenset(("l_palm", "l_shin")) in pairs  # what a hand must not sink into
+    assert frozenset(("l_shin", "l_thigh")) not in pairs  # joined by the knee
+    assert frozenset(("l_foot", "l_shin")) not in pairs
+    assert frozenset(("l_foot", "base")) not in pairs  # one body: a fixed joint
+    # The chain runs from the left foot (fixed to the plate) to the right foot, which
+    # stands on the plate at home: touching by design, so reported and left out.
+    touching = {frozenset(p[:2]) for p in collision.overlapping_at_home}
+    assert touching == {frozenset(("r_foot", "base"))}
+    assert frozenset(("r_foot", "base")) not in pairs
+    fewer = marionette.self_collision(exclude=[("l_palm", "l_shin")])
+    assert frozenset(("l_palm", "l_shin")) not in {frozenset(p) for p in fewer.pairs}
+
+
+@settings(max_examples=12, deadline=None)
+@given(seed=st.integers(0, 2**31))
+def test_distance_gradients_match_finite_differences(marionette, seed):
+    collision = marionette.self_collision()
+    rng = np.random.default_rng(seed)
+    q = rng.uniform(marionette.lower, marionette.upper)
+    h = 1e-6
+    for contact in collision.near(marionette.kinematics(q), 0.05):
+        if contact.distance <= 1e-4:
+            continue  # the gradient is one-sided where the cores meet
+        numeric = np.empty(marionette.nv)
+        for k in range(marionette.nv):
+            step = np.zeros(marionette.nv)
+            step[k] = h
+            plus = collision.distance(marionette.kinematics(q + step), *contact.shapes)
+            minus = collision.distance(marionette.kinematics(q - step), *contact.shapes)
+            numeric[k] = (plus - minus) / (2 * h)
+        assert np.allclose(contact.row, numeric, atol=2e-5), (contact.link_a, contact.link_b)
+
+
+def test_the_broad_phase_keeps_every_pair_nearer_than_asked(marionette):
+    collision = marionette.self_collision()
+    rng = np.random.default_rng(5)
+    for _ in range(20):
+        kin = marionette.kinematics(rng.uniform(marionette.lower, marionette.upper))
+        found = {(c.shapes, round(c.distance, 12)) for c in collision.near(kin, 0.03)}
+        every = set()
+        for i, j in zip(collision._a, collision._b, strict=True):
+            d = collision.distance(kin, i, j)
+            if d < 0.03:
+                every.add(((i, j), round(d, 12)))
+        assert found == every and found
