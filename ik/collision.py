@@ -114,10 +114,12 @@ def core_distance(a: Core, b: Core) -> Closest:
         w = sa - sb
         if vv - float(v @ w) <= GJK_TOLERANCE * vv:
             break  # no support point comes nearer: v is the nearest point of A - B
-        points.append((w, sa, sb))
-        v, weights, points = _nearest_on_simplex(points)
-        if len(points) == 4:
-            return _meet(points, weights)  # the origin is inside: the cores overlap
+        nearer, nearer_weights, nearer_points = _nearest_on_simplex([*points, (w, sa, sb)])
+        if len(nearer_points) == 4:
+            return _meet(nearer_points, nearer_weights)  # the origin is inside: they overlap
+        if float(nearer @ nearer) >= vv:
+            break  # rounding in a nearly flat simplex: |v| must shrink, so v stands
+        v, weights, points = nearer, nearer_weights, nearer_points
     return _witnesses(points, weights)
 
 
@@ -202,37 +204,36 @@ def _best_edge(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> list[float]:
 
 def _tetrahedron(a, b, c, d) -> list[float]:
     """Weights of the tetrahedron's point nearest the origin: the origin itself
-    (all four weights > 0) when inside, else the nearest of the faces it sees."""
+    (all four weights > 0) when inside, else the nearest point of its four faces.
+    Every face is tried: a test of which faces the origin sees goes wrong by
+    rounding when the tetrahedron is nearly flat, as GJK's late ones are."""
     vertices = (a, b, c, d)
-    best, weights, outside = np.inf, None, False
-    for face, apex in (((0, 1, 2), 3), ((0, 1, 3), 2), ((0, 2, 3), 1), ((1, 2, 3), 0)):
-        p, q, r = (vertices[i] for i in face)
-        normal = np.cross(q - p, r - p)
-        side_origin, side_apex = -float(normal @ p), float(normal @ (vertices[apex] - p))
-        if side_origin * side_apex >= 0.0 and side_apex != 0.0:
-            continue  # the origin is on the apex's side of this face
-        outside = True
-        face_weights = _triangle(p, q, r)
-        point = sum(x * y for x, y in zip(face_weights, (p, q, r), strict=True))
+    inside = _inside_weights(a, b, c, d)
+    if inside is not None:
+        return list(inside)
+    best, weights = np.inf, [1.0, 0.0, 0.0, 0.0]
+    for face in ((0, 1, 2), (0, 1, 3), (0, 2, 3), (1, 2, 3)):
+        corners = [vertices[i] for i in face]
+        face_weights = _triangle(*corners)
+        point = sum(x * y for x, y in zip(face_weights, corners, strict=True))
         if float(point @ point) < best:
             best = float(point @ point)
             weights = [0.0] * 4
             for i, x in zip(face, face_weights, strict=True):
                 weights[i] = x
-    if not outside:
-        return list(_inside_weights(a, b, c, d))
     return weights
 
 
-def _inside_weights(a, b, c, d) -> np.ndarray:
-    """Barycentric weights of the origin inside tetrahedron abcd (all > 0)."""
+def _inside_weights(a, b, c, d) -> np.ndarray | None:
+    """Barycentric weights of the origin in tetrahedron abcd if it is inside
+    (every weight > 0), else None (also for a flat one)."""
     M = np.column_stack((b - a, c - a, d - a))
-    try:
-        t = np.linalg.solve(M, -a)
-    except np.linalg.LinAlgError:
-        return np.array([0.25, 0.25, 0.25, 0.25])
+    scale = float(np.abs(M).max())
+    if not scale > 0.0 or abs(np.linalg.det(M / scale)) < 1e-12:
+        return None
+    t = np.linalg.solve(M, -a)
     weights = np.array([1.0 - t.sum(), t[0], t[1], t[2]])
-    return np.maximum(weights, 1e-300)
+    return weights if np.all(weights > 0.0) else None
 
 
 @dataclass(frozen=True)
