@@ -123,6 +123,32 @@ def core_distance(a: Core, b: Core) -> Closest:
     return _witnesses(points, weights)
 
 
+def penetration(a: Core, b: Core) -> tuple[float, np.ndarray]:
+    """How deep two overlapping cores are in each other (m, >= 0; 0 if apart) and
+    the direction (world, unit, from b toward a) that separates them soonest.
+
+    Separating axes: every core is a (possibly flat) box, so the shortest move
+    that parts two of them lies along a face normal of one or the cross product
+    of an edge of each (15 axes); on each, the overlap of the two projections."""
+    between = a.centre - b.centre
+    axes = [a.rotation[:, i] for i in range(3)] + [b.rotation[:, i] for i in range(3)]
+    for i in range(3):
+        for j in range(3):
+            axis = np.cross(a.rotation[:, i], b.rotation[:, j])
+            norm = np.linalg.norm(axis)
+            if norm > 1e-9:
+                axes.append(axis / norm)
+    depth, best = np.inf, axes[0]
+    for axis in axes:
+        reach = np.abs(axis @ a.rotation) @ a.half + np.abs(axis @ b.rotation) @ b.half
+        overlap = reach - abs(float(axis @ between))
+        if overlap <= 0.0:
+            return 0.0, axis
+        if overlap < depth:
+            depth, best = overlap, axis if axis @ between >= 0 else -axis
+    return float(depth), best
+
+
 def _witnesses(points, weights) -> Closest:
     on_a = sum(w * p[1] for w, p in zip(weights, points, strict=True))
     on_b = sum(w * p[2] for w, p in zip(weights, points, strict=True))
@@ -240,7 +266,8 @@ def _inside_weights(a, b, c, d) -> np.ndarray | None:
 class Contact:
     """Two shapes' distance at one configuration.
 
-    distance: signed (m; < 0 when they overlap by as much as their radii show).
+    distance: signed (m; < 0 when they overlap: by the depth along the shallowest
+        separating axis where the cores themselves overlap).
     on_a, on_b: the witness points on the cores, each in its own link's frame (m).
     normal: world unit vector from b's witness to a's.
     row: (nv,) the distance's gradient in the velocity coordinates (m per rad or m).
@@ -317,10 +344,11 @@ class SelfCollision:
 
     def _distance(self, kin, i: int, j: int) -> float:
         poses = self._posed(kin)
-        closest = core_distance(
-            Core(poses[i], self.shapes[i].half), Core(poses[j], self.shapes[j].half)
-        )
-        return closest.distance - self.shapes[i].radius - self.shapes[j].radius
+        a, b = Core(poses[i], self.shapes[i].half), Core(poses[j], self.shapes[j].half)
+        gap = core_distance(a, b).distance
+        if gap == 0.0:
+            gap = -penetration(a, b)[0]
+        return gap - self.shapes[i].radius - self.shapes[j].radius
 
     def near(self, kin, within: float) -> list[Contact]:
         """The candidate pairs closer than `within` (m) at kin's configuration, with
@@ -340,14 +368,14 @@ class SelfCollision:
 
     def _contact(self, kin, poses: np.ndarray, i: int, j: int) -> Contact:
         a, b = self.shapes[i], self.shapes[j]
-        closest = core_distance(Core(poses[i], a.half), Core(poses[j], b.half))
-        gap = closest.on_a - closest.on_b
-        if closest.distance > 0.0:
-            normal = gap / closest.distance
-        else:  # the cores meet: no witness direction, the centres' is the best guess
-            between = poses[i][:3, 3] - poses[j][:3, 3]
-            norm = np.linalg.norm(between)
-            normal = between / norm if norm > 0 else np.array([0.0, 0.0, 1.0])
+        core_a, core_b = Core(poses[i], a.half), Core(poses[j], b.half)
+        closest = core_distance(core_a, core_b)
+        gap = closest.distance
+        if gap > 0.0:
+            normal = (closest.on_a - closest.on_b) / gap
+        else:  # the cores overlap: the way out is along the shallowest separating axis
+            depth, normal = penetration(core_a, core_b)
+            gap = -depth
         link_a, link_b = self._links[i], self._links[j]
         points = [
             _in_link(kin.pose(link_a), closest.on_a),
@@ -355,10 +383,47 @@ class SelfCollision:
         ]
         _, J = kin.point_jacobians([link_a, link_b], points)
         row = normal @ (J[0, :3] - J[1, :3])
-        distance = closest.distance - a.radius - b.radius
+        distance = gap - a.radius - b.radius
         return Contact(a.link, b.link, distance, points[0], points[1], normal, row, (i, j))
 
 
 def _in_link(pose: np.ndarray, point: np.ndarray) -> np.ndarray:
     """A world point in the frame of a link at `pose`."""
     return pose[:3, :3].T @ (point - pose[:3, 3])
+
+
+class ContactGuard:
+    """Self-collision as the solver's constraint: pairs closer than `margin` (m) are
+    watched, and a pair whose distance d the step would close faster than
+
+        d' = g (stop - d),      g = min(gain dt, 1) / dt,
+
+    (toward `stop` m, or back out to it) gets the row n^T (J_a - J_b) qdot = g (stop
+    - d) at level 1, weighted by `weight` and, like the task rows, divided by the
+    model's length. The step is then solved again with it (PinDragSolver). So a
+    drag stops at contact or slides along it; a pair apart again, or moving
+    apart, has no row: rows come and go with the motion, as the clamp's do.
+    """
+
+    def __init__(self, collision: SelfCollision, margin: float, stop: float, gain: float,
+                 weight: float, length: float) -> None:  # fmt: skip
+        self.collision, self.margin, self.stop = collision, margin, min(stop, margin)
+        self.gain, self.weight, self.length = gain, weight, length
+
+    def near(self, kin) -> list[Contact]:
+        """The watched pairs at kin's configuration."""
+        return self.collision.near(kin, self.margin)
+
+    def violated(self, contacts: list[Contact], dq: np.ndarray, dt: float) -> list[Contact]:
+        """The contacts that dq (one step's move, rad or m) closes too fast."""
+        g = min(self.gain * dt, 1.0) / dt
+        tolerance = 1e-9 * self.length
+        return [c for c in contacts if c.row @ dq < g * (self.stop - c.distance) * dt - tolerance]
+
+    def rows(self, contacts: list[Contact], dt: float) -> tuple[np.ndarray, np.ndarray]:
+        """(J, v) of the contacts' rows, weighted, in the task rows' units."""
+        g = min(self.gain * dt, 1.0) / dt
+        scale = np.sqrt(self.weight) / self.length
+        J = np.array([c.row for c in contacts]) * scale
+        v = np.array([g * (self.stop - c.distance) for c in contacts]) * scale
+        return J, v

@@ -44,6 +44,7 @@ from types import MappingProxyType
 import numpy as np
 
 from . import so3
+from .collision import ContactGuard, SelfCollision
 from .compiled import CompiledStep
 from .constraints import (
     AXES,
@@ -93,6 +94,11 @@ class SolverOptions:
         background (ik.warm_up, ik.kernel_ready); until then, and with False,
         this module's numpy code runs, the readable reference. Floating-base
         models always take the numpy code.
+    self_collision: keep the model's links apart (ik.collision.ContactGuard, with
+        the pairs of Model.self_collision(); PinDragSolver.collision replaces them).
+    collision_margin (m): pairs closer than this are watched; collision_stop (m):
+        the distance a watched pair is held at; gain_collision (1/s) and
+        weight_collision: its row's gain and weight (level 1, above the drag).
     """
 
     gain_drag: float = 20.0
@@ -118,6 +124,11 @@ class SolverOptions:
     idle_posture: bool = False
     resolve_iterations: int = 3
     compiled: bool = True
+    self_collision: bool = False
+    collision_margin: float = 0.01
+    collision_stop: float = 0.002
+    gain_collision: float = 20.0
+    weight_collision: float = 100.0
 
     def __post_init__(self):
         for f in dataclasses.fields(self):
@@ -163,6 +174,8 @@ class StepReport:
     damping is then the floor, and the eigendecomposition was skipped).
     scale: how much of level 2 the speed limits let through (1 = not limited;
     negative: level 1 itself was scaled by -scale).
+    contacts: the link pairs whose self-collision rows held the step, with their
+    distances (m) at its input q.
     """
 
     drag_error: float = float("nan")
@@ -175,6 +188,7 @@ class StepReport:
     sigma: tuple[float, float] = (float("inf"), float("inf"))
     scale: float = 1.0
     moved: bool = False
+    contacts: tuple[tuple[str, str, float], ...] = ()  # (link, link, distance m) held
 
 
 class PinDragSolver:
@@ -218,6 +232,23 @@ class PinDragSolver:
         self._uncaptured = False  # a pin waits for its first step to take its target
         compiled = o.compiled and not model.floating_base
         self._compiled = CompiledStep(self) if compiled else None
+        self._guard: ContactGuard | None = None
+        self._contact_rows: tuple[np.ndarray, np.ndarray] | None = None  # this step's
+        if o.self_collision:
+            self.collision = model.self_collision()
+
+    @property
+    def collision(self) -> SelfCollision | None:
+        """The pairs kept apart (None: self_collision is off)."""
+        return None if self._guard is None else self._guard.collision
+
+    @collision.setter
+    def collision(self, pairs: SelfCollision) -> None:
+        o = self.options
+        self._guard = ContactGuard(
+            pairs, o.collision_margin, o.collision_stop, o.gain_collision,
+            o.weight_collision, self.model.characteristic_length,
+        )  # fmt: skip
 
     # -- commands -------------------------------------------------------------
     @property
@@ -385,8 +416,38 @@ class PinDragSolver:
         for an in-range q, no coordinate moves more than min(max_step, v_max dt).
         An out-of-range q is first clipped into range.
         """
-        model = self.model
         dt = _check_dt(dt)
+        q_new = self._free_step(q, dt)
+        if self._guard is None:
+            return q_new
+        return self._guarded_step(q, q_new, dt)
+
+    def _guarded_step(self, q, q_new: np.ndarray, dt: float) -> np.ndarray:
+        """The step again, with level-1 rows for the pairs it would bring together too
+        fast (ContactGuard), until none is left or resolve_iterations runs out."""
+        model, guard = self.model, self._guard
+        q = np.minimum(np.maximum(model.check_q(q), model.lower), model.upper)
+        contacts = guard.near(model.kinematics(q))
+        held: list = []
+        for _ in range(self.options.resolve_iterations + 1):
+            taken = {c.shapes for c in held}
+            fresh = [c for c in guard.violated(contacts, q_new - q, dt) if c.shapes not in taken]
+            if not fresh:
+                break
+            held += fresh
+            self._contact_rows = guard.rows(held, dt)
+            try:
+                q_new = self._numpy_step(q, model.kinematics(q), dt)
+            finally:
+                self._contact_rows = None
+        if held:
+            report = self.report
+            pairs = tuple((c.link_a, c.link_b, c.distance) for c in held)
+            self._report = dataclasses.replace(report, contacts=pairs)
+        return q_new
+
+    def _free_step(self, q, dt: float) -> np.ndarray:
+        model = self.model
         fast = self._compiled is not None and self._compiled.ready
         if fast and not self._uncaptured:
             q_new, self._raw = self._compiled.step(model.check_q(q), dt)
@@ -401,7 +462,12 @@ class PinDragSolver:
         if self._compiled is not None:
             self._compiled.captured()
         if fast:
-            return self.step(q, dt)
+            return self._free_step(q, dt)
+        return self._numpy_step(q, kin, dt)
+
+    def _numpy_step(self, q: np.ndarray, kin, dt: float) -> np.ndarray:
+        """ik.solver's own step from an in-range q whose pins have their targets."""
+        model = self.model
         levels, report = self._levels(kin, dt)
         if levels is None:
             self._report = StepReport(**report)
@@ -460,8 +526,12 @@ class PinDragSolver:
             diagonal.append(self._posture.rows(q, dt, o.gain_posture))
         driven = [drag, joints.rows(q, dt)] if joints else [drag]
         if self.priority == "drag_first":
-            return (driven, [pins], diagonal), report
-        return ([pins], driven, diagonal), report
+            levels = (driven, [pins], diagonal)
+        else:
+            levels = ([pins], driven, diagonal)
+        if self._contact_rows is not None:  # above everything (see ContactGuard)
+            levels = ([Rows(*self._contact_rows), *levels[0]], *levels[1:])
+        return levels, report
 
     def _joint_task(self) -> JointTargets | None:
         if not self._joint_targets:

@@ -146,3 +146,30 @@ def test_the_broad_phase_keeps_every_pair_nearer_than_asked(marionette):
             if d < 0.03:
                 every.add(((i, j), round(d, 12)))
         assert found == every and found
+
+
+def test_penetration_depth_of_overlapping_cores():
+    from ik.collision import penetration
+
+    box = Shape.box("a", [0.1, 0.06, 0.04])
+    moved = np.eye(4)
+    moved[:3, 3] = [0.08, 0.01, 0.0]  # 2 cm into the other along x, the shallowest way
+    depth, axis = penetration(Core(moved, box.half), Core(np.eye(4), box.half))
+    assert depth == pytest.approx(0.02) and np.allclose(np.abs(axis), [1, 0, 0])
+    assert axis[0] > 0  # from b toward a
+    inside = np.eye(4)
+    inside[:3, 3] = [0.115, 0.01, 0.0]  # 1.5 cm from the moved box's +x face
+    depth, axis = penetration(Core(inside, np.zeros(3)), Core(moved, box.half))
+    assert depth == pytest.approx(0.015) and np.allclose(axis, [1, 0, 0])
+    apart = np.eye(4)
+    apart[0, 3] = 0.2
+    assert penetration(Core(apart, box.half), Core(np.eye(4), box.half))[0] == 0.0
+
+
+def test_a_solver_reports_the_pairs_that_held_its_step(marionette):
+    solver = ik.PinDragSolver(marionette, self_collision=True, priority="pins_first")
+    assert solver.collision is not None and solver.collision.pairs
+    off = ik.PinDragSolver(marionette)
+    assert off.collision is None and off.report.contacts == ()
+    with pytest.raises(ik.SolverError, match="collision_margin"):
+        ik.PinDragSolver(marionette, self_collision=True, collision_margin=-0.01)

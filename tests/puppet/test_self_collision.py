@@ -1,0 +1,96 @@
+"""Self-collision on the bundled marionette (issue 14): with both feet pinned as
+poses, a hand dragged into its own shin, or down to the table plate, over 1.5 s
+at 100 Hz, stops at contact instead of sinking in."""
+
+import numpy as np
+import pytest
+
+import ik
+import puppet
+
+TICKS, DT = 150, 0.01
+
+
+@pytest.fixture(scope="module")
+def marionette():
+    description = puppet.load("marionette")
+    ik.kernel_ready(None)
+    return description
+
+
+def _goal(model, home, hand: str, into: str) -> np.ndarray:
+    if into == "base":  # down through the plate's top, inside its edge
+        kin = model.kinematics(home)
+        plate = next(s for s in model.shapes if s.link == "base")
+        centre = (kin.pose("base") @ plate.origin)[:3, 3]
+        start = model.link_pose(home, hand)[:3, 3]
+        inside = np.clip(
+            start[:2], centre[:2] - plate.half[:2] + 0.02, centre[:2] + plate.half[:2] - 0.02
+        )
+        return np.array([inside[0], inside[1], centre[2] - 0.02])
+    kin = model.kinematics(home)
+    shin = next(s for s in model.shapes if s.link == into and s.kind == "box")
+    return (kin.pose(into) @ shin.origin)[:3, 3]  # the shin box's centre
+
+
+def _drag(description, hand: str, into: str, priority: str, guard: bool):
+    """Every tick's q and the solver, for a drag from home toward `into`."""
+    model, home = description.model, description.home
+    solver = ik.PinDragSolver(model, priority=priority, self_collision=guard)
+    if guard:
+        solver.collision = model.self_collision(home=home)
+    for foot in ("l_foot", "r_foot"):
+        solver.pin(foot)
+    start, goal = model.link_pose(home, hand)[:3, 3], _goal(model, home, hand, into)
+    q, trace = home.copy(), []
+    for k in range(TICKS):
+        solver.drag(hand, start + min(1.0, (k + 1) / TICKS) * (goal - start))
+        q = solver.step(q, DT)
+        trace.append(q)
+    return trace, solver
+
+
+CASES = [("l_hand", "l_shin"), ("r_hand", "r_shin"), ("l_hand", "base")]
+
+
+@pytest.mark.parametrize("priority", ["pins_first", "drag_first"])
+@pytest.mark.parametrize(("hand", "into"), CASES)
+def test_a_dragged_hand_stops_at_contact(marionette, hand, into, priority):
+    model, home = marionette.model, marionette.home
+    checker = model.self_collision(home=home)
+    trace, solver = _drag(marionette, hand, into, priority, guard=True)
+    feet = {f: model.link_pose(home, f) for f in ("l_foot", "r_foot")}
+    palm = hand.replace("hand", "palm")
+    previous = home
+    for q in trace:
+        assert np.all(np.isfinite(q))
+        assert np.all(q >= model.lower) and np.all(q <= model.upper)
+        assert np.all(np.abs(q - previous) <= model.velocity_limit * DT + 1e-12)
+        previous = q
+        kin = model.kinematics(q)
+        deepest = min((c.distance for c in checker.near(kin, 0.0)), default=0.0)
+        assert deepest > -1e-3, f"{hand} into {into}: {deepest * 1e3:.2f} mm deep"
+        if priority == "pins_first":
+            for foot, pose in feet.items():
+                assert np.linalg.norm(kin.pose(foot)[:3, 3] - pose[:3, 3]) < 1e-3
+    kin = model.kinematics(trace[-1])
+    reach = min(
+        checker.distance(kin, i, j)
+        for i, a in enumerate(checker.shapes)
+        for j, b in enumerate(checker.shapes)
+        if a.link == palm and b.link == into
+    )
+    assert reach < 0.025, f"the {palm} stopped {reach * 1e3:.1f} mm from the {into}"
+
+
+@pytest.mark.parametrize(("hand", "into"), CASES[:1])
+def test_without_the_guard_the_hand_sinks_in(marionette, hand, into):
+    """The check above can fail: the same drag with self_collision off goes in."""
+    model = marionette.model
+    checker = model.self_collision(home=marionette.home)
+    trace, _ = _drag(marionette, hand, into, "pins_first", guard=False)
+    deepest = min(
+        min((c.distance for c in checker.near(model.kinematics(q), 0.0)), default=0.0)
+        for q in trace
+    )
+    assert deepest < -3e-3
