@@ -4,6 +4,8 @@ at 100 Hz, stops at contact instead of sinking in."""
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import ik
 import puppet
@@ -94,3 +96,28 @@ def test_without_the_guard_the_hand_sinks_in(marionette, hand, into):
         for q in trace
     )
     assert deepest < -3e-3
+
+
+@settings(max_examples=10, deadline=None)
+@given(
+    hand=st.sampled_from(["l_hand", "r_hand", "head"]),
+    priority=st.sampled_from(["pins_first", "drag_first"]),
+    targets=st.lists(
+        st.tuples(*[st.floats(-0.12, 0.12)] * 2, st.floats(-0.05, 0.2)), min_size=1, max_size=3
+    ),
+)
+def test_random_drags_never_sink_one_link_into_another(marionette, hand, priority, targets):
+    model, home = marionette.model, marionette.home
+    checker = model.self_collision(home=home)
+    solver = ik.PinDragSolver(model, priority=priority, self_collision=True)
+    solver.collision = checker
+    for foot in ("l_foot", "r_foot"):
+        solver.pin(foot)
+    q = home.copy()
+    for target in targets:  # each held for 0.3 s, reached in a straight line in 0.2 s
+        start = model.link_pose(q, hand)[:3, 3]
+        for k in range(30):
+            solver.drag(hand, start + min(1.0, (k + 1) / 20) * (np.array(target) - start))
+            q = solver.step(q, DT)
+            deepest = min((c.distance for c in checker.near(model.kinematics(q), 0.0)), default=0)
+            assert deepest > -1e-3, f"{deepest * 1e3:.2f} mm deep dragging {hand} to {target}"
