@@ -4,6 +4,7 @@ Each row is a median and a p95 (microseconds) and its ratio against the
 reference measured in the same run, interleaved:
 - IK step: the lean SR step on Pinocchio + numpy (bench/lean_sr.py);
 - IK scale: none (the growth from 10 to 5,000 links is the result);
+- IK self-collision: the same step with the guard off;
 - sim cycle: the same sync write + read through the SDK's own PortHandler on a
   serial stand-in that replays the status packets from memory;
 - hw cycle: the bare SDK's GroupSyncWrite + GroupSyncRead on the same bus;
@@ -90,6 +91,7 @@ def main() -> None:
     single_blas_thread()
     began = time.perf_counter()
     rows = ik_step.peer_rows(300 if args.quick else 1500)
+    rows += ik_step.collision_rows(300 if args.quick else 1500)
     sizes = (10, 100, 1000) if args.quick else (10, 100, 1000, 5000)
     scale = ik_step.scale_rows(sizes, steps=20 if args.quick else 60)
     rows += scale

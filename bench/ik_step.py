@@ -12,6 +12,10 @@ Targets (issue 13): <= 0.5x at 29-36 joints, <= 0.7x at 72 and 108.
 
 --scale prints load and step times of chains of 10 to 5,000 links (a drag at
 the tip, a pose pin in the middle), which should grow about linearly.
+
+It also times the marionette's step with self_collision on against off
+(issue 14): with no pair near (target: within 10 % of off), and with its
+hand pressed on its shin (two pairs active: printed).
 """
 
 from __future__ import annotations
@@ -147,6 +151,51 @@ def scale_rows(sizes=(10, 100, 1000, 5000), steps: int = 60) -> list[Row]:
     return rows
 
 
+class Marionette:
+    """The bundled marionette, both feet pinned, its left hand dragged with the
+    self-collision guard on or off: `free` in small loops in front of it (no pair
+    near), or `into` its shin, held pressed there (two palm-shin pairs active)."""
+
+    def __init__(self, guard: bool, into: bool) -> None:
+        import puppet
+
+        description = puppet.load("marionette")
+        model, self.q = description.model, description.home.copy()
+        self.solver = ik.PinDragSolver(model, priority="pins_first", self_collision=guard)
+        if guard:
+            self.solver.collision = model.self_collision(home=description.home)
+        for foot in ("l_foot", "r_foot"):
+            self.solver.pin(foot)
+        hand = model.link_pose(self.q, "l_hand")[:3, 3]
+        shin = next(s for s in model.shapes if s.link == "l_shin" and s.kind == "box")
+        goal = (model.kinematics(self.q).pose("l_shin") @ shin.origin)[:3, 3]
+        self.centre = goal if into else hand + np.array([0.04, 0.0, 0.04])
+        self.into = into
+        for k in range(200):  # onto the shin, or into the loop
+            self.tick(0.01 * path(k) if not into else np.zeros(3))
+
+    def tick(self, offset: np.ndarray) -> float:
+        t0 = time.perf_counter()
+        self.solver.drag("l_hand", self.centre + (0.0 if self.into else 0.2 * offset))
+        self.q = self.solver.step(self.q, 0.01)
+        return time.perf_counter() - t0
+
+
+def collision_rows(steps: int) -> list[Row]:
+    """The step with the self-collision guard against the same step without it."""
+    ik.kernel_ready(timeout=None)
+    rows = []
+    for into, case in ((False, "no pair near"), (True, "hand pressed on its shin")):
+        runners = {"on": Marionette(True, into), "off": Marionette(False, into)}
+        active = len(runners["on"].solver.report.contacts)
+        t = interleaved(runners, steps)
+        what = f"marionette (17), {case} ({active} pairs active)"
+        ref = float(np.median(t["off"]))
+        rows.append(Row("IK self-collision", f"{what}: on", t["on"], "off", ref))
+        rows.append(Row("IK self-collision", f"{what}: off", t["off"], "", None))
+    return rows
+
+
 def _count(text: str) -> int:
     """A whole number of steps, at least 10 (a median of nothing is NaN)."""
     try:
@@ -170,7 +219,8 @@ def main() -> None:
     if args.scale:
         print(markdown(scale_rows(steps=20 if args.quick else 60)))
         return
-    print(markdown(peer_rows(300 if args.quick else args.steps)))
+    steps = 300 if args.quick else args.steps
+    print(markdown(peer_rows(steps) + collision_rows(steps)))
 
 
 if __name__ == "__main__":

@@ -303,6 +303,8 @@ class SelfCollision:
         self._frames = tree.link_frame[self._links]
         self._offsets = tree.link_offset[self._links] @ np.array([s.origin for s in self.shapes])
         self._bounds = np.array([s.bound for s in self.shapes])
+        self._half = np.array([s.half for s in self.shapes]).reshape(-1, 3)
+        self._radius = np.array([s.radius for s in self.shapes])
         skip = {frozenset(pair) for pair in exclude}
         pairs = [
             (i, j)
@@ -352,39 +354,70 @@ class SelfCollision:
 
     def near(self, kin, within: float) -> list[Contact]:
         """The candidate pairs closer than `within` (m) at kin's configuration, with
-        their distances and gradients. Bounding spheres first: a pair whose spheres
-        are further apart than `within` costs one vectorised subtraction."""
+        their distances and gradients. Two vectorised bounds first (bounding spheres,
+        then separating axes), so that GJK runs only for pairs that may be that
+        close, and the gradients (one batched Jacobian) only for those that are."""
         if len(self._a) == 0:
             return []
         poses = self._posed(kin)
         centres = poses[:, :3, 3]
         gaps = np.linalg.norm(centres[self._a] - centres[self._b], axis=1)
         gaps -= self._bounds[self._a] + self._bounds[self._b]
-        return [
-            contact
-            for k in np.flatnonzero(gaps < within)
-            if (contact := self._contact(kin, poses, self._a[k], self._b[k])).distance < within
-        ]
+        maybe = np.flatnonzero(gaps < within)
+        if len(maybe):
+            maybe = maybe[self._axis_gaps(poses, self._a[maybe], self._b[maybe]) < within]
+        found = []
+        for k in maybe:
+            i, j = self._a[k], self._b[k]
+            a, b = Core(poses[i], self.shapes[i].half), Core(poses[j], self.shapes[j].half)
+            closest = core_distance(a, b)
+            gap, normal = closest.distance, None
+            if gap > 0.0:
+                normal = (closest.on_a - closest.on_b) / gap
+            else:  # the cores overlap: the way out is along the shallowest separating axis
+                depth, normal = penetration(a, b)
+                gap = -depth
+            distance = gap - self.shapes[i].radius - self.shapes[j].radius
+            if distance < within:
+                found.append((i, j, distance, closest, normal))
+        return self._contacts(kin, found)
 
-    def _contact(self, kin, poses: np.ndarray, i: int, j: int) -> Contact:
-        a, b = self.shapes[i], self.shapes[j]
-        core_a, core_b = Core(poses[i], a.half), Core(poses[j], b.half)
-        closest = core_distance(core_a, core_b)
-        gap = closest.distance
-        if gap > 0.0:
-            normal = (closest.on_a - closest.on_b) / gap
-        else:  # the cores overlap: the way out is along the shallowest separating axis
-            depth, normal = penetration(core_a, core_b)
-            gap = -depth
-        link_a, link_b = self._links[i], self._links[j]
-        points = [
-            _in_link(kin.pose(link_a), closest.on_a),
-            _in_link(kin.pose(link_b), closest.on_b),
+    def _axis_gaps(self, poses: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """A lower bound on each pair's distance (m): the largest gap between the
+        two shapes' projections on their six face normals."""
+        Ra, Rb = poses[a, :3, :3], poses[b, :3, :3]
+        ea, eb = self._half[a], self._half[b]
+        between = poses[a, :3, 3] - poses[b, :3, 3]
+        axes = np.concatenate((Ra, Rb), axis=2).transpose(0, 2, 1)  # (P, 6, 3) unit rows
+        reach = np.abs(axes @ Ra) @ ea[:, :, None] + np.abs(axes @ Rb) @ eb[:, :, None]
+        apart = np.abs(np.einsum("pkx,px->pk", axes, between)) - reach[:, :, 0]
+        return apart.max(axis=1) - self._radius[a] - self._radius[b]
+
+    def _contacts(self, kin, found) -> list[Contact]:
+        if not found:
+            return []
+        links = [int(self._links[x]) for i, j, *_ in found for x in (i, j)]
+        poses = [kin.pose(link) for link in links]
+        points = []
+        for k, (_, _, _, closest, _) in enumerate(found):
+            points += [
+                _in_link(poses[2 * k], closest.on_a),
+                _in_link(poses[2 * k + 1], closest.on_b),
+            ]
+        _, J = kin.point_jacobians(links, points)
+        return [
+            Contact(
+                self.shapes[i].link,
+                self.shapes[j].link,
+                distance,
+                points[2 * k],
+                points[2 * k + 1],
+                normal,
+                normal @ (J[2 * k, :3] - J[2 * k + 1, :3]),
+                (i, j),
+            )  # fmt: skip
+            for k, (i, j, distance, _, normal) in enumerate(found)
         ]
-        _, J = kin.point_jacobians([link_a, link_b], points)
-        row = normal @ (J[0, :3] - J[1, :3])
-        distance = gap - a.radius - b.radius
-        return Contact(a.link, b.link, distance, points[0], points[1], normal, row, (i, j))
 
 
 def _in_link(pose: np.ndarray, point: np.ndarray) -> np.ndarray:

@@ -139,13 +139,15 @@ def test_the_broad_phase_keeps_every_pair_nearer_than_asked(marionette):
     rng = np.random.default_rng(5)
     for _ in range(20):
         kin = marionette.kinematics(rng.uniform(marionette.lower, marionette.upper))
-        found = {(c.shapes, round(c.distance, 12)) for c in collision.near(kin, 0.03)}
-        every = set()
-        for i, j in zip(collision._a, collision._b, strict=True):
-            d = collision.distance(kin, i, j)
-            if d < 0.03:
-                every.add(((i, j), round(d, 12)))
-        assert found == every and found
+        found = {c.shapes: c.distance for c in collision.near(kin, 0.03)}
+        every = {
+            (i, j): collision.distance(kin, i, j)
+            for i, j in zip(collision._a, collision._b, strict=True)
+        }
+        nearer = {pair for pair, d in every.items() if d < 0.03 - 1e-9}
+        assert nearer and nearer <= set(found)  # a pair 1e-9 m from the edge may go either way
+        assert all(every[pair] < 0.03 + 1e-9 for pair in found)
+        assert all(abs(found[pair] - every[pair]) < 1e-12 for pair in found)
 
 
 def test_penetration_depth_of_overlapping_cores():
