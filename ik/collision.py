@@ -91,7 +91,8 @@ class Core:
 
 @dataclass(frozen=True)
 class Closest:
-    """Two cores' distance (m, >= 0; 0 when they meet) and witnesses (world, m)."""
+    """Two cores' distance (m; core_distance: >= 0, 0 when they meet; _measure:
+    signed, the overlap's depth below 0) and witnesses (world, m)."""
 
     distance: float
     on_a: np.ndarray
@@ -346,11 +347,8 @@ class SelfCollision:
 
     def _distance(self, kin, i: int, j: int) -> float:
         poses = self._posed(kin)
-        a, b = Core(poses[i], self.shapes[i].half), Core(poses[j], self.shapes[j].half)
-        gap = core_distance(a, b).distance
-        if gap == 0.0:
-            gap = -penetration(a, b)[0]
-        return gap - self.shapes[i].radius - self.shapes[j].radius
+        closest, _ = _measure(poses[i], self._half[i], poses[j], self._half[j])
+        return closest.distance - self._radius[i] - self._radius[j]
 
     def near(self, kin, within: float) -> list[Contact]:
         """The candidate pairs closer than `within` (m) at kin's configuration, with
@@ -367,17 +365,11 @@ class SelfCollision:
         if len(maybe):
             maybe = maybe[self._axis_gaps(poses, self._a[maybe], self._b[maybe]) < within]
         found = []
+        measure = _compiled_measure if _compiled_ready() else _measure
         for k in maybe:
             i, j = self._a[k], self._b[k]
-            a, b = Core(poses[i], self.shapes[i].half), Core(poses[j], self.shapes[j].half)
-            closest = core_distance(a, b)
-            gap, normal = closest.distance, None
-            if gap > 0.0:
-                normal = (closest.on_a - closest.on_b) / gap
-            else:  # the cores overlap: the way out is along the shallowest separating axis
-                depth, normal = penetration(a, b)
-                gap = -depth
-            distance = gap - self.shapes[i].radius - self.shapes[j].radius
+            closest, normal = measure(poses[i], self._half[i], poses[j], self._half[j])
+            distance = closest.distance - self._radius[i] - self._radius[j]
             if distance < within:
                 found.append((i, j, distance, closest, normal))
         return self._contacts(kin, found)
@@ -418,6 +410,38 @@ class SelfCollision:
             )  # fmt: skip
             for k, (i, j, distance, _, normal) in enumerate(found)
         ]
+
+
+def _measure(Ta, ea, Tb, eb) -> tuple[Closest, np.ndarray]:
+    """(Closest with a signed core distance, the unit normal from b toward a): GJK's
+    witnesses where the cores are apart, the shallowest separating axis where they
+    overlap (distance = -depth)."""
+    a, b = Core(Ta, ea), Core(Tb, eb)
+    closest = core_distance(a, b)
+    if closest.distance > 0.0:
+        return closest, (closest.on_a - closest.on_b) / closest.distance
+    depth, normal = penetration(a, b)
+    return Closest(-depth, closest.on_a, closest.on_b), normal
+
+
+def _compiled_measure(Ta, ea, Tb, eb) -> tuple[Closest, np.ndarray]:
+    """_measure through ik.gjk (the same numbers, compiled)."""
+    from . import gjk  # numba: loaded only once a solver has stepped (see ik.compiled)
+
+    on_a, on_b = np.empty(3), np.empty(3)
+    gap = gjk.posed_distance(Ta, ea, Tb, eb, on_a, on_b)
+    if gap > 0.0:
+        return Closest(gap, on_a, on_b), (on_a - on_b) / gap
+    normal = np.empty(3)
+    depth = gjk.posed_penetration(Ta, ea, Tb, eb, normal)
+    return Closest(-depth, on_a, on_b), normal
+
+
+def _compiled_ready() -> bool:
+    """Whether ik.gjk is compiled (ik.compiled's warm-up does it with the kernel)."""
+    from .compiled import _WARM
+
+    return _WARM.is_set()
 
 
 def _in_link(pose: np.ndarray, point: np.ndarray) -> np.ndarray:

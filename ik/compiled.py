@@ -62,6 +62,9 @@ def _compile() -> None:
 
     _KERNEL.append(kernel)
     step.step(m.neutral() + 0.1, 0.01)  # every kernel signature PinDragSolver uses
+    from . import gjk
+
+    gjk.warm_up()  # and ik.collision's distances
     _WARM.set()
 
 

@@ -175,3 +175,23 @@ def test_a_solver_reports_the_pairs_that_held_its_step(marionette):
     assert off.collision is None and off.report.contacts == ()
     with pytest.raises(ik.SolverError, match="collision_margin"):
         ik.PinDragSolver(marionette, self_collision=True, collision_margin=-0.01)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.sampled_from(KINDS), st.sampled_from(KINDS), st.integers(0, 2**31), st.floats(0.0, 0.12))
+def test_the_compiled_gjk_gives_the_python_ones_numbers(kind_a, kind_b, seed, spread):
+    from ik import gjk
+    from ik.collision import _compiled_measure, _measure
+
+    rng = np.random.default_rng(seed)
+    a, b = _shape(kind_a, rng), _shape(kind_b, rng)
+    Ta, Tb = _pose(rng, spread) @ a.origin, _pose(rng, spread) @ b.origin
+    ours, normal = _compiled_measure(Ta, a.half, Tb, b.half)
+    reference, expected = _measure(Ta, a.half, Tb, b.half)
+    assert ours.distance == pytest.approx(reference.distance, abs=1e-12)
+    if abs(reference.distance) > 1e-9:  # touching cores have no one way apart
+        assert np.allclose(normal, expected, atol=1e-9)
+    if reference.distance > 0:
+        assert np.allclose(ours.on_a, reference.on_a, atol=1e-12)
+        assert np.allclose(ours.on_b, reference.on_b, atol=1e-12)
+    assert gjk.posed_distance.signatures  # it ran compiled, not interpreted
