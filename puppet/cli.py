@@ -334,6 +334,19 @@ def cmd_check(args: argparse.Namespace) -> int:
         f"bus: {puppet.bus.port} at {puppet.bus.baudrate} bps, Protocol "
         f"{puppet.bus.protocol}; pins: {', '.join(puppet.default_pins) or 'none'}"
     )
+    collision = model.self_collision(home=puppet.home)
+    touching = ", ".join(
+        sorted(
+            {
+                f"{a}-{b} ({round(d * 1e3, 1) + 0.0:.1f} mm)"
+                for a, b, d in collision.overlapping_at_home
+            }
+        )
+    )
+    out.print(
+        f"self-collision: {len(collision.shapes)} shapes, {len(collision.pairs)} shape pairs "
+        f"watched; left out, touching at home: {touching or 'none'}"
+    )
     out.print(
         f"ok: {len(puppet.servos)} servos, {model.nq} IK joints, {len(model.link_names)} links"
     )

@@ -42,6 +42,8 @@ def test_check_prints_the_table(capsys):
     assert main(["check"]) == 0
     said = capsys.readouterr().out
     assert "r_shoulder_pitch" in said and "ok: 18 servos, 17 IK joints" in said
+    # the right foot stands on the table plate at home: reported, and not watched
+    assert "touching at home: r_foot-base (0.0 mm)" in said
 
 
 def test_bad_input_is_one_line_exit_2_and_debug_shows_the_traceback(tmp_path, capsys):
