@@ -334,7 +334,7 @@ def cmd_check(args: argparse.Namespace) -> int:
         f"bus: {puppet.bus.port} at {puppet.bus.baudrate} bps, Protocol "
         f"{puppet.bus.protocol}; pins: {', '.join(puppet.default_pins) or 'none'}"
     )
-    collision = model.self_collision(home=puppet.home)
+    collision = puppet.self_collision()
     touching = ", ".join(
         sorted(
             {
@@ -344,8 +344,9 @@ def cmd_check(args: argparse.Namespace) -> int:
         )
     )
     out.print(
-        f"self-collision: {len(collision.shapes)} shapes, {len(collision.pairs)} shape pairs "
-        f"watched; left out, touching at home: {touching or 'none'}"
+        f"self-collision {'on' if puppet.collision.enabled else 'off'}: "
+        f"{len(collision.shapes)} shapes, {len(collision.pairs)} shape pairs watched; "
+        f"left out, touching at home: {touching or 'none'}"
     )
     out.print(
         f"ok: {len(puppet.servos)} servos, {model.nq} IK joints, {len(model.link_names)} links"

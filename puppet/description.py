@@ -25,7 +25,8 @@ import numpy as np
 import hw
 import ik
 
-TOP_KEYS = {"name", "urdf", "bus", "servo", "pins", "passive", "reference", "home"}
+TOP_KEYS = {"name", "urdf", "bus", "servo", "pins", "passive", "reference", "home", "collision"}
+COLLISION_KEYS = {"enabled", "margin", "exclude"}
 SERVO_KEYS = {
     "joint",
     "id",
@@ -56,6 +57,16 @@ class BusConfig:
 
 
 @dataclass(frozen=True)
+class CollisionConfig:
+    """The [collision] table: self-collision on or off, the margin (m) inside which
+    pairs are watched, and link pairs never to check (beside those ik leaves out)."""
+
+    enabled: bool = False
+    margin: float = 0.01
+    exclude: tuple[tuple[str, str], ...] = ()
+
+
+@dataclass(frozen=True)
 class Puppet:
     """A loaded puppet. home and reference are q (rad, model.joint_names order);
     `direct` names the servos outside the IK chain (driven directly by joint name),
@@ -72,6 +83,12 @@ class Puppet:
     passive: tuple[str, ...] = ()
     direct: tuple[str, ...] = ()
     direct_home: dict[str, float] = field(default_factory=dict)
+    collision: CollisionConfig = field(default_factory=CollisionConfig)
+
+    def self_collision(self) -> ik.collision.SelfCollision:
+        """The model's watched pairs as this description refines them: its home pose
+        and its exclusions."""
+        return self.model.self_collision(exclude=self.collision.exclude, home=self.home)
 
     def servo(self, joint: str) -> hw.ServoSpec:
         for spec in self.servos:
@@ -190,7 +207,28 @@ class _Loader:
             passive,
             tuple(direct),
             direct_home,
+            self._collision(model),
         )
+
+    def _collision(self, model: ik.Model) -> CollisionConfig:
+        table = self.get(self.data, "collision", (dict,), "top level", default={})
+        self.unknown(table, COLLISION_KEYS, "[collision]")
+        enabled = self.get(table, "enabled", (bool,), "[collision]", False)
+        margin = float(self.get(table, "margin", (int, float), "[collision]", 0.01))
+        if not 0.0 < margin <= 0.05:
+            raise self.fail("[collision]", f"margin must be > 0 and at most 0.05 m, not {margin}")
+        pairs = self.get(table, "exclude", (list,), "[collision]", default=[])
+        exclude = []
+        for k, pair in enumerate(pairs, start=1):
+            if not (isinstance(pair, list) and len(pair) == 2):
+                raise self.fail("[collision]", f"exclude #{k} must be two link names, not {pair!r}")
+            for link in pair:
+                if link not in model.link_names:
+                    raise self.fail(
+                        "[collision]", f"exclude #{k}: {link!r} is not a link of {model.name!r}"
+                    )
+            exclude.append((pair[0], pair[1]))
+        return CollisionConfig(enabled, margin, tuple(exclude))
 
     def _model(self) -> ik.Model:
         urdf = self.get(self.data, "urdf", (str,), "top level", required=True)

@@ -75,7 +75,13 @@ class Motion:
         self.puppet, self.model = puppet, puppet.model
         self.layout = JointLayout.of(puppet)
         self.home_speed, self.steps = home_speed, steps
-        self.solver = ik.PinDragSolver(self.model, **(solver_options or {}))
+        options = dict(solver_options or {})
+        if puppet.collision.enabled:
+            options.setdefault("self_collision", True)
+            options.setdefault("collision_margin", puppet.collision.margin)
+        self.solver = ik.PinDragSolver(self.model, **options)
+        if self.solver.collision is not None:
+            self.solver.collision = puppet.self_collision()
         self.solver.reference = puppet.reference
         for link in puppet.default_pins:
             self.solver.pin(link)

@@ -36,6 +36,18 @@ def test_marionette_has_the_links_the_uis_use():
     assert puppet.load("arm7").model.link_names[-1] == "tool"
 
 
+def test_the_bundled_puppets_keep_their_links_apart():
+    from puppet.motion import Motion
+
+    description = puppet.load("marionette")
+    assert description.collision.enabled and description.collision.margin == 0.01
+    solver = Motion(description).solver
+    assert solver.options.self_collision and solver.collision is not None
+    assert ("r_foot", "base") in {p[:2] for p in solver.collision.overlapping_at_home}
+    off = Motion(description, solver_options={"self_collision": False}).solver
+    assert off.collision is None
+
+
 def test_a_description_loads_from_a_path(tmp_path):
     path = write_description(tmp_path, marionette_text(), "mine.toml")
     assert puppet.load(path).name == "marionette"
@@ -74,6 +86,11 @@ BROKEN = [
     ({"protocol = 2.0": "protocol = 1.0"}, "the XL330-M288 speaks Protocol 2.0, the bus 1.0"),
     ({'name = "marionette"': 'name = "marionette"\nnmae = 3'}, "top level: unknown key 'nmae'"),
     ({'name = "marionette"': 'name = "marionette'}, "invalid TOML"),
+    ({"margin = 0.01": "margin = 0.2"}, "[collision]: margin must be > 0 and at most 0.05 m"),
+    ({"margin = 0.01": "margin = 0.01\nexclude = [['l_palm', 'l_shn']]"}, "exclude #1: 'l_shn'"),
+    ({"margin = 0.01": "margin = 0.01\nexclude = ['l_palm']"}, "exclude #1 must be two link names"),
+    ({"enabled = true": "enabled = 1"}, "[collision]: 'enabled' must be"),
+    ({"margin = 0.01": "margin = 0.01\nmargn = 1"}, "[collision]: unknown key 'margn'"),
 ]
 
 
