@@ -315,7 +315,8 @@ class SelfCollision:
             and frozenset((self.shapes[i].link, self.shapes[j].link)) not in skip
         ]
         kin = model.kinematics(model.neutral() if home is None else home)
-        at_home = {pair: self._distance(kin, *pair) for pair in pairs}
+        poses = self._posed(kin)
+        at_home = {pair: self._gap(poses, *pair) for pair in pairs}
         self.overlapping_at_home: tuple[tuple[str, str, float], ...] = tuple(
             (self.shapes[i].link, self.shapes[j].link, d)
             for (i, j), d in at_home.items()
@@ -343,10 +344,9 @@ class SelfCollision:
 
     def distance(self, kin, i: int, j: int) -> float:
         """Signed distance (m) of shapes i and j at kin's configuration."""
-        return self._distance(kin, i, j)
+        return self._gap(self._posed(kin), i, j)
 
-    def _distance(self, kin, i: int, j: int) -> float:
-        poses = self._posed(kin)
+    def _gap(self, poses: np.ndarray, i: int, j: int) -> float:
         closest, _ = _measure(poses[i], self._half[i], poses[j], self._half[j])
         return closest.distance - self._radius[i] - self._radius[j]
 
