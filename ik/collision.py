@@ -358,14 +358,21 @@ class SelfCollision:
         if len(self._a) == 0:
             return []
         poses = self._posed(kin)
-        centres = poses[:, :3, 3]
-        gaps = np.linalg.norm(centres[self._a] - centres[self._b], axis=1)
-        gaps -= self._bounds[self._a] + self._bounds[self._b]
-        maybe = np.flatnonzero(gaps < within)
-        if len(maybe):
-            maybe = maybe[self._axis_gaps(poses, self._a[maybe], self._b[maybe]) < within]
+        compiled = _compiled_ready()
+        if compiled:
+            from . import gjk
+
+            args = (self._half, self._radius, self._bounds, self._a, self._b, within)
+            maybe = gjk.maybe_near(poses, *args)
+        else:
+            centres = poses[:, :3, 3]
+            gaps = np.linalg.norm(centres[self._a] - centres[self._b], axis=1)
+            gaps -= self._bounds[self._a] + self._bounds[self._b]
+            maybe = np.flatnonzero(gaps < within)
+            if len(maybe):
+                maybe = maybe[self._axis_gaps(poses, self._a[maybe], self._b[maybe]) < within]
         found = []
-        measure = _compiled_measure if _compiled_ready() else _measure
+        measure = _compiled_measure if compiled else _measure
         for k in maybe:
             i, j = self._a[k], self._b[k]
             closest, normal = measure(poses[i], self._half[i], poses[j], self._half[j])

@@ -293,6 +293,40 @@ def posed_penetration(Ta, ea, Tb, eb, axis_out):
     return penetration(Ta[:3, 3], Ta[:3, :3], ea, Tb[:3, 3], Tb[:3, :3], eb, axis_out)
 
 
+@njit(cache=CACHE)
+def maybe_near(poses, half, radius, bound, a, b, within):
+    """Indices k of the pairs (a[k], b[k]) of shapes at world `poses` (S, 4, 4) that
+    may be closer than `within` (m): their bounding spheres (radius `bound`) and
+    then their projections on the six face normals of their cores (half extents
+    `half` (S, 3), swept by `radius`) leave a gap under `within`. Both are lower
+    bounds of the distance (ik.collision.SelfCollision.near)."""
+    out = np.empty(a.shape[0], np.int64)
+    found = 0
+    for k in range(a.shape[0]):
+        i, j = a[k], b[k]
+        dx = poses[i, 0, 3] - poses[j, 0, 3]
+        dy = poses[i, 1, 3] - poses[j, 1, 3]
+        dz = poses[i, 2, 3] - poses[j, 2, 3]
+        if np.sqrt(dx * dx + dy * dy + dz * dz) - bound[i] - bound[j] >= within:
+            continue
+        gap = -np.inf
+        for side in range(2):
+            s = i if side == 0 else j
+            for axis in range(3):
+                ux, uy, uz = poses[s, 0, axis], poses[s, 1, axis], poses[s, 2, axis]
+                reach = 0.0
+                for col in range(3):
+                    reach += abs(ux * poses[i, 0, col] + uy * poses[i, 1, col]
+                                 + uz * poses[i, 2, col]) * half[i, col]  # fmt: skip
+                    reach += abs(ux * poses[j, 0, col] + uy * poses[j, 1, col]
+                                 + uz * poses[j, 2, col]) * half[j, col]  # fmt: skip
+                gap = max(gap, abs(ux * dx + uy * dy + uz * dz) - reach)
+        if gap - radius[i] - radius[j] < within:
+            out[found] = k
+            found += 1
+    return out[:found]
+
+
 def warm_up() -> None:
     """Compile (or load) every signature SelfCollision calls."""
     pose, half, out = np.eye(4), np.full(3, 0.01), np.zeros(3)
@@ -300,3 +334,6 @@ def warm_up() -> None:
     other[0, 3] = 0.1
     posed_distance(pose, half, other, half, out, out.copy())
     posed_penetration(pose, half, pose, half, out)
+    poses, halves, one = np.stack((pose, other)), np.stack((half, half)), np.ones(2)
+    pairs = np.array([1], np.int64), np.array([0], np.int64)
+    maybe_near(poses, halves, one * 0.0, one * 0.02, *pairs, 0.01)

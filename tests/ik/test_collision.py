@@ -134,7 +134,14 @@ def test_distance_gradients_match_finite_differences(marionette, seed):
         assert np.allclose(contact.row, numeric, atol=2e-5), (contact.link_a, contact.link_b)
 
 
-def test_the_broad_phase_keeps_every_pair_nearer_than_asked(marionette):
+@pytest.mark.parametrize("compiled", [True, False])
+def test_the_broad_phase_keeps_every_pair_nearer_than_asked(marionette, compiled, monkeypatch):
+    from ik import collision as module
+
+    if compiled:
+        assert ik.kernel_ready(None)
+    else:  # as before the warm-up has compiled ik.gjk
+        monkeypatch.setattr(module, "_compiled_ready", lambda: False)
     collision = marionette.self_collision()
     rng = np.random.default_rng(5)
     for _ in range(20):
