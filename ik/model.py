@@ -251,6 +251,11 @@ class Model:
         column = self._tree.ancestors[self.link_index(link)] @ self._tree.to_q
         return bool(column[self.joint_index(joint)] != 0.0)
 
+    def same_body(self, a: str, b: str) -> bool:
+        """Whether links a and b are one rigid body (bolted by fixed joints)."""
+        frame = self._tree.link_frame
+        return bool(frame[self.link_index(a)] == frame[self.link_index(b)])
+
     def neutral(self) -> np.ndarray:
         """Zeros clipped into the joint ranges (rad or m)."""
         return np.clip(np.zeros(self.nq), self.lower, self.upper)

@@ -40,7 +40,7 @@ from . import commands as cmd
 from .description import Puppet
 from .faults import FaultTracker
 from .motion import Motion
-from .state import Fault, State, TickClock, frozen
+from .state import ContactTracker, Fault, State, TickClock, frozen
 
 log = logging.getLogger("puppet")
 Subscriber = Callable[[State], None]
@@ -135,6 +135,8 @@ class Controller:
         self._servos: dict[str, hw.ServoState] = {}
         self._tick = 0
         self._clock = TickClock(self.period)
+        self._contacts = ContactTracker()
+        self._last_report = None  # the report the contacts were last taken from
         self._thread: threading.Thread | None = None
         self._stop = threading.Event()
         self.error: BaseException | None = None  # why the threaded loop stopped
@@ -446,6 +448,8 @@ class Controller:
     def _snapshot(self, now: float) -> State:
         motion, solver, layout = self.motion, self.solver, self.layout
         report = solver.report
+        held = report.contacts if report is not self._last_report else ()
+        self._last_report = report  # a report seen again is no new step: nothing held
         pose = solver.drag_target
         driving = self._torque_on and not self._estopped
         joints = layout.joints
@@ -483,6 +487,7 @@ class Controller:
             error=self._step_error,
             playback=motion.playback,
             by_hand=motion.by_hand,
+            contacts=self._contacts.update(now, held),
         )
 
 

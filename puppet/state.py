@@ -71,6 +71,18 @@ class Playback:
 
 
 @dataclass(frozen=True)
+class Contact:
+    """Two links that the self-collision guard keeps apart (ik.StepReport.contacts):
+    the closest of their shapes' distances (m) when it last held a step, and when
+    that was (controller clock, s)."""
+
+    link_a: str
+    link_b: str
+    distance: float
+    last: float
+
+
+@dataclass(frozen=True)
 class Timing:
     """period: mean tick period (s) over the last ticks; jitter: 99th percentile of
     |period - nominal| (s); overruns: ticks that ended after the next was due."""
@@ -80,6 +92,11 @@ class Timing:
     jitter: float = float("nan")
     overruns: int = 0
     ticks: int = 0
+
+
+def contact_text(contacts: tuple[Contact, ...]) -> str:
+    """The pairs the self-collision guard holds apart: "l_hand–l_shin 2.0 mm, ..."."""
+    return ", ".join(f"{c.link_a}–{c.link_b} {1000 * c.distance:.1f} mm" for c in contacts)
 
 
 def frozen(array: np.ndarray) -> np.ndarray:
@@ -102,7 +119,8 @@ class State:
     command). error: the last exception of the motion step (the pose then holds),
     cleared by the next command that moves the puppet, or by resume. playback:
     the trajectory being followed, or the last one followed (then not active).
-    by_hand: the joints released to be moved by hand.
+    by_hand: the joints released to be moved by hand. contacts: the link pairs
+    the self-collision guard held within the last ContactTracker.shown seconds.
     """
 
     time: float
@@ -127,6 +145,7 @@ class State:
     error: str | None = None
     playback: Playback | None = None
     by_hand: tuple[str, ...] = ()
+    contacts: tuple[Contact, ...] = ()
 
     def __post_init__(self) -> None:
         for name in ("direct_commanded", "direct_measured", "pin_errors", "servos"):
@@ -164,3 +183,26 @@ class TickClock:
         jitter = deviation[low] + (deviation[high] - deviation[low]) * (at - low)
         period = (starts[-1] - starts[0]) / (len(starts) - 1)
         return Timing(nominal, period, jitter, self.overruns, self.ticks)
+
+
+class ContactTracker:
+    """The solver's held pairs, step by step -> the link pairs held within `shown`
+    seconds (s). A pair at rest on its contact is held on some steps and not on
+    others (the step that already stops short needs no row), so the UIs would
+    flicker if they showed one step's pairs."""
+
+    def __init__(self, shown: float = 0.5) -> None:
+        self.shown = shown
+        self._pairs: dict[tuple[str, str], Contact] = {}
+
+    def update(self, now: float, held: tuple[tuple[str, str, float], ...]) -> tuple[Contact, ...]:
+        """Add one step's (link, link, distance m) pairs; the pairs still shown."""
+        closest: dict[tuple[str, str], float] = {}
+        for a, b, distance in held:  # several shape pairs may join one link pair
+            key = (a, b) if a <= b else (b, a)
+            closest[key] = min(distance, closest.get(key, np.inf))
+        for key, distance in closest.items():
+            self._pairs[key] = Contact(key[0], key[1], float(distance), now)
+        for key in [k for k, c in self._pairs.items() if now - c.last > self.shown]:
+            del self._pairs[key]
+        return tuple(self._pairs.values())

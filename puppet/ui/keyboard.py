@@ -34,7 +34,7 @@ from prompt_toolkit.key_binding import KeyPress
 from prompt_toolkit.keys import Keys
 
 from ..controller import Controller
-from ..state import State
+from ..state import State, contact_text
 from ..studio import Studio
 
 MOVES = {
@@ -50,6 +50,7 @@ MOVES = {
     "b": (0, 0, -1),
 }
 STEP_RANGE = (0.0005, 0.1)  # m
+BLOCKED = "\x1b[1;35mBLOCKED by contact\x1b[0m"  # bold magenta: the selected link
 REDRAW_S = 0.1
 HELP = (
     "i/, +-x  j/l +-y  t/b +-z  uom. diagonals  k release  Tab/S-Tab/1-9 link  "
@@ -89,6 +90,7 @@ class KeyboardTeleop:
         self.index = next((k for k, n in enumerate(self.links) if n.endswith("hand")), 0)
         self.step = step
         self.target: np.ndarray | None = None
+        self._posted_at = -2  # the state's tick when the last drag was posted
         self.message = ""
         self._keys: list[KeyPress] = []
         self._parser = Vt100Parser(self._keys.append)
@@ -198,12 +200,16 @@ class KeyboardTeleop:
 
     def _move(self, direction: np.ndarray) -> None:
         state = self.controller.state
-        if self.target is None or state.dragging != self.selected:
+        # Keys come faster than ticks (a burst, key repeat over SSH): until the loop has
+        # taken our last drag, its state does not show it yet, and is no reason to start over.
+        taken = state.tick >= self._posted_at + 2
+        if self.target is None or (state.dragging != self.selected and taken):
             self.target = self.controller.model.link_pose(state.commanded, self.selected)[:3, 3]
         unit = direction / np.linalg.norm(direction)
         self.target = self.target + self.step * unit
         try:
             self.controller.drag(self.selected, self.target)
+            self._posted_at = state.tick
         except ValueError as error:
             self.message = f"refused: {error}"
 
@@ -219,17 +225,20 @@ class KeyboardTeleop:
         error = "" if target is None else f"  error {1000 * np.linalg.norm(target - here):.1f} mm"
         pins = ", ".join(f"{p} {1000 * state.pin_errors.get(p, 0.0):.1f} mm" for p in state.pins)
         faults = "; ".join(f"{f.joint}: {f.what}" for f in state.faults) or "none"
+        touching = {name for c in state.contacts for name in (c.link_a, c.link_b)}
         torque = "on" if state.torque else "OFF"
         return [
             f"puppet teleop: {self.controller.puppet.name}   {rate:6.1f} Hz  "
             f"jitter {1000 * timing.jitter:.2f} ms  overruns {timing.overruns}",
             f"link [{self.index + 1}/{len(self.links)}] {link}  at {_xyz(here)}"
             + ("" if target is None else f"  target {_xyz(target)}")
-            + error,
+            + error
+            + (f"  {BLOCKED}" if any(model.same_body(link, t) for t in touching) else ""),
             f"step {1000 * self.step:.1f} mm   priority {state.priority}   torque {torque}"
             + ("   E-STOP" if state.estopped else "")
             + ("   homing" if state.homing else ""),
             f"pins: {pins or 'none'}",
+            f"contacts: {contact_text(state.contacts) if state.contacts else 'none'}",
             f"faults: {faults}",
             _studio_line(self.studio, state),
             f"{self.message}",

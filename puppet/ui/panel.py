@@ -5,8 +5,9 @@ orientation, priority, torque, e-stop, resume, home, a slider per servo joint
 (IK joints jog through the solver; direct joints move as they are), and the
 Studio's: record (button and hotkey R), save a keyframe, go to one, by hand.
 Telemetry, refreshed a few times a second: tick rate and jitter, the selected
-link's target and position, drag and pin errors, and per servo temperature,
-load, voltage and faults.
+link's target and position, drag and pin errors, the link pairs that the
+self-collision guard holds apart (with their distances), and per servo
+temperature, load, voltage and faults.
 
 A slider follows the commanded angle, except for a second after the user last
 moved it, so that the browser and the state never fight over it.
@@ -21,7 +22,7 @@ from typing import TYPE_CHECKING
 import ik
 
 from .. import commands as cmd
-from ..state import State
+from ..state import State, contact_text
 
 if TYPE_CHECKING:
     from .web import WebTeleop
@@ -192,6 +193,8 @@ def telemetry(ui: WebTeleop, state: State) -> str:
     if state.pins:
         errors = ", ".join(f"{p} {1000 * state.pin_errors.get(p, 0.0):.1f} mm" for p in state.pins)
         lines.append(f"pins: {errors}")
+    if state.contacts:
+        lines.append(f"**contact:** {contact_text(state.contacts)}")
     if ui.studio.recording is not None:
         lines.append(f"**{ui.studio.recording_status()}**")
     if state.by_hand:

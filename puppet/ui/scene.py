@@ -5,7 +5,9 @@ translucent ghost of the measured pose, so that a lagging, stalled or missing
 servo shows at a glance. Pins are red spheres at the pinned links' origins,
 the drag target a yellow sphere with a line from the link when they are apart.
 Colours of a link: grey as the URDF says; orange when one of its joints is
-within LIMIT_NEAR of a range end; red when its servo reports a fault.
+within LIMIT_NEAR of a range end; violet when the self-collision guard holds it
+off another link (State.contacts: both links of the pair); red when its servo
+reports a fault. A fault outranks a contact, and a contact a limit.
 
 Each kind of primitive is one instanced mesh (viser's batched meshes), so a
 frame sends one message per kind and copy, not one per link; and only when
@@ -27,6 +29,7 @@ from ..state import State
 
 LIMIT_NEAR = 0.05  # rad from a range end: the link is drawn orange
 NEAR, FAULT, PIN, TARGET = (255, 150, 30), (220, 40, 40), (230, 30, 30), (250, 210, 40)
+CONTACT = (150, 60, 255)
 GHOST_OPACITY = 0.3
 MOVED_M, MOVED_RAD = 1e-4, 1e-3
 
@@ -223,11 +226,14 @@ class PuppetScene:
         q = state.commanded
         near = (q - model.lower < LIMIT_NEAR) | (model.upper - q < LIMIT_NEAR)
         near_links = {self.joint_links[j] for j in np.flatnonzero(near)}
+        touching = {link for c in state.contacts for link in (c.link_a, c.link_b)}
         for batch in self.batches:
             colors = batch.colors.copy()
             for i, part in enumerate(batch.parts):
                 if part.link in faulted:
                     colors[i] = FAULT
+                elif part.link in touching:
+                    colors[i] = CONTACT
                 elif part.link in near_links:
                     colors[i] = NEAR
             batch.paint(colors)

@@ -121,3 +121,53 @@ def test_random_drags_never_sink_one_link_into_another(marionette, hand, priorit
             q = solver.step(q, DT)
             deepest = min((c.distance for c in checker.near(model.kinematics(q), 0.0)), default=0)
             assert deepest > -1e-3, f"{deepest * 1e3:.2f} mm deep dragging {hand} to {target}"
+
+
+def test_the_state_lists_the_pairs_held_apart_and_forgets_them_once_apart(marionette):
+    """Through the controller on the simulated bus: a hand dragged into its shin shows
+    the pair in State.contacts at about the guard's stop distance, with the angles
+    the servos received keeping the pair apart; dragged back up, the pair goes."""
+    from puppet import commands as cmd
+
+    from .conftest import run, virtual_controller
+
+    controller, bus = virtual_controller()
+    model = controller.model
+    checker = model.self_collision(home=marionette.home)
+    state = run(controller, bus, 5)
+    start = model.link_pose(state.commanded, "l_hand")[:3, 3]
+    controller.post(cmd.Drag.of("l_hand", start + np.array([-0.04, -0.06, -0.08])))
+    seen: dict = {}
+    for _ in range(150):
+        state = run(controller, bus, 1)
+        for c in state.contacts:
+            seen[(c.link_a, c.link_b)] = c.distance
+    assert ("l_palm", "l_shin") in seen, seen
+    assert 0.0 < seen[("l_palm", "l_shin")] < 0.01
+    sent = state.commanded.copy()  # then the last goal each servo received, in rad
+    for joint in model.joint_names:
+        spec = controller.puppet.servo(joint)
+        sent[model.joint_index(joint)] = spec.to_angle(bus.servo(spec.id).received[-1][1])
+    deepest = min((c.distance for c in checker.near(model.kinematics(sent), 0.0)), default=0.0)
+    assert deepest > -1e-3
+    controller.post(cmd.Drag.of("l_hand", start + np.array([0.0, 0.0, 0.05])))
+    state = run(controller, bus, 150)
+    assert state.contacts == ()
+
+
+def test_a_contact_tracker_joins_shape_pairs_and_forgets_after_shown():
+    from puppet.state import ContactTracker
+
+    tracker = ContactTracker(shown=0.5)
+    held = (("l_palm", "l_shin", 0.003), ("l_shin", "l_palm", 0.002), ("base", "l_palm", 0.004))
+    first = tracker.update(1.0, held)
+    assert {(c.link_a, c.link_b): c.distance for c in first} == {
+        ("l_palm", "l_shin"): 0.002,
+        ("base", "l_palm"): 0.004,
+    }
+    assert len(tracker.update(1.4, (("l_palm", "l_shin", 0.001),))) == 2
+    still = tracker.update(1.6, ())
+    assert [(c.link_a, c.link_b, c.distance, c.last) for c in still] == [
+        ("l_palm", "l_shin", 0.001, 1.4)
+    ]
+    assert tracker.update(2.0, ()) == ()

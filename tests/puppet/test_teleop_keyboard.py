@@ -116,6 +116,28 @@ def test_p_toggles_a_pin_and_space_cuts_torque(keyboard):
     wait_for(lambda: controller.state.torque, what="resumed")
 
 
+def test_a_hand_driven_into_its_shin_shows_the_contact_and_blocked(keyboard):
+    """Keys drive the left hand 40 mm back, 60 mm right and 80 mm down, into its
+    shin: the guard holds it off, and the status area says which pair and that the
+    selected link is blocked (in bold magenta)."""
+    ui, controller, _, master, _ = keyboard
+    os.write(master, b"\t" * ((ui.links.index("l_hand") - ui.index) % len(ui.links)))
+    read_screen(master)
+    assert ui.selected == "l_hand"
+    os.write(master, b"+" + b"," * 4 + b"l" * 6 + b"b" * 8)  # 10 mm steps
+    wait_for(lambda: controller.state.contacts, what="a contact")
+    screens = ""
+    deadline = time.monotonic() + 10
+    while "BLOCKED" not in screens and time.monotonic() < deadline:
+        screens = last_status(read_screen(master, 0.5))
+    contacts = screens.split("contacts:")[1].splitlines()[0]
+    assert re.search(r"l_palm–l_shin \d+\.\d mm", contacts), contacts
+    assert "\x1b[1;35mBLOCKED by contact" in screens
+    palm = controller.model.self_collision(home=controller.puppet.home)
+    kin = controller.model.kinematics(controller.state.commanded)
+    assert min((c.distance for c in palm.near(kin, 0.0)), default=0.0) > -1e-3
+
+
 def test_q_quits_and_restores_the_terminal(keyboard):
     _, _, _, master, thread = keyboard
     os.write(master, b"q")

@@ -10,12 +10,14 @@ button must hold while another is dragged.
 from __future__ import annotations
 
 import io
+import re
 import time
 
 import numpy as np
 import pytest
 
 import puppet
+from puppet import commands as cmd
 from puppet.recording import read_recording
 from puppet.teleop import Teleop, TeleopOptions
 from puppet.ui.scene import load_geometry
@@ -208,3 +210,48 @@ def test_record_button_and_hotkey_keyframes_and_by_hand_from_the_panel(web):
     wait_for(lambda: servo.control_table["torque_enable"].value == 0, what="its torque off")
     page.get_by_text("By hand", exact=True).click()
     wait_for(lambda: not controller.state.by_hand, what="by hand off")
+
+
+def violet_share(page, camera: Camera, point) -> float:
+    """The share of an 11 x 11 pixel patch around `point` (world, m) that is drawn in
+    the contact colour's hue: blue well above green, red above green."""
+    from PIL import Image
+
+    image = np.asarray(Image.open(io.BytesIO(page.screenshot())).convert("RGB"), float)
+    x, y = (int(round(v)) for v in camera.pixel(point))
+    patch = image[y - 5 : y + 6, x - 5 : x + 6]
+    r, g, b = patch[..., 0], patch[..., 1], patch[..., 2]
+    return float(np.mean((b > g + 50) & (r > g + 10)))
+
+
+def largest_box_centre(session, q, link: str) -> np.ndarray:
+    """World centre (m) of the largest box `link` draws."""
+    model = session.controller.model
+    boxes = [v for v in load_geometry(model.source).visuals if v.link == link and v.kind == "box"]
+    box = max(boxes, key=lambda v: np.prod(v.size))
+    return (model.link_pose(q, link) @ box.origin)[:3, 3]
+
+
+def test_a_hand_held_off_its_shin_turns_violet_and_the_panel_lists_the_pair(web):
+    """The hand is sent into the middle of its shin (the mouse drag is tested above);
+    the guard holds it off, and in the browser both links of the pair turn the
+    contact colour (the shin is in view; the gizmo on the selected hand hides the
+    palm) and the panel lists the pair with its distance. Home ends it."""
+    session, page, client, _ = web
+    controller = session.controller
+    model = controller.model
+    state = settle(session, 0.5)
+    camera = Camera(client)
+    assert violet_share(page, camera, largest_box_centre(session, state.commanded, "l_shin")) < 0.2
+    kin = model.kinematics(state.commanded)
+    shin = next(s for s in model.shapes if s.link == "l_shin" and s.kind == "box")
+    controller.post(cmd.Drag.of("l_hand", (kin.pose("l_shin") @ shin.origin)[:3, 3]))
+    wait_for(lambda: controller.state.contacts, what="a contact")
+    text = page.get_by_text(re.compile(r"l_palm–l_shin \d+\.\d mm"))
+    text.first.wait_for(timeout=10_000)
+    time.sleep(0.3)  # the scene's next frame
+    shin_box = largest_box_centre(session, controller.state.commanded, "l_shin")
+    assert violet_share(page, camera, shin_box) > 0.8
+    controller.post(cmd.Home())
+    wait_for(lambda: not controller.state.contacts, what="the contact to end")
+    wait_for(lambda: not controller.state.homing, what="home")
