@@ -34,6 +34,7 @@ import numpy as np
 GJK_ITERATIONS = 64
 GJK_TOLERANCE = 1e-12  # relative progress below which v is the nearest point (m^2 / m^2)
 HOME_CONTACT_M = 1e-4  # pairs this close at home touch by design (a foot on its plate)
+VERLET_SKIN_M = 0.02  # how far a shape moves before the broad phase retests every pair
 
 
 @dataclass(frozen=True)
@@ -301,7 +302,8 @@ class SelfCollision:
         tree = model._tree
         links = [model.link_index(s.link) for s in self.shapes]
         self._links = np.array(links, dtype=int)
-        self._frames = tree.link_frame[self._links]
+        self._frames = tree.link_frame[self._links].astype(np.int64)
+        self._link_offsets = tree.link_offset[self._links]
         self._offsets = tree.link_offset[self._links] @ np.array([s.origin for s in self.shapes])
         self._bounds = np.array([s.bound for s in self.shapes])
         self._half = np.array([s.half for s in self.shapes]).reshape(-1, 3)
@@ -322,9 +324,14 @@ class SelfCollision:
             for (i, j), d in at_home.items()
             if d <= HOME_CONTACT_M
         )
+        self._memory: np.ndarray | None = None  # the compiled broad phase's (packed)
         kept = [pair for pair, d in at_home.items() if d > HOME_CONTACT_M]
-        self._a = np.array([i for i, _ in kept], dtype=int)
-        self._b = np.array([j for _, j in kept], dtype=int)
+        self._a = np.array([i for i, _ in kept], dtype=np.int64)
+        self._b = np.array([j for _, j in kept], dtype=np.int64)
+        self._pairs = np.column_stack((self._a, self._b)).astype(np.int64)
+        self._shape_f = np.column_stack(
+            (self._offsets.reshape(-1, 16), self._half, self._radius, self._bounds)
+        ).reshape(-1, 21)
 
     @property
     def pairs(self) -> tuple[tuple[str, str], ...]:
@@ -358,12 +365,10 @@ class SelfCollision:
         if len(self._a) == 0:
             return []
         poses = self._posed(kin)
-        compiled = _compiled_ready()
-        if compiled:
-            from . import gjk
+        if _compiled_ready():
+            from . import kernel
 
-            args = (self._half, self._radius, self._bounds, self._a, self._b, within)
-            maybe = gjk.maybe_near(poses, *args)
+            maybe = kernel.maybe_near(poses, self._shape_f, self._pairs, within)
         else:
             centres = poses[:, :3, 3]
             gaps = np.linalg.norm(centres[self._a] - centres[self._b], axis=1)
@@ -371,8 +376,56 @@ class SelfCollision:
             maybe = np.flatnonzero(gaps < within)
             if len(maybe):
                 maybe = maybe[self._axis_gaps(poses, self._a[maybe], self._b[maybe]) < within]
+        return self.measure(kin, poses, maybe, within)
+
+    def packed(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The arrays ik.kernel.shapes_near reads (shape frames, shape_f, pairs,
+        memory), for ik.compiled.CompiledStep. The memory is this object's, so its
+        Verlet list survives a new step object; one thread at a time."""
+        if self._memory is None:
+            S, P = len(self.shapes), len(self._a)
+            self._memory = np.zeros((2 * S + (P + 15) // 16, 4, 4))
+        return self._frames, self._shape_f, self._pairs, self._memory
+
+    def measure_compiled(self, step, poses: np.ndarray, maybe: np.ndarray, within: float):
+        """measure, all compiled (ik.gjk, ik.kernel), on the frames and tree arrays
+        of `step` (an ik.compiled.CompiledStep that just stepped): no kinematics."""
+        from . import gjk, kernel
+
+        n = len(maybe)
+        witness, normal, distance = np.empty((n, 2, 3)), np.empty((n, 3)), np.empty(n)
+        args = (self._half, self._radius, self._a, self._b, maybe, within, witness, normal)
+        kept = gjk.measure_pairs(poses, *args, distance)
+        if len(kept) == 0:
+            return []
+        c = len(kept)
+        i, j = self._a[maybe[kept]], self._b[maybe[kept]]
+        frames = step.frames
+        fa, fb = self._frames[i], self._frames[j]
+        rows = kernel.distance_rows(
+            frames, step.node_i, step.node_f, self.model.nv, fa, fb, witness[:c], normal[:c]
+        )
+        links = frames[np.concatenate((fa, fb))] @ self._link_offsets[np.concatenate((i, j))]
+        world = np.concatenate((witness[:c, 0], witness[:c, 1]))
+        local = np.einsum("kxy,kx->ky", links[:, :3, :3], world - links[:, :3, 3])
+        return [
+            Contact(
+                self.shapes[i[k]].link,
+                self.shapes[j[k]].link,
+                float(distance[k]),
+                local[k],
+                local[c + k],
+                normal[k],
+                rows[k],
+                (int(i[k]), int(j[k])),
+            )  # fmt: skip
+            for k in range(c)
+        ]
+
+    def measure(self, kin, poses: np.ndarray, maybe: np.ndarray, within: float) -> list[Contact]:
+        """The pairs `maybe` (indices) closer than `within` m, shapes at `poses`."""
         found = []
-        measure = _compiled_measure if compiled else _measure
+        measure = _compiled_measure if _compiled_ready() else _measure
         for k in maybe:
             i, j = self._a[k], self._b[k]
             closest, normal = measure(poses[i], self._half[i], poses[j], self._half[j])
@@ -474,9 +527,20 @@ class ContactGuard:
         self.collision, self.margin, self.stop = collision, margin, min(stop, margin)
         self.gain, self.weight, self.length = gain, weight, length
 
-    def near(self, kin) -> list[Contact]:
-        """The watched pairs at kin's configuration."""
-        return self.collision.near(kin, self.margin)
+    def near(self, q: np.ndarray, step=None) -> list[Contact]:
+        """The watched pairs at q (rad or m; clipped into range). step: the
+        ik.compiled.CompiledStep that has just stepped from q, if one did: then
+        its broad phase and frames serve, and distances and rows are compiled too."""
+        collision = self.collision
+        if step is None or len(collision._a) == 0:
+            model = collision.model
+            q = np.minimum(np.maximum(q, model.lower), model.upper)
+            return collision.near(model.kinematics(q), self.margin)
+        count = step.found[0]
+        if count == 0:
+            return []
+        poses = collision._memory[: len(collision.shapes)]
+        return collision.measure_compiled(step, poses, step.found[1 : 1 + count], self.margin)
 
     def violated(self, contacts: list[Contact], dq: np.ndarray, dt: float) -> list[Contact]:
         """The contacts that dq (one step's move, rad or m) closes too fast."""

@@ -2,9 +2,10 @@
 
 The model's constants are packed once; a task set's arrays when the solver
 rebuilds it (a drag, pin or unpin); per step only the drag target, dt and the
-priority are written. A call hands the kernel 17 flat arrays, because numba
+priority are written. A call hands the kernel 25 flat arrays, because numba
 types every argument on every call (about 0.3 microseconds each) and a tuple
-costs that for each of its items. What the kernel reports stays one flat array
+costs that for each of its items; once the types are known, the compiled entry
+point is called directly. What the kernel reports stays one flat array
 until someone reads PinDragSolver.report.
 """
 
@@ -15,6 +16,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .collision import VERLET_SKIN_M
 from .constraints import LinkTaskSet
 
 _FLOAT64 = np.dtype(np.float64)  # native-order float64; any other q takes the dispatcher
@@ -62,6 +64,10 @@ def _compile() -> None:
 
     _KERNEL.append(kernel)
     step.step(m.neutral() + 0.1, 0.01)  # every kernel signature PinDragSolver uses
+    pairs, points, normal = np.array([2]), np.zeros((1, 2, 3)), np.zeros((1, 3))
+    tree = (step.frames, step.node_i, step.node_f, m.nv)
+    kernel.distance_rows(*tree, pairs, pairs - 1, points, normal)  # ik.collision's rows
+    kernel.maybe_near(step.frames, np.zeros((3, 21)), np.zeros((1, 2), np.int64), 0.01)
     from . import gjk
 
     gjk.warm_up()  # and ik.collision's distances
@@ -153,15 +159,32 @@ class CompiledStep:
         self.params = np.array(
             [0, o.idle_posture, o.gain_limit, o.gain_posture, o.max_step,
              o.resolve_iterations, lim.weight, 0, 0,
-             d1.k0, d1.w0, d1.floor, d2.k0, d2.w0, d2.floor, CLAMP_SLACK], dtype=float
+             d1.k0, d1.w0, d1.floor, d2.k0, d2.w0, d2.floor, CLAMP_SLACK, 0.0,
+             VERLET_SKIN_M], dtype=float
         )  # fmt: skip
         self.previous = np.eye(4)
+        self.frames = np.zeros((len(tree.parent_frame) + 1, 4, 4))  # the last step's, world
+        self._no_rows = (np.zeros((0, model.nv)), np.zeros(0))
+        self.watch(None, 0.0)
         self._flags = (False, False, False)  # params[0], [7], [8] as last written
         self._entry = None  # the kernel's compiled entry point for these argument types
         self._entry_for: tuple = (None, None)  # the task arrays it was found for
         self.tasks: _Tasks | None = None
         self.joints_key: tuple | None = None
         self.joint_tasks = np.zeros((0, 3))
+
+    def watch(self, collision, margin: float) -> None:
+        """Run `collision`'s broad phase (an ik.collision.SelfCollision, or None) in
+        each step, for pairs nearer than `margin` m: `found` then holds its count
+        and the pairs' indices, and the collision's memory the shapes' poses."""
+        if collision is None:
+            none = np.zeros(0, np.int64), np.zeros((0, 2), np.int64)
+            self.shape_arrays = (none[0], np.zeros((0, 21)), none[1], np.zeros((0, 4, 4)))
+            self.found = np.zeros(1, np.int64)
+        else:
+            self.shape_arrays = collision.packed()
+            self.found = np.zeros(len(collision.pairs) + 1, np.int64)
+        self.params[16] = margin
 
     @property
     def ready(self) -> bool:
@@ -172,8 +195,12 @@ class CompiledStep:
         warm_up()
         return False
 
-    def step(self, q: np.ndarray, dt: float) -> tuple[np.ndarray, RawReport]:
-        """One step from an in-range or not q (the kernel clips it); only once ready."""
+    def step(
+        self, q: np.ndarray, dt: float, rows: tuple[np.ndarray, np.ndarray] | None = None
+    ) -> tuple[np.ndarray, RawReport]:
+        """One step from an in-range or not q (the kernel clips it); only once ready.
+        rows: (J (c, nv), v (c,)) put first at level 1 (the contact rows). The
+        frames at the clipped q are left in `frames`."""
         s = self.solver
         tasks = self._tasks()
         drag, params = s._drag, self.params
@@ -192,10 +219,12 @@ class CompiledStep:
         k, m, nv = len(tasks.task_i), len(joint_tasks), len(q)
         out = np.empty(2 * k + m + nv + 7)
         active = s._limits.active
+        C, c = self._no_rows if rows is None else (np.ascontiguousarray(r, float) for r in rows)
         args = (
             q, dt, self.joint_data, self.node_i, self.node_f, self.basis, self.link_frame,
             self.link_offset, tasks.task_i, tasks.task_f, tasks.targets, self.previous,
-            joint_tasks, params, active, s._locked, out,
+            joint_tasks, params, active, s._locked, C, c, self.frames, *self.shape_arrays,
+            self.found, out,
         )  # fmt: skip
         q_new = self._call(args, tasks, joint_tasks)
         if drag is not None:
@@ -207,7 +236,7 @@ class CompiledStep:
 
     def _call(self, args: tuple, tasks: _Tasks, joint_tasks: np.ndarray) -> np.ndarray:
         """The kernel on `args`, through its compiled entry point once the argument
-        types are known. numba's dispatcher works out the type of each of the 17
+        types are known. numba's dispatcher works out the type of each of the 25
         arguments on every call (12 us of a 40 us panda step); they change only
         with the task arrays (made here) or with a q that is not a plain
         contiguous writable float array (then the dispatcher decides)."""

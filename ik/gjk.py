@@ -294,37 +294,32 @@ def posed_penetration(Ta, ea, Tb, eb, axis_out):
 
 
 @njit(cache=CACHE)
-def maybe_near(poses, half, radius, bound, a, b, within):
-    """Indices k of the pairs (a[k], b[k]) of shapes at world `poses` (S, 4, 4) that
-    may be closer than `within` (m): their bounding spheres (radius `bound`) and
-    then their projections on the six face normals of their cores (half extents
-    `half` (S, 3), swept by `radius`) leave a gap under `within`. Both are lower
-    bounds of the distance (ik.collision.SelfCollision.near)."""
-    out = np.empty(a.shape[0], np.int64)
-    found = 0
-    for k in range(a.shape[0]):
-        i, j = a[k], b[k]
-        dx = poses[i, 0, 3] - poses[j, 0, 3]
-        dy = poses[i, 1, 3] - poses[j, 1, 3]
-        dz = poses[i, 2, 3] - poses[j, 2, 3]
-        if np.sqrt(dx * dx + dy * dy + dz * dz) - bound[i] - bound[j] >= within:
+def measure_pairs(poses, half, radius, a, b, maybe, within, witness, normal, distance):
+    """The pairs (a[k], b[k]), k in `maybe`, of shapes at `poses` that are closer
+    than `within` (m): their indices into `maybe` are returned, and for each, in
+    order, its world witness points on the cores (witness (P, 2, 3), a then b), the
+    unit normal from b toward a (P, 3) and the signed distance (P,), m: GJK where
+    the cores are apart, the shallowest separating axis where they overlap (as
+    ik.collision's _measure)."""
+    kept = np.empty(maybe.shape[0], np.int64)
+    count = 0
+    on_a, on_b, axis = np.empty(3), np.empty(3), np.empty(3)
+    for n in range(maybe.shape[0]):
+        i, j = a[maybe[n]], b[maybe[n]]
+        gap = posed_distance(poses[i], half[i], poses[j], half[j], on_a, on_b)
+        if gap > 0.0:
+            for x in range(3):
+                axis[x] = (on_a[x] - on_b[x]) / gap
+        else:
+            gap = -posed_penetration(poses[i], half[i], poses[j], half[j], axis)
+        gap -= radius[i] + radius[j]
+        if gap >= within:
             continue
-        gap = -np.inf
-        for side in range(2):
-            s = i if side == 0 else j
-            for axis in range(3):
-                ux, uy, uz = poses[s, 0, axis], poses[s, 1, axis], poses[s, 2, axis]
-                reach = 0.0
-                for col in range(3):
-                    reach += abs(ux * poses[i, 0, col] + uy * poses[i, 1, col]
-                                 + uz * poses[i, 2, col]) * half[i, col]  # fmt: skip
-                    reach += abs(ux * poses[j, 0, col] + uy * poses[j, 1, col]
-                                 + uz * poses[j, 2, col]) * half[j, col]  # fmt: skip
-                gap = max(gap, abs(ux * dx + uy * dy + uz * dz) - reach)
-        if gap - radius[i] - radius[j] < within:
-            out[found] = k
-            found += 1
-    return out[:found]
+        witness[count, 0], witness[count, 1], normal[count] = on_a, on_b, axis
+        distance[count] = gap
+        kept[count] = n
+        count += 1
+    return kept[:count]
 
 
 def warm_up() -> None:
@@ -336,4 +331,6 @@ def warm_up() -> None:
     posed_penetration(pose, half, pose, half, out)
     poses, halves, one = np.stack((pose, other)), np.stack((half, half)), np.ones(2)
     pairs = np.array([1], np.int64), np.array([0], np.int64)
-    maybe_near(poses, halves, one * 0.0, one * 0.02, *pairs, 0.01)
+    maybe = np.array([0], np.int64)
+    outs = np.zeros((1, 2, 3)), np.zeros((1, 3)), np.zeros(1)
+    measure_pairs(poses, halves, one * 0.0, *pairs, maybe, 0.2, *outs)

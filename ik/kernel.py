@@ -813,7 +813,8 @@ def velocity(q, dt, levels, d, r, bounds, cap, locked, damp, iterations, info):
 
 @njit(cache=CACHE, error_model="numpy")
 def step(q, dt, joint_data, node_i, node_f, basis, link_frame, link_offset, task_i, task_f,
-         targets, previous, joint_tasks, params, active, locked, out):  # fmt: skip
+         targets, previous, joint_tasks, params, active, locked, contact_J, contact_v,
+         frames_out, shape_i, shape_f, pairs, memory, found, out):  # fmt: skip
     """One PinDragSolver step (see ik.solver) from q (clipped into range). Returns the
     new q (rad or m). Arrays as ik.compiled.CompiledStep packs them:
 
@@ -824,9 +825,16 @@ def step(q, dt, joint_data, node_i, node_f, basis, link_frame, link_offset, task
     task_i, task_f, targets, previous: the link tasks (task_rows).
     joint_tasks (m, 3): joint index, target, rate of the joint targets.
     params: drag_first, idle_posture, K_L, K_D, max_step, resolve_iterations,
-        limit weight, n_drag, has_previous, the damping (k0, w0, floor) x 2, and
-        the clamp's slack (ik.solver.CLAMP_SLACK).
+        limit weight, n_drag, has_previous, the damping (k0, w0, floor) x 2,
+        the clamp's slack (ik.solver.CLAMP_SLACK), the collision margin and skin.
     active (nv,) int8: the limit rows' state, updated. locked (nv,) bool.
+    contact_J (c, nv), contact_v (c,): rows put first at level 1 (ik.collision's
+        ContactGuard, weighted); c = 0 for none.
+    frames_out (n + 1, 4, 4): the world frames at the clipped q, written (the
+        self-collision rows are built on them: no second forward kinematics).
+    shape_i, shape_f, pairs, memory, found: self-collision's broad phase at the
+        clipped q (shapes_near; P = 0 for none), within params[16] m, skin
+        params[17] m.
     out: errors (k, 2), joint errors (m,), clamped (nv,), info (7,), flat."""
     nv, k, m = q.shape[0], task_i.shape[0], joint_tasks.shape[0]
     lower, upper = joint_data[0], joint_data[1]
@@ -839,6 +847,10 @@ def step(q, dt, joint_data, node_i, node_f, basis, link_frame, link_offset, task
         x[i] = min(max(q[i], lower[i]), upper[i])
     n_drag = int(params[7])
     frames = frames_of(x, node_i, node_f, basis)
+    frames_out[:] = frames
+    found[0] = 0
+    if pairs.shape[0] > 0:
+        shapes_near(frames, shape_i, shape_f, pairs, memory, found, params[16], params[17])
     tree = (node_i, node_f, link_frame, link_offset, nv)
     drag = (n_drag, previous, params[8] > 0)
     J, v = task_rows(frames, tree, (task_i, task_f, targets), drag, dt, errors)
@@ -854,6 +866,8 @@ def step(q, dt, joint_data, node_i, node_f, basis, link_frame, link_offset, task
     if still:
         return x
     levels = _levels(x, dt, J, v, task_i, joint_tasks, n_drag, params[0] > 0)
+    if contact_J.shape[0] > 0:
+        levels = _above(contact_J, contact_v, levels)
     cap = np.empty(nv)
     for i in range(nv):
         cap[i] = min(params[4], joint_data[2, i] * dt) / dt
@@ -889,3 +903,129 @@ def _levels(q, dt, J, v, task_i, joint_tasks, n_drag, drag_first):
     if drag_first:
         return driven, vd, pins, vp
     return pins, vp, driven, vd
+
+
+@njit(cache=CACHE, error_model="numpy")
+def _above(C, c, levels):
+    """levels with the rows (C, c) put first at level 1."""
+    J1, v1, J2, v2 = levels
+    r, nv = C.shape[0], C.shape[1]
+    J = np.empty((r + J1.shape[0], nv))
+    v = np.empty(r + J1.shape[0])
+    J[:r], v[:r] = C, c
+    J[r:], v[r:] = J1, v1
+    return J, v, J2, v2
+
+
+@njit(cache=CACHE, error_model="numpy")
+def distance_rows(frames, node_i, node_f, nv, frame_a, frame_b, witness, normal):
+    """(c, nv) gradients of c distances in the velocity coordinates (m per rad or m):
+    row k = n_k^T (J_a - J_b), J_a the translational Jacobian of the world point
+    witness[k, 0] moved by frame frame_a[k], J_b of witness[k, 1] by frame_b[k],
+    n_k = normal[k] (world). frames: the tree's world frames (frames_of)."""
+    c = frame_a.shape[0]
+    rows = np.zeros((c, nv))
+    J = np.empty((6, nv))
+    for k in range(c):
+        for side in range(2):
+            frame = frame_a[k] if side == 0 else frame_b[k]
+            sign = 1.0 if side == 0 else -1.0
+            _point_jacobian(frames, frame, witness[k, side], node_i, node_f, J)
+            for col in range(nv):
+                rows[k, col] += sign * (
+                    normal[k, 0] * J[0, col] + normal[k, 1] * J[1, col] + normal[k, 2] * J[2, col]
+                )
+    return rows
+
+
+# ---- self-collision's broad phase (ik.collision), inside the step ----------------------
+# A shape's row of shape_f: its pose in its frame (16, row-major), its core's half
+# extents (3), its swept radius and its bounding radius (m).
+SHAPE_F = 21
+
+
+@njit(cache=CACHE, error_model="numpy")
+def pair_gap(poses, shape_f, i, j, stop):
+    """A lower bound on the distance (m) of shapes i and j at world `poses` (S, 4, 4):
+    their bounding spheres' gap and, where that is under `stop`, the larger gap of
+    their projections on the six face normals of their cores, less both radii."""
+    dx = poses[i, 0, 3] - poses[j, 0, 3]
+    dy = poses[i, 1, 3] - poses[j, 1, 3]
+    dz = poses[i, 2, 3] - poses[j, 2, 3]
+    spheres = np.sqrt(dx * dx + dy * dy + dz * dz) - shape_f[i, 20] - shape_f[j, 20]
+    if spheres >= stop:
+        return spheres
+    gap = -np.inf
+    for side in range(2):
+        s = i if side == 0 else j
+        for axis in range(3):
+            ux, uy, uz = poses[s, 0, axis], poses[s, 1, axis], poses[s, 2, axis]
+            reach = 0.0
+            for col in range(3):
+                reach += abs(ux * poses[i, 0, col] + uy * poses[i, 1, col]
+                             + uz * poses[i, 2, col]) * shape_f[i, 16 + col]  # fmt: skip
+                reach += abs(ux * poses[j, 0, col] + uy * poses[j, 1, col]
+                             + uz * poses[j, 2, col]) * shape_f[j, 16 + col]  # fmt: skip
+            gap = max(gap, abs(ux * dx + uy * dy + uz * dz) - reach)
+    return max(spheres, gap - shape_f[i, 19] - shape_f[j, 19])
+
+
+@njit(cache=CACHE, error_model="numpy")
+def maybe_near(poses, shape_f, pairs, within):
+    """Indices k of the shape pairs (P, 2) whose pair_gap is under `within` (m)."""
+    out = np.empty(pairs.shape[0], np.int64)
+    found = 0
+    for k in range(pairs.shape[0]):
+        if pair_gap(poses, shape_f, pairs[k, 0], pairs[k, 1], within) < within:
+            out[found] = k
+            found += 1
+    return out[:found]
+
+
+@njit(cache=CACHE, error_model="numpy")
+def shapes_near(frames, shape_i, shape_f, pairs, memory, found, within, skin):
+    """maybe_near for shapes on a tree's world `frames`: shape s on frame shape_i[s].
+    memory (2 S + ceil(P / 16), 4, 4): the shapes' poses, written; the reference
+    poses; then each pair's pair_gap there (flat). found (P + 1,): the count, then
+    the indices.
+
+    Pairs far apart are not tested every call (a Verlet list). No point of shape s
+    has moved more than m_s = |c_s - c_s,ref| + bound_s |R_s - R_s,ref|_F since the
+    references were taken, so a pair whose gap there less m_i + m_j is still
+    `within` or more cannot be nearer. When some m_s passes `skin` (m), or at the
+    first call (a zero reference), the references are taken again."""
+    S, P = shape_i.shape[0], pairs.shape[0]
+    for s in range(S):
+        F, P_s = frames[shape_i[s]], memory[s]
+        for r in range(3):
+            for c in range(4):
+                P_s[r, c] = (F[r, 0] * shape_f[s, c] + F[r, 1] * shape_f[s, 4 + c]
+                             + F[r, 2] * shape_f[s, 8 + c])  # fmt: skip
+            P_s[r, 3] += F[r, 3]
+        P_s[3, 0], P_s[3, 1], P_s[3, 2], P_s[3, 3] = 0.0, 0.0, 0.0, 1.0
+    gaps = memory[2 * S :]
+    moved = np.empty(S)
+    worst = 0.0 if memory[S, 3, 3] == 1.0 else np.inf
+    for s in range(S):
+        shift, turn = 0.0, 0.0
+        for r in range(3):
+            shift += (memory[s, r, 3] - memory[S + s, r, 3]) ** 2
+            for c in range(3):
+                turn += (memory[s, r, c] - memory[S + s, r, c]) ** 2
+        moved[s] = np.sqrt(shift) + shape_f[s, 20] * np.sqrt(turn)
+        worst = max(worst, moved[s])
+    if worst > skin:
+        memory[S : 2 * S] = memory[:S]
+        moved[:] = 0.0
+        for k in range(P):  # a pair further than this cannot come near before the next
+            gap = pair_gap(memory, shape_f, pairs[k, 0], pairs[k, 1], within + 2.0 * skin)
+            gaps[k // 16, (k % 16) // 4, k % 4] = gap
+    count = 0
+    for k in range(P):
+        i, j = pairs[k, 0], pairs[k, 1]
+        if gaps[k // 16, (k % 16) // 4, k % 4] - moved[i] - moved[j] >= within:
+            continue  # as far as it was, less what both have moved: still not near
+        if pair_gap(memory, shape_f, i, j, within) < within:
+            found[1 + count] = k
+            count += 1
+    found[0] = count

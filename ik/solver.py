@@ -249,6 +249,8 @@ class PinDragSolver:
             pairs, o.collision_margin, o.collision_stop, o.gain_collision,
             o.weight_collision, self.model.characteristic_length,
         )  # fmt: skip
+        if self._compiled is not None:
+            self._compiled.watch(pairs, o.collision_margin)
 
     # -- commands -------------------------------------------------------------
     @property
@@ -417,17 +419,26 @@ class PinDragSolver:
         An out-of-range q is first clipped into range.
         """
         dt = _check_dt(dt)
+        previous = None if self._drag is None else self._drag.previous
         q_new = self._free_step(q, dt)
         if self._guard is None:
             return q_new
-        return self._guarded_step(q, q_new, dt)
+        if self._report is None and self._compiled.found[0] == 0:
+            return q_new  # the compiled step's broad phase: no pair may be near
+        return self._guarded_step(q, q_new, dt, previous)
 
-    def _guarded_step(self, q, q_new: np.ndarray, dt: float) -> np.ndarray:
+    def _guarded_step(self, q, q_new: np.ndarray, dt: float, previous) -> np.ndarray:
         """The step again, with level-1 rows for the pairs it would bring together too
-        fast (ContactGuard), until none is left or resolve_iterations runs out."""
+        fast (ContactGuard), until none is left or resolve_iterations runs out.
+        previous: the drag's previous target before the step (each solve of this
+        step feeds the same target motion forward)."""
         model, guard = self.model, self._guard
-        q = np.minimum(np.maximum(model.check_q(q), model.lower), model.upper)
-        contacts = guard.near(model.kinematics(q))
+        compiled = self._report is None  # the free step ran compiled: its frames are at q
+        q = model.check_q(q)
+        contacts = guard.near(q, self._compiled if compiled else None)
+        if not contacts:
+            return q_new
+        q = np.minimum(np.maximum(q, model.lower), model.upper)
         held: list = []
         for _ in range(self.options.resolve_iterations + 1):
             taken = {c.shapes for c in held}
@@ -435,16 +446,26 @@ class PinDragSolver:
             if not fresh:
                 break
             held += fresh
-            self._contact_rows = guard.rows(held, dt)
-            try:
-                q_new = self._numpy_step(q, model.kinematics(q), dt)
-            finally:
-                self._contact_rows = None
+            if self._drag is not None:
+                self._drag.previous = previous
+            q_new = self._held_step(q, dt, guard.rows(held, dt), compiled)
         if held:
             report = self.report
             pairs = tuple((c.link_a, c.link_b, c.distance) for c in held)
             self._report = dataclasses.replace(report, contacts=pairs)
         return q_new
+
+    def _held_step(self, q: np.ndarray, dt: float, rows, compiled: bool) -> np.ndarray:
+        """The step from an in-range q with contact rows (J, v) first at level 1."""
+        if compiled:
+            q_new, self._raw = self._compiled.step(q, dt, rows)
+            self._report = None
+            return q_new
+        self._contact_rows = rows
+        try:
+            return self._numpy_step(q, self.model.kinematics(q), dt)
+        finally:
+            self._contact_rows = None
 
     def _free_step(self, q, dt: float) -> np.ndarray:
         model = self.model

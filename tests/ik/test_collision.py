@@ -202,3 +202,57 @@ def test_the_compiled_gjk_gives_the_python_ones_numbers(kind_a, kind_b, seed, sp
         assert np.allclose(ours.on_a, reference.on_a, atol=1e-12)
         assert np.allclose(ours.on_b, reference.on_b, atol=1e-12)
     assert gjk.posed_distance.signatures  # it ran compiled, not interpreted
+
+
+@settings(max_examples=15, deadline=None)
+@given(seed=st.integers(0, 2**31))
+def test_the_compiled_contacts_match_the_numpy_ones(marionette, seed):
+    """The guard's compiled path (the step's frames, ik.gjk's narrow phase,
+    ik.kernel's rows) against SelfCollision.near on numpy kinematics."""
+    assert ik.kernel_ready(None)
+    rng = np.random.default_rng(seed)
+    q = rng.uniform(marionette.lower, marionette.upper)
+    solver = ik.PinDragSolver(marionette, self_collision=True, collision_margin=0.03)
+    solver.drag("l_hand", marionette.link_pose(q, "l_hand")[:3, 3] + 0.01)
+    solver.step(q, 0.01)  # leaves the frames at q in the compiled step
+    guard = solver._guard
+    ours = {c.shapes: c for c in guard.near(q, solver._compiled)}
+    reference = {c.shapes: c for c in guard.collision.near(marionette.kinematics(q), 0.03)}
+    assert ours.keys() == reference.keys()
+    for pair, c in ours.items():
+        r = reference[pair]
+        assert (c.link_a, c.link_b) == (r.link_a, r.link_b)
+        assert c.distance == pytest.approx(r.distance, abs=1e-12)
+        assert np.allclose(c.row, r.row, atol=1e-12)
+        assert np.allclose(c.normal, r.normal, atol=1e-9)
+        # Witnesses: where parallel cores have many closest points, a 1e-16 m change of
+        # pose picks another; any is right if it is the core gap apart along the normal.
+        kin = marionette.kinematics(q)
+        a, b = (guard.collision.shapes[k] for k in pair)
+        core_gap = c.distance + a.radius + b.radius
+        if core_gap > 1e-9:
+            pa = kin.pose(c.link_a)[:3, :3] @ c.on_a + kin.pose(c.link_a)[:3, 3]
+            pb = kin.pose(c.link_b)[:3, :3] @ c.on_b + kin.pose(c.link_b)[:3, 3]
+            assert np.allclose(pa - pb, core_gap * c.normal, atol=1e-9)
+
+
+def test_the_steps_broad_phase_keeps_every_near_pair_along_a_walk(marionette):
+    """The compiled step's broad phase skips pairs that were far at its last full
+    test (a Verlet list): along a random walk of small moves, with jumps, it must
+    still keep every pair that SelfCollision.near finds."""
+    assert ik.kernel_ready(None)
+    rng = np.random.default_rng(11)
+    solver = ik.PinDragSolver(marionette, self_collision=True, collision_margin=0.03)
+    guard = solver._guard
+    q = rng.uniform(marionette.lower, marionette.upper)
+    seen = 0
+    for k in range(300):
+        q = q + rng.normal(0.0, 0.01, marionette.nq) if k % 100 else rng.uniform(-1, 1) * q
+        q = np.clip(q, marionette.lower, marionette.upper)
+        solver.drag("l_hand", marionette.link_pose(q, "l_hand")[:3, 3] + 0.01)
+        solver.step(q, 0.01)
+        ours = {c.shapes for c in guard.near(q, solver._compiled)}
+        reference = {c.shapes for c in guard.collision.near(marionette.kinematics(q), 0.03)}
+        assert ours == reference, k
+        seen += len(reference)
+    assert seen > 100

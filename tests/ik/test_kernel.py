@@ -126,6 +126,45 @@ def test_compiled_and_numpy_steps_agree(case):
             q = q_ref
 
 
+@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    hand=st.sampled_from(["l_hand", "r_hand"]),
+    priority=st.sampled_from(["drag_first", "pins_first"]),
+    offset=st.lists(st.floats(-0.02, 0.02), min_size=3, max_size=3),
+    dt=st.floats(0.005, 0.02),
+)
+def test_compiled_and_numpy_agree_with_contact_rows_held(hand, priority, offset, dt):
+    """A hand driven into its shin, both feet pinned: steps where self-collision rows
+    hold the step give the same commands and the same held pairs both ways. (A
+    contact row and the pins can be dependent at level 1: there, as in the test
+    above, the bound is ten times the numpy step's own sensitivity.)"""
+    model = MODELS["marionette"]
+    q = np.zeros(model.nq)
+    shin = next(s for s in model.shapes if s.link == hand.replace("hand", "shin"))
+    goal = (model.kinematics(q).pose(shin.link) @ shin.origin)[:3, 3] + offset
+    solvers = [
+        ik.PinDragSolver(model, priority=priority, self_collision=True, compiled=compiled)
+        for compiled in (True, False)
+    ]
+    for s in solvers:
+        s.pin("l_foot")
+        s.pin("r_foot")
+    start, held = model.link_pose(q, hand)[:3, 3], 0
+    for k in range(80):
+        for s in solvers:
+            s.drag(hand, start + min(1.0, (k + 1) / 40) * (goal - start))
+        probe = copy.deepcopy(solvers[1], {id(model): model})
+        q_fast, q_ref = (s.step(q, dt) for s in solvers)
+        noise = np.max(np.abs(probe.step(q + 1e-15, dt) - q_ref))
+        assert np.max(np.abs(q_fast - q_ref)) <= max(TOLERANCE, 10 * noise)
+        a, b = (s.report.contacts for s in solvers)
+        assert [c[:2] for c in a] == [c[:2] for c in b]
+        assert np.allclose([c[2] for c in a], [c[2] for c in b], atol=1e-9)
+        held += bool(a)
+        q = q_ref
+    assert held > 5  # the rows were exercised
+
+
 @pytest.mark.parametrize("priority", ["drag_first", "pins_first"])
 def test_compiled_and_numpy_agree_on_a_tree_wider_than_the_explicit_form(priority):
     """80 coordinates: level 2 takes the low-rank form of W D W (the hypothesis test's
