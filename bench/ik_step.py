@@ -153,10 +153,12 @@ def scale_rows(sizes=(10, 100, 1000, 5000), steps: int = 60) -> list[Row]:
 
 class Marionette:
     """The bundled marionette, both feet pinned, its left hand dragged with the
-    self-collision guard on or off: `free` in small loops in front of it (no pair
-    near), or `into` its shin, held pressed there (two palm-shin pairs active)."""
+    self-collision guard on or off: `into` None, in small loops in front of it
+    (no pair near); "plate", pressed 2 cm down into the table plate (two
+    forearm-plate shape pairs hold it); "shin", into its shin (its forearm and
+    palm meet the thigh and pelvis on the way: nine shape pairs)."""
 
-    def __init__(self, guard: bool, into: bool) -> None:
+    def __init__(self, guard: bool, into: str | None) -> None:
         import puppet
 
         description = puppet.load("marionette")
@@ -167,11 +169,18 @@ class Marionette:
         for foot in ("l_foot", "r_foot"):
             self.solver.pin(foot)
         hand = model.link_pose(self.q, "l_hand")[:3, 3]
-        shin = next(s for s in model.shapes if s.link == "l_shin" and s.kind == "box")
-        goal = (model.kinematics(self.q).pose("l_shin") @ shin.origin)[:3, 3]
-        self.centre = goal if into else hand + np.array([0.04, 0.0, 0.04])
-        self.into = into
-        for k in range(200):  # onto the shin, or into the loop
+        kin = model.kinematics(self.q)
+        if into == "shin":
+            shin = next(s for s in model.shapes if s.link == "l_shin" and s.kind == "box")
+            self.centre = (kin.pose("l_shin") @ shin.origin)[:3, 3]
+        elif into == "plate":
+            plate = next(s for s in model.shapes if s.link == "base")
+            top = (kin.pose("base") @ plate.origin)[2, 3] + plate.half[2]
+            self.centre = np.array([hand[0], hand[1], top - 0.02])
+        else:
+            self.centre = hand + np.array([0.04, 0.0, 0.04])
+        self.into = into is not None
+        for k in range(300):  # onto the contact, or into the loop
             self.tick(0.01 * path(k) if not into else np.zeros(3))
 
     def tick(self, offset: np.ndarray) -> float:
@@ -185,7 +194,9 @@ def collision_rows(steps: int) -> list[Row]:
     """The step with the self-collision guard against the same step without it."""
     ik.kernel_ready(timeout=None)
     rows = []
-    for into, case in ((False, "no pair near"), (True, "hand pressed on its shin")):
+    cases = ((None, "no pair near"), ("plate", "hand pressed down on the table plate"),
+             ("shin", "hand pressed on its shin"))  # fmt: skip
+    for into, case in cases:
         runners = {"on": Marionette(True, into), "off": Marionette(False, into)}
         active = len(runners["on"].solver.report.contacts)
         t = interleaved(runners, steps)

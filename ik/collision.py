@@ -325,6 +325,7 @@ class SelfCollision:
             if d <= HOME_CONTACT_M
         )
         self._memory: np.ndarray | None = None  # the compiled broad phase's (packed)
+        self._measured: tuple | None = None  # measure_compiled's buffers
         kept = [pair for pair, d in at_home.items() if d > HOME_CONTACT_M]
         self._a = np.array([i for i, _ in kept], dtype=np.int64)
         self._b = np.array([j for _, j in kept], dtype=np.int64)
@@ -393,7 +394,10 @@ class SelfCollision:
         from . import gjk, kernel
 
         n = len(maybe)
-        witness, normal, distance = np.empty((n, 2, 3)), np.empty((n, 3)), np.empty(n)
+        if self._measured is None or len(self._measured[2]) < n:
+            P = len(self._a)
+            self._measured = np.empty((P, 2, 3)), np.empty((P, 3)), np.empty(P)
+        witness, normal, distance = self._measured
         args = (self._half, self._radius, self._a, self._b, maybe, within, witness, normal)
         kept = gjk.measure_pairs(poses, *args, distance)
         if len(kept) == 0:
@@ -415,7 +419,7 @@ class SelfCollision:
                 float(distance[k]),
                 local[k],
                 local[c + k],
-                normal[k],
+                normal[k].copy(),
                 rows[k],
                 (int(i[k]), int(j[k])),
             )  # fmt: skip

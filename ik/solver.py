@@ -229,6 +229,7 @@ class PinDragSolver:
         )
         self._report: StepReport | None = StepReport()
         self._raw = None  # a compiled step's RawReport, made a StepReport when read
+        self._held: tuple = ()  # the last step's held pairs, for its report
         self._uncaptured = False  # a pin waits for its first step to take its target
         compiled = o.compiled and not model.floating_base
         self._compiled = CompiledStep(self) if compiled else None
@@ -407,7 +408,7 @@ class PinDragSolver:
     def report(self) -> StepReport:
         """What the last step did (see StepReport)."""
         if self._report is None:
-            self._report = _report_of(self._raw, self.model)
+            self._report = _report_of(self._raw, self.model, self._held)
         return self._report
 
     # -- stepping -------------------------------------------------------------
@@ -420,6 +421,7 @@ class PinDragSolver:
         """
         dt = _check_dt(dt)
         previous = None if self._drag is None else self._drag.previous
+        self._held = ()
         q_new = self._free_step(q, dt)
         if self._guard is None:
             return q_new
@@ -449,10 +451,10 @@ class PinDragSolver:
             if self._drag is not None:
                 self._drag.previous = previous
             q_new = self._held_step(q, dt, guard.rows(held, dt), compiled)
-        if held:
-            report = self.report
-            pairs = tuple((c.link_a, c.link_b, c.distance) for c in held)
-            self._report = dataclasses.replace(report, contacts=pairs)
+        if held:  # into the report when it is read: a compiled step's is made only then
+            self._held = tuple((c.link_a, c.link_b, c.distance) for c in held)
+            if self._report is not None:
+                self._report = dataclasses.replace(self._report, contacts=self._held)
         return q_new
 
     def _held_step(self, q: np.ndarray, dt: float, rows, compiled: bool) -> np.ndarray:
@@ -602,7 +604,7 @@ class PinDragSolver:
         return np.minimum(np.maximum(q_new, self.model.lower), self.model.upper)
 
 
-def _report_of(raw, model: Model) -> StepReport:
+def _report_of(raw, model: Model, contacts: tuple = ()) -> StepReport:
     n = 1 if raw.dragging else 0
     names = model.joint_names
     info = raw.info
@@ -617,6 +619,7 @@ def _report_of(raw, model: Model) -> StepReport:
         sigma=(float(info[2]), float(info[3])),
         scale=float(info[4]),
         moved=bool(info[5]),
+        contacts=contacts,
     )
 
 
