@@ -24,11 +24,6 @@ _WARM = threading.Event()  # set once ik.kernel is compiled (or loaded from its 
 _KERNEL: list = []  # ik.kernel, once _WARM is set (an import per call costs a microsecond)
 _WARMING: list[threading.Thread] = []
 _WARM_LOCK = threading.Lock()
-_WARM_URDF = """<robot name="warm-up"><link name="a"/><link name="b"/><link name="c"/>
-<joint name="j1" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
-<limit lower="-1" upper="1" velocity="1" effort="1"/></joint>
-<joint name="j2" type="revolute"><parent link="b"/><child link="c"/><axis xyz="0 1 0"/>
-<origin xyz="0 0 0.1"/><limit lower="-1" upper="1" velocity="1" effort="1"/></joint></robot>"""
 
 
 def warm_up() -> None:
@@ -51,10 +46,27 @@ def kernel_ready(timeout: float | None = 0.0) -> bool:
     return _WARM.wait(timeout)
 
 
-def _compile() -> None:
-    from . import model, solver
+def _warm_model():
+    """A two-joint arm, made without parsing a URDF (yourdfpy's import alone is most
+    of a second of the warm start)."""
+    from .model import Model
+    from .urdf import JointRecord, RobotRecord
 
-    m = model.load_urdf(_WARM_URDF)
+    up = np.eye(4)
+    up[2, 3] = 0.1
+    joints = (
+        JointRecord(
+            "j1", "revolute", "a", "b", np.eye(4), np.array([0.0, 0, 1]), -1, 1, 1, None, None
+        ),
+        JointRecord("j2", "revolute", "b", "c", up, np.array([0.0, 1, 0]), -1, 1, 1, None, None),
+    )
+    return Model(RobotRecord("warm-up", "(warm-up)", ("a", "b", "c"), joints, "a"))
+
+
+def _compile() -> None:
+    from . import solver
+
+    m = _warm_model()
     s = solver.PinDragSolver(m)
     s.pin("b")
     s.drag("c", [0.05, 0.0, 0.1])
