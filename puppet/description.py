@@ -21,12 +21,14 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 import hw
 import ik
 
 TOP_KEYS = {"name", "urdf", "bus", "servo", "pins", "passive", "reference", "home", "collision"}
-COLLISION_KEYS = {"enabled", "margin", "exclude"}
+COLLISION_KEYS = {"enabled", "margin", "exclude", "shape"}
+SHAPE_KEYS = {"link", "kind", "radius", "length", "size", "xyz", "rpy"}
 SERVO_KEYS = {
     "joint",
     "id",
@@ -64,6 +66,7 @@ class CollisionConfig:
     enabled: bool = False
     margin: float = 0.01
     exclude: tuple[tuple[str, str], ...] = ()
+    shapes: tuple[ik.collision.Shape, ...] = ()  # [[collision.shape]]: replace a link's
 
 
 @dataclass(frozen=True)
@@ -86,9 +89,19 @@ class Puppet:
     collision: CollisionConfig = field(default_factory=CollisionConfig)
 
     def self_collision(self) -> ik.collision.SelfCollision:
-        """The model's watched pairs as this description refines them: its home pose
-        and its exclusions."""
-        return self.model.self_collision(exclude=self.collision.exclude, home=self.home)
+        """The model's watched pairs as this description refines them: its home pose,
+        its exclusions, and its shapes ([[collision.shape]]), which replace the
+        URDF's shapes of the links they name."""
+        return self.model.self_collision(
+            exclude=self.collision.exclude, home=self.home, shapes=self.collision_shapes
+        )
+
+    @property
+    def collision_shapes(self) -> tuple[ik.collision.Shape, ...]:
+        """The URDF's shapes, less those of the links this description gives shapes."""
+        own = self.collision.shapes
+        described = {shape.link for shape in own}
+        return tuple(s for s in self.model.shapes if s.link not in described) + own
 
     def servo(self, joint: str) -> hw.ServoSpec:
         for spec in self.servos:
@@ -228,7 +241,57 @@ class _Loader:
                         "[collision]", f"exclude #{k}: {link!r} is not a link of {model.name!r}"
                     )
             exclude.append((pair[0], pair[1]))
-        return CollisionConfig(enabled, margin, tuple(exclude))
+        entries = self.get(table, "shape", (list,), "[collision]", default=[])
+        shapes = tuple(self._shape(entry, k, model) for k, entry in enumerate(entries, start=1))
+        return CollisionConfig(enabled, margin, tuple(exclude), shapes)
+
+    def _shape(self, entry, k: int, model: ik.Model) -> ik.collision.Shape:
+        """One [[collision.shape]]: link, kind (sphere: radius; capsule: radius and
+        length along its z; box: size), and its pose in the link frame (xyz m, rpy
+        rad as in URDF)."""
+        where = f"[[collision.shape]] #{k}"
+        if not isinstance(entry, dict):
+            raise self.fail(where, f"must be a table, not {_kind(entry)} {entry!r}")
+        self.unknown(entry, SHAPE_KEYS, where)
+        link = self.get(entry, "link", (str,), where, required=True)
+        if link not in model.link_names:
+            raise self.fail(where, f"{link!r} is not a link of {model.name!r}")
+        kind = self.get(entry, "kind", (str,), where, required=True)
+        if kind not in ("sphere", "capsule", "box"):
+            raise self.fail(where, f"kind must be sphere, capsule or box, not {kind!r}")
+        needed = {"sphere": ("radius",), "capsule": ("radius", "length"), "box": ("size",)}
+        for key in {"radius", "length", "size"} - set(needed[kind]):
+            if key in entry:
+                raise self.fail(where, f"a {kind} takes {', '.join(needed[kind])}, not '{key}'")
+        origin = np.eye(4)
+        origin[:3, 3] = self._triple(entry, "xyz", where, positive=False)
+        rpy = self._triple(entry, "rpy", where, positive=False)
+        origin[:3, :3] = Rotation.from_euler("xyz", rpy).as_matrix()  # URDF's fixed axes
+        if kind == "box":
+            return ik.collision.Shape.box(link, self._triple(entry, "size", where), origin)
+        radius = self._length(entry, "radius", where)
+        if kind == "sphere":
+            return ik.collision.Shape.sphere(link, radius, origin)
+        half_length = self._length(entry, "length", where) / 2
+        return ik.collision.Shape.capsule(link, radius, half_length, origin)
+
+    def _length(self, entry: dict, key: str, where: str) -> float:
+        value = float(self.get(entry, key, (int, float), where, required=True))
+        if not 0.0 < value <= 10.0:
+            raise self.fail(where, f"'{key}' must be > 0 and at most 10 m, not {value}")
+        return value
+
+    def _triple(self, entry: dict, key: str, where: str, positive: bool = True) -> np.ndarray:
+        value = self.get(entry, key, (list,), where, required=positive, default=[0, 0, 0])
+        if len(value) != 3 or not all(
+            isinstance(v, int | float) and not isinstance(v, bool) for v in value
+        ):
+            raise self.fail(where, f"'{key}' must be three numbers, not {value!r}")
+        out = np.array(value, float)
+        if not np.all(np.isfinite(out)) or (positive and not np.all((out > 0) & (out <= 10))):
+            limits = "each > 0 and at most 10 m" if positive else "finite"
+            raise self.fail(where, f"'{key}' must be {limits}, not {value!r}")
+        return out
 
     def _model(self) -> ik.Model:
         urdf = self.get(self.data, "urdf", (str,), "top level", required=True)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+import ik
 import puppet
 
 from .conftest import marionette_text, write_description
@@ -54,6 +55,11 @@ def test_a_description_loads_from_a_path(tmp_path):
     assert puppet.load(str(path)).path == path
 
 
+def SHAPE(body: str) -> dict[str, str]:  # noqa: N802 (reads as the table it writes)
+    """A replacement that adds one [[collision.shape]] with `body`."""
+    return {"margin = 0.01": "margin = 0.01\n[[collision.shape]]\n" + body}
+
+
 BROKEN = [
     (
         {'joint = "l_knee"': 'joint = "l_kne"'},
@@ -91,6 +97,34 @@ BROKEN = [
     ({"margin = 0.01": "margin = 0.01\nexclude = ['l_palm']"}, "exclude #1 must be two link names"),
     ({"enabled = true": "enabled = 1"}, "[collision]: 'enabled' must be"),
     ({"margin = 0.01": "margin = 0.01\nmargn = 1"}, "[collision]: unknown key 'margn'"),
+    (
+        SHAPE("link = 'l_hnd'\nkind = 'sphere'\nradius = 0.01"),
+        "[[collision.shape]] #1: 'l_hnd' is not a link of 'marionette'",
+    ),
+    (
+        SHAPE("link = 'l_hand'\nkind = 'cylinder'\nradius = 0.01"),
+        "[[collision.shape]] #1: kind must be sphere, capsule or box, not 'cylinder'",
+    ),
+    (
+        SHAPE("link = 'l_hand'\nkind = 'sphere'\nradius = -0.01"),
+        "[[collision.shape]] #1: 'radius' must be > 0 and at most 10 m, not -0.01",
+    ),
+    (
+        SHAPE("link = 'l_hand'\nkind = 'box'\nradius = 0.01"),
+        "[[collision.shape]] #1: a box takes size, not 'radius'",
+    ),
+    (
+        SHAPE("link = 'l_hand'\nkind = 'box'\nsize = [0.01, 0.02]"),
+        "[[collision.shape]] #1: 'size' must be three numbers",
+    ),
+    (
+        SHAPE("link = 'l_hand'\nkind = 'capsule'\nradius = 0.01"),
+        "[[collision.shape]] #1: 'length' is missing",
+    ),
+    (
+        SHAPE("link = 'l_hand'\nkind = 'sphere'\nradus = 0.01"),
+        "[[collision.shape]] #1: unknown key 'radus'",
+    ),
 ]
 
 
@@ -122,3 +156,36 @@ def test_missing_urdf_and_unknown_puppet(tmp_path):
         puppet.load(write_description(tmp_path, text))
     with pytest.raises(puppet.DescriptionError, match="no puppet 'sparrow'"):
         puppet.load("sparrow")
+
+
+def test_a_described_shape_replaces_the_urdfs_and_keeps_its_link_apart(tmp_path):
+    """A 15 mm sphere on the hand point (a link the URDF draws nothing on) is watched:
+    the hand dragged into its shin stops with the sphere, not just the palm, off it;
+    a box given for the shin replaces the URDF's shin shapes."""
+    shapes = (
+        "margin = 0.01\n[[collision.shape]]\nlink = 'l_hand'\nkind = 'sphere'\n"
+        "radius = 0.015\n[[collision.shape]]\nlink = 'l_shin'\nkind = 'box'\n"
+        "size = [0.03, 0.03, 0.09]\nxyz = [0, 0, -0.045]\nrpy = [0, 0, 0.1]"
+    )
+    description = puppet.load(
+        write_description(tmp_path, marionette_text(**{"margin = 0.01": shapes}))
+    )
+    model, home = description.model, description.home
+    own = [s for s in description.collision_shapes if s.link in ("l_hand", "l_shin")]
+    assert [(s.link, s.kind) for s in own] == [("l_hand", "sphere"), ("l_shin", "box")]
+    assert own[1].origin[2, 3] == -0.045 and abs(own[1].origin[0, 1] + np.sin(0.1)) < 1e-12
+    checker = description.self_collision()
+    assert ("l_shin", "l_hand") in checker.pairs or ("l_hand", "l_shin") in checker.pairs
+    solver = ik.PinDragSolver(model, priority="pins_first", self_collision=True)
+    solver.collision = checker
+    for foot in ("l_foot", "r_foot"):
+        solver.pin(foot)
+    goal = (model.kinematics(home).pose("l_shin") @ own[1].origin)[:3, 3]
+    q = home.copy()
+    for _ in range(150):
+        solver.drag("l_hand", goal)
+        q = solver.step(q, 0.01)
+    kin = model.kinematics(q)
+    sphere, shin = (checker.shapes.index(s) for s in own)
+    gap = checker.distance(kin, sphere, shin)
+    assert -1e-3 < gap < 0.025  # the sphere came to the shin and stayed out
