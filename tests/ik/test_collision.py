@@ -223,8 +223,12 @@ def test_the_compiled_contacts_match_the_numpy_ones(marionette, seed):
         r = reference[pair]
         assert (c.link_a, c.link_b) == (r.link_a, r.link_b)
         assert c.distance == pytest.approx(r.distance, abs=1e-12)
-        assert np.allclose(c.row, r.row, atol=1e-12)
         assert np.allclose(c.normal, r.normal, atol=1e-9)
+        # The row at our own witnesses, by numpy's point Jacobians (where the closest
+        # points are not unique, the two paths may pick different ones).
+        links = [marionette.link_index(c.link_a), marionette.link_index(c.link_b)]
+        _, J = marionette.kinematics(q).point_jacobians(links, [c.on_a, c.on_b])
+        assert np.allclose(c.row, c.normal @ (J[0, :3] - J[1, :3]), atol=1e-12)
         # Witnesses: where parallel cores have many closest points, a 1e-16 m change of
         # pose picks another; any is right if it is the core gap apart along the normal.
         kin = marionette.kinematics(q)
