@@ -7,12 +7,24 @@ import pytest
 import ik
 
 
+NEEDS_KERNEL = {"ik", "puppet"}  # the test packages that step a solver
+
+
 @pytest.fixture(scope="session", autouse=True)
-def compiled_ik_kernel():
-    """Compile ik.kernel once, before the first test (a minute on a fresh clone), so
-    that the CLI's subprocesses load numba's cache instead of each compiling it in
-    the background while its test runs against the real clock."""
-    assert ik.kernel_ready(timeout=900)
+def ik_kernel_compiling():
+    """Start compiling ik.kernel (one to two minutes on a fresh clone) in the
+    background at once: the hw and sim tests, which never step a solver, run
+    meanwhile (pyproject's testpaths puts them first)."""
+    ik.warm_up()
+
+
+@pytest.fixture(autouse=True)
+def compiled_ik_kernel(request, ik_kernel_compiling):
+    """Before the first ik or puppet test, wait for the compile, so that the CLI's
+    subprocesses load numba's cache instead of each compiling it in the background
+    while its test runs against the real clock."""
+    if Path(request.node.path).parent.name in NEEDS_KERNEL:
+        assert ik.kernel_ready(timeout=900)
 
 
 @pytest.fixture(scope="session", autouse=True)
