@@ -6,7 +6,6 @@ import pytest
 
 import ik
 
-
 NEEDS_KERNEL = {"ik", "puppet"}  # the test packages that step a solver
 
 
