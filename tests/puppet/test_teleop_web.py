@@ -212,16 +212,15 @@ def test_record_button_and_hotkey_keyframes_and_by_hand_from_the_panel(web):
     wait_for(lambda: not controller.state.by_hand, what="by hand off")
 
 
-def violet_share(page, camera: Camera, point) -> float:
-    """The share of an 11 x 11 pixel patch around `point` (world, m) that is drawn in
-    the contact colour's hue: blue well above green, red above green."""
+def violet_pixels(page) -> np.ndarray:
+    """(n, 2) pixel coordinates (x, y) drawn in the contact colour's hue: blue above
+    red, red above green (the gizmo's pink has red above blue, its blue no red)."""
     from PIL import Image
 
     image = np.asarray(Image.open(io.BytesIO(page.screenshot())).convert("RGB"), float)
-    x, y = (int(round(v)) for v in camera.pixel(point))
-    patch = image[y - 5 : y + 6, x - 5 : x + 6]
-    r, g, b = patch[..., 0], patch[..., 1], patch[..., 2]
-    return float(np.mean((b > g + 50) & (r > g + 10)))
+    r, g, b = image[..., 0], image[..., 1], image[..., 2]
+    ys, xs = np.nonzero((b > r + 15) & (r > g + 25))  # lit, it draws as (133, 77, 171)
+    return np.column_stack((xs, ys))
 
 
 def largest_box_centre(session, q, link: str) -> np.ndarray:
@@ -240,9 +239,13 @@ def test_a_hand_held_off_its_shin_turns_violet_and_the_panel_lists_the_pair(web)
     session, page, client, _ = web
     controller = session.controller
     model = controller.model
+    for link in set(controller.state.pins) - {"l_foot", "r_foot"}:
+        controller.post(cmd.Unpin(link))  # as a fresh session: the feet pinned, at home
+    controller.post(cmd.Home())
+    home = controller.puppet.home
+    wait_for(lambda: np.max(np.abs(controller.state.commanded - home)) < 1e-3, what="home")
     state = settle(session, 0.5)
-    camera = Camera(client)
-    assert violet_share(page, camera, largest_box_centre(session, state.commanded, "l_shin")) < 0.2
+    assert len(violet_pixels(page)) < 20
     kin = model.kinematics(state.commanded)
     shin = next(s for s in model.shapes if s.link == "l_shin" and s.kind == "box")
     controller.post(cmd.Drag.of("l_hand", (kin.pose("l_shin") @ shin.origin)[:3, 3]))
@@ -250,8 +253,13 @@ def test_a_hand_held_off_its_shin_turns_violet_and_the_panel_lists_the_pair(web)
     text = page.get_by_text(re.compile(r"l_palm–l_shin \d+\.\d mm"))
     text.first.wait_for(timeout=10_000)
     time.sleep(0.3)  # the scene's next frame
+    violet = violet_pixels(page)
+    assert len(violet) > 400  # the shin and palm: about 1,700 pixels here
+    # Where the shin is drawn: the nearest violet pixel to its box's centre is close
+    # (the hand pressing on it, or the gizmo on the hand, may hide the centre).
     shin_box = largest_box_centre(session, controller.state.commanded, "l_shin")
-    assert violet_share(page, camera, shin_box) > 0.8
+    centre = np.array(Camera(client).pixel(shin_box))
+    assert np.min(np.linalg.norm(violet - centre, axis=1)) < 15
     controller.post(cmd.Home())
     wait_for(lambda: not controller.state.contacts, what="the contact to end")
     wait_for(lambda: not controller.state.homing, what="home")
