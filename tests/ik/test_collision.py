@@ -134,6 +134,38 @@ def test_distance_gradients_match_finite_differences(marionette, seed):
         assert np.allclose(contact.row, numeric, atol=2e-5), (contact.link_a, contact.link_b)
 
 
+@pytest.mark.parametrize(
+    ("kind_a", "kind_b"), [(a, b) for i, a in enumerate(KINDS) for b in KINDS[i:]]
+)
+def test_every_primitive_pairs_gradient_matches_finite_differences(marionette, kind_a, kind_b):
+    """Each of the six pairs of kinds, one on the left palm and one on the left
+    shin (with an offset pose), at random configurations of the real URDF."""
+    rng = np.random.default_rng(len(kind_a) * 7 + len(kind_b))
+    origin = np.eye(4)
+    origin[:3, :3] = Rotation.from_euler("xyz", [0.3, -0.2, 0.5]).as_matrix()
+    origin[:3, 3] = [0.01, -0.005, 0.02]
+    a, b = _shape(kind_a, rng), _shape(kind_b, rng)
+    a = Shape("l_palm", a.kind, origin, a.half, a.radius)
+    b = Shape("l_shin", b.kind, origin @ origin, b.half, b.radius)
+    collision = marionette.self_collision(shapes=(a, b))
+    assert collision.pairs == (("l_shin", "l_palm"),)
+    h, checked = 1e-6, 0
+    while checked < 4:
+        q = rng.uniform(marionette.lower, marionette.upper)
+        (contact,) = collision.near(marionette.kinematics(q), 1.0)
+        if contact.distance <= 1e-4:
+            continue  # the gradient is one-sided where the cores meet
+        numeric = np.empty(marionette.nv)
+        for k in range(marionette.nv):
+            step = np.zeros(marionette.nv)
+            step[k] = h
+            plus = collision.distance(marionette.kinematics(q + step), 0, 1)
+            minus = collision.distance(marionette.kinematics(q - step), 0, 1)
+            numeric[k] = (plus - minus) / (2 * h)
+        assert np.allclose(contact.row, numeric, atol=2e-5), (kind_a, kind_b)
+        checked += 1
+
+
 @pytest.mark.parametrize("compiled", [True, False])
 def test_the_broad_phase_keeps_every_pair_nearer_than_asked(marionette, compiled, monkeypatch):
     from ik import collision as module
