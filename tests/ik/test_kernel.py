@@ -8,7 +8,9 @@ starts at the range's ends (which make the clamp lock joints and re-solve).
 Where a step is ill-conditioned (redundant pins resting on joint limits: weights
 of 10 beside a damping floor of 1e-6), the numpy step itself moves by more than
 1e-9 rad when its input moves by 1e-15 rad; there the bound is ten times that
-sensitivity, measured on a copy of the numpy solver.
+sensitivity, measured on copies of the numpy solver over four directions of
+the 1e-15 rad move (one direction alone once missed it: 7e-11 rad, where two
+others moved the step by 4.5e-9 rad).
 """
 
 import copy
@@ -70,6 +72,18 @@ def scenarios(draw):
     )
 
 
+def sensitivity(solver, q, q_ref, step) -> float:
+    """How far the numpy step moves (rad) when its q moves by 1e-15 rad: the most over
+    four directions (all up, all down, alternating both ways; one alone can miss
+    it), each on a fresh copy of `solver` as it was before the step."""
+    signs = np.where(np.arange(len(q)) % 2, 1.0, -1.0)
+    worst = 0.0
+    for delta in (1e-15, -1e-15, 1e-15 * signs, -1e-15 * signs):
+        probe = copy.deepcopy(solver, {id(solver.model): solver.model})
+        worst = max(worst, float(np.max(np.abs(step(probe, q + delta) - q_ref))))
+    return worst
+
+
 def pair(case):
     solvers = []
     for compiled in (True, False):
@@ -110,10 +124,10 @@ def test_compiled_and_numpy_steps_agree(case):
     for offset in case["offsets"]:
         drag_all((compiled, reference), case, start, offset)
         for _ in range(4):
-            probe = copy.deepcopy(reference, {id(model): model})
+            before = copy.deepcopy(reference, {id(model): model})
             q_ref = reference.step(q, case["dt"])
             q_fast = compiled.step(q, case["dt"])
-            noise = np.max(np.abs(probe.step(q + 1e-15, case["dt"]) - q_ref))
+            noise = sensitivity(before, q, q_ref, lambda s, x: s.step(x, case["dt"]))
             assert np.max(np.abs(q_fast - q_ref)) <= max(TOLERANCE, 10 * noise)
             a, b = compiled.report, reference.report
             assert a.active_limits == b.active_limits and a.moved == b.moved
@@ -162,16 +176,43 @@ def test_compiled_and_numpy_steps_agree_with_contact_rows(hand, priority, offset
         contacts = solvers[1]._guard.near(q)
         if contacts:
             rows = solvers[1]._guard.rows(contacts, dt)
-            probe = copy.deepcopy(solvers[1], {id(model): model})
+            before = copy.deepcopy(solvers[1], {id(model): model})
             results = []
-            for s, compiled in zip((*solvers, probe), (True, False, False), strict=True):
+            for s, compiled in zip(solvers, (True, False), strict=True):
                 s._drag.previous = previous
-                results.append(s._held_step(q + (1e-15 if s is probe else 0.0), dt, rows, compiled))
-            noise = np.max(np.abs(results[2] - results[1]))
+                results.append(s._held_step(q, dt, rows, compiled))
+
+            def held(s, x, previous=previous, rows=rows):
+                s._drag.previous = previous
+                return s._held_step(x, dt, rows, False)
+
+            noise = sensitivity(before, q, results[1], held)
             assert np.max(np.abs(results[0] - results[1])) <= max(TOLERANCE, 10 * noise)
             rows_seen += 1
         q = q_next
     assert rows_seen > 5  # the hand came within the margin of its shin
+
+
+def test_a_pin_on_the_fixed_root_beside_dependent_orientation_pins():
+    """The case CI's hypothesis run found: the root pinned (rows of zeros), torso and
+    pelvis orientations pinned (dependent), every joint at a bound, idle posture,
+    pins_first. One direction of the 1e-15 rad probe said 7e-11 rad here."""
+    model = MODELS["marionette"]
+    case = dict(
+        model=model, q=model.lower.copy(), point=None, drag=None, oriented=False, jogs=[],
+        pins=[("base", "position"), ("torso", "orientation"), ("r_palm", "position"),
+              ("pelvis", "orientation")],
+        locked=[], dt=0.03125, priority="pins_first", idle_posture=True,
+    )  # fmt: skip
+    case["q"][2] = 1.2  # as found: every joint at its lower end but this one, at its upper
+    compiled, reference = pair(case)
+    q = case["q"]
+    for _ in range(4):
+        before = copy.deepcopy(reference, {id(model): model})
+        q_ref, q_fast = reference.step(q, case["dt"]), compiled.step(q, case["dt"])
+        noise = sensitivity(before, q, q_ref, lambda s, x: s.step(x, case["dt"]))
+        assert np.max(np.abs(q_fast - q_ref)) <= max(TOLERANCE, 10 * noise)
+        q = q_ref
 
 
 @pytest.mark.parametrize("priority", ["drag_first", "pins_first"])
