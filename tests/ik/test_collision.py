@@ -114,23 +114,29 @@ def test_the_marionettes_shapes_come_from_its_urdf_visuals(marionette):
     assert frozenset(("l_palm", "l_shin")) not in {frozenset(p) for p in fewer.pairs}
 
 
+def numeric_gradient(collision, q: np.ndarray, shapes: tuple[int, int], h: float = 1e-6):
+    """The distance of two shapes differentiated by central differences (m per rad)."""
+    model = collision.model
+    numeric = np.empty(model.nv)
+    for k in range(model.nv):
+        step = np.zeros(model.nv)
+        step[k] = h
+        plus = collision.distance(model.kinematics(q + step), *shapes)
+        minus = collision.distance(model.kinematics(q - step), *shapes)
+        numeric[k] = (plus - minus) / (2 * h)
+    return numeric
+
+
 @settings(max_examples=12, deadline=None)
 @given(seed=st.integers(0, 2**31))
 def test_distance_gradients_match_finite_differences(marionette, seed):
     collision = marionette.self_collision()
     rng = np.random.default_rng(seed)
     q = rng.uniform(marionette.lower, marionette.upper)
-    h = 1e-6
     for contact in collision.near(marionette.kinematics(q), 0.05):
         if contact.distance <= 1e-4:
             continue  # the gradient is one-sided where the cores meet
-        numeric = np.empty(marionette.nv)
-        for k in range(marionette.nv):
-            step = np.zeros(marionette.nv)
-            step[k] = h
-            plus = collision.distance(marionette.kinematics(q + step), *contact.shapes)
-            minus = collision.distance(marionette.kinematics(q - step), *contact.shapes)
-            numeric[k] = (plus - minus) / (2 * h)
+        numeric = numeric_gradient(collision, q, contact.shapes)
         assert np.allclose(contact.row, numeric, atol=2e-5), (contact.link_a, contact.link_b)
 
 
@@ -149,19 +155,13 @@ def test_every_primitive_pairs_gradient_matches_finite_differences(marionette, k
     b = Shape("l_shin", b.kind, origin @ origin, b.half, b.radius)
     collision = marionette.self_collision(shapes=(a, b))
     assert collision.pairs == (("l_shin", "l_palm"),)
-    h, checked = 1e-6, 0
+    checked = 0
     while checked < 4:
         q = rng.uniform(marionette.lower, marionette.upper)
         (contact,) = collision.near(marionette.kinematics(q), 1.0)
         if contact.distance <= 1e-4:
             continue  # the gradient is one-sided where the cores meet
-        numeric = np.empty(marionette.nv)
-        for k in range(marionette.nv):
-            step = np.zeros(marionette.nv)
-            step[k] = h
-            plus = collision.distance(marionette.kinematics(q + step), 0, 1)
-            minus = collision.distance(marionette.kinematics(q - step), 0, 1)
-            numeric[k] = (plus - minus) / (2 * h)
+        numeric = numeric_gradient(collision, q, contact.shapes)
         assert np.allclose(contact.row, numeric, atol=2e-5), (kind_a, kind_b)
         checked += 1
 
