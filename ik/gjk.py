@@ -97,7 +97,8 @@ def _triangle(W, a, b, c, lam):
         n = _norm2_of(W, edge)
         if n < best:
             best = n
-            lam[:] = edge
+            for k in range(4):
+                lam[k] = edge[k]
 
 
 @njit(cache=CACHE)
@@ -125,7 +126,8 @@ def _tetrahedron(W, lam):
         n = _norm2_of(W, face)
         if n < best:
             best = n
-            lam[:] = face
+            for k in range(4):
+                lam[k] = face[k]
 
 
 @njit(cache=CACHE)
@@ -315,7 +317,9 @@ def measure_pairs(poses, half, radius, a, b, maybe, within, witness, normal, dis
         gap -= radius[i] + radius[j]
         if gap >= within:
             continue
-        witness[count, 0], witness[count, 1], normal[count] = on_a, on_b, axis
+        for x in range(3):  # by element: a slice assignment compiles its error message
+            witness[count, 0, x], witness[count, 1, x] = on_a[x], on_b[x]
+            normal[count, x] = axis[x]
         distance[count] = gap
         kept[count] = n
         count += 1

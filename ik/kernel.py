@@ -57,6 +57,17 @@ LAPACK_CHOLESKY = 128
 
 
 @njit(cache=CACHE, error_model="numpy")
+def _copy_frames(source, out):
+    """out[:] = source for (n, 4, 4) arrays, as a loop: numba compiles a slice
+    assignment from an array with its shape-mismatch message, string formatting
+    and all, which took 6-8 s of the first compile per kind of slice."""
+    for k in range(source.shape[0]):
+        for i in range(4):
+            for j in range(4):
+                out[k, i, j] = source[k, i, j]
+
+
+@njit(cache=CACHE, error_model="numpy")
 def frames_of(q, node_i, node_f, basis):
     """World frames (n + 1, 4, 4) of a fixed-base tree: the root, then each node's
     child frame, parent first. A node's local transform is b0 + s b1 + c b2 + t b3
@@ -847,7 +858,7 @@ def step(q, dt, joint_data, node_i, node_f, basis, link_frame, link_offset, task
         x[i] = min(max(q[i], lower[i]), upper[i])
     n_drag = int(params[7])
     frames = frames_of(x, node_i, node_f, basis)
-    frames_out[:] = frames
+    _copy_frames(frames, frames_out)
     found[0] = 0
     if pairs.shape[0] > 0:
         shapes_near(frames, shape_i, shape_f, pairs, memory, found, params[16], params[17])
@@ -912,8 +923,10 @@ def _above(C, c, levels):
     r, nv = C.shape[0], C.shape[1]
     J = np.empty((r + J1.shape[0], nv))
     v = np.empty(r + J1.shape[0])
-    J[:r], v[:r] = C, c
-    J[r:], v[r:] = J1, v1
+    for i in range(r + J1.shape[0]):  # rows by loop: see _copy_frames
+        v[i] = c[i] if i < r else v1[i - r]
+        for col in range(nv):
+            J[i, col] = C[i, col] if i < r else J1[i - r, col]
     return J, v, J2, v2
 
 
@@ -1015,7 +1028,7 @@ def shapes_near(frames, shape_i, shape_f, pairs, memory, found, within, skin):
         moved[s] = np.sqrt(shift) + shape_f[s, 20] * np.sqrt(turn)
         worst = max(worst, moved[s])
     if worst > skin:
-        memory[S : 2 * S] = memory[:S]
+        _copy_frames(memory[:S], memory[S : 2 * S])
         moved[:] = 0.0
         for k in range(P):  # a pair further than this cannot come near before the next
             gap = pair_gap(memory, shape_f, pairs[k, 0], pairs[k, 1], within + 2.0 * skin)
