@@ -2,7 +2,7 @@
 
 The model's constants are packed once; a task set's arrays when the solver
 rebuilds it (a drag, pin or unpin); per step only the drag target, dt and the
-priority are written. A call hands the kernel 25 flat arrays, because numba
+priority are written. A call hands the kernel 26 flat arrays, because numba
 types every argument on every call (about 0.3 microseconds each) and a tuple
 costs that for each of its items; once the types are known, the compiled entry
 point is called directly. What the kernel reports stays one flat array
@@ -177,6 +177,7 @@ class CompiledStep:
         self.previous = np.eye(4)
         self.frames = np.zeros((len(tree.parent_frame) + 1, 4, 4))  # the last step's, world
         self._no_rows = (np.zeros((0, model.nv)), np.zeros(0))
+        self._shape = (model.nq,)
         self.watch(None, 0.0)
         self._flags = (False, False, False)  # params[0], [7], [8] as last written
         self._entry = None  # the kernel's compiled entry point for these argument types
@@ -211,9 +212,13 @@ class CompiledStep:
         self, q: np.ndarray, dt: float, rows: tuple[np.ndarray, np.ndarray] | None = None
     ) -> tuple[np.ndarray, RawReport]:
         """One step from an in-range or not q (the kernel clips it); only once ready.
-        rows: (J (c, nv), v (c,)) put first at level 1 (the contact rows). The
-        frames at the clipped q are left in `frames`."""
+        q: anything Model.check_q takes; a float array of the right shape goes to
+        the kernel unchecked, which checks it is finite (check_q then names the
+        joints). rows: (J (c, nv), v (c,)) put first at level 1 (the contact rows).
+        The frames at the clipped q are left in `frames`."""
         s = self.solver
+        if type(q) is not np.ndarray or q.dtype is not _FLOAT64 or q.shape != self._shape:
+            q = s.model.check_q(q)
         tasks = self._tasks()
         drag, params = s._drag, self.params
         flags = (s.priority == "drag_first", drag is not None)
@@ -236,19 +241,22 @@ class CompiledStep:
             q, dt, self.joint_data, self.node_i, self.node_f, self.basis, self.link_frame,
             self.link_offset, tasks.task_i, tasks.task_f, tasks.targets, self.previous,
             joint_tasks, params, active, s._locked, C, c, self.frames, *self.shape_arrays,
-            self.found, out,
+            self.found, out, np.empty(nv),
         )  # fmt: skip
         q_new = self._call(args, tasks, joint_tasks)
+        if out[-1] == 2:
+            s.model.check_q(q)  # raises: q is not finite
         if drag is not None:
             drag.previous = drag.target  # drag() replaces the target, never writes into it
         if out[-1]:  # ik.linalg raises the same
             raise np.linalg.LinAlgError("eigendecomposition of a task block failed")
-        raw = RawReport(tasks.pins, tuple(s._joint_targets), drag is not None, out, active.copy())
-        return q_new, raw
+        # tuple.__new__: a NamedTuple's own __new__ is a Python call, every tick.
+        raw = (tasks.pins, tuple(s._joint_targets), drag is not None, out, active.copy())
+        return q_new, tuple.__new__(RawReport, raw)
 
     def _call(self, args: tuple, tasks: _Tasks, joint_tasks: np.ndarray) -> np.ndarray:
         """The kernel on `args`, through its compiled entry point once the argument
-        types are known. numba's dispatcher works out the type of each of the 25
+        types are known. numba's dispatcher works out the type of each of the 26
         arguments on every call (12 us of a 40 us panda step); they change only
         with the task arrays (made here) or with a q that is not a plain
         contiguous writable float array (then the dispatcher decides)."""
@@ -257,15 +265,16 @@ class CompiledStep:
         plain = q.dtype is _FLOAT64 and flags.c_contiguous and flags.writeable
         known = self._entry_for
         if plain and self._entry is not None and known[0] is tasks and known[1] is joint_tasks:
-            return self._entry(*args)
+            self._entry(*args)
+            return args[-1]
         kernel = _KERNEL[0].step
-        q_new = kernel(*args)
+        kernel(*args)
         if plain:
             key = tuple(kernel.typeof_pyval(a) for a in args)
             compiled = kernel.overloads.get(key)
             self._entry = None if compiled is None else compiled.entry_point
             self._entry_for = (tasks, joint_tasks)
-        return q_new
+        return args[-1]
 
     def _tasks(self) -> _Tasks:
         s = self.solver

@@ -825,9 +825,11 @@ def velocity(q, dt, levels, d, r, bounds, cap, locked, damp, iterations, info):
 @njit(cache=CACHE, error_model="numpy")
 def step(q, dt, joint_data, node_i, node_f, basis, link_frame, link_offset, task_i, task_f,
          targets, previous, joint_tasks, params, active, locked, contact_J, contact_v,
-         frames_out, shape_i, shape_f, pairs, memory, found, out):  # fmt: skip
-    """One PinDragSolver step (see ik.solver) from q (clipped into range). Returns the
-    new q (rad or m). Arrays as ik.compiled.CompiledStep packs them:
+         frames_out, shape_i, shape_f, pairs, memory, found, out, q_new):  # fmt: skip
+    """One PinDragSolver step (see ik.solver) from q (clipped into range); the new q
+    (rad or m) is written into q_new (nv,), so that no array is boxed on the way
+    out. A q that is not finite leaves info[6] = 2 and q_new unwritten (the
+    caller's check names the joints). Arrays as ik.compiled.CompiledStep packs them:
 
     joint_data (10, nv): lower, upper, speed limit, soft upper, soft lower, their
         switch-off points, posture weight, continuous (0/1), reference.
@@ -853,8 +855,11 @@ def step(q, dt, joint_data, node_i, node_f, basis, link_frame, link_offset, task
     errors = out[: 2 * k].reshape((k, 2))
     info = out[2 * k + m + nv :]
     info[0], info[1], info[2], info[3], info[4], info[5], info[6] = 0, 0, np.inf, np.inf, 1, 0, 0
-    x = np.empty(nv)
+    x = q_new
     for i in range(nv):
+        if not np.isfinite(q[i]):
+            info[6] = 2
+            return
         x[i] = min(max(q[i], lower[i]), upper[i])
     n_drag = int(params[7])
     frames = frames_of(x, node_i, node_f, basis)
@@ -875,7 +880,7 @@ def step(q, dt, joint_data, node_i, node_f, basis, link_frame, link_offset, task
     for i in range(n_drag, k):
         still &= errors[i, 0] <= 1e-12 and errors[i, 1] <= 1e-12
     if still:
-        return x
+        return
     levels = _levels(x, dt, J, v, task_i, joint_tasks, n_drag, params[0] > 0)
     if contact_J.shape[0] > 0:
         levels = _above(contact_J, contact_v, levels)
@@ -890,7 +895,6 @@ def step(q, dt, joint_data, node_i, node_f, basis, link_frame, link_offset, task
         out[2 * k + m + i] = now[i] and not locked[i]
         x[i] = min(max(x[i] + qdot[i] * dt, lower[i]), upper[i])
     info[5] = ok
-    return x
 
 
 @njit(cache=CACHE, error_model="numpy")

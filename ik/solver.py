@@ -473,7 +473,7 @@ class PinDragSolver:
         model = self.model
         fast = self._compiled is not None and self._compiled.ready
         if fast and not self._uncaptured:
-            q_new, self._raw = self._compiled.step(model.check_q(q), dt)
+            q_new, self._raw = self._compiled.step(q, dt)  # it checks q
             self._report = None
             return q_new
         q = np.minimum(np.maximum(model.check_q(q), model.lower), model.upper)
@@ -656,17 +656,24 @@ def _check_dt(dt) -> float:
     return value
 
 
-def _finite(x, shape, what: str) -> np.ndarray:
+def _three_floats(x) -> tuple[float, float, float] | None:
+    """x as three finite floats, if it plainly is (the drag's hot path, every control
+    tick: no array calls); None for anything that needs _finite's checks."""
     plain = type(x) in (list, tuple) or (type(x) is np.ndarray and x.ndim == 1)
-    if shape == (3,) and plain and len(x) == 3:
-        # The drag's hot path (every control tick): plain floats, no array calls.
-        try:
-            a, b, c = float(x[0]), float(x[1]), float(x[2])
-        except (TypeError, ValueError):
-            pass
-        else:
-            if math.isfinite(a) and math.isfinite(b) and math.isfinite(c):
-                return np.array((a, b, c))
+    if not plain or len(x) != 3:
+        return None
+    try:
+        a, b, c = float(x[0]), float(x[1]), float(x[2])
+    except (TypeError, ValueError):
+        return None
+    if math.isfinite(a) and math.isfinite(b) and math.isfinite(c):
+        return a, b, c
+    return None
+
+
+def _finite(x, shape, what: str) -> np.ndarray:
+    if shape == (3,) and (xyz := _three_floats(x)) is not None:
+        return np.array(xyz)
     try:
         arr = np.array(x, dtype=float)
     except (TypeError, ValueError):
@@ -681,11 +688,13 @@ def _finite(x, shape, what: str) -> np.ndarray:
 def check_position(model: Model, position, what: str = "position") -> np.ndarray:
     """position as a (3,) array (m, world), or SolverError: not three finite numbers,
     or further than POSITION_BOUND model lengths from the origin."""
-    p = _finite(position, (3,), what)
+    xyz = _three_floats(position)
+    p = _finite(position, (3,), what) if xyz is None else None
+    a, b, c = xyz if p is None else p.tolist()
     bound = POSITION_BOUND * model.characteristic_length
-    if max(abs(p[0]), abs(p[1]), abs(p[2])) > bound:
-        raise SolverError(f"{what} {p.tolist()} is further than {bound:g} m from the origin")
-    return p
+    if max(abs(a), abs(b), abs(c)) > bound:
+        raise SolverError(f"{what} {[a, b, c]} is further than {bound:g} m from the origin")
+    return np.array((a, b, c)) if p is None else p
 
 
 def check_rotation(R, what: str = "orientation") -> np.ndarray:

@@ -281,6 +281,31 @@ def test_the_kernels_entry_point_takes_any_q_and_task_change(arm):
     assert not np.allclose(plain, q0)
 
 
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_a_q_that_is_not_finite_is_refused_by_the_compiled_step_as_by_numpy(arm, bad):
+    """The compiled step checks q's finiteness in the kernel, not in Python: the error
+    still names the joint, the drag's feed-forward memory is not moved on, and a
+    list q (which takes Model.check_q) is refused the same way."""
+    q0 = np.clip(arm.neutral() + 0.3, arm.lower, arm.upper)
+    tip = arm.link_pose(q0, "tool")[:3, 3]
+    messages = []
+    for compiled in (True, False):
+        s = ik.PinDragSolver(arm, compiled=compiled)
+        s.drag("tool", tip)
+        q = s.step(q0, 0.01)
+        s.drag("tool", tip + [0.0, 0.01, 0.0])
+        previous = s._drag.previous
+        for make in (np.array, list):
+            broken = q.copy()
+            broken[2] = bad
+            with pytest.raises(ValueError, match=f"not finite at {arm.joint_names[2]}") as e:
+                s.step(make(broken), 0.01)
+            messages.append(str(e.value))
+        assert s._drag.previous is previous
+        assert np.all(np.isfinite(s.step(q, 0.01)))
+    assert len(set(messages)) == 1
+
+
 def _read_only(q: np.ndarray) -> np.ndarray:
     q = q.copy()
     q.flags.writeable = False
