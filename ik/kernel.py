@@ -53,6 +53,10 @@ EXPLICIT_WIDTH = 64
 BLAS_MACS = 2000
 # Cholesky factors of at least this order come from LAPACK; below, the loop is faster.
 LAPACK_CHOLESKY = 128
+# Symmetric blocks up to this order are taken apart by Jacobi rotations, larger ones
+# by LAPACK's dsyevd: numba's eigh copies, checks and queries its workspace, which
+# for a 3 x 3 pin block was a tenth of a panda step.
+JACOBI_ORDER = 8
 # error_model="numpy": x / 0 is inf or nan, as in ik.solver, not a ZeroDivisionError.
 
 
@@ -609,7 +613,7 @@ def _block_inverses(G, damp):
         L, _ = _cholesky(G, damp[2])
         null = _spd_inverse(L)
         return null, null, damp[2], damp[1], True
-    lam, U = np.linalg.eigh(G)
+    lam, U = _eigh(G)
     for i in range(r):
         if not np.isfinite(lam[i]):
             return G, G, 0.0, 0.0, False
@@ -637,6 +641,67 @@ def _level_two_damping(S, k0, w0, floor):
     return _damping_of(lam2, k0, w0, floor), np.sqrt(lam2)
 
 
+@njit(cache=CACHE, error_model="numpy")
+def _eigh(G):
+    """(lam, U) of a symmetric G as np.linalg.eigh gives them: eigenvalues ascending,
+    eigenvectors in U's columns. Up to JACOBI_ORDER by _jacobi, else LAPACK."""
+    if G.shape[0] <= JACOBI_ORDER:
+        lam, U, ok = _jacobi(G)
+        if ok:
+            return lam, U
+    return np.linalg.eigh(G)
+
+
+@njit(cache=CACHE, error_model="numpy")
+def _jacobi(G):
+    """(lam, U, converged): cyclic Jacobi. Each rotation R in the (p, q) plane, with
+    theta = (a_qq - a_pp) / (2 a_pq), t = sign(theta) / (|theta| + sqrt(theta^2 + 1)),
+    c = 1 / sqrt(t^2 + 1), s = t c, makes a_pq of R^T A R zero; U collects the
+    rotations. An a_pq below eps sqrt(|a_pp a_qq|) is left, which keeps the small
+    eigenvalues of a semi-definite G to high relative accuracy (Demmel and
+    Veselic 1992), at least as accurate as dsyevd's. Sweeps end when one rotates
+    nothing."""
+    n = G.shape[0]
+    A, U = G.copy(), np.eye(n)
+    for _sweep in range(60):
+        rotated = False
+        for p in range(n - 1):
+            for q in range(p + 1, n):
+                apq = A[p, q]
+                if abs(apq) <= 2.2e-16 * np.sqrt(abs(A[p, p] * A[q, q])) or apq == 0.0:
+                    continue
+                rotated = True
+                theta = (A[q, q] - A[p, p]) / (2.0 * apq)
+                if abs(theta) > 1e150:
+                    t = 0.5 / theta
+                else:
+                    t = 1.0 / (abs(theta) + np.sqrt(theta * theta + 1.0))
+                    t = -t if theta < 0.0 else t
+                c = 1.0 / np.sqrt(t * t + 1.0)
+                s = t * c
+                for k in range(n):
+                    akp, akq = A[k, p], A[k, q]
+                    A[k, p], A[k, q] = c * akp - s * akq, s * akp + c * akq
+                for k in range(n):
+                    apk, aqk = A[p, k], A[q, k]
+                    A[p, k], A[q, k] = c * apk - s * aqk, s * apk + c * aqk
+                    ukp, ukq = U[k, p], U[k, q]
+                    U[k, p], U[k, q] = c * ukp - s * ukq, s * ukp + c * ukq
+                A[p, q] = A[q, p] = 0.0
+        if not rotated:
+            break
+    lam = np.empty(n)
+    for i in range(n):
+        lam[i] = A[i, i]
+    order = np.argsort(lam)
+    out_lam, out_U = np.empty(n), np.empty((n, n))
+    for j in range(n):
+        out_lam[j] = lam[order[j]]
+        for i in range(n):
+            out_U[i, j] = U[i, order[j]]
+    return out_lam, out_U, not rotated
+
+
 @njit(cache=CACHE, fastmath=LOOPS, error_model="numpy")
 def _smallest_eigenvalue(G):
     """The smallest eigenvalue of a symmetric positive semi-definite G, clipped at 0.
@@ -653,7 +718,7 @@ def _smallest_eigenvalue(G):
         trace += G[i, i]
     L, ok = _cholesky(G, 1e-13 * trace + 1e-300)
     if not ok:
-        return max(np.linalg.eigvalsh(G)[0], 0.0)
+        return max(_eigh(G)[0][0], 0.0)
     x = np.ones(n) / np.sqrt(n)
     mu, change = np.inf, np.inf
     for iteration in range(30):
@@ -667,7 +732,7 @@ def _smallest_eigenvalue(G):
             return max(mu, 0.0)
         if iteration >= 3 and change > 0.25 * last:  # a near-tie: it would crawl
             break
-    return max(np.linalg.eigvalsh(G)[0], 0.0)
+    return max(_eigh(G)[0][0], 0.0)
 
 
 @njit(cache=CACHE, fastmath=LOOPS, error_model="numpy")

@@ -328,6 +328,35 @@ def test_smallest_eigenvalue_matches_lapack(case):
     assert kernel._smallest_eigenvalue(G) == pytest.approx(expected, abs=1e-14)
 
 
+@pytest.mark.parametrize("n", range(1, kernel.JACOBI_ORDER + 2))
+@pytest.mark.parametrize("case", ["random", "rank-deficient", "tie", "zero", "diagonal", "tiny"])
+def test_small_eigendecompositions_match_lapack(n, case):
+    """_eigh takes blocks up to JACOBI_ORDER apart by Jacobi rotations (one more: by
+    LAPACK): the eigenvalues LAPACK gives, to rounding of |G|, orthonormal vectors
+    that rebuild G, and a near-singular block's 1e-10 eigenvalue to the rounding of
+    G's entries (1e-16 of 1e-10; the damping is a function of it)."""
+    rng = np.random.default_rng(n)
+    values = {
+        "random": rng.uniform(-1.0, 2.0, n),
+        "rank-deficient": np.r_[np.zeros(n // 2), rng.uniform(0.1, 2.0, n - n // 2)],
+        "tie": np.r_[np.full(n - n // 2, 0.5), rng.uniform(0.1, 2.0, n // 2)],
+        "zero": np.zeros(n),
+        "diagonal": rng.uniform(0.0, 2.0, n),
+        "tiny": np.r_[1e-10, rng.uniform(0.5, 2.0, n - 1)],
+    }[case]
+    U, _ = np.linalg.qr(rng.standard_normal((n, n)))
+    G = np.diag(values) if case == "diagonal" else (U * values) @ U.T
+    G = 0.5 * (G + G.T)
+    lam, V = kernel._eigh(G)
+    scale = max(np.abs(G).max(), 1e-300)
+    assert np.allclose(lam, np.linalg.eigvalsh(G), rtol=0, atol=1e-14 * scale)
+    assert np.all(np.diff(lam) >= 0)
+    assert np.allclose(V.T @ V, np.eye(n), atol=1e-13)
+    assert np.allclose((V * lam) @ V.T, G, rtol=0, atol=1e-14 * scale)
+    if case == "tiny":
+        assert lam[0] == pytest.approx(1e-10, rel=1e-6)
+
+
 @pytest.mark.parametrize("sizes", [(6, 6, 6), (3, 1, 5), (7,), (2, 4)])
 def test_level_one_by_blocks_matches_the_whole_gram(sizes):
     """Pins that share no joint, their rows interleaved, one of them near-singular:
