@@ -15,6 +15,7 @@ from .chain import ServoChain
 from .errors import BusError, ServoError, SpecError
 from .mapping import ServoSpec
 from .models import MODELS, ServoModel
+from .port import WaitingPortHandler
 from .scan import FoundServo, scan
 from .state import ServoState
 
@@ -30,5 +31,6 @@ __all__ = [
     "ServoState",
     "SpecError",
     "Status",
+    "WaitingPortHandler",
     "scan",
 ]

@@ -16,6 +16,8 @@
   chain has set every Return Delay Time to 0); twice the adapter's latency (see
   adapter_latency_ms). A Linux FTDI adapter whose latency timer is above 1 ms is
   warned about.
+- Waiting: the SDK reads its port with timeout 0 in a loop; a device path opens a
+  hw.port.WaitingPortHandler, whose empty reads wait in select() instead of spinning.
 
 Every public method takes the bus lock, so another thread (an emergency stop)
 can interleave whole transactions, never bytes.
@@ -38,6 +40,7 @@ import dynamixel_sdk as dxl
 import serial
 
 from .errors import BusError
+from .port import WaitingPortHandler
 
 SYSFS_USB_SERIAL = Path("/sys/bus/usb-serial/devices")
 PORT_ERRORS = (serial.SerialException, OSError, termios.error)  # a port that went away
@@ -201,7 +204,7 @@ class Bus:
             if self.is_open:
                 return
             if self.port is None:
-                port = dxl.PortHandler(self.name)
+                port = WaitingPortHandler(self.name)
                 try:
                     port.openPort()
                 except (serial.SerialException, OSError) as error:

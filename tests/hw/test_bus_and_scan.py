@@ -57,6 +57,37 @@ def test_chain_over_the_pty_smoke():
             time.sleep(0.01)
 
 
+def test_a_device_port_waits_for_status_packets_instead_of_spinning():
+    """hw opens a device path with a WaitingPortHandler: a read that finds the port
+    empty waits for its next byte, where the SDK's own PortHandler reads the empty
+    port in a loop for the whole wire time. Counted in reads of the serial port
+    per sync read of three servos (one fast sync read status packet, 2.6 ms of
+    wire at 57600 bps), through a real pty, both ports on the same servos; the
+    angles read are the same."""
+    bus = sim.SimBus([sim.SimServo(i, baud_rate=1) for i in (1, 2, 3)], clock="real")
+    specs = [hw.ServoSpec(f"j{i}", i, "XL330-M288") for i in (1, 2, 3)]
+    reads, angles = {}, {}
+    with bus.serve_pty() as path:
+        for name, port in (("waiting", path), ("sdk", dxl.PortHandler(path))):
+            chain = hw.ServoChain(hw.Bus(port, baudrate=57600), specs)
+            chain.connect()
+            serial_port, count = chain.bus.port.ser, [0]
+            read = serial_port.read
+
+            def counted(size=1, read=read, count=count):
+                count[0] += 1
+                return read(size)
+
+            serial_port.read = counted
+            for _ in range(10):
+                angles[name] = chain.read_angles()
+            reads[name] = count[0] / 10
+            chain.close()
+    assert isinstance(chain.bus.port, dxl.PortHandler) and reads["waiting"] <= 8
+    assert reads["sdk"] >= 5 * reads["waiting"], reads
+    assert angles["waiting"] == pytest.approx(angles["sdk"], abs=1e-3)
+
+
 def test_a_port_that_does_not_exist_is_one_clear_sentence():
     with pytest.raises(hw.BusError, match=r"cannot open /dev/ttyNOPE0: no such port"):
         hw.Bus("/dev/ttyNOPE0").open()
