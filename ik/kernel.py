@@ -88,11 +88,30 @@ def frames_of(q, node_i, node_f, basis):
         s, c, t = 0.0, 0.0, theta
         if node_i[i, 2]:
             s, c, t = np.sin(theta), 1.0 - np.cos(theta), 0.0
-        b = basis[i + 1]
+        # By index, not through views (basis[i + 1], frames[k]): every view numba makes
+        # in a loop costs an NRT incref and decref, a call each.
         for e in range(16):
-            local[e // 4, e % 4] = b[0, e] + s * b[1, e] + c * b[2, e] + t * b[3, e]
-        _compose(frames[node_i[i, 0]], local, frames[i + 1])
+            local[e // 4, e % 4] = (
+                basis[i + 1, 0, e]
+                + s * basis[i + 1, 1, e]
+                + c * basis[i + 1, 2, e]
+                + t * basis[i + 1, 3, e]
+            )
+        _compose_in(frames, node_i[i, 0], local, i + 1)
     return frames
+
+
+@njit(cache=CACHE, error_model="numpy")
+def _compose_in(frames, a, B, out):
+    """frames[out] = frames[a] @ B for rigid transforms, by index (see frames_of)."""
+    for r in range(3):
+        for c in range(4):
+            frames[out, r, c] = (
+                frames[a, r, 0] * B[0, c] + frames[a, r, 1] * B[1, c] + frames[a, r, 2] * B[2, c]
+            )
+        frames[out, r, 3] += frames[a, r, 3]
+    frames[out, 3, 0], frames[out, 3, 1], frames[out, 3, 2] = 0.0, 0.0, 0.0
+    frames[out, 3, 3] = 1.0
 
 
 @njit(cache=CACHE, error_model="numpy")
@@ -113,12 +132,16 @@ def _point_jacobian(frames, frame, p, node_i, node_f, J):
     z = np.empty(3)
     while frame != 0:
         j = frame - 1
-        R = frames[frame]
-        for a in range(3):
-            z[a] = R[a, 0] * node_f[j, 2] + R[a, 1] * node_f[j, 3] + R[a, 2] * node_f[j, 4]
+        for a in range(3):  # frames[frame] by index: no view per ancestor (frames_of)
+            z[a] = (
+                frames[frame, a, 0] * node_f[j, 2]
+                + frames[frame, a, 1] * node_f[j, 3]
+                + frames[frame, a, 2] * node_f[j, 4]
+            )
         col, m = node_i[j, 1], node_f[j, 0]
         if node_i[j, 2]:
-            d0, d1, d2 = p[0] - R[0, 3], p[1] - R[1, 3], p[2] - R[2, 3]
+            d0 = p[0] - frames[frame, 0, 3]
+            d1, d2 = p[1] - frames[frame, 1, 3], p[2] - frames[frame, 2, 3]
             J[0, col] += m * (z[1] * d2 - z[2] * d1)
             J[1, col] += m * (z[2] * d0 - z[0] * d2)
             J[2, col] += m * (z[0] * d1 - z[1] * d0)
@@ -679,15 +702,18 @@ def _jacobi(G):
                     t = -t if theta < 0.0 else t
                 c = 1.0 / np.sqrt(t * t + 1.0)
                 s = t * c
+                # R^T A R by its closed form, on one triangle mirrored: a_pp - t a_pq,
+                # a_qq + t a_pq, a_pq = 0, and rows p, q rotated.
+                A[p, p] -= t * apq
+                A[q, q] += t * apq
+                A[p, q] = A[q, p] = 0.0
                 for k in range(n):
-                    akp, akq = A[k, p], A[k, q]
-                    A[k, p], A[k, q] = c * akp - s * akq, s * akp + c * akq
-                for k in range(n):
-                    apk, aqk = A[p, k], A[q, k]
-                    A[p, k], A[q, k] = c * apk - s * aqk, s * apk + c * aqk
+                    if k != p and k != q:
+                        akp, akq = A[k, p], A[k, q]
+                        A[k, p] = A[p, k] = c * akp - s * akq
+                        A[k, q] = A[q, k] = s * akp + c * akq
                     ukp, ukq = U[k, p], U[k, q]
                     U[k, p], U[k, q] = c * ukp - s * ukq, s * ukp + c * ukq
-                A[p, q] = A[q, p] = 0.0
         if not rotated:
             break
     lam = np.empty(n)
