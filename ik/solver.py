@@ -688,13 +688,11 @@ def _finite(x, shape, what: str) -> np.ndarray:
 def check_position(model: Model, position, what: str = "position") -> np.ndarray:
     """position as a (3,) array (m, world), or SolverError: not three finite numbers,
     or further than POSITION_BOUND model lengths from the origin."""
-    xyz = _three_floats(position)
-    p = _finite(position, (3,), what) if xyz is None else None
-    a, b, c = xyz if p is None else p.tolist()
+    xyz = _three_floats(position) or tuple(_finite(position, (3,), what).tolist())
     bound = POSITION_BOUND * model.characteristic_length
-    if max(abs(a), abs(b), abs(c)) > bound:
-        raise SolverError(f"{what} {[a, b, c]} is further than {bound:g} m from the origin")
-    return np.array((a, b, c)) if p is None else p
+    if max(abs(xyz[0]), abs(xyz[1]), abs(xyz[2])) > bound:
+        raise SolverError(f"{what} {list(xyz)} is further than {bound:g} m from the origin")
+    return np.array(xyz)
 
 
 def check_rotation(R, what: str = "orientation") -> np.ndarray:
