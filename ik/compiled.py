@@ -19,7 +19,7 @@ import numpy as np
 from .collision import VERLET_SKIN_M
 from .constraints import LinkTaskSet
 
-_FLOAT64 = np.dtype(np.float64)  # native-order float64; any other q takes the dispatcher
+_FLOAT64 = np.dtype(np.float64)  # native-order float64; any other q goes through check_q
 _WARM = threading.Event()  # set once ik.kernel is compiled (or loaded from its cache)
 _KERNEL: list = []  # ik.kernel, once _WARM is set (an import per call costs a microsecond)
 _WARMING: list[threading.Thread] = []
@@ -214,11 +214,15 @@ class CompiledStep:
         """One step from an in-range or not q (the kernel clips it); only once ready.
         q: anything Model.check_q takes; a float array of the right shape goes to
         the kernel unchecked, which checks it is finite (check_q then names the
-        joints). rows: (J (c, nv), v (c,)) put first at level 1 (the contact rows).
+        joints), and one that is read-only or strided as a copy: numba would
+        compile the whole step again for its type, a minute inside the caller's
+        tick. rows: (J (c, nv), v (c,)) put first at level 1 (the contact rows).
         The frames at the clipped q are left in `frames`."""
         s = self.solver
         if type(q) is not np.ndarray or q.dtype is not _FLOAT64 or q.shape != self._shape:
             q = s.model.check_q(q)
+        if not (q.flags.c_contiguous and q.flags.writeable):
+            q = np.array(q, dtype=np.float64)
         tasks = self._tasks()
         drag, params = s._drag, self.params
         flags = (s.priority == "drag_first", drag is not None)
@@ -258,22 +262,17 @@ class CompiledStep:
         """The kernel on `args`, through its compiled entry point once the argument
         types are known. numba's dispatcher works out the type of each of the 26
         arguments on every call (12 us of a 40 us panda step); they change only
-        with the task arrays (made here) or with a q that is not a plain
-        contiguous writable float array (then the dispatcher decides)."""
-        q = args[0]
-        flags = q.flags
-        plain = q.dtype is _FLOAT64 and flags.c_contiguous and flags.writeable
+        with the task arrays (made here), as q is always a plain contiguous
+        writable float array (step makes it one)."""
         known = self._entry_for
-        if plain and self._entry is not None and known[0] is tasks and known[1] is joint_tasks:
+        if self._entry is not None and known[0] is tasks and known[1] is joint_tasks:
             self._entry(*args)
             return args[-1]
         kernel = _KERNEL[0].step
         kernel(*args)
-        if plain:
-            key = tuple(kernel.typeof_pyval(a) for a in args)
-            compiled = kernel.overloads.get(key)
-            self._entry = None if compiled is None else compiled.entry_point
-            self._entry_for = (tasks, joint_tasks)
+        compiled = kernel.overloads.get(tuple(kernel.typeof_pyval(a) for a in args))
+        self._entry = None if compiled is None else compiled.entry_point
+        self._entry_for = (tasks, joint_tasks)
         return args[-1]
 
     def _tasks(self) -> _Tasks:

@@ -259,7 +259,8 @@ def test_a_point_change_on_the_same_drag_moves_the_point(arm):
 def test_the_kernels_entry_point_takes_any_q_and_task_change(arm):
     """Steps go through the kernel's cached entry point once the argument types are
     known. A read-only q, a strided q and a new task set must give what a fresh
-    solver gives (the dispatcher decides for them)."""
+    solver gives, and no q makes numba compile the step for another type (a
+    minute inside a tick): the odd ones are copied."""
     q0 = np.clip(arm.neutral() + 0.3, arm.lower, arm.upper)
     tip = arm.link_pose(q0, "tool")[:3, 3]
 
@@ -274,8 +275,12 @@ def test_the_kernels_entry_point_takes_any_q_and_task_change(arm):
         return q
 
     plain = run(lambda q: q.copy())
+    signatures = len(kernel.step.overloads)
     frozen = run(lambda q: _read_only(q))
     strided = run(lambda q: np.repeat(q, 2)[::2])
+    listed = run(lambda q: q.tolist())
+    assert len(kernel.step.overloads) == signatures
+    assert np.allclose(listed, plain, atol=1e-12)
     assert np.allclose(frozen, plain, atol=1e-12)
     assert np.allclose(strided, plain, atol=1e-12)
     assert not np.allclose(plain, q0)
