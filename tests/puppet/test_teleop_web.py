@@ -249,7 +249,19 @@ def test_a_hand_held_off_its_shin_turns_violet_and_the_panel_lists_the_pair(web)
     kin = model.kinematics(state.commanded)
     shin = next(s for s in model.shapes if s.link == "l_shin" and s.kind == "box")
     controller.post(cmd.Drag.of("l_hand", (kin.pose("l_shin") @ shin.origin)[:3, 3]))
-    wait_for(lambda: controller.state.contacts, what="a contact")
+    # On its way the hand is held off the thigh and pelvis first (about 0.1 s, then
+    # 0.5 s to the shin on the virtual clock): wait for the shin itself, not any pair.
+    seen: set = set()
+
+    def on_the_shin() -> bool:
+        pairs = {(c.link_a, c.link_b) for c in controller.state.contacts}
+        seen.update(pairs)
+        return ("l_palm", "l_shin") in pairs
+
+    try:
+        wait_for(on_the_shin, what="l_palm–l_shin among the pairs held")
+    except AssertionError as error:
+        raise AssertionError(f"{error}; the pairs held meanwhile: {sorted(seen)}") from None
     text = page.get_by_text(re.compile(r"l_palm–l_shin \d+\.\d mm"))
     text.first.wait_for(timeout=10_000)
     time.sleep(0.3)  # the scene's next frame
