@@ -64,7 +64,8 @@ JACOBI_ORDER = 8
 def _copy_frames(source, out):
     """out[:] = source for (n, 4, 4) arrays, as a loop: numba compiles a slice
     assignment from an array with its shape-mismatch message, string formatting
-    and all, which took 6-8 s of the first compile per kind of slice."""
+    and all (5-8 s a kind in numba's compile events; 7 s off the whole first
+    compile, measured side by side)."""
     for k in range(source.shape[0]):
         for i in range(4):
             for j in range(4):

@@ -66,11 +66,12 @@ def test_a_device_port_waits_for_status_packets_instead_of_spinning():
     angles read are the same."""
     bus = sim.SimBus([sim.SimServo(i, baud_rate=1) for i in (1, 2, 3)], clock="real")
     specs = [hw.ServoSpec(f"j{i}", i, "XL330-M288") for i in (1, 2, 3)]
-    reads, angles = {}, {}
+    reads, angles, kinds = {}, {}, {}
     with bus.serve_pty() as path:
         for name, port in (("waiting", path), ("sdk", dxl.PortHandler(path))):
             chain = hw.ServoChain(hw.Bus(port, baudrate=57600), specs)
             chain.connect()
+            kinds[name] = type(chain.bus.port)
             serial_port, count = chain.bus.port.ser, [0]
             read = serial_port.read
 
@@ -83,7 +84,8 @@ def test_a_device_port_waits_for_status_packets_instead_of_spinning():
                 angles[name] = chain.read_angles()
             reads[name] = count[0] / 10
             chain.close()
-    assert isinstance(chain.bus.port, dxl.PortHandler) and reads["waiting"] <= 8
+    assert kinds == {"waiting": hw.WaitingPortHandler, "sdk": dxl.PortHandler}
+    assert reads["waiting"] <= 8
     assert reads["sdk"] >= 5 * reads["waiting"], reads
     assert angles["waiting"] == pytest.approx(angles["sdk"], abs=1e-3)
 
