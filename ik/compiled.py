@@ -12,6 +12,7 @@ until someone reads PinDragSolver.report.
 from __future__ import annotations
 
 import threading
+import warnings
 from typing import NamedTuple
 
 import numpy as np
@@ -27,11 +28,13 @@ _WARM_LOCK = threading.Lock()
 
 
 def warm_up() -> None:
-    """Compile ik.kernel (or load it from numba's cache) in a background thread.
+    """Load ik.kernel from numba's cache in a background thread; on a first run,
+    compile it into the cache in a child process first (ik.compiler_process).
 
     Until it is ready, compiled solvers step with ik.solver's numpy code, which
-    gives the same commands: a first run (a compile of 15-60 s) never waits, and
-    a later start (half a second to load the cache) does not either."""
+    gives the same commands: a first run (a compile of one to two minutes)
+    never waits, and a later start (about a second to load the cache) does not
+    either."""
     with _WARM_LOCK:
         if _WARMING:
             return
@@ -64,6 +67,23 @@ def _warm_model():
 
 
 def _compile() -> None:
+    from . import compiler_process as child
+
+    try:
+        with child.cache_only():
+            exercise_kernel()
+    except child.CacheMiss:
+        error = child.compile_in_child("ik.compiled:exercise_kernel")
+        if error is not None:
+            message = f"ik: compiling in a child process failed ({error}); compiling here"
+            warnings.warn(message, stacklevel=1)
+        exercise_kernel()  # loads what the child cached, compiles what it could not
+    _WARM.set()
+
+
+def exercise_kernel() -> None:
+    """Call every ik.kernel and ik.gjk function a solver uses, with each argument
+    type it uses: each is loaded from numba's cache, or compiled into it."""
     from . import solver
 
     m = _warm_model()
@@ -74,7 +94,8 @@ def _compile() -> None:
     step = CompiledStep(s)
     from . import kernel
 
-    _KERNEL.append(kernel)
+    if not _KERNEL:
+        _KERNEL.append(kernel)
     step.step(m.neutral() + 0.1, 0.01)  # every kernel signature PinDragSolver uses
     pairs, points, normal = np.array([2]), np.zeros((1, 2, 3)), np.zeros((1, 3))
     tree = (step.frames, step.node_i, step.node_f, m.nv)
@@ -83,7 +104,6 @@ def _compile() -> None:
     from . import gjk
 
     gjk.warm_up()  # and ik.collision's distances
-    _WARM.set()
 
 
 class RawReport(NamedTuple):

@@ -1,0 +1,105 @@
+"""ik.compiler_process: the first compile runs in a child, which fills numba's cache."""
+
+import os
+import re
+import signal
+import subprocess
+import sys
+import textwrap
+import threading
+import time
+
+import numba
+import pytest
+
+from ik import compiler_process as child
+
+TARGET = """
+    import os, sys, time
+
+    import numba
+
+
+    @numba.njit(cache=True)
+    def twice(x):
+        return 2.0 * x
+
+
+    def warm():
+        twice(2.0)
+
+
+    def hang():
+        with open(os.environ["PID_FILE"], "w") as f:
+            f.write(str(os.getpid()))
+        time.sleep(600)
+"""
+
+
+@pytest.fixture
+def target(tmp_path, monkeypatch):
+    """A module with one cached function, importable here and in the child; numba
+    caches it beside itself (tmp_path/__pycache__), for both processes."""
+    name = "warm_target_" + re.sub(r"\W", "_", tmp_path.name)  # one per test: sys.modules
+    (tmp_path / f"{name}.py").write_text(textwrap.dedent(TARGET))
+    monkeypatch.syspath_prepend(str(tmp_path))
+    monkeypatch.setenv("PYTHONPATH", str(tmp_path))
+    return name
+
+
+def test_cache_only_turns_this_threads_compile_into_a_cache_miss():
+    @numba.njit
+    def plus_one(x):
+        return x + 1
+
+    @numba.njit
+    def plus_two(x):
+        return x + 2
+
+    other = []
+    with child.cache_only(), pytest.raises(child.CacheMiss, match="plus_one"):
+        thread = threading.Thread(target=lambda: other.append(plus_two(1)))
+        thread.start()
+        thread.join()
+        plus_one(1)
+    assert other == [3]  # another thread compiled, within the same block
+    assert plus_one(1) == 2  # and this thread compiles again once out of it
+
+
+def test_the_child_fills_the_cache_this_process_then_loads(target):
+    assert child.compile_in_child(f"{target}:warm") is None
+    module = __import__(target)
+    with child.cache_only():  # a compile here would raise CacheMiss
+        assert module.twice(2.0) == 4.0
+
+
+def test_a_child_that_fails_says_why(target):
+    error = child.compile_in_child(f"{target}:nowhere")
+    assert "AttributeError" in error and "nowhere" in error
+
+
+def test_the_child_ends_with_its_parent(target, tmp_path):
+    """Killed, the parent cannot tell the child: the child sees its stdin end."""
+    pid_file = tmp_path / "child.pid"
+    code = f"import ik.compiler_process as p; p.compile_in_child({target + ':hang'!r})"
+    env = dict(os.environ, PID_FILE=str(pid_file))
+    parent = subprocess.Popen([sys.executable, "-c", code], env=env)
+    deadline = time.monotonic() + 60
+    while not pid_file.exists() or not pid_file.read_text():
+        assert time.monotonic() < deadline, "the child never started"
+        time.sleep(0.05)
+    pid = int(pid_file.read_text())
+    assert os.getpriority(os.PRIO_PROCESS, pid) >= child.CHILD_NICENESS
+    parent.send_signal(signal.SIGKILL)
+    parent.wait()
+    while _alive(pid):
+        assert time.monotonic() < deadline, f"the child {pid} outlived its parent"
+        time.sleep(0.05)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().split(") ")[-1][0] != "Z"  # a zombie has exited
+    except FileNotFoundError:
+        return False
