@@ -592,11 +592,15 @@ def _level_one(J1, v1, damp):
     block = _blocks(gram)
     task, null = np.zeros((r1, r1)), np.zeros((r1, r1))
     k1, s1 = 0.0, np.inf
+    rows = np.empty(r1, np.int64)
     for b in range(r1):
-        rows = np.flatnonzero(block == b)
-        m = rows.shape[0]
-        if m == 0:
+        if block[b] != b:  # a block is named by its smallest row: b is none's
             continue
+        m = 0
+        for i in range(b, r1):
+            if block[i] == b:
+                rows[m] = i
+                m += 1
         sub = np.empty((m, m))
         for i in range(m):
             for j in range(m):
