@@ -574,22 +574,23 @@ def _spd_inverse(L):
 @njit(cache=CACHE, error_model="numpy")
 def _level_one(J1, v1, damp):
     """(x1, null, gram, k1, sigma1, ok) as ik.linalg.Damping.inverses: x1 = J1* v1
-    damped per direction, null = (J1 J1^T + floor I)^-1, gram = J1 J1^T. A block
-    with every singular value above w0 takes the floor everywhere (one Cholesky,
-    no eigendecomposition).
+    damped per direction, null = (J1 J1^T + floor I)^-1, gram = J1 J1^T.
 
-    Otherwise gram is taken apart into the blocks it is diagonal in (pins that share
-    no joint: every cross term is exactly 0), and each is inverted on its own, by
-    Cholesky where it is well conditioned and by its eigendecomposition where it is
-    not. The inverses are functions of gram, so the blocks give them whole."""
+    gram is taken apart into the blocks it is diagonal in (pins that share no
+    joint: every cross term is exactly 0), and each is inverted on its own
+    (_block_inverses): by Cholesky where every singular value is above w0, by
+    its eigendecomposition where not. The inverses are functions of gram, so the
+    blocks give them whole; where all are well conditioned they are, to the bit,
+    the whole gram's Cholesky inverse (its factor has exact zeros across blocks),
+    at a fraction of its n^3 (three 6-row pins: 108 multiply-adds, not 972)."""
     n, r1 = J1.shape[1], J1.shape[0]
     gram = _dot_t(J1, J1)
-    _, ok = _cholesky(gram, -damp[1] * damp[1])
-    if ok:
-        L, _ = _cholesky(gram, damp[2])
-        null = _spd_inverse(L)
-        return _atx(J1, _ax(null, v1)), null, gram, damp[2], damp[1], True
     block = _blocks(gram)
+    if r1 == 0 or block.max() == 0:  # one block: no copy into a sub-block
+        task, null, k1, s1, ok = _block_inverses(gram, damp)
+        if not ok:
+            return np.zeros(n), gram, gram, 0.0, 0.0, False
+        return _atx(J1, _ax(task, v1)), null, gram, k1, s1, True
     task, null = np.zeros((r1, r1)), np.zeros((r1, r1))
     k1, s1 = 0.0, np.inf
     rows = np.empty(r1, np.int64)
