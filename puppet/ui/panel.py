@@ -27,7 +27,8 @@ from ..state import State, contact_text
 if TYPE_CHECKING:
     from .web import WebTeleop
 
-HANDS_OFF_S = 1.0  # how long a slider the user moved is left alone
+HANDS_OFF_S = 1.0  # how long a slider or box the user changed is left alone
+TORQUE, PRIORITY, BY_HAND = "<torque>", "<priority>", "<by hand>"  # beside joints in _touched
 
 
 class Panel:
@@ -50,9 +51,7 @@ class Panel:
         self._priority = gui.add_dropdown(
             "Priority", ik.solver.PRIORITIES, initial_value=controller.solver.priority
         )
-        self._priority.on_update(
-            lambda e: e.client and ui.post(cmd.SetPriority(self._priority.value))
-        )
+        self._priority.on_update(lambda e: e.client and self._set_priority())
         self._torque = gui.add_checkbox("Torque", True)
         self._torque.on_update(lambda e: e.client and self._set_torque(self._torque.value))
         estop = gui.add_button("E-STOP", color="red")
@@ -115,6 +114,7 @@ class Panel:
             self._keyframes.value = names[-1]
 
     def _toggle_by_hand(self) -> None:
+        self._touched[BY_HAND] = time.monotonic()
         studio = self.ui.studio
         joints = tuple(j.strip() for j in self._by_hand_joints.value.split(",") if j.strip())
         for joint in joints:
@@ -137,7 +137,12 @@ class Panel:
     def say(self, message: str) -> None:
         self._message.content = message
 
+    def _set_priority(self) -> None:
+        self._touched[PRIORITY] = time.monotonic()
+        self.ui.post(cmd.SetPriority(self._priority.value))
+
     def _set_torque(self, on: bool) -> None:
+        self._touched[TORQUE] = time.monotonic()
         if on:
             self.ui.controller.resume()
         else:
@@ -147,15 +152,20 @@ class Panel:
         self._touched[joint] = time.monotonic()
         self.ui.post(cmd.SetJoint(joint, float(self._sliders[joint].value)))
 
+    def _mirror(self, control, key: str, value: object, now: float) -> None:
+        """Show the state's `value` on `control`, unless the user changed it within
+        HANDS_OFF_S: their command may not have reached the state yet, and the
+        old value put back would undo their click (and a second click then
+        lands on a box that shows the opposite of the state)."""
+        if control.value != value and now - self._touched.get(key, -math.inf) > HANDS_OFF_S:
+            control.value = value
+
     def show(self, state: State) -> None:
         """Refresh the telemetry and the controls that mirror the state."""
-        if self._torque.value != state.torque:
-            self._torque.value = state.torque
-        if self._priority.value != state.priority:
-            self._priority.value = state.priority
-        if self._by_hand.value != bool(state.by_hand):
-            self._by_hand.value = bool(state.by_hand)
         now = time.monotonic()
+        self._mirror(self._torque, TORQUE, state.torque, now)
+        self._mirror(self._priority, PRIORITY, state.priority, now)
+        self._mirror(self._by_hand, BY_HAND, bool(state.by_hand), now)
         vector = self.ui.controller.layout.from_model(
             list(state.direct_commanded.get(j, 0.0) for j in self.ui.controller.layout.joints),
             state.commanded,

@@ -275,3 +275,23 @@ def test_a_hand_held_off_its_shin_turns_violet_and_the_panel_lists_the_pair(web)
     controller.post(cmd.Home())
     wait_for(lambda: not controller.state.contacts, what="the contact to end")
     wait_for(lambda: not controller.state.homing, what="home")
+
+
+def test_a_box_just_clicked_is_not_put_back_by_a_state_from_before_the_click(web):
+    """The panel mirrors the state onto its boxes, and a click's command reaches the
+    state a tick later: a refresh in between, from the state before the click,
+    must not put the old value back (a second click would then land on a box
+    showing the opposite of the state, and undo nothing)."""
+    session, page, _, _ = web
+    controller, panel = session.controller, session.web.panel
+    assert not controller.state.by_hand
+    before = controller.state
+    page.get_by_text("By hand", exact=True).click()
+    wait_for(lambda: panel._by_hand.value, what="the click on the server")
+    panel.show(before)  # a refresh that raced the click
+    assert panel._by_hand.value
+    wait_for(lambda: controller.state.by_hand, what="by hand on")
+    page.get_by_text("By hand", exact=True).click()
+    wait_for(lambda: not controller.state.by_hand, what="by hand off")
+    box = page.get_by_role("checkbox", name="By hand")
+    wait_for(lambda: not box.is_checked(), what="the box unchecked in the browser")
