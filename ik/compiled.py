@@ -241,11 +241,14 @@ class CompiledStep:
         s = self.solver
         if type(q) is not np.ndarray or q.dtype is not _FLOAT64 or q.shape != self._shape:
             q = s.model.check_q(q)
-        if not (q.flags.c_contiguous and q.flags.writeable):
+        layout = q.flags
+        if not (layout.c_contiguous and layout.writeable):
             q = np.array(q, dtype=np.float64)
-        tasks = self._tasks()
+        tasks = self.tasks  # as _tasks() would find them, checked without the call:
+        if tasks is None or tasks.set is not s._task_set or tasks.set is None or not tasks.filled:
+            tasks = self._tasks()
         drag, params = s._drag, self.params
-        flags = (s.priority == "drag_first", drag is not None)
+        flags = (s._priority == "drag_first", drag is not None)
         flags += (flags[1] and drag.previous is not None,)
         if flags != self._flags:  # a numpy item write costs more than this compare
             params[0], params[7], params[8] = self._flags = flags
@@ -256,7 +259,7 @@ class CompiledStep:
         if s._posture.reference is not self.reference:
             self.reference = s._posture.reference
             self.joint_data[9] = self.reference
-        joint_tasks = self._joint_tasks()
+        joint_tasks = self._joint_tasks() if s._joint_targets else _NO_JOINTS
         k, m, nv = len(tasks.task_i), len(joint_tasks), len(q)
         out = np.empty(2 * k + m + nv + 7)
         active = s._limits.active
@@ -268,14 +271,16 @@ class CompiledStep:
             self.found, out, np.empty(nv),
         )  # fmt: skip
         q_new = self._call(args, tasks, joint_tasks)
-        if out[-1] == 2:
+        failed = out.item(-1)
+        if failed == 2:
             s.model.check_q(q)  # raises: q is not finite
         if drag is not None:
             drag.previous = drag.target  # drag() replaces the target, never writes into it
-        if out[-1]:  # ik.linalg raises the same
+        if failed:  # ik.linalg raises the same
             raise np.linalg.LinAlgError("eigendecomposition of a task block failed")
+        joints = tuple(s._joint_targets) if s._joint_targets else ()
         # tuple.__new__: a NamedTuple's own __new__ is a Python call, every tick.
-        raw = (tasks.pins, tuple(s._joint_targets), drag is not None, out, active.copy())
+        raw = (tasks.pins, joints, drag is not None, out, active.copy())
         return q_new, tuple.__new__(RawReport, raw)
 
     def _call(self, args: tuple, tasks: _Tasks, joint_tasks: np.ndarray) -> np.ndarray:

@@ -64,6 +64,7 @@ from .model import Model
 PRIORITIES = ("drag_first", "pins_first")
 ROTATION_TOLERANCE = 1e-6  # max |R R^T - I| of an accepted rotation matrix
 POSITION_BOUND = 1e4  # targets beyond this many model lengths from the origin are refused
+_FLOAT64 = np.dtype(np.float64)  # native-order float64 (_three_floats)
 # A joint that passes its bound by less than this (rad or m) is clipped, not locked and
 # re-solved: a joint resting on its bound would otherwise be locked or not as rounding
 # falls (1e-17 rad), and the re-solve would move the others by 1e-9 rad.
@@ -291,7 +292,7 @@ class PinDragSolver:
         orientation free. Call again as the target moves.
         """
         index = self.model.link_index(link)
-        position = check_position(self.model, position, "drag position")
+        position = _checked_xyz(self.model, position, "drag position")
         rotation = None if orientation is None else check_rotation(orientation, "drag orientation")
         pt = None if point is None else _finite(point, (3,), "drag point")
         axes = "position" if orientation is None else "pose"
@@ -299,8 +300,9 @@ class PinDragSolver:
         same = drag is not None and drag.link == index and drag.axes == axes
         if same and pt is None and drag.point is None:
             # The same drag moves on: keep its task set and its feed-forward memory.
+            # (Item by item: a slice assignment costs more than the copy.)
             target = drag.target.copy()
-            target[:3, 3] = position
+            target[0, 3], target[1, 3], target[2, 3] = position
             if rotation is not None:
                 target[:3, :3] = rotation
             drag.target = target
@@ -647,6 +649,8 @@ def _point_pose(kin, task: LinkTask) -> np.ndarray:
 
 
 def _check_dt(dt) -> float:
+    if type(dt) is float and 0.0 < dt < math.inf:  # every tick's: no conversion
+        return dt
     try:
         value = float(dt)
     except (TypeError, ValueError):
@@ -659,12 +663,15 @@ def _check_dt(dt) -> float:
 def _three_floats(x) -> tuple[float, float, float] | None:
     """x as three finite floats, if it plainly is (the drag's hot path, every control
     tick: no array calls); None for anything that needs _finite's checks."""
-    plain = type(x) in (list, tuple) or (type(x) is np.ndarray and x.ndim == 1)
-    if not plain or len(x) != 3:
-        return None
-    try:
-        a, b, c = float(x[0]), float(x[1]), float(x[2])
-    except (TypeError, ValueError):
+    kind = type(x)
+    if kind is np.ndarray and x.dtype is _FLOAT64 and x.shape == (3,):
+        a, b, c = x.tolist()  # one call for three Python floats
+    elif (kind is list or kind is tuple or kind is np.ndarray and x.ndim == 1) and len(x) == 3:
+        try:
+            a, b, c = float(x[0]), float(x[1]), float(x[2])
+        except (TypeError, ValueError):
+            return None
+    else:
         return None
     if math.isfinite(a) and math.isfinite(b) and math.isfinite(c):
         return a, b, c
@@ -688,11 +695,17 @@ def _finite(x, shape, what: str) -> np.ndarray:
 def check_position(model: Model, position, what: str = "position") -> np.ndarray:
     """position as a (3,) array (m, world), or SolverError: not three finite numbers,
     or further than POSITION_BOUND model lengths from the origin."""
+    return np.array(_checked_xyz(model, position, what))
+
+
+def _checked_xyz(model: Model, position, what: str) -> tuple[float, float, float]:
+    """check_position's three floats, without the array (drag() writes them into its
+    target by item)."""
     xyz = _three_floats(position) or tuple(_finite(position, (3,), what).tolist())
     bound = POSITION_BOUND * model.characteristic_length
     if max(abs(xyz[0]), abs(xyz[1]), abs(xyz[2])) > bound:
         raise SolverError(f"{what} {list(xyz)} is further than {bound:g} m from the origin")
-    return np.array(xyz)
+    return xyz
 
 
 def check_rotation(R, what: str = "orientation") -> np.ndarray:
