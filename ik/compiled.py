@@ -22,6 +22,8 @@ from .constraints import LinkTaskSet
 
 _FLOAT64 = np.dtype(np.float64)  # native-order float64; any other q goes through check_q
 _WARM = threading.Event()  # set once ik.kernel is compiled (or loaded from its cache)
+_DONE = threading.Event()  # set once that has succeeded or failed
+_FILLING = threading.Lock()  # one fill_cache at a time in a process
 _KERNEL: list = []  # ik.kernel, once _WARM is set (an import per call costs a microsecond)
 _WARMING: list[threading.Thread] = []
 _WARM_LOCK = threading.Lock()
@@ -44,9 +46,11 @@ def warm_up() -> None:
 
 
 def kernel_ready(timeout: float | None = 0.0) -> bool:
-    """Whether the compiled step is ready; waits up to `timeout` s (None: for good)."""
+    """Whether the compiled step is ready; waits up to `timeout` s (None: until the
+    compile has succeeded or failed; a failure is reported as a thread exception)."""
     warm_up()
-    return _WARM.wait(timeout)
+    _DONE.wait(timeout)
+    return _WARM.is_set()
 
 
 def _warm_model():
@@ -70,20 +74,103 @@ def _compile() -> None:
     from . import compiler_process as child
 
     try:
-        with child.cache_only():
-            exercise_kernel()
-    except child.CacheMiss:
-        error = child.compile_in_child("ik.compiled:exercise_kernel")
-        if error is not None:
-            message = f"ik: compiling in a child process failed ({error}); compiling here"
-            warnings.warn(message, stacklevel=1)
-        exercise_kernel()  # loads what the child cached, compiles what it could not
-    _WARM.set()
+        try:
+            with child.cache_only():
+                exercise_kernel()
+        except child.CacheMiss:
+            error = fill_cache()
+            if error is not None:
+                message = f"ik: compiling in child processes failed ({error}); compiling here"
+                warnings.warn(message, stacklevel=1)
+            exercise_kernel()  # loads what the children cached, compiles what they could not
+        _WARM.set()
+    finally:
+        _DONE.set()  # ready or not: the numpy step serves on if not
+
+
+def fill_cache() -> str | None:
+    """Compile ik.kernel into numba's cache in child processes (ik.compiler_process),
+    two at once: the solver's core (kernel.velocity, over half of the compile)
+    beside the kinematics and the self-collision functions; then the step,
+    whose compile loads those parts from the cache. Returns None, or what went
+    wrong."""
+    from . import compiler_process as child
+
+    parts = ("ik.compiled:compile_solver_core", "ik.compiled:compile_geometry")
+    with _FILLING:  # a second caller waits, then finds the cache full
+        first = child.compile_in_children(parts)
+        return first or child.compile_in_child("ik.compiled:exercise_kernel")
+
+
+def part_signatures() -> dict[str, tuple]:
+    """The argument types with which kernel.step calls its parts, by function name
+    (exercise_kernel checks them whenever it compiles the step)."""
+    import numba
+
+    i1, i2 = np.zeros(1, np.int64), np.zeros((1, 1), np.int64)
+    f1, f2, f3 = np.zeros(1), np.zeros((1, 1)), np.zeros((1, 1, 1))
+    levels, flags = (f2, f1, f2, f1), np.zeros(1, bool)
+    calls = {
+        "velocity": (f1, 0.0, levels, f1, f1, (f1, f1, 0.0), f1, flags, f1, 0, f1),
+        "frames_of": (f1, i2, f2, f3),
+        "shapes_near": (f3, i1, f2, i2, f3, i1, 0.0, 0.0),
+        "task_rows": (f3, (i2, f2, i1, f3, 0), (i2, f2, f3), (0, f2, False), 0.0, f2),
+        "diagonal_rows": (f1, 0.0, np.zeros(1, np.int8), f2, f1, False),
+        "_levels": (f1, 0.0, f2, f1, i2, f2, 0, False),
+        "_above": (f2, f1, levels),
+    }
+    return {name: tuple(numba.typeof(a) for a in args) for name, args in calls.items()}
+
+
+def compile_solver_core() -> None:
+    """kernel.velocity, as kernel.step calls it, into numba's cache."""
+    from . import kernel
+
+    kernel.velocity.compile(part_signatures()["velocity"])
+
+
+def compile_geometry() -> None:
+    """The kinematics kernel.step calls, and ik.collision's compiled functions (its
+    rows, broad and narrow phase), into numba's cache."""
+    from . import kernel
+
+    for name, signature in part_signatures().items():
+        if name != "velocity":
+            getattr(kernel, name).compile(signature)
+    _exercise_collision(_warm_step()[1])
+
+
+def _exercise_collision(step: CompiledStep) -> None:
+    from . import gjk, kernel
+
+    pairs, points, normal = np.array([2]), np.zeros((1, 2, 3)), np.zeros((1, 3))
+    tree = (step.frames, step.node_i, step.node_f, step.solver.model.nv)
+    kernel.distance_rows(*tree, pairs, pairs - 1, points, normal)
+    kernel.maybe_near(step.frames, np.zeros((3, 21)), np.zeros((1, 2), np.int64), 0.01)
+    gjk.warm_up()
 
 
 def exercise_kernel() -> None:
     """Call every ik.kernel and ik.gjk function a solver uses, with each argument
     type it uses: each is loaded from numba's cache, or compiled into it."""
+    from . import kernel
+
+    m, step = _warm_step()
+    if not _KERNEL:
+        _KERNEL.append(kernel)
+    step.step(m.neutral() + 0.1, 0.01)  # every kernel signature PinDragSolver uses
+    # Compiled here, not loaded (a miss is counted even for a compile cache_only
+    # stopped): its parts were typed, each loaded or compiled for what it is given.
+    if not sum(kernel.step.stats.cache_hits.values()):
+        for name, signature in part_signatures().items():
+            if signature not in getattr(kernel, name).overloads:
+                raise RuntimeError(f"kernel.step calls {name} with other types than {signature}")
+    _exercise_collision(step)  # (not compile_geometry: a warm start loads only what it uses)
+
+
+def _warm_step():
+    """(model, CompiledStep) of a two-joint arm with a pin, a drag and a joint target:
+    every kind of task (building it compiles nothing)."""
     from . import solver
 
     m = _warm_model()
@@ -91,19 +178,7 @@ def exercise_kernel() -> None:
     s.pin("b")
     s.drag("c", [0.05, 0.0, 0.1])
     s.move_joint("j1", 0.5)
-    step = CompiledStep(s)
-    from . import kernel
-
-    if not _KERNEL:
-        _KERNEL.append(kernel)
-    step.step(m.neutral() + 0.1, 0.01)  # every kernel signature PinDragSolver uses
-    pairs, points, normal = np.array([2]), np.zeros((1, 2, 3)), np.zeros((1, 3))
-    tree = (step.frames, step.node_i, step.node_f, m.nv)
-    kernel.distance_rows(*tree, pairs, pairs - 1, points, normal)  # ik.collision's rows
-    kernel.maybe_near(step.frames, np.zeros((3, 21)), np.zeros((1, 2), np.int64), 0.01)
-    from . import gjk
-
-    gjk.warm_up()  # and ik.collision's distances
+    return m, CompiledStep(s)
 
 
 class RawReport(NamedTuple):

@@ -15,8 +15,9 @@ import importlib
 import os
 import subprocess
 import sys
+import tempfile
 import threading
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 
 CHILD_NICENESS = 10  # below the parent's control loop, which keeps running meanwhile
@@ -55,26 +56,40 @@ def compile_in_child(target: str) -> str | None:
     Python at niceness CHILD_NICENESS, and wait for it. Returns None, or what
     went wrong (the child's last line of error output). The child exits when
     this process does, whichever way: it watches its stdin for the end."""
+    return compile_in_children([target])
+
+
+def compile_in_children(targets: Sequence[str]) -> str | None:
+    """compile_in_child for several targets at once, one child each (numba compiles
+    on one core a process); None once all succeeded, else the first error."""
     if not sys.executable:
         return "no Python executable to run"
     root = str(Path(__file__).resolve().parent.parent)  # where `import ik` finds this ik
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join(p for p in (root, env.get("PYTHONPATH")) if p)
-    code = f"import ik.compiler_process as p; p.serve({target!r})"
-    try:
-        child = subprocess.Popen(
-            [sys.executable, "-c", code],
-            stdin=subprocess.PIPE,  # left open: its end is this process's end
-            stdout=subprocess.DEVNULL,
-            stderr=subprocess.PIPE,
-            env=env,
-        )
-    except OSError as e:
-        return f"cannot start {sys.executable}: {e}"
-    error = child.stderr.read().decode(errors="replace").strip()
-    if child.wait() == 0:
-        return None
-    return error.splitlines()[-1] if error else f"exit code {child.returncode}"
+    started, errors = [], []
+    with contextlib.ExitStack() as logs:
+        for target in targets:
+            log = logs.enter_context(tempfile.TemporaryFile())  # not a pipe: never blocks
+            code = f"import ik.compiler_process as p; p.serve({target!r})"
+            try:
+                child = subprocess.Popen(
+                    [sys.executable, "-c", code],
+                    stdin=subprocess.PIPE,  # left open: its end is this process's end
+                    stdout=subprocess.DEVNULL,
+                    stderr=log,
+                    env=env,
+                )
+            except OSError as e:
+                errors.append(f"cannot start {sys.executable}: {e}")
+                break
+            started.append((child, log))
+        for child, log in started:
+            if child.wait() != 0:
+                log.seek(0)
+                lines = log.read().decode(errors="replace").strip().splitlines()
+                errors.append(lines[-1] if lines else f"exit code {child.returncode}")
+    return errors[0] if errors else None
 
 
 def serve(target: str) -> None:

@@ -6,35 +6,39 @@ from pathlib import Path
 import pytest
 
 import ik
-from ik import compiler_process
+import ik.compiled
 
 NEEDS_KERNEL = {"ik", "puppet"}  # the test packages that step a solver
 
 
 @pytest.fixture(scope="session", autouse=True)
 def ik_kernel_compiling():
-    """Start compiling ik.kernel (one to two minutes on a fresh clone) into numba's
-    cache at once, in a child process: the hw and sim tests, which never step a
-    solver, run meanwhile (pyproject's testpaths puts them first). Not through
-    ik.warm_up, whose thread would load the cache into this process while they
-    run: that holds the GIL for tens of ms at a time, and their pty servers are
-    threads of this process."""
+    """Start compiling ik.kernel (about a minute on a fresh clone) into numba's cache
+    at once, in child processes (ik.compiled.fill_cache): the hw and sim tests,
+    which never step a solver, run meanwhile (pyproject's testpaths puts them
+    first). Not through ik.warm_up, whose thread would load the cache into this
+    process while they run: that holds the GIL for tens of ms at a time, and
+    their pty servers are threads of this process."""
+    outcome: list[str | None] = []
     thread = threading.Thread(
-        target=compiler_process.compile_in_child,
-        args=("ik.compiled:exercise_kernel",),
-        daemon=True,  # an hw-only run need not wait for it: the child ends with us
+        target=lambda: outcome.append(ik.compiled.fill_cache()),
+        daemon=True,  # an hw-only run need not wait for it: the children end with us
     )
     thread.start()
-    return thread
+    return thread, outcome
 
 
 @pytest.fixture(autouse=True)
 def compiled_ik_kernel(request, ik_kernel_compiling):
     """Before the first ik or puppet test, wait for the compile and load it, so that
     the CLI's subprocesses load numba's cache instead of each compiling it in the
-    background while its test runs against the real clock."""
+    background while its test runs against the real clock. On a fresh clone this
+    is where a part signature that kernel.step no longer uses shows (fill_cache
+    then names it)."""
     if Path(request.node.path).parent.name in NEEDS_KERNEL:
-        ik_kernel_compiling.join(900)
+        thread, outcome = ik_kernel_compiling
+        thread.join(900)
+        assert outcome == [None], f"ik.compiled.fill_cache: {outcome}"
         assert ik.kernel_ready(timeout=900)
 
 

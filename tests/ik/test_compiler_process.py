@@ -78,6 +78,14 @@ def test_a_child_that_fails_says_why(target):
     assert "AttributeError" in error and "nowhere" in error
 
 
+def test_children_run_side_by_side_and_the_first_failure_is_told(target):
+    error = child.compile_in_children([f"{target}:warm", f"{target}:nowhere"])
+    assert "nowhere" in error
+    module = __import__(target)
+    with child.cache_only():  # the other child's work stands
+        assert module.twice(3.0) == 6.0
+
+
 def test_the_child_ends_with_its_parent(target, tmp_path):
     """Killed, the parent cannot tell the child: the child sees its stdin end."""
     pid_file = tmp_path / "child.pid"
