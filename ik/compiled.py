@@ -31,12 +31,12 @@ _WARM_LOCK = threading.Lock()
 
 def warm_up() -> None:
     """Load ik.kernel from numba's cache in a background thread; on a first run,
-    compile it into the cache in a child process first (ik.compiler_process).
+    compile it into the cache in child processes first (fill_cache).
 
     Until it is ready, compiled solvers step with ik.solver's numpy code, which
-    gives the same commands: a first run (a compile of one to two minutes)
-    never waits, and a later start (about a second to load the cache) does not
-    either."""
+    gives the same commands: a first run (a compile of under a minute on a
+    quiet machine) never waits, and a later start (under a second to load the
+    cache) does not either."""
     with _WARM_LOCK:
         if _WARMING:
             return
