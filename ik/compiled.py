@@ -82,7 +82,7 @@ def _compile() -> None:
             if error is not None:
                 message = f"ik: compiling in child processes failed ({error}); compiling here"
                 warnings.warn(message, stacklevel=1)
-            exercise_kernel()  # loads what the children cached, compiles what they could not
+            exercise_kernel(strict=False)  # loads what the children cached, compiles the rest
         _WARM.set()
     finally:
         _DONE.set()  # ready or not: the numpy step serves on if not
@@ -150,9 +150,11 @@ def _exercise_collision(step: CompiledStep) -> None:
     gjk.warm_up()
 
 
-def exercise_kernel() -> None:
+def exercise_kernel(strict: bool = True) -> None:
     """Call every ik.kernel and ik.gjk function a solver uses, with each argument
-    type it uses: each is loaded from numba's cache, or compiled into it."""
+    type it uses: each is loaded from numba's cache, or compiled into it. A step
+    compiled here whose parts were not called with part_signatures() raises
+    (strict: fill_cache's child then fails, and names it) or warns."""
     from . import kernel
 
     m, step = _warm_step()
@@ -164,7 +166,10 @@ def exercise_kernel() -> None:
     if not sum(kernel.step.stats.cache_hits.values()):
         for name, signature in part_signatures().items():
             if signature not in getattr(kernel, name).overloads:
-                raise RuntimeError(f"kernel.step calls {name} with other types than {signature}")
+                stale = f"kernel.step calls {name} with other types than {signature}"
+                if strict:
+                    raise RuntimeError(stale)
+                warnings.warn(f"ik: {stale}: fill_cache compiles it for nothing", stacklevel=2)
     _exercise_collision(step)  # (not compile_geometry: a warm start loads only what it uses)
 
 
