@@ -5,7 +5,6 @@ Knows nothing of servos. Units: rad and m; poses are (4, 4) world-frame arrays.
 
 from pathlib import Path
 
-from .compiled import kernel_ready, warm_up
 from .constraints import (
     DiagonalRows,
     Drag,
@@ -17,6 +16,7 @@ from .constraints import (
     pose_error,
 )
 from .errors import ModelError, SolverError
+from .kernel_cache import kernel_ready, warm_up
 from .model import BASE_COORDS, Kinematics, Model, load_urdf
 from .solver import (
     PinDragSolver,

@@ -490,7 +490,7 @@ def _measure(Ta, ea, Tb, eb) -> tuple[Closest, np.ndarray]:
 
 def _compiled_measure(Ta, ea, Tb, eb) -> tuple[Closest, np.ndarray]:
     """_measure through ik.gjk (the same numbers, compiled)."""
-    from . import gjk  # numba: loaded only once a solver has stepped (see ik.compiled)
+    from . import gjk  # numba: loaded only once a solver has stepped (see ik.kernel_cache)
 
     on_a, on_b = np.empty(3), np.empty(3)
     gap = gjk.posed_distance(Ta, ea, Tb, eb, on_a, on_b)
@@ -502,8 +502,8 @@ def _compiled_measure(Ta, ea, Tb, eb) -> tuple[Closest, np.ndarray]:
 
 
 def _compiled_ready() -> bool:
-    """Whether ik.gjk is compiled (ik.compiled's warm-up does it with the kernel)."""
-    from .compiled import _WARM
+    """Whether ik.gjk is compiled (ik.kernel_cache does it with the kernel)."""
+    from .kernel_cache import _WARM
 
     return _WARM.is_set()
 

@@ -85,7 +85,9 @@ def compile_in_children(targets: Sequence[str]) -> str | None:
                 break
             started.append((child, log))
         for child, log in started:
-            if child.wait() != 0:
+            child.wait()
+            child.stdin.close()
+            if child.returncode != 0:
                 log.seek(0)
                 lines = log.read().decode(errors="replace").strip().splitlines()
                 errors.append(lines[-1] if lines else f"exit code {child.returncode}")

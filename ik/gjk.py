@@ -3,7 +3,7 @@
 A core is a centre c (3,), a rotation R (3, 3) and half extents e (3,): a box,
 which with e = (0, 0, h) is a segment and with e = 0 a point (see ik.collision).
 The code is plain loops over scalars, as in ik.kernel, so that it compiles to a
-few microseconds a pair; until ik.compiled's warm-up has compiled it, callers
+few microseconds a pair; until ik.kernel_cache has compiled it, callers
 run the same functions interpreted (`.py_func`), which gives the same numbers.
 
 gjk: the distance of two cores and their closest points (Gilbert, Johnson and

@@ -6,7 +6,7 @@ from pathlib import Path
 import pytest
 
 import ik
-import ik.compiled
+import ik.kernel_cache
 
 NEEDS_KERNEL = {"ik", "puppet"}  # the test packages that step a solver
 
@@ -14,14 +14,14 @@ NEEDS_KERNEL = {"ik", "puppet"}  # the test packages that step a solver
 @pytest.fixture(scope="session", autouse=True)
 def ik_kernel_compiling():
     """Start compiling ik.kernel (about a minute on a fresh clone) into numba's cache
-    at once, in child processes (ik.compiled.fill_cache): the hw and sim tests,
+    at once, in child processes (ik.kernel_cache.fill_cache): the hw and sim tests,
     which never step a solver, run meanwhile (pyproject's testpaths puts them
     first). Not through ik.warm_up, whose thread would load the cache into this
     process while they run: that holds the GIL for tens of ms at a time, and
     their pty servers are threads of this process."""
     outcome: list[str | None] = []
     thread = threading.Thread(
-        target=lambda: outcome.append(ik.compiled.fill_cache()),
+        target=lambda: outcome.append(ik.kernel_cache.fill_cache()),
         daemon=True,  # an hw-only run need not wait for it: the children end with us
     )
     thread.start()
@@ -38,7 +38,7 @@ def compiled_ik_kernel(request, ik_kernel_compiling):
     if Path(request.node.path).parent.name in NEEDS_KERNEL:
         thread, outcome = ik_kernel_compiling
         thread.join(900)
-        assert outcome == [None], f"ik.compiled.fill_cache: {outcome}"
+        assert outcome == [None], f"ik.kernel_cache.fill_cache: {outcome}"
         assert ik.kernel_ready(timeout=900)
 
 
