@@ -233,10 +233,8 @@ class CompiledStep:
             self.tasks.filled = False
 
     def _joint_tasks(self) -> np.ndarray:
-        targets = self.solver._joint_targets
-        if not targets:
-            return _NO_JOINTS
-        key = tuple(targets.values())
+        """The joint targets as (m, 3) rows; step calls it only when there are some."""
+        key = tuple(self.solver._joint_targets.values())
         if key != self.joints_key:
             self.joints_key = key
             self.joint_tasks = np.array(key, dtype=float).reshape(-1, 3)
