@@ -483,6 +483,11 @@ class ControlTable(Mapping[str, ItemValue]):
                 self.version += 1
         return before
 
+    def put_goal(self, address: int, data: bytes) -> None:
+        """Write Goal Position's raw bytes at its address (which the caller knows)."""
+        self.data[address : address + len(data)] = data
+        self._memo.pop("goal_position", None)
+
     def bounds(self, item: Item) -> tuple[int, int]:
         """The item's range now (raw), resolving bounds that follow other items."""
 

@@ -55,19 +55,30 @@ class WholeItemRule(NamedTuple):
     out_of_range: Refusal
     limit_lo: int
     limit_hi: int
+    goal: bool = False  # Goal Position, refused only for its value: SimServo's short path
+
+
+def write_rule(servo: SimServo, address: int, size: int) -> WholeItemRule:
+    """The servo's rule for a write of `size` bytes at `address`, kept until its
+    control table's version moves on."""
+    rule = servo.write_rules.get((address, size))
+    if rule is None or rule.version != servo.table.version:
+        rule = servo.write_rules[(address, size)] = _whole_item_rule(servo, address, size)
+    return rule
 
 
 def check_write(servo: SimServo, address: int, data: bytes) -> Refusal | None:
     """The refusal a write of `data` at `address` earns, or None if the servo accepts it."""
-    rules, key = servo.write_rules, (address, len(data))
-    rule = rules.get(key)
-    if rule is None or rule.version != servo.table.version:
-        rule = rules[key] = _whole_item_rule(servo, address, len(data))
+    rule = write_rule(servo, address, len(data))
     if rule.general:
         return _check_any_write(servo, address, data)
     if rule.refusal is not None:
         return rule.refusal
-    value = int.from_bytes(data, "little", signed=rule.signed)
+    return value_refusal(rule, int.from_bytes(data, "little", signed=rule.signed))
+
+
+def value_refusal(rule: WholeItemRule, value: int) -> Refusal | None:
+    """The refusal a write of `value` (raw) earns under a rule with no refusal of its own."""
     if not rule.lo <= value <= rule.hi:
         return rule.out_of_range
     if not rule.limit_lo <= value <= rule.limit_hi:
@@ -96,7 +107,10 @@ def _whole_item_rule(servo: SimServo, address: int, size: int) -> WholeItemRule:
     if item.name == "goal_position" and not _multi_turn(servo):
         limit_lo, limit_hi = _position_limits(servo)
     out = Refusal.DATA_LIMIT if follows else Refusal.DATA_RANGE
-    return WholeItemRule(version, False, refusal, item.signed, lo, hi, out, limit_lo, limit_hi)
+    goal = item.name == "goal_position" and refusal is None
+    return WholeItemRule(
+        version, False, refusal, item.signed, lo, hi, out, limit_lo, limit_hi, goal
+    )
 
 
 def _tripped(servo: SimServo) -> bool:

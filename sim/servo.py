@@ -23,7 +23,7 @@ from dataclasses import dataclass
 from .control_table import ControlTable, ModelSpec, model_spec
 from .errors import SimError
 from .motion import Drive
-from .refusals import Refusal, check_write
+from .refusals import Refusal, check_write, value_refusal, write_rule
 from .telemetry import (
     TimedProfile,
     profile_limits,
@@ -84,6 +84,7 @@ class Settings:
     positioning: bool  # a position mode: the horn follows Goal Position
     profile: tuple[float, float] | None  # velocity, acceleration limits (None: time-based)
     timed: TimedProfile | None  # the time-based profile's items (None: velocity-based)
+    alert: int  # 0x80 while Hardware Error Status is not 0 (Protocol 2.0), else 0
 
 
 class SimServo:
@@ -178,6 +179,7 @@ class SimServo:
             # A time-based profile's limits depend on the distance to go.
             timed=timed,
             profile=None if timed is not None else profile_limits(self, 0),
+            alert=0x80 if two and table.value("hardware_error_status") else 0,
         )
 
     @property
@@ -306,7 +308,9 @@ class SimServo:
     def update(self, now: float) -> Settings:
         """Bring motion, heat, watchdog and faults up to sim time `now` (s); returns
         the settings in force then (a caller on a packet's path needs them next)."""
-        settings = self.settings
+        settings = self._settings  # the settings property, inline: a call per packet less
+        if self._settings_version != self.table.version:
+            settings = self.settings
         if now <= self._time:
             return settings
         if settings.watchdog > 0 and settings.torque_on:
@@ -323,7 +327,9 @@ class SimServo:
             for fault, until in list(self._injected.items()):
                 if until <= now:
                     del self._injected[fault]
-        return self.settings  # a fault the physics raised may have changed the table
+        if self._settings_version != self.table.version:
+            return self.settings  # a fault the physics raised changed the table
+        return settings
 
     def _evolve(self, dt: float, settings: Settings) -> None:
         if dt <= 0.0:
@@ -331,14 +337,20 @@ class SimServo:
         load = 0.0
         drive, injected = self.drive, self._injected
         external = self.external_load
-        stuck = "overload" in injected  # a load the motor cannot move
+        stuck = bool(injected) and "overload" in injected  # a load the motor cannot move
         if settings.torque_on and (
             external or stuck or drive.theta != drive.target or drive.velocity
         ):
             limit = settings.torque_limit
-            load = max(-limit, min(limit, settings.inertia_per_accel * drive.accel - external))
-            drive.run(dt, self._yield_velocity() if external else 0.0)
-            saturated = stuck or abs(external) >= settings.torque_hardware > 0
+            load = settings.inertia_per_accel * drive.accel - external
+            if not -limit <= load <= limit:  # (the clamp's calls only where it clamps)
+                load = max(-limit, min(limit, load))
+            if external:
+                drive.run(dt, self._yield_velocity())
+                saturated = stuck or abs(external) >= settings.torque_hardware > 0
+            else:
+                drive.run(dt)
+                saturated = stuck
             self._overload_s = self._overload_s + dt if saturated else 0.0
         else:
             self._overload_s = 0.0
@@ -370,7 +382,9 @@ class SimServo:
         """A broadcast arrived: the Bus Watchdog restarts. Motion and heat catch up
         when the servo is next acted on or observed, unless the watchdog ran out
         before this packet: the trip must happen first."""
-        settings = self.settings
+        settings = self._settings
+        if self._settings_version != self.table.version:
+            settings = self.settings
         armed = settings.watchdog > 0 and settings.torque_on
         if armed and self._last_comm + settings.watchdog * 0.02 < now:
             self.update(now)
@@ -500,8 +514,7 @@ class SimServo:
     def error_byte(self, refusal: Refusal | None) -> int:
         """The status packet's error byte (2.0: Alert bit | error number; 1.0: bits)."""
         if self.spec.protocol == 2.0:
-            alert = 0x80 if self.table.value("hardware_error_status") else 0
-            return alert | (int(refusal) if refusal else 0)
+            return self.settings.alert | (int(refusal) if refusal else 0)
         return self.hardware_error | (refusal.bit1() if refusal else 0)
 
     def _publish(self) -> None:
@@ -525,6 +538,14 @@ class SimServo:
 
     def write_request(self, address: int, data: bytes, now: float) -> Refusal | None:
         """A write instruction: every touched item is checked before any is changed."""
+        rule = write_rule(self, address, len(data))
+        if rule.goal:  # the teleop case, every servo on every tick: the short path
+            goal = int.from_bytes(data, "little", signed=rule.signed)
+            refusal = value_refusal(rule, goal)
+            if refusal is None:
+                self.table.put_goal(address, data)
+                self._on_goal(goal, now)
+            return refusal
         refusal = check_write(self, address, data)
         if refusal is not None:
             return refusal
