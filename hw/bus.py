@@ -40,6 +40,7 @@ import dynamixel_sdk as dxl
 import serial
 
 from .errors import BusError
+from .packet_handler import StuffingPacketHandler
 from .port import WaitingPortHandler
 
 SYSFS_USB_SERIAL = Path("/sys/bus/usb-serial/devices")
@@ -85,16 +86,6 @@ class _Transaction:
                 ) from None
         finally:
             bus.lock.release()
-
-
-class StuffingPacketHandler(dxl.Protocol2PacketHandler):
-    """Protocol 2.0 handler whose txPacket really sends the stuffed packet."""
-
-    def addStuffing(self, packet: list[int]) -> list[int]:  # noqa: N802 (the SDK's name)
-        stuffed = super().addStuffing(packet)
-        if stuffed is not packet:
-            packet[:] = stuffed  # the SDK rebinds a new list and its caller never sees it
-        return packet
 
 
 def latency_timer_ms(device: str) -> int | None:
@@ -417,15 +408,17 @@ class Bus:
         port.is_using = False
         if result != dxl.COMM_SUCCESS:
             return {}
-        if b"\xff\xff\xfd\xfd" in bytes(packet):
-            packet = self.handler.removeStuffing(packet)  # the SDK skips this for fast replies
+        raw = bytes(packet)
+        if b"\xff\xff\xfd\xfd" in raw:  # the SDK skips unstuffing for fast replies
+            raw = bytes(self.handler.removeStuffing(packet))
         got: dict[int, Status] = {}
+        asked = set(wanted)  # (a list would cost n checks a servo)
         at = 8
         for _ in wanted:
-            error, id_ = packet[at], packet[at + 1]
-            if id_ not in wanted:
+            id_ = raw[at + 1]
+            if id_ not in asked:
                 return {}
-            got[id_] = Status(error, bytes(packet[at + 2 : at + 2 + size]))
+            got[id_] = Status(raw[at], raw[at + 2 : at + 2 + size])
             at += size + 4
         return got
 
