@@ -70,6 +70,7 @@ class ServoChain:
         self._index = {joint: k for k, joint in enumerate(self.joints)}
         self._sent = [0] * len(self.specs)  # last goals (or measured), ticks
         self._everyone = [True] * len(self.specs)
+        self._ids = [spec.id for spec in self.specs]
         self._last_write = 0.0
         self._missing: dict[str, float] = {}
         self._failed: dict[str, int] = {}  # joint -> failed position reads in a row
@@ -301,12 +302,14 @@ class ServoChain:
             goals = self._map.limit(targets, self._sent, dt)
             if self._missing or self._released:
                 present = [j not in self._missing and j not in self._released for j in self.joints]
-            else:
-                present = self._everyone
-            values = {}
-            for k, (spec, here) in enumerate(zip(self.specs, present, strict=True)):
-                if here:
-                    values[spec.id] = self._sent[k] = goals[k]
+                values = {}
+                for k, (spec, here) in enumerate(zip(self.specs, present, strict=True)):
+                    if here:
+                        values[spec.id] = self._sent[k] = goals[k]
+                sent = [g if here else math.nan for g, here in zip(goals, present, strict=True)]
+            else:  # every servo gets its goal: no loop over the joints here
+                values = dict(zip(self._ids, goals, strict=True))
+                self._sent[:] = sent = goals
             self.bus.sync_write(self._goal.address, self._goal.size, values)
             # The next dt counts from when these goals can have arrived at the latest:
             # the end of the send, less the packet's own wire time. From `now` instead,
@@ -314,7 +317,6 @@ class ServoChain:
             # load) would delay this goal's arrival and let the next one come early.
             wire = self.bus.sync_write_time(self._goal.size, len(values))
             self._last_write = self.clock() - wire
-            sent = [goal if here else math.nan for goal, here in zip(goals, present, strict=True)]
             return self._map.to_angles(sent)
 
     def _targets(self, q: Sequence[float] | Mapping[str, float]) -> list[float]:
@@ -347,9 +349,12 @@ class ServoChain:
             self._require()
             present = [spec for spec in self.specs if spec.joint not in self._missing]
             got = self._group_read(present, self._present.address, self._present.size)
+            signed = self._present.signed
+            if len(got) == len(self.specs) and not self._failed:  # all answered, as usual
+                ticks = [int.from_bytes(got[i].data, "little", signed=signed) for i in self._ids]
+                return self._finish_read(ticks)
             ticks = [math.nan] * len(self.specs)
             now = self.clock()
-            signed = self._present.signed
             for k, spec in enumerate(self.specs):
                 status = got.get(spec.id)
                 if status is not None:
@@ -363,10 +368,14 @@ class ServoChain:
                         self._missing[spec.joint] = now
                         del self._failed[spec.joint]
                         log.warning("%s stopped answering on %s", who(spec), self.bus)
-            self._reads += 1
-            if self._missing and self._reads % self.probe_every == 0:
-                self._probe()
-            return self._map.to_angles(ticks)
+            return self._finish_read(ticks)
+
+    def _finish_read(self, ticks: list[float]) -> np.ndarray:
+        """Probe for missing servos when it is their turn; the ticks as angles (rad)."""
+        self._reads += 1
+        if self._missing and self._reads % self.probe_every == 0:
+            self._probe()
+        return self._map.to_angles(ticks)
 
     def _group_read(self, specs: list[ServoSpec], address: int, size: int) -> dict[int, Status]:
         """Fast sync read where every servo has it, else sync read; a failed fast read is
