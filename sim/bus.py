@@ -253,9 +253,10 @@ class SimBus:
         """The servos that hear this packet, by ID: one dict per layer, so that servos
         that share an ID (an ID item rewritten) each act on it."""
         tuned = self._tuned_in(protocol, baudrate)
-        if all(servo.hears(now) for servo in tuned):
-            return self._layers[2]
-        return _layered([servo for servo in tuned if servo.hears(now)])
+        for servo in tuned:  # (a loop, not all() over a generator: every packet's)
+            if not servo.hears(now):
+                return _layered([servo for servo in tuned if servo.hears(now)])
+        return self._layers[2]
 
     def _tuned_in(self, protocol: float, baudrate: float) -> list[SimServo]:
         """The servos set to this protocol and baud rate (3 % tolerance), cached until

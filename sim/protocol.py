@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import functools
 import struct
-from dataclasses import dataclass
+from typing import NamedTuple
 
 HEADER2 = b"\xff\xff\xfd\x00"
 HEADER1 = b"\xff\xff"
@@ -84,9 +84,10 @@ def checksum1(body: bytes) -> int:
     return ~sum(body) & 0xFF
 
 
-@dataclass(frozen=True)
-class Packet:
-    """A decoded packet: id, instruction (or STATUS), error byte (status only), params."""
+class Packet(NamedTuple):
+    """A decoded packet: id, instruction (or STATUS), error byte (status only), params.
+    (A NamedTuple: made for every packet the bus carries, at a fraction of a frozen
+    dataclass's cost.)"""
 
     id: int
     instruction: int
