@@ -725,13 +725,34 @@ def _jacobi(G):
     lam = np.empty(n)
     for i in range(n):
         lam[i] = A[i, i]
-    order = np.argsort(lam)
+    order = _ascending(lam)
     out_lam, out_U = np.empty(n), np.empty((n, n))
     for j in range(n):
         out_lam[j] = lam[order[j]]
         for i in range(n):
             out_U[i, j] = U[i, order[j]]
     return out_lam, out_U, not rotated
+
+
+@njit(cache=CACHE, error_model="numpy")
+def _ascending(lam):
+    """np.argsort(lam) for an array of up to 15 floats: an insertion sort, NaN last,
+    as numba's quicksort is below 16 items. (np.argsort itself compiles numba's
+    whole quicksort, two seconds of the first compile.)"""
+    n = lam.shape[0]
+    order = np.empty(n, np.int64)
+    for i in range(n):
+        order[i] = i
+    for i in range(1, n):
+        k, v = order[i], lam[order[i]]
+        j = i
+        while j > 0 and (
+            v < lam[order[j - 1]] or (np.isnan(lam[order[j - 1]]) and not np.isnan(v))
+        ):
+            order[j] = order[j - 1]
+            j -= 1
+        order[j] = k
+    return order
 
 
 @njit(cache=CACHE, fastmath=LOOPS, error_model="numpy")
