@@ -362,6 +362,18 @@ def test_small_eigendecompositions_match_lapack(n, case):
         assert lam[0] == pytest.approx(1e-10, rel=1e-6)
 
 
+@given(
+    st.lists(
+        st.sampled_from([0.0, -0.0, 1.0, -1.0, np.nan, np.inf]) | st.floats(-10, 10), max_size=15
+    )
+)
+def test_eigenvalue_order_is_argsorts(values):
+    """The Jacobi solver's own sort: ascending, ties in their order, NaN last, as
+    np.argsort's stable sort (and numba's, below 16 items) gives it."""
+    lam = np.array(values, dtype=float)
+    assert kernel._ascending(lam).tolist() == np.argsort(lam, kind="stable").tolist()
+
+
 @pytest.mark.parametrize("sizes", [(6, 6, 6), (3, 1, 5), (7,), (2, 4)])
 def test_level_one_by_blocks_matches_the_whole_gram(sizes):
     """Pins that share no joint, their rows interleaved, one of them near-singular:
