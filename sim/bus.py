@@ -87,7 +87,9 @@ class Faults:
 
 
 class SimBus:
-    """Servos on one simulated wire; see the module docstring for time and framing."""
+    """Servos on one simulated wire; see the module docstring for time and framing.
+    compiled=False keeps every packet on the Python path (sim.sync_kernel's
+    reference)."""
 
     def __init__(
         self,
@@ -97,6 +99,7 @@ class SimBus:
         baudrate: int = 1_000_000,
         clock: str | Callable[[], float] = "virtual",
         faults: Faults | None = None,
+        compiled: bool = True,
     ) -> None:
         if protocol not in (1.0, 2.0):
             raise SimError(f"protocol {protocol!r} is not 1.0 or 2.0")
@@ -104,6 +107,7 @@ class SimBus:
             raise SimError(f"baud rate {baudrate!r} is not a positive number")
         self.protocol, self.baudrate = float(protocol), baudrate
         self.faults = faults if faults is not None else Faults()
+        self.compiled = compiled  # sync packets through sim.sync_kernel where it applies
         self.lock = threading.RLock()
         self._now = 0.0
         self._clock = self._make_clock(clock)
@@ -149,6 +153,7 @@ class SimBus:
             if any(other.id == servo.id for other in self._servos):
                 raise SimError(f"duplicate servo ID {servo.id} on the bus")
             self._configure(servo)
+            servo.use_kernel = self.compiled
             servo.attach(self.lock, self.now)
             self._servos.append(servo)
             self._layers = None
@@ -211,9 +216,10 @@ class SimBus:
             if self._clock is None:
                 self._now += len(data) * byte_time
             self._last_byte = now = self.now()
-            self._inbox += self.faults.mangle(bytes(data))
+            faults = self.faults
+            self._inbox += faults.mangle(bytes(data)) if faults.corrupt else data
             while (frame := self._take_frame()) is not None:
-                if not self.faults.lost():
+                if not faults.loss or not faults.lost():
                     self._schedule(self._handle(*frame, baudrate, now), byte_time, now)
 
     def _take_frame(self) -> tuple[float, bytes] | None:
@@ -316,12 +322,19 @@ class SimBus:
         `deadline` (s)."""
         with self.lock:
             flight, arrived = self._flight, self._arrived
-            if flight:  # _land, inline: the SDK reads each status packet in two calls
-                now, first = self.now(), flight[0][0]
-                if not arrived and self._clock is None and now < first <= deadline:
+            # _land and now(), inline: the SDK reads each status packet in two calls. Bytes
+            # landing later would go after those at hand: they can wait for a short read.
+            if flight and len(arrived) < size:
+                clock, first = self._clock, flight[0][0]
+                now = self._now if clock is None else clock()
+                if not arrived and clock is None and now < first <= deadline:
                     now = self._now = first
                 while flight and flight[0][0] <= now:
                     arrived += flight.popleft()[1]
+            if size >= len(arrived):  # the rest of a status packet, as the SDK reads it
+                data = bytes(arrived)
+                arrived.clear()
+                return data
             data = bytes(arrived[:size])
             del arrived[:size]
             return data

@@ -425,7 +425,8 @@ class ControlTable(Mapping[str, ItemValue]):
         self._byte_owner: list[Item | None] = [None] * end
         for item in spec.items:
             self._byte_owner[item.address : item.address + item.size] = [item] * item.size
-        self._memo: dict[str, int] = {}  # RW items only: telemetry is written behind its back
+        # RW items but Goal Position: telemetry and sim.sync_kernel write behind its back
+        self._memo: dict[str, int] = {}
         self.version = 0  # counts changes to items other than Goal Position
         self.reset()
 
@@ -452,7 +453,7 @@ class ControlTable(Mapping[str, ItemValue]):
         raw = int.from_bytes(self.data[item.address : item.address + item.size], "little")
         if item.signed and raw >= 1 << (8 * item.size - 1):
             raw -= 1 << (8 * item.size)
-        if item.access == "RW":
+        if item.access == "RW" and name != "goal_position":  # (sim.sync_kernel writes it)
             self._memo[name] = raw
         return raw
 
@@ -486,7 +487,6 @@ class ControlTable(Mapping[str, ItemValue]):
     def put_goal(self, address: int, data: bytes) -> None:
         """Write Goal Position's raw bytes at its address (which the caller knows)."""
         self.data[address : address + len(data)] = data
-        self._memo.pop("goal_position", None)
 
     def bounds(self, item: Item) -> tuple[int, int]:
         """The item's range now (raw), resolving bounds that follow other items."""

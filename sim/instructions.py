@@ -58,9 +58,11 @@ def dispatch2(packet: Packet, servos: Servos, now: float) -> list[Reply]:
     servo that hears a broadcast restarts its Bus Watchdog; only those it acts on
     are brought up to `now` (the rest catch up when next observed)."""
     if packet.id == BROADCAST:
+        handler = _BROADCAST2.get(packet.instruction)
+        if handler in _HEAR_THEMSELVES:
+            return handler(packet, servos, now)
         for servo in servos.values():
             servo.heard(now)
-        handler = _BROADCAST2.get(packet.instruction)
         return handler(packet, servos, now) if handler else []
     servo = servos.get(packet.id)
     if servo is None:
@@ -168,6 +170,15 @@ def _read_each(
         servo = servos.get(id_)
         if servo is None:
             continue
+        framed = servo.kernel_read(address, length, now)
+        if framed > 0:  # (tuple.__new__: a NamedTuple's own is a Python call, per servo)
+            replies.append(tuple.__new__(Reply, (servo, bytes(servo.frame))))
+            continue
+        if framed < 0:  # brought up to now, Present Position published: framed here
+            refusal, data = servo.read_request(address, length)
+            replies.append(Reply(servo, status2(id_, servo.error_byte(refusal), data)))
+            continue
+        servo.heard(now)  # (again, after a bulk read's dispatch2: the same)
         level = servo.update(now).status_return_level
         if level == 2 or level == 1:  # (the reads' rule in _answers)
             refusal, data = servo.read_request(address, length)
@@ -175,25 +186,42 @@ def _read_each(
     return replies
 
 
+def _hear_the_rest(servos: Servos, heard: bytes, now: float) -> None:
+    """Every listener not named in `heard` (IDs) hears the broadcast (dispatch2's loop,
+    which sync read and write leave to themselves: sim.sync_kernel hears the
+    servos it takes)."""
+    if not servos.keys() <= set(heard):
+        for id_, servo in servos.items():
+            if id_ not in heard:
+                servo.heard(now)
+
+
 def _sync_read(packet: Packet, servos: Servos, now: float) -> list[Reply]:
     if len(packet.params) < 5:
+        _hear_the_rest(servos, b"", now)
         return []
     address, length, ids = _sync_targets(packet.params)
-    return _read_each([(id_, address, length) for id_ in ids], servos, SYNC_READ, now)
+    replies = _read_each([(id_, address, length) for id_ in ids], servos, SYNC_READ, now)
+    _hear_the_rest(servos, ids, now)
+    return replies
 
 
 def _sync_write(packet: Packet, servos: Servos, now: float) -> list[Reply]:
     if len(packet.params) < 4:
+        _hear_the_rest(servos, b"", now)
         return []
     address, length, body = _sync_targets(packet.params)
     stride = length + 1
     if length == 0 or len(body) % stride:
+        _hear_the_rest(servos, b"", now)
         return []  # data length error; a broadcast has no one to tell
     for at in range(0, len(body), stride):
         servo = servos.get(body[at])
-        if servo is not None:
+        if servo is not None and not servo.kernel_write(address, length, body, at + 1, now):
+            servo.heard(now)
             servo.update(now)
             servo.write_request(address, body[at + 1 : at + stride], now)
+    _hear_the_rest(servos, body[::stride], now)
     return []
 
 
@@ -268,7 +296,7 @@ def _fast_bulk_read(packet: Packet, servos: Servos, now: float) -> list[Reply]:
     return _fast_chain(_bulk_targets(packet.params), servos, now)
 
 
-_BROADCAST2 = {
+_BROADCAST2: dict[int, Callable[[Packet, Servos, float], list[Reply]]] = {
     PING: _broadcast_ping,
     WRITE: _broadcast_each,
     REG_WRITE: _broadcast_each,
@@ -282,6 +310,7 @@ _BROADCAST2 = {
     BULK_WRITE: _bulk_write,
     FAST_BULK_READ: _fast_bulk_read,
 }
+_HEAR_THEMSELVES = frozenset({_sync_read, _sync_write})
 
 
 def crc_error2(packet_id: int, servos: Servos) -> list[Reply]:

@@ -20,6 +20,9 @@ from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass
 
+import numpy as np
+
+from . import sync_kernel as kernel
 from .control_table import ControlTable, ModelSpec, model_spec
 from .errors import SimError
 from .motion import Drive
@@ -63,6 +66,34 @@ CONDITION_ITEMS = frozenset(
 )
 
 
+_NO_KERNEL = (-1, None, None)
+
+
+def _kernel_input(name: str, doc: str) -> property:
+    """An attribute whose every change drops the servo's sim.sync_kernel params."""
+
+    def get(servo: SimServo):
+        return getattr(servo, name)
+
+    def put(servo: SimServo, value) -> None:
+        setattr(servo, name, value)
+        servo._kernel = _NO_KERNEL
+
+    return property(get, put, doc=doc)
+
+
+def _clock_item(index: int, doc: str) -> property:
+    """A float of SimServo.clock_state, as an attribute."""
+
+    def get(servo: SimServo) -> float:
+        return float(servo.clock_state[index])
+
+    def put(servo: SimServo, value: float) -> None:
+        servo.clock_state[index] = value
+
+    return property(get, put, doc=doc)
+
+
 @dataclass(frozen=True, slots=True)
 class Settings:
     """Control-table values the bus and the physics consult on every packet, cached
@@ -97,8 +128,15 @@ class SimServo:
     `inject` faults.
     """
 
+    _time = _clock_item(kernel.TIME, "Sim time (s) the servo's state is at.")
+    _temperature = _clock_item(kernel.TEMPERATURE, "Motor temperature (°C).")
+    _overload_s = _clock_item(kernel.OVERLOAD, "How long (s) the motor has been saturated.")
+    _last_comm = _clock_item(kernel.LAST_COMM, "Sim time (s) of the last packet heard.")
+
     def __init__(self, id: int, model: str = "XL330-M288", **initial: int) -> None:
         self.spec: ModelSpec = model_spec(model)
+        # TIME, TEMPERATURE, OVERLOAD, LAST_COMM: arrays, as sim.sync_kernel moves them
+        self.clock_state = np.zeros(4)
         self.table = ControlTable(self.spec)
         top = 252 if self.spec.protocol == 2.0 else 253
         if not isinstance(id, int) or not 0 <= id <= top:
@@ -116,9 +154,21 @@ class SimServo:
         self.write_rules: dict = {}  # (address, size) -> refusals.WholeItemRule
         self.baud_given = "baud_rate" in initial
         self.received: deque[tuple[float, int]] = deque(maxlen=RECEIVED_LEN)
-        self.external_load = 0.0
-        self.supply_voltage = self.spec.voltage
+        self._kernel: tuple = _NO_KERNEL  # (table version, read params, write params)
+        self._external_load = 0.0
+        self._supply_voltage = self.spec.voltage
+        self._use_kernel = True
+        self._goal_item = self.spec.by_name["goal_position"]
+        self._position_item = self.spec.by_name["present_position"]
+        # sim.sync_kernel's status packet of a Present Position read (11 bytes and the item's)
+        self.frame = bytearray(11 + self._position_item.size)
         self._power_on(self._initial)
+
+    # Settable by tests and the bus; each takes the servo off sim.sync_kernel's path
+    # or back onto it, so each drops the kernel's params.
+    external_load = _kernel_input("_external_load", "Load on the horn, fraction of stall torque.")
+    supply_voltage = _kernel_input("_supply_voltage", "The supply's voltage (V).")
+    use_kernel = _kernel_input("_use_kernel", "sim.sync_kernel where it applies (the bus says).")
 
     def _power_on(self, items: dict[str, int]) -> None:
         for name, value in items.items():
@@ -182,6 +232,66 @@ class SimServo:
             alert=0x80 if two and table.value("hardware_error_status") else 0,
         )
 
+    def kernel_read(self, address: int, size: int, now: float) -> int:
+        """heard(now), update(now) and read_request(address, size) by sim.sync_kernel,
+        which also frames the status packet into `frame`: this servo's part of a
+        Sync Read of Present Position. Returns the packet's length; -1 once brought
+        up to now with the packet left to the caller (it needs byte stuffing); 0
+        where the kernel does not apply (nothing changed)."""
+        version, args, _ = self._kernel
+        if version != self.table.version:
+            version, args, _ = self._kernel = self._kernel_items()
+        item = self._position_item
+        if args is None or address != item.address or size != item.size:
+            return 0
+        return kernel.READ_POSITION(*args, address, size, now, self.frame)
+
+    def kernel_write(self, address: int, size: int, body: bytes, at: int, now: float) -> bool:
+        """heard(now), update(now) and write_request(address, body[at:at + size], now) by
+        sim.sync_kernel: this servo's part of a Sync Write of Goal Position. False
+        where the kernel does not apply (nothing changed: the caller takes the
+        Python path)."""
+        version, _, args = self._kernel
+        if version != self.table.version:
+            version, _, args = self._kernel = self._kernel_items()
+        item = self._goal_item
+        if args is None or address != item.address or size != item.size:
+            return False
+        done, goal = kernel.WRITE_GOAL(*args, body, at, address, now)
+        if done == kernel.PYTHON:
+            return False
+        if done == kernel.DONE:
+            self.received.append((now, goal))
+        return True
+
+    def _kernel_items(self) -> tuple:
+        """(table version, read args, write args) now: None off the plain path."""
+        settings, version = self.settings, self.table.version
+        plain = self._use_kernel and not self._injected and not self._external_load
+        plain = plain and self.spec.protocol == 2.0 and settings.positioning
+        plain = plain and settings.profile is not None
+        low, high = settings.volt_limits
+        plain = plain and low <= self._supply_voltage <= high
+        if not plain or settings.status_return_level not in (1, 2):
+            return version, None, None
+        goal = self._goal_item
+        rule = write_rule(self, goal.address, goal.size)
+        p = np.zeros(kernel.PARAMS)
+        p[kernel.P_TORQUE_ON], p[kernel.P_SIGN] = settings.torque_on, settings.sign
+        p[kernel.P_OFFSET], p[kernel.P_TORQUE_LIMIT] = settings.offset, settings.torque_limit
+        p[kernel.P_INERTIA] = settings.inertia_per_accel
+        p[kernel.P_TEMPERATURE_LIMIT] = settings.temperature_limit
+        p[kernel.P_VMAX], p[kernel.P_AMAX] = settings.profile
+        p[kernel.P_WATCHDOG] = settings.watchdog
+        p[kernel.P_GOAL_LO], p[kernel.P_GOAL_HI] = rule.lo, rule.hi
+        p[kernel.P_LIMIT_LO], p[kernel.P_LIMIT_HI] = rule.limit_lo, rule.limit_hi
+        p[kernel.P_POSITION] = self.spec.by_name["present_position"].address
+        p[kernel.P_ALERT], p[kernel.P_ID] = settings.alert, self.id
+        p[kernel.P_AMBIENT], p[kernel.P_HEAT_RISE] = AMBIENT_C, HEAT_RISE_C
+        p[kernel.P_HEAT_TAU] = HEAT_TAU_S
+        args = (self.drive.state, self.clock_state, p, self.table.data)
+        return version, args, args if rule.goal else None
+
     @property
     def protocol(self) -> float | None:
         """1.0 or 2.0, the protocol the servo listens to now (None: an RC mode)."""
@@ -194,6 +304,8 @@ class SimServo:
     @property
     def return_delay(self) -> float:
         """Return Delay Time in seconds."""
+        if self._settings_version == self.table.version:  # (every status packet's)
+            return self._settings.return_delay
         return self.settings.return_delay
 
     @property
@@ -203,7 +315,9 @@ class SimServo:
     def hears(self, now: float) -> bool:
         """Whether the servo is powered, booted and not silenced right now. (A servo
         that hears a packet is brought up to `now` by the instruction it acts on.)"""
-        return now >= self._boot_until and self._injected.get("silent", -math.inf) <= now
+        if now < self._boot_until:
+            return False
+        return not self._injected or self._injected.get("silent", -math.inf) <= now
 
     # ---- test access (no bus) ---------------------------------------------------------
 
@@ -261,6 +375,7 @@ class SimServo:
             now = self._clock()
             self.update(now)
             self._injected[fault] = math.inf if duration is None else now + duration
+            self._kernel = _NO_KERNEL
             if fault == "overheating":
                 self._temperature = max(
                     self._temperature, self.table.value("temperature_limit") + 5
@@ -327,6 +442,7 @@ class SimServo:
             for fault, until in list(self._injected.items()):
                 if until <= now:
                     del self._injected[fault]
+                    self._kernel = _NO_KERNEL
         if self._settings_version != self.table.version:
             return self.settings  # a fault the physics raised changed the table
         return settings

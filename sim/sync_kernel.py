@@ -1,0 +1,148 @@
+"""One servo's part of a Sync Write of Goal Position or a Sync Read of Present
+Position, compiled: what SimServo.update, write_request and read_request do
+for a servo on the plain path, in one call per servo and packet.
+
+The plain path is a Protocol 2.0 servo in a position mode with a velocity-based
+profile, no injected fault, no external load and its supply within its voltage
+limits (SimServo.kernel_params says when; sim.instructions asks it). Along it
+the Python path takes no branch but these, so the kernel gives the same state,
+bytes and status packets, and tests/sim/test_sync_kernel.py checks that it does.
+Where the packet would take the servo off it (its Bus Watchdog running out, its
+temperature crossing its limit, a reply that needs byte stuffing), the kernel
+changes nothing and says so, and the Python path carries the servo through.
+
+Arrays: drive, a Drive's state (sim.motion); clock, a SimServo's TIME,
+TEMPERATURE, OVERLOAD and LAST_COMM; params, SimServo.kernel_params' P_*
+items; table, the control table's bytes; frame, room for a status packet.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .motion import ACCEL, AMAX, TARGET, THETA, VELOCITY, VMAX, run_substeps
+
+TIME, TEMPERATURE, OVERLOAD, LAST_COMM = range(4)  # a SimServo's clock state, by index
+(
+    P_TORQUE_ON, P_SIGN, P_OFFSET, P_TORQUE_LIMIT, P_INERTIA, P_TEMPERATURE_LIMIT,
+    P_VMAX, P_AMAX, P_WATCHDOG, P_GOAL_LO, P_GOAL_HI, P_LIMIT_LO, P_LIMIT_HI,
+    P_POSITION, P_ALERT, P_ID, P_AMBIENT, P_HEAT_RISE, P_HEAT_TAU,
+) = range(19)  # fmt: skip
+PARAMS = 19
+DONE, REFUSED, PYTHON = 0, 1, 2  # what a call did: all of it, all but the refused write, nothing
+
+
+@njit(cache=True)
+def _update(drive, clock, params, now):
+    """SimServo.heard(now), then update(now), on the plain path; False (nothing
+    changed) off it."""
+    torque_on = params[P_TORQUE_ON] > 0.0
+    watchdog = params[P_WATCHDOG]
+    if watchdog > 0.0 and torque_on and clock[LAST_COMM] + watchdog * 0.02 < now:
+        return False  # the watchdog trips on the way: the Python path stops the horn
+    dt = now - clock[TIME]
+    if dt <= 0.0:
+        clock[LAST_COMM] = now
+        return True
+    theta, velocity, accel = drive[THETA], drive[VELOCITY], drive[ACCEL]
+    load = 0.0
+    moving = drive[THETA] != drive[TARGET] or drive[VELOCITY] != 0.0
+    if torque_on and moving:
+        limit = params[P_TORQUE_LIMIT]
+        load = params[P_INERTIA] * drive[ACCEL]
+        if not -limit <= load <= limit:
+            load = max(-limit, min(limit, load))
+        run_substeps(drive, dt)
+    ambient = params[P_AMBIENT]
+    temperature = clock[TEMPERATURE]
+    if load != 0.0 or temperature != ambient:
+        steady = ambient + params[P_HEAT_RISE] * load * load
+        temperature = steady + (temperature - steady) * math.exp(-dt / params[P_HEAT_TAU])
+        if abs(temperature - ambient) < 1e-3 and load == 0.0:
+            temperature = ambient
+    if temperature > params[P_TEMPERATURE_LIMIT]:
+        # An overheating check, which the Python path makes (and may latch).
+        drive[THETA], drive[VELOCITY], drive[ACCEL] = theta, velocity, accel
+        return False
+    clock[TEMPERATURE], clock[OVERLOAD], clock[TIME], clock[LAST_COMM] = temperature, 0.0, now, now
+    return True
+
+
+@njit(cache=True)
+def write_goal(drive, clock, params, table, body, at, address, now):
+    """heard(now) and update(now), then a write of Goal Position's 4 bytes body[at:at + 4]
+    at `address`, planned. Returns (DONE, goal), (REFUSED, goal) for a goal outside the range or
+    the position limits (the servo still brought up to now), or (PYTHON, 0)
+    having changed nothing."""
+    if not _update(drive, clock, params, now):
+        return PYTHON, 0
+    goal = body[at] | body[at + 1] << 8 | body[at + 2] << 16 | body[at + 3] << 24
+    if goal >= 1 << 31:
+        goal -= 1 << 32
+    if not (params[P_GOAL_LO] <= goal <= params[P_GOAL_HI]):
+        return REFUSED, goal
+    if not (params[P_LIMIT_LO] <= goal <= params[P_LIMIT_HI]):
+        return REFUSED, goal
+    for k in range(4):
+        table[address + k] = body[at + k]
+    if params[P_TORQUE_ON] > 0.0:
+        drive[TARGET] = params[P_SIGN] * (goal - params[P_OFFSET])
+        drive[VMAX], drive[AMAX] = params[P_VMAX], params[P_AMAX]
+    return DONE, goal
+
+
+@njit(cache=True)
+def _crc16(frame, n):
+    crc = 0
+    for k in range(n):
+        crc ^= frame[k] << 8
+        for _ in range(8):
+            crc = ((crc << 1) ^ 0x8005) & 0xFFFF if crc & 0x8000 else (crc << 1) & 0xFFFF
+    return crc
+
+
+@njit(cache=True)
+def read_position(drive, clock, params, table, address, length, now, frame):
+    """heard(now) and update(now), Present Position published at params[P_POSITION], then the status
+    packet of a read of `length` bytes at `address` into `frame`. Returns its
+    length; -1 having published it but left the packet to Python (it needs byte
+    stuffing); 0 having changed nothing."""
+    if not _update(drive, clock, params, now):
+        return 0
+    value = np.rint(params[P_SIGN] * drive[THETA] + params[P_OFFSET])
+    value = max(-2147483648.0, min(2147483647.0, value))
+    raw = int(value) & 0xFFFFFFFF
+    at = int(params[P_POSITION])
+    for k in range(4):
+        table[at + k] = (raw >> (8 * k)) & 0xFF
+    size = length + 4
+    frame[0], frame[1], frame[2], frame[3] = 0xFF, 0xFF, 0xFD, 0x00
+    frame[4], frame[5], frame[6] = int(params[P_ID]), size & 0xFF, size >> 8
+    frame[7], frame[8] = 0x55, int(params[P_ALERT])
+    for k in range(length):
+        frame[9 + k] = table[address + k]
+    n = 9 + length
+    for k in range(9, n - 2):
+        if frame[k] == 0xFF and frame[k + 1] == 0xFF and frame[k + 2] == 0xFD:
+            return -1
+    crc = _crc16(frame, n)
+    frame[n], frame[n + 1] = crc & 0xFF, crc >> 8
+    return n + 2
+
+
+def _entry(function, *args):
+    """The compiled entry point of `function` for the types of `args`: numba's
+    dispatcher works out every argument's type on every call, and here they never
+    change (sim.instructions passes these)."""
+    function(*args)
+    return function.overloads[tuple(function.typeof_pyval(a) for a in args)].entry_point
+
+
+# At import (compiled, or loaded from numba's cache, cache=True): a servo on the real
+# clock must answer the first packet that reaches the kernel within the host's timeout.
+_DRIVE, _CLOCK, _PARAMS, _TABLE = np.zeros(6), np.zeros(4), np.zeros(PARAMS), bytearray(8)
+WRITE_GOAL = _entry(write_goal, _DRIVE, _CLOCK, _PARAMS, _TABLE, bytes(5), 1, 0, 0.0)
+READ_POSITION = _entry(read_position, _DRIVE, _CLOCK, _PARAMS, _TABLE, 0, 4, 0.0, bytearray(15))
