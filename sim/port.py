@@ -111,15 +111,13 @@ class SimPortHandler(dynamixel_sdk.PortHandler):
     def getCurrentTime(self) -> float:  # noqa: N802
         return self.bus.now() * 1000.0
 
-    def _deadline(self) -> float:
-        return (self.packet_start_time + self.packet_timeout) / 1000.0
-
     def readPort(self, length: int) -> bytes:  # noqa: N802
         """Up to `length` bytes. On the real clock, a host that finds nothing sleeps
         until just before the next status packet lands: the SDK polls in a loop, and
         on a shared core that spin took the CPU (and the GIL) from everything else
         for the whole wire time. The last SPIN_S is polled, as a sleep overshoots."""
-        deadline = self._deadline()
+        # The SDK's packet deadline (s), here and in isPacketTimeout: every read's.
+        deadline = (self.packet_start_time + self.packet_timeout) / 1000.0
         data = self.bus.receive_by(length, deadline)
         if data or self.bus.virtual:
             return data
@@ -132,7 +130,7 @@ class SimPortHandler(dynamixel_sdk.PortHandler):
         return self.bus.receive_by(length, deadline)
 
     def isPacketTimeout(self) -> bool:  # noqa: N802
-        self.bus.wait_out(self._deadline())
+        self.bus.wait_out((self.packet_start_time + self.packet_timeout) / 1000.0)
         return super().isPacketTimeout()
 
 

@@ -141,7 +141,8 @@ def decode2(frame: bytes, *, status: bool = False, verified: bool = False) -> Pa
     body = unstuff(frame[7:-2])
     if status:
         return Packet(frame[4], body[0], bytes(body[2:]), body[1])
-    return Packet(frame[4], body[0], bytes(body[1:]))
+    # tuple.__new__: a NamedTuple's own __new__ is a Python call, for every packet
+    return tuple.__new__(Packet, (frame[4], body[0], bytes(body[1:]), None))
 
 
 def decode1(frame: bytes, *, status: bool = False) -> Packet:
