@@ -172,13 +172,15 @@ def _read_each(
             continue
         framed = servo.kernel_read(address, length, now)
         if framed > 0:  # (tuple.__new__: a NamedTuple's own is a Python call, per servo)
-            replies.append(tuple.__new__(Reply, (servo, bytes(servo.frame))))
+            replies.append(tuple.__new__(Reply, (servo, bytes(servo.kernel_frame))))
             continue
         if framed < 0:  # brought up to now, Present Position published: framed here
             refusal, data = servo.read_request(address, length)
             replies.append(Reply(servo, status2(id_, servo.error_byte(refusal), data)))
             continue
-        servo.heard(now)  # (again, after a bulk read's dispatch2: the same)
+        # A sync read leaves hearing to each servo; a bulk read's servos have all heard
+        # it already, and hearing it twice changes nothing.
+        servo.heard(now)
         level = servo.update(now).status_return_level
         if level == 2 or level == 1:  # (the reads' rule in _answers)
             refusal, data = servo.read_request(address, length)

@@ -154,14 +154,14 @@ class SimServo:
         self.write_rules: dict = {}  # (address, size) -> refusals.WholeItemRule
         self.baud_given = "baud_rate" in initial
         self.received: deque[tuple[float, int]] = deque(maxlen=RECEIVED_LEN)
-        self._kernel: tuple = _NO_KERNEL  # (table version, read params, write params)
+        self._kernel: tuple = _NO_KERNEL  # (table version, read args, write args)
         self._external_load = 0.0
         self._supply_voltage = self.spec.voltage
         self._use_kernel = True
         self._goal_item = self.spec.by_name["goal_position"]
         self._position_item = self.spec.by_name["present_position"]
         # sim.sync_kernel's status packet of a Present Position read (11 bytes and the item's)
-        self.frame = bytearray(11 + self._position_item.size)
+        self.kernel_frame = bytearray(11 + self._position_item.size)
         self._power_on(self._initial)
 
     # Settable by tests and the bus; each takes the servo off sim.sync_kernel's path
@@ -234,7 +234,7 @@ class SimServo:
 
     def kernel_read(self, address: int, size: int, now: float) -> int:
         """heard(now), update(now) and read_request(address, size) by sim.sync_kernel,
-        which also frames the status packet into `frame`: this servo's part of a
+        which also frames the status packet into `kernel_frame`: this servo's part of a
         Sync Read of Present Position. Returns the packet's length; -1 once brought
         up to now with the packet left to the caller (it needs byte stuffing); 0
         where the kernel does not apply (nothing changed)."""
@@ -244,7 +244,7 @@ class SimServo:
         item = self._position_item
         if args is None or address != item.address or size != item.size:
             return 0
-        return kernel.READ_POSITION(*args, address, size, now, self.frame)
+        return kernel.READ_POSITION(*args, address, size, now, self.kernel_frame)
 
     def kernel_write(self, address: int, size: int, body: bytes, at: int, now: float) -> bool:
         """heard(now), update(now) and write_request(address, body[at:at + size], now) by

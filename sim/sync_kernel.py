@@ -1,19 +1,22 @@
 """One servo's part of a Sync Write of Goal Position or a Sync Read of Present
-Position, compiled: what SimServo.update, write_request and read_request do
-for a servo on the plain path, in one call per servo and packet.
+Position, compiled: what SimServo.heard, update, write_request and read_request
+do for a servo on the plain path, and the status packet, in one call per servo
+and packet.
 
 The plain path is a Protocol 2.0 servo in a position mode with a velocity-based
 profile, no injected fault, no external load and its supply within its voltage
-limits (SimServo.kernel_params says when; sim.instructions asks it). Along it
-the Python path takes no branch but these, so the kernel gives the same state,
-bytes and status packets, and tests/sim/test_sync_kernel.py checks that it does.
-Where the packet would take the servo off it (its Bus Watchdog running out, its
-temperature crossing its limit, a reply that needs byte stuffing), the kernel
-changes nothing and says so, and the Python path carries the servo through.
+limits (SimServo.kernel_write and kernel_read decide, for sim.instructions).
+Along it the Python path takes no branch but these, so the kernel gives the
+same state, bytes and status packets; tests/sim/test_sync_kernel.py checks that
+it does. Where the packet would take the servo off it (its Bus Watchdog running
+out, its temperature crossing its limit), the kernel changes nothing and says
+so, and the Python path carries the servo through. A reply that needs byte
+stuffing is left to Python to frame.
 
 Arrays: drive, a Drive's state (sim.motion); clock, a SimServo's TIME,
-TEMPERATURE, OVERLOAD and LAST_COMM; params, SimServo.kernel_params' P_*
-items; table, the control table's bytes; frame, room for a status packet.
+TEMPERATURE, OVERLOAD and LAST_COMM; params, the P_* items (SimServo's, per
+control-table version); table, the control table's bytes; frame, room for a
+status packet.
 """
 
 from __future__ import annotations
