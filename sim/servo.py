@@ -238,9 +238,7 @@ class SimServo:
         Sync Read of Present Position. Returns the packet's length; -1 once brought
         up to now with the packet left to the caller (it needs byte stuffing); 0
         where the kernel does not apply (nothing changed)."""
-        version, args, _ = self._kernel
-        if version != self.table.version:
-            version, args, _ = self._kernel = self._kernel_items()
+        _, args, _ = self._kernel_now()
         item = self._position_item
         if args is None or address != item.address or size != item.size:
             return 0
@@ -251,9 +249,7 @@ class SimServo:
         sim.sync_kernel: this servo's part of a Sync Write of Goal Position. False
         where the kernel does not apply (nothing changed: the caller takes the
         Python path)."""
-        version, _, args = self._kernel
-        if version != self.table.version:
-            version, _, args = self._kernel = self._kernel_items()
+        _, _, args = self._kernel_now()
         item = self._goal_item
         if args is None or address != item.address or size != item.size:
             return False
@@ -263,6 +259,12 @@ class SimServo:
         if done == kernel.DONE:
             self.received.append((now, goal))
         return True
+
+    def _kernel_now(self) -> tuple:
+        """(table version, read args, write args), kept while the table's version stands."""
+        if self._kernel[0] != self.table.version:
+            self._kernel = self._kernel_items()
+        return self._kernel
 
     def _kernel_items(self) -> tuple:
         """(table version, read args, write args) now: None off the plain path."""
