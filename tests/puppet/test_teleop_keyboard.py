@@ -126,11 +126,16 @@ def test_a_hand_driven_into_its_shin_shows_the_contact_and_blocked(keyboard):
     assert ui.selected == "l_hand"
     os.write(master, b"+" + b"," * 4 + b"l" * 6 + b"b" * 8)  # 10 mm steps
     wait_for(lambda: controller.state.contacts, what="a contact")
-    screens = ""
+    # On its way down the hand may brush its thigh and the pelvis first (a busy machine
+    # lets the pose lag the keys): the status is judged once it shows the shin.
+    screens, contacts = "", ""
     deadline = time.monotonic() + 10
-    while "BLOCKED" not in screens and time.monotonic() < deadline:
+    while time.monotonic() < deadline:
         screens = last_status(read_screen(master, 0.5))
-    contacts = screens.split("contacts:")[1].splitlines()[0]
+        if "BLOCKED" in screens and "contacts:" in screens:
+            contacts = screens.split("contacts:")[1].splitlines()[0]
+            if "l_palm–l_shin" in contacts:
+                break
     assert re.search(r"l_palm–l_shin \d+\.\d mm", contacts), contacts
     assert "\x1b[1;35mBLOCKED by contact" in screens
     palm = controller.model.self_collision(home=controller.puppet.home)
