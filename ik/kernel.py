@@ -350,7 +350,10 @@ def _dot_t(A, B):
     """A B^T for A (r, n), B (s, n) (_abt without weights)."""
     r, s, n = A.shape[0], B.shape[0], A.shape[1]
     if r * s * n < BLAS_MACS or r == 0 or s == 0 or n == 0:
-        return _abt_loop(A, B, np.ones(n))
+        ones = np.empty(n)
+        for k in range(n):  # (not np.ones: every numpy call is one more compile)
+            ones[k] = 1.0
+        return _abt_loop(A, B, ones)
     return np.dot(A, B.T)
 
 
@@ -483,7 +486,10 @@ def _dense_solve(F, NF, S, d, k2, b):
         W = -_ab(np.ascontiguousarray(F.T), NF)
         for i in range(n):
             W[i, i] += 1.0
-        A = _add(A, _abt(W, W, np.maximum(d, 1e-300)), 1.0)
+        weights = np.empty(n)
+        for i in range(n):
+            weights[i] = max(d[i], 1e-300)
+        A = _add(A, _abt(W, W, weights), 1.0)
     elif r1:
         # B^T E B - F^T C - C^T F = Y + Y^T with Y = [B; F]^T [E B / 2; -C]: one
         # n x n product of inner width 2 r1 instead of three of width r1.
@@ -586,7 +592,10 @@ def _level_one(J1, v1, damp):
     n, r1 = J1.shape[1], J1.shape[0]
     gram = _dot_t(J1, J1)
     block = _blocks(gram)
-    if r1 == 0 or block.max() == 0:  # one block: no copy into a sub-block
+    one_block = True
+    for i in range(r1):
+        one_block &= block[i] == 0
+    if one_block:  # no copy into a sub-block
         task, null, k1, s1, ok = _block_inverses(gram, damp)
         if not ok:
             return np.zeros(n), gram, gram, 0.0, 0.0, False
@@ -622,7 +631,9 @@ def _blocks(G):
     """Each row's block of a symmetric G: the smallest row linked to it through
     nonzero entries. G is block diagonal in these blocks, under a permutation."""
     r = G.shape[0]
-    block = np.arange(r)
+    block = np.empty(r, np.int64)
+    for i in range(r):
+        block[i] = i
     for i in range(r):
         for j in range(i):
             if G[i, j] != 0.0 and block[i] != block[j]:
@@ -691,7 +702,9 @@ def _jacobi(G):
     Veselic 1992), at least as accurate as dsyevd's. Sweeps end when one rotates
     nothing."""
     n = G.shape[0]
-    A, U = G.copy(), np.eye(n)
+    A, U = G.copy(), np.zeros((n, n))
+    for i in range(n):
+        U[i, i] = 1.0
     for _sweep in range(60):
         rotated = False
         for p in range(n - 1):
@@ -772,14 +785,22 @@ def _smallest_eigenvalue(G):
     L, ok = _cholesky(G, 1e-13 * trace + 1e-300)
     if not ok:
         return max(_eigh(G)[0][0], 0.0)
-    x = np.ones(n) / np.sqrt(n)
+    x = np.empty(n)  # loops, not array expressions: each of those is a compile of its own
+    for i in range(n):
+        x[i] = 1.0 / np.sqrt(n)
     mu, change = np.inf, np.inf
     for iteration in range(30):
         y = _cholesky_solve(L, x)
-        norm = np.sqrt(np.sum(y * y))
+        norm = 0.0
+        for i in range(n):
+            norm += y[i] * y[i]
+        norm = np.sqrt(norm)
         for i in range(n):
             x[i] = y[i] / norm
-        before, mu = mu, np.sum(x * _ax(G, x))
+        gx = _ax(G, x)
+        before, mu = mu, 0.0
+        for i in range(n):
+            mu += x[i] * gx[i]
         last, change = change, abs(mu - before)
         if change <= 1e-14 * trace:
             return max(mu, 0.0)
@@ -891,7 +912,10 @@ def _columns(J, v, qdot, locked):
 @njit(cache=CACHE, error_model="numpy")
 def _free(x, locked):
     """x's entries where not locked."""
-    out = np.empty(x.shape[0] - locked.sum())
+    free = 0
+    for i in range(x.shape[0]):
+        free += not locked[i]
+    out = np.empty(free)
     f = 0
     for i in range(x.shape[0]):
         if not locked[i]:
@@ -910,7 +934,10 @@ def velocity(q, dt, levels, d, r, bounds, cap, locked, damp, iterations, info):
     locked = locked.copy()
     qdot = np.zeros(n)
     for attempt in range(iterations + 1):
-        if locked.sum() == 0:
+        none_locked = True
+        for i in range(n):
+            none_locked &= not locked[i]
+        if none_locked:
             x, x1, ok = two_level(J1, v1, J2, v2, d, r, damp, info)
             if not ok:
                 return qdot, locked, False
