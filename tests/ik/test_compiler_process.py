@@ -33,6 +33,30 @@ TARGET = """
         with open(os.environ["PID_FILE"], "w") as f:
             f.write(str(os.getpid()))
         time.sleep(600)
+
+
+    def after_the_other():
+        from ik import compiler_process as p
+
+        announced = p.wait_for("twice", timeout=60)
+        with open(os.environ["LOG_FILE"], "a") as f:
+            f.write(f"waited:{announced}\\n")
+
+
+    def announce_late():
+        from ik import compiler_process as p
+
+        time.sleep(1.0)
+        with open(os.environ["LOG_FILE"], "a") as f:
+            f.write("announced\\n")
+        p.announce("twice")
+
+
+    def fail_late():
+        time.sleep(1.0)
+        with open(os.environ["LOG_FILE"], "a") as f:
+            f.write("failed\\n")
+        raise SystemExit("gave up")
 """
 
 
@@ -111,3 +135,69 @@ def _alive(pid: int) -> bool:
             return f.read().split(") ")[-1][0] != "Z"  # a zombie has exited
     except FileNotFoundError:
         return False
+
+
+def test_a_child_waits_for_what_its_sibling_announces(target, tmp_path, monkeypatch):
+    log = tmp_path / "log"
+    monkeypatch.setenv("LOG_FILE", str(log))
+    targets = [f"{target}:after_the_other", f"{target}:announce_late"]
+    assert child.compile_in_children(targets) is None
+    assert log.read_text().split() == ["announced", "waited:True"]
+
+
+def test_a_wait_ends_when_the_sibling_that_would_announce_ends(target, tmp_path, monkeypatch):
+    log = tmp_path / "log"
+    monkeypatch.setenv("LOG_FILE", str(log))
+    error = child.compile_in_children([f"{target}:after_the_other", f"{target}:fail_late"])
+    assert error == "gave up"
+    assert log.read_text().split() == ["failed", "waited:False"]
+
+
+def test_outside_the_children_a_wait_returns_at_once(monkeypatch):
+    monkeypatch.delenv(child.SIGNALS, raising=False)
+    child.announce("nothing")  # goes nowhere
+    assert child.wait_for("nothing", timeout=0.0) is False  # no TimeoutError either
+
+
+def test_a_wait_that_nothing_ends_times_out(tmp_path, monkeypatch):
+    monkeypatch.setenv(child.SIGNALS, str(tmp_path))
+    with pytest.raises(TimeoutError, match="'nothing'"):
+        child.wait_for("nothing", timeout=0.1)
+    child.announce("nothing")
+    assert child.wait_for("nothing", timeout=0.1) is True
+
+
+def _calls_in(dispatcher) -> str:
+    """The call instructions in the LLVM IR of dispatcher's one compiled version."""
+    (ir,) = dispatcher.inspect_llvm().values()
+    return "\n".join(line for line in ir.splitlines() if " call " in line)
+
+
+def test_only_the_entry_points_get_the_module_optimization():
+    """Outside optimizing_only, numba's module pass inlines leaf into middle; within,
+    middle keeps its call (its module is left as linked), and entry, an entry
+    point, inlines both."""
+
+    def make():
+        @numba.njit
+        def leaf(x):
+            return x * 3.0 + 1.0
+
+        @numba.njit
+        def middle(x):
+            return leaf(x) - leaf(x + 1.0)
+
+        @numba.njit
+        def entry(x):
+            return middle(x) * 2.0
+
+        return leaf, middle, entry
+
+    leaf, middle, entry = make()
+    with child.optimizing_only({entry.py_func.__qualname__}):
+        assert entry(1.0) == -6.0
+    assert "leaf" in _calls_in(middle)
+    assert "leaf" not in _calls_in(entry) and "middle" not in _calls_in(entry)
+    leaf, middle, entry = make()
+    assert entry(1.0) == -6.0  # the control: without it, middle inlines leaf too
+    assert "leaf" not in _calls_in(middle)
