@@ -3,8 +3,13 @@
 warm_up() loads the kernel in a background thread; kernel_ready() tells
 whether it is loaded. On a cache miss (a first run on a machine, or a changed
 kernel) fill_cache() compiles it in child processes (ik.compiler_process)
-first, so that numba's compile, Python that holds the GIL for a minute, does
-not starve this process's threads. Until then solvers step with the numpy code.
+first, so that numba's compile, Python that holds the GIL for tens of
+seconds, does not starve this process's threads. Until then solvers step with
+the numpy code.
+
+The children split the compile by parts (CORE_PARTS, GEOMETRY_PARTS), each
+compiled for the types its callers give it (part_signatures), so that each
+function is compiled once, by one of them, and the other loads it.
 """
 
 from __future__ import annotations
@@ -81,89 +86,182 @@ def _compile() -> None:
         _DONE.set()  # ready or not: the numpy step serves on if not
 
 
+# The functions ik calls from Python: only these get numba's module-level
+# optimization in fill_cache's children (compiler_process.optimizing_only).
+ENTRY_POINTS = (
+    "step",
+    "maybe_near",
+    "distance_rows",
+    "measure_pairs",
+    "posed_distance",
+    "posed_penetration",
+)
+# What each of fill_cache's two children compiles, in this order, before the
+# step (the core) or ik.gjk (the geometry): about even in time, and each part
+# cached by the time the other child types its caller. The geometry child's
+# level-1 parts come first, the core child's own parts of velocity before it.
+GEOMETRY_PARTS = (
+    "_eigh",
+    "_cholesky",
+    "_dot_t",
+    "_spd_inverse",
+    "_block_inverses",
+    "frames_of",
+    "shapes_near",
+    "task_rows",
+)
+CORE_PARTS = (
+    "_woodbury",
+    "_project",
+    "priority_scale",
+    "_columns",
+    "_free",
+    "_dense_solve",
+    "_level_two_damping",
+    "velocity",
+    "diagonal_rows",
+    "_levels",
+    "_above",
+)
+_STEP_PARTS = "the step's parts"  # announced by the geometry child once they are cached
+
+
 def fill_cache() -> str | None:
-    """Compile ik.kernel into numba's cache in child processes (ik.compiler_process),
-    two at once: the solver's core (kernel.velocity, over half of the compile)
-    beside the kinematics and the self-collision functions; then the step,
-    whose compile loads those parts from the cache. Returns None, or what went
-    wrong."""
+    """Compile ik.kernel into numba's cache in two child processes
+    (ik.compiler_process), side by side:
+
+    - the core: CORE_PARTS (velocity among them), then, once the other has
+      announced its parts, the step;
+    - the geometry: GEOMETRY_PARTS and the self-collision rows and broad phase
+      (announced), then ik.gjk.
+
+    Returns None, or what went wrong."""
     from . import compiler_process as child
 
-    parts = ("ik.kernel_cache:compile_solver_core", "ik.kernel_cache:compile_geometry")
+    parts = ("ik.kernel_cache:compile_core_and_step", "ik.kernel_cache:compile_geometry")
     with _FILLING:  # a second caller waits, then finds the cache full
-        first = child.compile_in_children(parts)
-        return first or child.compile_in_child("ik.kernel_cache:exercise_kernel")
+        return child.compile_in_children(parts)
 
 
 def part_signatures() -> dict[str, tuple]:
-    """The argument types with which kernel.step calls its parts, by function name
-    (exercise_kernel checks them whenever it compiles the step)."""
+    """The argument types with which each of CORE_PARTS and GEOMETRY_PARTS is
+    called, by function name (_check_parts holds them to the calls)."""
+    return {name: types for name, (_, types) in _calls().items()}
+
+
+def _calls() -> dict[str, tuple[tuple[str, ...], tuple]]:
+    """{part: (the functions that call it, its argument types)}."""
     import numba
 
     i1, i2 = np.zeros(1, np.int64), np.zeros((1, 1), np.int64)
     f1, f2, f3 = np.zeros(1), np.zeros((1, 1)), np.zeros((1, 1, 1))
     levels, flags = (f2, f1, f2, f1), np.zeros(1, bool)
+    step, solve = ("step",), ("two_level",)
     calls = {
-        "velocity": (f1, 0.0, levels, f1, f1, (f1, f1, 0.0), f1, flags, f1, 0, f1),
-        "frames_of": (f1, i2, f2, f3),
-        "shapes_near": (f3, i1, f2, i2, f3, i1, 0.0, 0.0),
-        "task_rows": (f3, (i2, f2, i1, f3, 0), (i2, f2, f3), (0, f2, False), 0.0, f2),
-        "diagonal_rows": (f1, 0.0, np.zeros(1, np.int8), f2, f1, False),
-        "_levels": (f1, 0.0, f2, f1, i2, f2, 0, False),
-        "_above": (f2, f1, levels),
+        "velocity": (step, (f1, 0.0, levels, f1, f1, (f1, f1, 0.0), f1, flags, f1, 0, f1)),
+        "frames_of": (step, (f1, i2, f2, f3)),
+        "shapes_near": (step, (f3, i1, f2, i2, f3, i1, 0.0, 0.0)),
+        "task_rows": (step, (f3, (i2, f2, i1, f3, 0), (i2, f2, f3), (0, f2, False), 0.0, f2)),
+        "diagonal_rows": (step, (f1, 0.0, np.zeros(1, np.int8), f2, f1, False)),
+        "_levels": (step, (f1, 0.0, f2, f1, i2, f2, 0, False)),
+        "_above": (step, (f2, f1, levels)),
+        "_eigh": (("_block_inverses", "_smallest_eigenvalue"), (f2,)),
+        "_cholesky": (("_block_inverses", "_dense_solve", "_level_two_damping"), (f2, 0.0)),
+        "_dot_t": (("_block_inverses", "_level_one", "two_level"), (f2, f2)),
+        "_spd_inverse": (("_block_inverses",), (f2,)),
+        "_block_inverses": (("_level_one",), (f2, f1)),
+        "_woodbury": (solve, (f2, f2, f2, f1, 0.0, f1)),
+        "_project": (solve, (f2, f2, f1)),
+        "priority_scale": (("velocity",), (f1, f1, f1)),
+        "_columns": (("velocity",), (f2, f1, f1, flags)),
+        "_free": (("velocity",), (f1, flags)),
+        "_dense_solve": (solve, (f2, f2, f2, f1, 0.0, f1)),
+        "_level_two_damping": (solve, (f2, 0.0, 0.0, 0.0)),
     }
-    return {name: tuple(numba.typeof(a) for a in args) for name, args in calls.items()}
+    typeof = numba.typeof
+    return {name: (by, tuple(typeof(a) for a in args)) for name, (by, args) in calls.items()}
 
 
-def compile_solver_core() -> None:
-    """kernel.velocity, as kernel.step calls it, into numba's cache."""
+def _check_parts(strict: bool) -> None:
+    """Each part whose caller was compiled in this process (not loaded: a compile
+    cache_only stopped counts no hit either) must have been called with
+    part_signatures()'s types, and with no others, or what fill_cache compiled
+    for it was for nothing; raise (strict: fill_cache's child then fails, and
+    names it) or warn."""
     from . import kernel
 
-    kernel.velocity.compile(part_signatures()["velocity"])
+    for name, (callers, signature) in _calls().items():
+        compiled_here = [
+            f for f in (getattr(kernel, c) for c in callers)
+            if f.overloads and not sum(f.stats.cache_hits.values())
+        ]  # fmt: skip
+        if compiled_here and set(getattr(kernel, name).overloads) != {signature}:
+            stale = f"{callers[0]} calls {name} with other types than {signature}"
+            if strict:
+                raise RuntimeError(stale)
+            warnings.warn(f"ik: {stale}: fill_cache compiles it for nothing", stacklevel=2)
+
+
+def _compile_parts(names: tuple[str, ...]) -> None:
+    from . import kernel
+
+    signatures = part_signatures()
+    for name in names:
+        getattr(kernel, name).compile(signatures[name])
+
+
+def compile_core_and_step() -> None:
+    """fill_cache's core child: CORE_PARTS, then kernel.step once the geometry
+    child has announced GEOMETRY_PARTS and the collision rows."""
+    from . import compiler_process as child
+
+    with child.optimizing_only(ENTRY_POINTS):
+        _compile_parts(CORE_PARTS)
+        child.wait_for(_STEP_PARTS)
+        _exercise_step(_warm_step()[1], strict=True)
 
 
 def compile_geometry() -> None:
-    """The kinematics kernel.step calls, and ik.collision's compiled functions (its
-    rows, broad and narrow phase), into numba's cache."""
-    from . import kernel
+    """fill_cache's geometry child: GEOMETRY_PARTS and ik.collision's rows and broad
+    phase (then announced), then ik.gjk."""
+    from . import compiler_process as child
+    from . import gjk
 
-    for name, signature in part_signatures().items():
-        if name != "velocity":
-            getattr(kernel, name).compile(signature)
-    _exercise_collision(_warm_step()[1])
+    with child.optimizing_only(ENTRY_POINTS):
+        _compile_parts(GEOMETRY_PARTS)
+        _exercise_collision(_warm_step()[1], with_gjk=False)
+        _check_parts(strict=True)
+        child.announce(_STEP_PARTS)
+        gjk.warm_up()
 
 
-def _exercise_collision(step) -> None:
+def _exercise_collision(step, with_gjk: bool = True) -> None:
     from . import gjk, kernel
 
     pairs, points, normal = np.array([2]), np.zeros((1, 2, 3)), np.zeros((1, 3))
     tree = (step.frames, step.node_i, step.node_f, step.solver.model.nv)
     kernel.distance_rows(*tree, pairs, pairs - 1, points, normal)
     kernel.maybe_near(step.frames, np.zeros((3, 21)), np.zeros((1, 2), np.int64), 0.01)
-    gjk.warm_up()
+    if with_gjk:
+        gjk.warm_up()
 
 
 def exercise_kernel(strict: bool = True) -> None:
     """Call every ik.kernel and ik.gjk function a solver uses, with each argument
-    type it uses: each is loaded from numba's cache, or compiled into it. A step
-    compiled here whose parts were not called with part_signatures() raises
-    (strict: fill_cache's child then fails, and names it) or warns."""
+    type it uses: each is loaded from numba's cache, or compiled into it (and
+    its parts then checked: _check_parts)."""
+    step = _warm_step()[1]
+    _exercise_step(step, strict)
+    _exercise_collision(step)  # (not compile_geometry: a warm start loads only what it uses)
+
+
+def _exercise_step(step, strict: bool) -> None:
     from . import kernel
 
-    m, step = _warm_step()
     if not _KERNEL:
         _KERNEL.append(kernel)
-    step.step(m.neutral() + 0.1, 0.01)  # every kernel signature PinDragSolver uses
-    # Compiled here, not loaded (a miss is counted even for a compile cache_only
-    # stopped): its parts were typed, each loaded or compiled for what it is given.
-    if not sum(kernel.step.stats.cache_hits.values()):
-        for name, signature in part_signatures().items():
-            if signature not in getattr(kernel, name).overloads:
-                stale = f"kernel.step calls {name} with other types than {signature}"
-                if strict:
-                    raise RuntimeError(stale)
-                warnings.warn(f"ik: {stale}: fill_cache compiles it for nothing", stacklevel=2)
-    _exercise_collision(step)  # (not compile_geometry: a warm start loads only what it uses)
+    step.step(step.solver.model.neutral() + 0.1, 0.01)  # every signature PinDragSolver uses
+    _check_parts(strict)
 
 
 def _warm_step():
