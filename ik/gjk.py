@@ -176,11 +176,14 @@ def gjk(ca, Ra, ea, cb, Rb, eb, on_a, on_b):
     ux, uy, uz = ca[0] - cb[0], ca[1] - cb[1], ca[2] - cb[2]
     if ux == 0.0 and uy == 0.0 and uz == 0.0:
         ux = 1.0
-    _support(ca, Ra, ea, -ux, -uy, -uz, A, 0)
-    _support(cb, Rb, eb, ux, uy, uz, B, 0)
+    # Point counts and indices are np.int64, never literals: numba compiles a function
+    # once more for each literal argument a call gives it (_dot was compiled 7 times).
+    n = np.int64(0)
+    _support(ca, Ra, ea, -ux, -uy, -uz, A, n)
+    _support(cb, Rb, eb, ux, uy, uz, B, n)
     for i in range(3):
         W[0, i] = A[0, i] - B[0, i]
-    lam[0], n = 1.0, 1
+    lam[0], n = 1.0, np.int64(1)
     for _ in range(GJK_ITERATIONS):
         vx = vy = vz = 0.0
         for k in range(n):
@@ -198,13 +201,13 @@ def gjk(ca, Ra, ea, cb, Rb, eb, on_a, on_b):
             break  # no support point comes nearer: v is the nearest point of A - B
         trial[:] = 0.0
         if n + 1 == 2:
-            _segment(W, 0, 1, trial)
+            _segment(W, n - 1, n, trial)  # points 0 and 1
         elif n + 1 == 3:
-            _triangle(W, 0, 1, 2, trial)
+            _triangle(W, n - 2, n - 1, n, trial)  # points 0, 1 and 2
         else:
             _tetrahedron(W, trial)
         if n == 3 and trial[0] > 0.0 and trial[1] > 0.0 and trial[2] > 0.0 and trial[3] > 0.0:
-            _mix(trial, A, B, 4, on_a, on_b)
+            _mix(trial, A, B, n + 1, on_a, on_b)
             return 0.0  # the origin is inside: the cores overlap
         if _norm2_of(W, trial) >= vv:
             break  # rounding in a nearly flat simplex: |v| must shrink, so v stands

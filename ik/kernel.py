@@ -234,7 +234,8 @@ def task_rows(frames, tree, tasks, drag, dt, errors):
             e[a] = (targets[i, a, 3] - p[a]) * held[a]
             e[3 + a] = 0.0
         if held[3]:
-            _rot_log(_r_rt(targets[i], pose), False, rot)
+            # np.bool_: for a literal True or False numba compiles _rot_log once each
+            _rot_log(_r_rt(targets[i], pose), np.bool_(False), rot)
             for a in range(3):
                 e[3 + a] = rot[a] * held[3 + a]
         errors[i, 0] = np.sqrt(e[0] ** 2 + e[1] ** 2 + e[2] ** 2)
@@ -246,7 +247,7 @@ def task_rows(frames, tree, tasks, drag, dt, errors):
             for a in range(3):
                 e[a] += (targets[i, a, 3] - previous[a, 3]) * ((1 - g) / dt)
             if held[3]:
-                _rot_log(_r_rt(targets[i], previous), True, rot)
+                _rot_log(_r_rt(targets[i], previous), np.bool_(True), rot)
                 for a in range(3):
                     e[3 + a] += rot[a] * ((1 - g) / dt)
         for half in range(2):
