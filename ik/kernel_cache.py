@@ -109,6 +109,8 @@ GEOMETRY_PARTS = (
     "frames_of",
     "shapes_near",
     "task_rows",
+    "_levels",
+    "_above",
 )
 CORE_PARTS = (
     "_woodbury",
@@ -120,8 +122,6 @@ CORE_PARTS = (
     "_level_two_damping",
     "velocity",
     "diagonal_rows",
-    "_levels",
-    "_above",
 )
 _STEP_PARTS = "the step's parts"  # announced by the geometry child once they are cached
 
