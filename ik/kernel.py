@@ -484,13 +484,18 @@ def _dense_solve(F, NF, S, d, k2, b):
     n, r1 = b.shape[0], F.shape[0]
     A = _gram_t(S)
     if r1 and n <= EXPLICIT_WIDTH:  # W itself, then W D W: as ik.linalg rounds
-        W = -_ab(np.ascontiguousarray(F.T), NF)
-        for i in range(n):
+        W = _ab(np.ascontiguousarray(F.T), NF)
+        for i in range(n):  # W = I - F^T NF, in place
+            for j in range(n):
+                W[i, j] = -W[i, j]
             W[i, i] += 1.0
         weights = np.empty(n)
         for i in range(n):
             weights[i] = max(d[i], 1e-300)
-        A = _add(A, _abt(W, W, weights), 1.0)
+        WDW = _abt(W, W, weights)
+        for i in range(n):  # A += W D W, in place: A is this solve's own
+            for j in range(n):
+                A[i, j] += WDW[i, j]
     elif r1:
         # B^T E B - F^T C - C^T F = Y + Y^T with Y = [B; F]^T [E B / 2; -C]: one
         # n x n product of inner width 2 r1 instead of three of width r1.
@@ -834,28 +839,30 @@ def two_level(J1, v1, J2, v2, d, r, damp, info):
     sigma1, sigma2. damp: [k0, w0, floor] of level 1, then of level 2."""
     n, r1, r2 = J1.shape[1], J1.shape[0], J2.shape[0]
     k1, s1, k2, s2 = damp[2], np.inf, damp[5], np.inf
-    x1, null, gram, NF = np.zeros(n), np.zeros((r1, r1)), np.zeros((r1, r1)), np.zeros((r1, n))
-    S = J2.copy()
+    # Each array made only on the branch that needs it (an allocation and a fill each:
+    # a tenth of a small tree's step was NRT allocations). S is only read below.
     if r1:
         x1, null, gram, k1, s1, ok = _level_one(J1, v1, damp)
         if not ok:
             return x1, x1, False
         NF = _ab(null, J1)
-        S = _add(S, _ab(_dot_t(J2, J1), NF), -1.0)
-    b = np.zeros(n)
+        S = _add(J2, _ab(_dot_t(J2, J1), NF), -1.0)
+    else:
+        x1, gram, NF, S = np.zeros(n), np.zeros((0, 0)), np.zeros((0, n)), J2
     if r2:
         k2, s2 = _level_two_damping(S, damp[3], damp[4], damp[5])
         b = _atx(S, _add(v2, _ax(J2, x1), -1.0))
+    else:
+        b = np.zeros(n)
     c = np.empty(n)
     for i in range(n):
         c[i] = d[i] * (r[i] - x1[i])
     if r1:
         c = _project(J1, NF, c)
-    gram = gram.copy()  # N^-1 = J1 J1^T + floor I, for Woodbury
-    for i in range(r1):
-        gram[i, i] += damp[2]
     rhs = _add(b, c, 1.0)
     if n > WOODBURY_WIDTH and n > 2 * (2 * r1 + r2):
+        for i in range(r1):  # N^-1 = J1 J1^T + floor I (this step's own gram, used no more)
+            gram[i, i] += damp[2]
         y = _woodbury(J1, gram, S, d, k2, rhs)
     else:
         y = _dense_solve(J1, NF, S, d, k2, rhs)
