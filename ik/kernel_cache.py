@@ -15,12 +15,14 @@ function is compiled once, by one of them, and the other loads it.
 from __future__ import annotations
 
 import threading
+import time
 import warnings
 
 import numpy as np
 
 _WARM = threading.Event()  # set once ik.kernel is compiled (or loaded from its cache)
 _DONE = threading.Event()  # set once that has succeeded or failed
+_COMPILING = threading.Event()  # set once the cache missed: a compile is under way
 _FILLING = threading.Lock()  # one fill_cache at a time in a process
 _KERNEL: list = []  # ik.kernel, once _WARM is set (an import per call costs a microsecond)
 _WARMING: list[threading.Thread] = []
@@ -32,9 +34,9 @@ def warm_up() -> None:
     compile it into the cache in child processes first (fill_cache).
 
     Until it is ready, compiled solvers step with ik.solver's numpy code, which
-    gives the same commands: a first run (a compile of under a minute on a
-    quiet machine) never waits, and a later start (under a second to load the
-    cache) does not either."""
+    gives the same commands: a first run (a compile of 15-25 s on a quiet
+    machine) never waits, and a later start (under a second to load the cache)
+    does not either."""
     with _WARM_LOCK:
         if _WARMING:
             return
@@ -43,11 +45,22 @@ def warm_up() -> None:
         thread.start()
 
 
-def kernel_ready(timeout: float | None = 0.0) -> bool:
+def kernel_ready(timeout: float | None = 0.0, *, or_compiling: bool = False) -> bool:
     """Whether the compiled step is ready; waits up to `timeout` s (None: until the
-    compile has succeeded or failed; a failure is reported as a thread exception)."""
+    compile has succeeded or failed; a failure is reported as a thread exception).
+    or_compiling: wait only while the kernel may still come from numba's cache,
+    and stop as soon as the cache has missed (a first run: a compile that nobody
+    need wait for, as the numpy step serves meanwhile)."""
     warm_up()
-    _DONE.wait(timeout)
+    if not or_compiling:
+        _DONE.wait(timeout)
+        return _WARM.is_set()
+    deadline = None if timeout is None else time.monotonic() + timeout
+    while not (_DONE.is_set() or _COMPILING.is_set()):
+        left = None if deadline is None else deadline - time.monotonic()
+        if left is not None and left <= 0:
+            break
+        _DONE.wait(0.02 if left is None else min(0.02, left))
     return _WARM.is_set()
 
 
@@ -76,6 +89,7 @@ def _compile() -> None:
             with child.cache_only():
                 exercise_kernel()
         except child.CacheMiss:
+            _COMPILING.set()
             error = fill_cache()
             if error is not None:
                 message = f"ik: compiling in child processes failed ({error}); compiling here"

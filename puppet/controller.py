@@ -240,9 +240,9 @@ class Controller:
             single_blas_thread()
             # Let numba load the compiled IK step (1-3 s, holding the GIL) before the loop
             # runs, not during its first seconds (a 100 Hz recording came out at 45 Hz).
-            # A first run on a machine compiles for a minute: then the loop starts on the
-            # numpy step after this wait and switches when the kernel is ready.
-            ik.kernel_ready(timeout=KERNEL_WAIT_S)
+            # A first run on a machine compiles instead (15-25 s, in child processes):
+            # the loop then starts at once on the numpy step and switches when it is ready.
+            ik.kernel_ready(timeout=KERNEL_WAIT_S, or_compiling=True)
             freeze_loaded_objects()
             self._thread = threading.Thread(target=self._run, name="puppet-loop", daemon=True)
             self._thread.start()

@@ -1,8 +1,10 @@
 """ik.kernel_cache: what fill_cache's children compile, and which functions they optimize."""
 
 import ast
+import threading
 from pathlib import Path
 
+import pytest
 from numba.core.registry import CPUDispatcher
 
 import ik
@@ -40,3 +42,57 @@ def test_every_part_with_a_signature_is_compiled_by_one_child():
     core, geometry = set(kernel_cache.CORE_PARTS), set(kernel_cache.GEOMETRY_PARTS)
     assert not core & geometry
     assert core | geometry == set(kernel_cache.part_signatures())
+
+
+@pytest.fixture
+def fresh_start(monkeypatch):
+    """kernel_cache's state as in a process that has asked for nothing yet, with no
+    thread to load or compile: the test plays that thread's part."""
+    for name in ("_WARM", "_DONE", "_COMPILING"):
+        monkeypatch.setattr(kernel_cache, name, threading.Event())
+    monkeypatch.setattr(kernel_cache, "_WARMING", [None])  # warm_up starts nothing
+    watchdog = threading.Timer(60.0, kernel_cache._DONE.set)  # a broken wait ends, and fails
+    watchdog.start()
+    yield
+    watchdog.cancel()
+
+
+def test_a_first_run_waits_for_the_cache_not_for_the_compile(fresh_start):
+    threading.Timer(0.2, kernel_cache._COMPILING.set).start()  # the cache missed
+    assert kernel_cache.kernel_ready(None, or_compiling=True) is False
+    assert kernel_cache._COMPILING.is_set() and not kernel_cache._DONE.is_set()
+
+
+def test_a_warm_start_waits_until_the_kernel_is_loaded(fresh_start):
+    def loaded():
+        kernel_cache._WARM.set()
+        kernel_cache._DONE.set()
+
+    threading.Timer(0.2, loaded).start()
+    assert kernel_cache.kernel_ready(None, or_compiling=True) is True
+
+
+def test_without_or_compiling_the_wait_is_for_the_compile_too(fresh_start):
+    threading.Timer(0.1, kernel_cache._COMPILING.set).start()
+    threading.Timer(0.4, lambda: (kernel_cache._WARM.set(), kernel_cache._DONE.set())).start()
+    assert kernel_cache.kernel_ready(None) is True
+
+
+def test_a_cache_miss_is_told_before_the_compile_starts(fresh_start, monkeypatch):
+    from ik import compiler_process
+
+    calls = []
+
+    def exercise(strict=True):
+        calls.append(strict)
+        if len(calls) == 1:  # the first attempt, within cache_only
+            raise compiler_process.CacheMiss("step")
+
+    def fill():
+        calls.append(("compiling told", kernel_cache._COMPILING.is_set()))
+
+    monkeypatch.setattr(kernel_cache, "exercise_kernel", exercise)
+    monkeypatch.setattr(kernel_cache, "fill_cache", fill)
+    kernel_cache._compile()
+    assert calls == [True, ("compiling told", True), False]
+    assert kernel_cache._WARM.is_set() and kernel_cache._DONE.is_set()
