@@ -97,8 +97,13 @@ def test_a_move_key_moves_the_target_by_the_step_and_plus_doubles_it(keyboard):
     read_screen(master)
     expected = start + [ui.step / 2, 0, ui.step]
     wait_for(lambda: np.allclose(controller.state.drag_target, expected, atol=1e-9))
-    screen = last_status(read_screen(master))
-    assert f"step {1000 * ui.step:.1f} mm" in screen and "target" in screen
+    # A read can end inside a redraw (a CI run caught the status without its step
+    # line): the status is read until one shows the step, within 10 s.
+    shown, screen = f"step {1000 * ui.step:.1f} mm", ""
+    deadline = time.monotonic() + 10
+    while shown not in screen and time.monotonic() < deadline:
+        screen = last_status(read_screen(master, 0.5))
+    assert shown in screen and "target" in screen, screen
 
 
 def test_p_toggles_a_pin_and_space_cuts_torque(keyboard):
