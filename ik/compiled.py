@@ -2,7 +2,7 @@
 
 The model's constants are packed once; a task set's arrays when the solver
 rebuilds it (a drag, pin or unpin); per step only the drag target, dt and the
-priority are written. A call hands the kernel 26 flat arrays, because numba
+priority are written. A call hands the kernel 27 flat arrays, because numba
 types every argument on every call (about 0.3 microseconds each) and a tuple
 costs that for each of its items; once the types are known, the compiled entry
 point is called directly. What the kernel reports stays one flat array
@@ -110,12 +110,13 @@ class CompiledStep:
              d1.k0, d1.w0, d1.floor, d2.k0, d2.w0, d2.floor, CLAMP_SLACK, 0.0,
              VERLET_SKIN_M], dtype=float
         )  # fmt: skip
-        self.previous = np.eye(4)
+        self._no_drag = np.eye(4)  # the target and previous passed when no drag has them
         self.frames = np.zeros((len(tree.parent_frame) + 1, 4, 4))  # the last step's, world
         self._no_rows = (np.zeros((0, model.nv)), np.zeros(0))
         self._shape = (model.nq,)
         self.watch(None, 0.0)
         self._flags = (False, False, False)  # params[0], [7], [8] as last written
+        self.warm = False  # the kernel was ready at a step (it stays so)
         self._entry = None  # the kernel's compiled entry point for these argument types
         self._entry_for: tuple = (None, None)  # the task arrays it was found for
         self.tasks: _Tasks | None = None
@@ -138,8 +139,10 @@ class CompiledStep:
     @property
     def ready(self) -> bool:
         """Whether the kernel is compiled; the first ask starts compiling it (a solver
-        that never steps, as in `puppet check`, never loads numba)."""
+        that never steps, as in `puppet check`, never loads numba). Once it is, `warm`
+        says so without the property's calls."""
         if _WARM.is_set():
+            self.warm = True
             return True
         warm_up()
         return False
@@ -168,10 +171,10 @@ class CompiledStep:
         flags += (flags[1] and drag.previous is not None,)
         if flags != self._flags:  # a numpy item write costs more than this compare
             params[0], params[7], params[8] = self._flags = flags
-        if drag is not None:
-            tasks.targets[0] = drag.target
-            if flags[2]:
-                self.previous[:] = drag.previous
+        # The drag's own arrays, not copies: drag() makes each target a fresh (4, 4)
+        # float array and never writes into it, and only this step's end makes it previous.
+        target = self._no_drag if drag is None else drag.target
+        previous = drag.previous if flags[2] else self._no_drag
         if s._posture.reference is not self.reference:
             self.reference = s._posture.reference
             self.joint_data[9] = self.reference
@@ -182,7 +185,7 @@ class CompiledStep:
         C, c = self._no_rows if rows is None else (np.ascontiguousarray(r, float) for r in rows)
         args = (
             q, dt, self.joint_data, self.node_i, self.node_f, self.basis, self.link_frame,
-            self.link_offset, tasks.task_i, tasks.task_f, tasks.targets, self.previous,
+            self.link_offset, tasks.task_i, tasks.task_f, tasks.targets, target, previous,
             joint_tasks, params, active, s._locked, C, c, self.frames, *self.shape_arrays,
             self.found, out, np.empty(nv),
         )  # fmt: skip

@@ -208,12 +208,14 @@ def task_rows(frames, tree, tasks, drag, dt, errors):
 
     tree: (node_i, node_f, link_frame, link_offset, nv); tasks: (task_i: link, six
     held flags; task_f: point (link frame, m), gain, caps, six row scales;
-    targets); drag: (n_drag, previous target, has_previous), the drag being
-    task 0 when n_drag is 1. Writes the position and orientation error norms
-    into errors (k, 2). Returns (J, v), held rows only, pre-weighted."""
+    targets (k, 4, 4), the pins'); drag: (n_drag, target, previous target,
+    has_previous), the drag being task 0 when n_drag is 1 (its target there is
+    not read: the drag's own arrays come as they are, no copy a tick). Writes
+    the position and orientation error norms into errors (k, 2). Returns (J, v),
+    held rows only, pre-weighted."""
     node_i, node_f, link_frame, link_offset, nv = tree
     task_i, task_f, targets = tasks
-    n_drag, previous, has_previous = drag
+    n_drag, drag_target, previous, has_previous = drag
     k = task_i.shape[0]
     rows = 0
     for i in range(k):
@@ -224,6 +226,7 @@ def task_rows(frames, tree, tasks, drag, dt, errors):
     row = 0
     for i in range(k):
         held = task_i[i, 1:]
+        target = drag_target if i < n_drag else targets[i]
         frame = link_frame[task_i[i, 0]]
         _compose(frames[frame], link_offset[task_i[i, 0]], pose)
         for a in range(3):
@@ -231,11 +234,11 @@ def task_rows(frames, tree, tasks, drag, dt, errors):
             p[a] += pose[a, 2] * task_f[i, 2]
         _point_jacobian(frames, frame, p, node_i, node_f, Ji)
         for a in range(3):
-            e[a] = (targets[i, a, 3] - p[a]) * held[a]
+            e[a] = (target[a, 3] - p[a]) * held[a]
             e[3 + a] = 0.0
         if held[3]:
             # np.bool_: for a literal True or False numba compiles _rot_log once each
-            _rot_log(_r_rt(targets[i], pose), np.bool_(False), rot)
+            _rot_log(_r_rt(target, pose), np.bool_(False), rot)
             for a in range(3):
                 e[3 + a] = rot[a] * held[3 + a]
         errors[i, 0] = np.sqrt(e[0] ** 2 + e[1] ** 2 + e[2] ** 2)
@@ -245,9 +248,9 @@ def task_rows(frames, tree, tasks, drag, dt, errors):
             e[a] *= g / dt
         if i < n_drag and has_previous:
             for a in range(3):
-                e[a] += (targets[i, a, 3] - previous[a, 3]) * ((1 - g) / dt)
+                e[a] += (target[a, 3] - previous[a, 3]) * ((1 - g) / dt)
             if held[3]:
-                _rot_log(_r_rt(targets[i], previous), np.bool_(True), rot)
+                _rot_log(_r_rt(target, previous), np.bool_(True), rot)
                 for a in range(3):
                     e[3 + a] += rot[a] * ((1 - g) / dt)
         for half in range(2):
@@ -484,18 +487,7 @@ def _dense_solve(F, NF, S, d, k2, b):
     n, r1 = b.shape[0], F.shape[0]
     A = _gram_t(S)
     if r1 and n <= EXPLICIT_WIDTH:  # W itself, then W D W: as ik.linalg rounds
-        W = _ab(np.ascontiguousarray(F.T), NF)
-        for i in range(n):  # W = I - F^T NF, in place
-            for j in range(n):
-                W[i, j] = -W[i, j]
-            W[i, i] += 1.0
-        weights = np.empty(n)
-        for i in range(n):
-            weights[i] = max(d[i], 1e-300)
-        WDW = _abt(W, W, weights)
-        for i in range(n):  # A += W D W, in place: A is this solve's own
-            for j in range(n):
-                A[i, j] += WDW[i, j]
+        _add_wdw(A, F, NF, d)
     elif r1:
         # B^T E B - F^T C - C^T F = Y + Y^T with Y = [B; F]^T [E B / 2; -C]: one
         # n x n product of inner width 2 r1 instead of three of width r1.
@@ -526,6 +518,98 @@ def _dense_solve(F, NF, S, d, k2, b):
     if not ok:
         return _lu_solve(A, b.copy())
     return _cholesky_solve(L, b)
+
+
+@njit(cache=CACHE, error_model="numpy")
+def _column_groups(F):
+    """(group, groups): each column's group, the columns linked through rows of F
+    nonzero in both (the joints one set of pins moves together), -1 for a column
+    that no row touches; and the number of groups."""
+    r, n = F.shape
+    root = np.empty(n, np.int64)
+    for c in range(n):
+        root[c] = c
+    touched = np.zeros(n, np.bool_)
+    for k in range(r):
+        first = -1
+        for c in range(n):
+            if F[k, c] == 0.0:
+                continue
+            touched[c] = True
+            a = c
+            while root[a] != a:
+                a = root[a]
+            if first < 0:
+                first = a
+            elif a != first:  # join the two trees under the smaller column
+                root[max(a, first)] = min(a, first)
+                first = min(a, first)
+    group, groups = np.empty(n, np.int64), 0
+    for c in range(n):
+        a = c
+        while root[a] != a:
+            a = root[a]
+        if not touched[c]:
+            group[c] = -1
+        elif a == c:
+            group[c] = groups
+            groups += 1
+        else:
+            group[c] = group[a]  # a < c: already numbered
+    return group, groups
+
+
+@njit(cache=CACHE, fastmath=LOOPS, error_model="numpy")
+def _add_wdw(A, F, NF, d):
+    """A += W D W for W = I - F^T NF, group by group of F's columns (_column_groups).
+
+    NF = null F with null block diagonal in F's row blocks (_level_one), so W is
+    the identity outside the groups and block diagonal in them: the groups' blocks
+    (I - F_g^T NF_g) D_g (I - F_g^T NF_g) are every nonzero term of the n x n
+    products, in ik.linalg's order ((W D) W), at sum m_g^3 multiply-adds instead
+    of n^3 (three pins on a 29-joint humanoid: groups of 6, 6 and 10 joints)."""
+    r, n = F.shape
+    group, groups = _column_groups(F)
+    for c in range(n):
+        if group[c] < 0:
+            A[c, c] += d[c]
+    cols, rows = np.empty(n, np.int64), np.empty(r, np.int64)
+    # Made once, each group using its top left corner: an allocation costs as much
+    # as a small group's products.
+    Fg, NFg, W, WDW = np.empty((r, n)), np.empty((r, n)), np.empty((n, n)), np.empty((n, n))
+    for g in range(groups):
+        m, p = 0, 0
+        for c in range(n):
+            if group[c] == g:
+                cols[m] = c
+                m += 1
+        for k in range(r):
+            for c in range(n):
+                if F[k, c] != 0.0:
+                    if group[c] == g:
+                        rows[p] = k
+                        p += 1
+                    break
+        for k in range(p):  # gathered: the loops below run along rows
+            for a in range(m):
+                Fg[k, a], NFg[k, a] = F[rows[k], cols[a]], NF[rows[k], cols[a]]
+        for a in range(m):
+            for b in range(m):
+                W[a, b] = 1.0 if a == b else 0.0
+                WDW[a, b] = 0.0
+        for k in range(p):
+            for a in range(m):
+                f = Fg[k, a]
+                for b in range(m):
+                    W[a, b] -= f * NFg[k, b]
+        for a in range(m):
+            for c in range(m):
+                w = W[a, c] * d[cols[c]]
+                for b in range(m):
+                    WDW[a, b] += w * W[c, b]
+        for a in range(m):
+            for b in range(m):
+                A[cols[a], cols[b]] += WDW[a, b]
 
 
 @njit(cache=CACHE, error_model="numpy")
@@ -977,8 +1061,8 @@ def velocity(q, dt, levels, d, r, bounds, cap, locked, damp, iterations, info):
 
 @njit(cache=CACHE, error_model="numpy")
 def step(q, dt, joint_data, node_i, node_f, basis, link_frame, link_offset, task_i, task_f,
-         targets, previous, joint_tasks, params, active, locked, contact_J, contact_v,
-         frames_out, shape_i, shape_f, pairs, memory, found, out, q_new):  # fmt: skip
+         targets, drag_target, previous, joint_tasks, params, active, locked, contact_J,
+         contact_v, frames_out, shape_i, shape_f, pairs, memory, found, out, q_new):  # fmt: skip
     """One PinDragSolver step (see ik.solver) from q (clipped into range); the new q
     (rad or m) is written into q_new (nv,), so that no array is boxed on the way
     out. A q that is not finite leaves info[6] = 2 and q_new unwritten (the
@@ -988,7 +1072,7 @@ def step(q, dt, joint_data, node_i, node_f, basis, link_frame, link_offset, task
         switch-off points, posture weight, continuous (0/1), reference.
     node_i (n, 3), node_f (n, 5), basis: the tree (frames_of); link_frame (L,),
         link_offset (L, 4, 4): where each link sits.
-    task_i, task_f, targets, previous: the link tasks (task_rows).
+    task_i, task_f, targets, drag_target, previous: the link tasks (task_rows).
     joint_tasks (m, 3): joint index, target, rate of the joint targets.
     params: drag_first, idle_posture, K_L, K_D, max_step, resolve_iterations,
         limit weight, n_drag, has_previous, the damping (k0, w0, floor) x 2,
@@ -1021,7 +1105,7 @@ def step(q, dt, joint_data, node_i, node_f, basis, link_frame, link_offset, task
     if pairs.shape[0] > 0:
         shapes_near(frames, shape_i, shape_f, pairs, memory, found, params[16], params[17])
     tree = (node_i, node_f, link_frame, link_offset, nv)
-    drag = (n_drag, previous, params[8] > 0)
+    drag = (n_drag, drag_target, previous, params[8] > 0)
     J, v = task_rows(frames, tree, (task_i, task_f, targets), drag, dt, errors)
     moving = n_drag > 0 or params[1] > 0
     for i in range(m):

@@ -421,7 +421,8 @@ class PinDragSolver:
         for an in-range q, no coordinate moves more than min(max_step, v_max dt).
         An out-of-range q is first clipped into range.
         """
-        dt = _check_dt(dt)
+        if type(dt) is not float or not 0.0 < dt < math.inf:  # the tick's: no call
+            dt = _check_dt(dt)
         previous = None if self._drag is None else self._drag.previous
         self._held = ()
         q_new = self._free_step(q, dt)
@@ -473,7 +474,8 @@ class PinDragSolver:
 
     def _free_step(self, q, dt: float) -> np.ndarray:
         model = self.model
-        fast = self._compiled is not None and self._compiled.ready
+        compiled = self._compiled
+        fast = compiled is not None and (compiled.warm or compiled.ready)
         if fast and not self._uncaptured:
             q_new, self._raw = self._compiled.step(q, dt)  # it checks q
             self._report = None
@@ -649,8 +651,7 @@ def _point_pose(kin, task: LinkTask) -> np.ndarray:
 
 
 def _check_dt(dt) -> float:
-    if type(dt) is float and 0.0 < dt < math.inf:  # every tick's: no conversion
-        return dt
+    """dt as a float (s), or SolverError unless it is a positive finite number."""
     try:
         value = float(dt)
     except (TypeError, ValueError):

@@ -420,3 +420,55 @@ def test_woodbury_and_dense_solves_match_the_normal_matrix(n, r1, r2):
     null = np.linalg.inv(gram)
     assert np.allclose(kernel._woodbury(F, gram, S, d, k2, b), expected, atol=1e-10)
     assert np.allclose(kernel._dense_solve(F, null @ F, S, d, k2, b), expected, atol=1e-12)
+
+
+def _pin_rows(rng, layout, n):
+    """Rows (r, n) with each row set nonzero only on its columns: layout lists
+    (rows, columns) per set; a set with no columns is a zero row."""
+    F = np.zeros((sum(r for r, _ in layout), n))
+    row = 0
+    for r, cols in layout:
+        for _ in range(r):
+            F[row, list(cols)] = rng.standard_normal(len(cols))
+            row += 1
+    return F[rng.permutation(len(F))]
+
+
+def test_column_groups_join_columns_through_shared_rows():
+    rng = np.random.default_rng(5)
+    # {0, 1} and {1, 2} share column 1; {4} alone; a zero row; 3 and 5 untouched.
+    F = _pin_rows(rng, [(2, (0, 1)), (1, (1, 2)), (1, (4,)), (1, ())], 6)
+    group, groups = kernel._column_groups(F)
+    assert groups == 2
+    assert group.tolist() == [0, 0, 0, -1, 1, -1]
+
+
+@pytest.mark.parametrize(
+    "layout",
+    [
+        [(6, range(0, 6)), (6, range(6, 12)), (6, (12, 13, 14, 20, 21, 22, 23))],  # three pins
+        [(3, (0, 1, 2)), (2, (2, 3)), (1, ()), (3, (9, 10, 11))],  # a shared column, a zero row
+        [(4, range(0, 16))],  # one pin over every column
+    ],
+)
+def test_grouped_w_d_w_matches_the_dense_products(layout):
+    """A += W D W with W = I - F^T NF, group by group, is the n x n products of
+    ik.linalg: level 1's null block diagonal (as _level_one makes it), D with
+    weights of 10 beside 1e-4, and columns no row touches."""
+    rng = np.random.default_rng(9)
+    n = 24 if len(layout) > 1 else 16
+    F = _pin_rows(rng, layout, n)
+    gram = F @ F.T
+    null = np.zeros_like(gram)
+    blocks = kernel._blocks(gram)
+    for b in set(blocks.tolist()):
+        rows = np.ix_(blocks == b, blocks == b)
+        null[rows] = np.linalg.inv(gram[rows] + 1e-6 * np.eye(int(np.sum(blocks == b))))
+    NF = null @ F
+    d = np.where(rng.random(n) < 0.3, 10.0, 1e-4)
+    A0 = rng.standard_normal((n, n))
+    W = np.eye(n) - F.T @ NF
+    expected = A0 + (W * d) @ W
+    A = A0.copy()
+    kernel._add_wdw(A, F, NF, d)
+    assert np.allclose(A, expected, rtol=0, atol=1e-12 * np.abs(expected).max())
