@@ -29,8 +29,7 @@ class RawReport(NamedTuple):
     pins: tuple[str, ...]
     joints: tuple[str, ...]
     dragging: bool
-    out: np.ndarray  # errors (k, 2), joint errors (m,), clamped (nv,), info (7,)
-    active: np.ndarray  # (nv,) int8, the limit rows that were on
+    out: np.ndarray  # errors (k, 2), joint errors (m,), clamped (nv,), active (nv,), info (7,)
 
     @property
     def errors(self) -> np.ndarray:
@@ -45,7 +44,13 @@ class RawReport(NamedTuple):
     @property
     def clamped(self) -> np.ndarray:
         start = 2 * (len(self.pins) + self.dragging) + len(self.joints)
-        return self.out[start:-7] > 0
+        return self.out[start : start + (len(self.out) - start - 7) // 2] > 0
+
+    @property
+    def active(self) -> np.ndarray:
+        """(nv,) bool: the limit rows that were on."""
+        start = 2 * (len(self.pins) + self.dragging) + len(self.joints)
+        return self.out[start + (len(self.out) - start - 7) // 2 : -7] != 0
 
     @property
     def info(self) -> np.ndarray:
@@ -56,7 +61,9 @@ class RawReport(NamedTuple):
 class _Tasks:
     """A LinkTaskSet's arrays in the kernel's layout (see kernel.task_rows)."""
 
-    def __init__(self, task_set: LinkTaskSet | None, pins: tuple[str, ...], dragging: bool):
+    def __init__(
+        self, task_set: LinkTaskSet | None, pins: tuple[str, ...], dragging: bool, nv: int
+    ):
         tasks = [] if task_set is None else task_set.tasks
         k = len(tasks)
         self.set, self.pins, self.dragging = task_set, pins, dragging
@@ -73,6 +80,7 @@ class _Tasks:
             self.task_f[:, 4:6] = task_set.caps
             self.task_f[:, 6:] = task_set.scale
         self.filled = False
+        self.out_size = 2 * k + 2 * nv + 7  # the step's `out` less the joint tasks' m
 
     def fill(self) -> None:
         """Copy the tasks' targets in (a pin's target is captured at its first step)."""
@@ -179,17 +187,20 @@ class CompiledStep:
             self.reference = s._posture.reference
             self.joint_data[9] = self.reference
         joint_tasks = self._joint_tasks() if s._joint_targets else _NO_JOINTS
-        k, m, nv = len(tasks.task_i), len(joint_tasks), len(q)
-        out = np.empty(2 * k + m + nv + 7)
-        active = s._limits.active
+        out = np.empty(tasks.out_size + len(joint_tasks))
         C, c = self._no_rows if rows is None else (np.ascontiguousarray(r, float) for r in rows)
         args = (
             q, dt, self.joint_data, self.node_i, self.node_f, self.basis, self.link_frame,
             self.link_offset, tasks.task_i, tasks.task_f, tasks.targets, target, previous,
-            joint_tasks, params, active, s._locked, C, c, self.frames, *self.shape_arrays,
-            self.found, out, np.empty(nv),
+            joint_tasks, params, s._limits.active, s._locked, C, c, self.frames, *self.shape_arrays,
+            self.found, out, np.empty(self._shape),
         )  # fmt: skip
-        q_new = self._call(args, tasks, joint_tasks)
+        known = self._entry_for  # _call's fast path, without the call
+        if self._entry is not None and known[0] is tasks and known[1] is joint_tasks:
+            self._entry(*args)
+            q_new = args[-1]
+        else:
+            q_new = self._call(args, tasks, joint_tasks)
         failed = out.item(-1)
         if failed == 2:
             s.model.check_q(q)  # raises: q is not finite
@@ -199,19 +210,16 @@ class CompiledStep:
             raise np.linalg.LinAlgError("eigendecomposition of a task block failed")
         joints = tuple(s._joint_targets) if s._joint_targets else ()
         # tuple.__new__: a NamedTuple's own __new__ is a Python call, every tick.
-        raw = (tasks.pins, joints, drag is not None, out, active.copy())
+        raw = (tasks.pins, joints, drag is not None, out)
         return q_new, tuple.__new__(RawReport, raw)
 
     def _call(self, args: tuple, tasks: _Tasks, joint_tasks: np.ndarray) -> np.ndarray:
-        """The kernel on `args`, through its compiled entry point once the argument
-        types are known. numba's dispatcher works out the type of each of the 26
-        arguments on every call (12 us of a 40 us panda step); they change only
-        with the task arrays (made here), as q is always a plain contiguous
-        writable float array (step makes it one)."""
-        known = self._entry_for
-        if self._entry is not None and known[0] is tasks and known[1] is joint_tasks:
-            self._entry(*args)
-            return args[-1]
+        """The kernel on `args` through numba's dispatcher, and the compiled entry
+        point for their types, which step calls directly from then on: the
+        dispatcher works out the type of each of the 27 arguments on every call
+        (12 us of a 40 us panda step); they change only with the task arrays
+        (made here), as q is always a plain contiguous writable float array (step
+        makes it one)."""
         kernel = _KERNEL[0].step
         kernel(*args)
         compiled = kernel.overloads.get(tuple(kernel.typeof_pyval(a) for a in args))
@@ -225,7 +233,7 @@ class CompiledStep:
             tasks = ([s._drag] if s._drag else []) + list(s._pins.values())
             s._task_set = LinkTaskSet(tasks, s.model.characteristic_length)
         if self.tasks is None or self.tasks.set is not s._task_set:
-            self.tasks = _Tasks(s._task_set, tuple(s._pins), s._drag is not None)
+            self.tasks = _Tasks(s._task_set, tuple(s._pins), s._drag is not None, s.model.nv)
         if not self.tasks.filled:
             self.tasks.fill()
         return self.tasks

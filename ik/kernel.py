@@ -1085,12 +1085,13 @@ def step(q, dt, joint_data, node_i, node_f, basis, link_frame, link_offset, task
     shape_i, shape_f, pairs, memory, found: self-collision's broad phase at the
         clipped q (shapes_near; P = 0 for none), within params[16] m, skin
         params[17] m.
-    out: errors (k, 2), joint errors (m,), clamped (nv,), info (7,), flat."""
+    out: errors (k, 2), joint errors (m,), clamped (nv,), the limit rows' state
+        after this step's update (nv,), info (7,), flat."""
     nv, k, m = q.shape[0], task_i.shape[0], joint_tasks.shape[0]
     lower, upper = joint_data[0], joint_data[1]
     out[:] = 0.0
     errors = out[: 2 * k].reshape((k, 2))
-    info = out[2 * k + m + nv :]
+    info = out[2 * k + m + 2 * nv :]
     info[0], info[1], info[2], info[3], info[4], info[5], info[6] = 0, 0, np.inf, np.inf, 1, 0, 0
     x = q_new
     for i in range(nv):
@@ -1113,6 +1114,8 @@ def step(q, dt, joint_data, node_i, node_f, basis, link_frame, link_offset, task
         moving |= out[2 * k + i] > 0
     use_posture = n_drag > 0 or params[1] > 0
     d, r = diagonal_rows(x, dt, active, joint_data, params, use_posture)
+    for i in range(nv):  # the report's copy: active is updated again next step
+        out[2 * k + m + nv + i] = active[i]
     still = not moving
     for i in range(n_drag, k):
         still &= errors[i, 0] <= 1e-12 and errors[i, 1] <= 1e-12

@@ -425,7 +425,12 @@ class PinDragSolver:
             dt = _check_dt(dt)
         previous = None if self._drag is None else self._drag.previous
         self._held = ()
-        q_new = self._free_step(q, dt)
+        compiled = self._compiled  # _free_step's fast path, without the call
+        if compiled is not None and compiled.warm and not self._uncaptured:
+            q_new, self._raw = compiled.step(q, dt)
+            self._report = None
+        else:
+            q_new = self._free_step(q, dt)
         if self._guard is None:
             return q_new
         if self._report is None and self._compiled.found[0] == 0:
