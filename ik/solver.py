@@ -291,12 +291,30 @@ class PinDragSolver:
         position: (3,) m. orientation: (3, 3) rotation, or None to leave the
         orientation free. Call again as the target moves.
         """
+        drag = self._drag
+        if (  # every tick's call: the same position drag to a new float (3,) array
+            drag is not None
+            and orientation is None
+            and point is None
+            and drag.point is None
+            and drag.axes == "position"
+            and drag.name == link
+            and type(position) is np.ndarray
+            and position.dtype is _FLOAT64
+            and position.shape == (3,)
+        ):
+            x, y, z = position.tolist()
+            bound = POSITION_BOUND * self.model.characteristic_length
+            if -bound <= x <= bound and -bound <= y <= bound and -bound <= z <= bound:  # not NaN
+                target = drag.target.copy()  # a new array: drag.previous is the old one
+                target[0, 3], target[1, 3], target[2, 3] = x, y, z
+                drag.target = target
+                return
         index = self.model.link_index(link)
         position = _checked_xyz(self.model, position, "drag position")
         rotation = None if orientation is None else check_rotation(orientation, "drag orientation")
         pt = None if point is None else _finite(point, (3,), "drag point")
         axes = "position" if orientation is None else "pose"
-        drag = self._drag
         same = drag is not None and drag.link == index and drag.axes == axes
         if same and pt is None and drag.point is None:
             # The same drag moves on: keep its task set and its feed-forward memory.

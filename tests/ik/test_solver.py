@@ -239,6 +239,26 @@ def test_bad_input_is_refused(arm, call, error, message):
         call(solver)
 
 
+@pytest.mark.parametrize(
+    ("position", "message"),
+    [
+        (np.array([0.1, np.nan, 0.3]), "not finite"),
+        (np.array([np.inf, 0.2, 0.3]), "not finite"),
+        (np.array([0.1, 0.2, -1e9]), "further than"),
+        (np.array([0.1, 0.2, 0.3], dtype=np.float32) * np.nan, "not finite"),
+    ],
+)
+def test_a_moving_drag_refuses_a_bad_target_and_keeps_its_own(arm, position, message):
+    solver = ik.PinDragSolver(arm)
+    solver.drag("tool", np.array([0.1, 0.2, 0.3]))
+    solver.drag("tool", np.array([0.1, 0.2, 0.35]))  # the same drag moving on
+    with pytest.raises(ValueError, match=message):
+        solver.drag("tool", position)
+    assert solver.drag_target[:3, 3].tolist() == [0.1, 0.2, 0.35]
+    solver.drag("link2", np.array([0.0, 0.1, 0.2]))  # another link: a new drag
+    assert solver.dragging == "link2" and solver.drag_target[:3, 3].tolist() == [0.0, 0.1, 0.2]
+
+
 def test_bad_options_are_refused(arm):
     with pytest.raises(ik.SolverError, match="unknown solver option.*gain_dragg"):
         ik.PinDragSolver(arm, gain_dragg=3)
