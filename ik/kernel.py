@@ -73,17 +73,17 @@ def _copy_frames(source, out):
 
 
 @njit(cache=CACHE, error_model="numpy")
-def frames_of(q, node_i, node_f, basis):
-    """World frames (n + 1, 4, 4) of a fixed-base tree: the root, then each node's
-    child frame, parent first. A node's local transform is b0 + s b1 + c b2 + t b3
+def frames_of(q, node_i, node_f, basis, frames):
+    """World frames (n + 1, 4, 4) of a fixed-base tree into `frames`: the root, then
+    each node's child frame, parent first. A node's local transform is b0 + s b1 + c b2 + t b3
     of its basis (ik.model), (s, c, t) = (sin, 1 - cos, 0) of its angle when
     revolute, (0, 0, offset) when prismatic. node_i: (parent frame, master,
     revolute); node_f: (multiplier, offset, axis)."""
     n = node_i.shape[0]
-    frames = np.zeros((n + 1, 4, 4))
     local = np.empty((4, 4))
     for a in range(4):
-        frames[0, a, a] = 1.0
+        for b in range(4):
+            frames[0, a, b] = 1.0 if a == b else 0.0
     for i in range(n):
         theta = node_f[i, 0] * q[node_i[i, 1]] + node_f[i, 1]
         s, c, t = 0.0, 0.0, theta
@@ -99,7 +99,6 @@ def frames_of(q, node_i, node_f, basis):
                 + t * basis[i + 1, 3, e]
             )
         _compose_in(frames, node_i[i, 0], local, i + 1)
-    return frames
 
 
 @njit(cache=CACHE, error_model="numpy")
@@ -130,27 +129,27 @@ def _point_jacobian(frames, frame, p, node_i, node_f, J):
     """J (6, nv) = the world Jacobian of world point p, moved by `frame`: each
     ancestor node adds m (z x (p - o), z) (revolute) or m (z, 0) to its master's column."""
     J[:] = 0.0
-    z = np.empty(3)
     while frame != 0:
         j = frame - 1
-        for a in range(3):  # frames[frame] by index: no view per ancestor (frames_of)
-            z[a] = (
-                frames[frame, a, 0] * node_f[j, 2]
-                + frames[frame, a, 1] * node_f[j, 3]
-                + frames[frame, a, 2] * node_f[j, 4]
-            )
+        # frames[frame] by index: no view per ancestor (frames_of); z as scalars: no array
+        a0, a1, a2 = node_f[j, 2], node_f[j, 3], node_f[j, 4]
+        z0 = frames[frame, 0, 0] * a0 + frames[frame, 0, 1] * a1 + frames[frame, 0, 2] * a2
+        z1 = frames[frame, 1, 0] * a0 + frames[frame, 1, 1] * a1 + frames[frame, 1, 2] * a2
+        z2 = frames[frame, 2, 0] * a0 + frames[frame, 2, 1] * a1 + frames[frame, 2, 2] * a2
         col, m = node_i[j, 1], node_f[j, 0]
         if node_i[j, 2]:
             d0 = p[0] - frames[frame, 0, 3]
             d1, d2 = p[1] - frames[frame, 1, 3], p[2] - frames[frame, 2, 3]
-            J[0, col] += m * (z[1] * d2 - z[2] * d1)
-            J[1, col] += m * (z[2] * d0 - z[0] * d2)
-            J[2, col] += m * (z[0] * d1 - z[1] * d0)
-            for a in range(3):
-                J[3 + a, col] += m * z[a]
+            J[0, col] += m * (z1 * d2 - z2 * d1)
+            J[1, col] += m * (z2 * d0 - z0 * d2)
+            J[2, col] += m * (z0 * d1 - z1 * d0)
+            J[3, col] += m * z0
+            J[4, col] += m * z1
+            J[5, col] += m * z2
         else:
-            for a in range(3):
-                J[a, col] += m * z[a]
+            J[0, col] += m * z0
+            J[1, col] += m * z1
+            J[2, col] += m * z2
         frame = node_i[j, 0]
 
 
@@ -193,9 +192,8 @@ def _log_near_pi(R, c, w0, w1, w2, out):
 
 
 @njit(cache=CACHE, error_model="numpy")
-def _r_rt(A, B):
-    """A[:3, :3] @ B[:3, :3].T."""
-    out = np.empty((3, 3))
+def _r_rt(A, B, out):
+    """out (3, 3) = A[:3, :3] @ B[:3, :3].T; returns out."""
     for i in range(3):
         for j in range(3):
             out[i, j] = A[i, 0] * B[j, 0] + A[i, 1] * B[j, 1] + A[i, 2] * B[j, 2]
@@ -222,7 +220,8 @@ def task_rows(frames, tree, tasks, drag, dt, errors):
         for a in range(6):
             rows += task_i[i, 1 + a]
     J, v = np.empty((rows, nv)), np.empty(rows)
-    Ji, pose, e, rot, p = np.empty((6, nv)), np.empty((4, 4)), np.empty(6), np.empty(3), np.empty(3)
+    Ji, pose, R, scratch = np.empty((6, nv)), np.empty((4, 4)), np.empty((3, 3)), np.empty(12)
+    e, rot, p = scratch[:6], scratch[6:9], scratch[9:]  # one allocation, not three
     row = 0
     for i in range(k):
         held = task_i[i, 1:]
@@ -238,7 +237,7 @@ def task_rows(frames, tree, tasks, drag, dt, errors):
             e[3 + a] = 0.0
         if held[3]:
             # np.bool_: for a literal True or False numba compiles _rot_log once each
-            _rot_log(_r_rt(target, pose), np.bool_(False), rot)
+            _rot_log(_r_rt(target, pose, R), np.bool_(False), rot)
             for a in range(3):
                 e[3 + a] = rot[a] * held[3 + a]
         errors[i, 0] = np.sqrt(e[0] ** 2 + e[1] ** 2 + e[2] ** 2)
@@ -250,7 +249,7 @@ def task_rows(frames, tree, tasks, drag, dt, errors):
             for a in range(3):
                 e[a] += (target[a, 3] - previous[a, 3]) * ((1 - g) / dt)
             if held[3]:
-                _rot_log(_r_rt(target, previous), np.bool_(True), rot)
+                _rot_log(_r_rt(target, previous, R), np.bool_(True), rot)
                 for a in range(3):
                     e[3 + a] += rot[a] * ((1 - g) / dt)
         for half in range(2):
@@ -349,15 +348,19 @@ def _abt_loop(A, B, alpha):
     return out
 
 
-@njit(cache=CACHE, error_model="numpy")
+@njit(cache=CACHE, fastmath=LOOPS, error_model="numpy")
 def _dot_t(A, B):
     """A B^T for A (r, n), B (s, n) (_abt without weights)."""
     r, s, n = A.shape[0], B.shape[0], A.shape[1]
     if r * s * n < BLAS_MACS or r == 0 or s == 0 or n == 0:
-        ones = np.empty(n)
-        for k in range(n):  # (not np.ones: every numpy call is one more compile)
-            ones[k] = 1.0
-        return _abt_loop(A, B, ones)
+        out = np.empty((r, s))
+        for i in range(r):
+            for j in range(s):
+                acc = 0.0
+                for k in range(n):
+                    acc += A[i, k] * B[j, k]
+                out[i, j] = acc
+        return out
     return np.dot(A, B.T)
 
 
@@ -1100,8 +1103,8 @@ def step(q, dt, joint_data, node_i, node_f, basis, link_frame, link_offset, task
             return
         x[i] = min(max(q[i], lower[i]), upper[i])
     n_drag = int(params[7])
-    frames = frames_of(x, node_i, node_f, basis)
-    _copy_frames(frames, frames_out)
+    frames = frames_out
+    frames_of(x, node_i, node_f, basis, frames)
     found[0] = 0
     if pairs.shape[0] > 0:
         shapes_near(frames, shape_i, shape_f, pairs, memory, found, params[16], params[17])
@@ -1145,16 +1148,19 @@ def _levels(q, dt, J, v, task_i, joint_tasks, n_drag, drag_first):
     split = 0
     for a in range(6 * n_drag):
         split += task_i[0, 1 + a]
-    driven, vd = np.zeros((split + m, nv)), np.empty(split + m)
-    for i in range(split):
-        vd[i] = v[i]
-        for c in range(nv):
-            driven[i, c] = J[i, c]
+    # Views of J where they can be (no row is written after task_rows made it).
+    driven, vd = J[:split], v[:split]
+    if m:
+        driven, vd = np.zeros((split + m, nv)), np.empty(split + m)
+        for i in range(split):
+            vd[i] = v[i]
+            for c in range(nv):
+                driven[i, c] = J[i, c]
     for i in range(m):
         j, target, rate = int(joint_tasks[i, 0]), joint_tasks[i, 1], joint_tasks[i, 2]
         driven[split + i, j] = 1.0
         vd[split + i] = min(max((target - q[j]) / dt, -rate), rate)
-    pins, vp = J[split:].copy(), v[split:].copy()
+    pins, vp = J[split:], v[split:]
     if drag_first:
         return driven, vd, pins, vp
     return pins, vp, driven, vd

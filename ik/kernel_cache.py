@@ -173,7 +173,7 @@ def _calls() -> dict[str, tuple[tuple[str, ...], tuple]]:
     step, solve = ("step",), ("two_level",)
     calls = {
         "velocity": (step, (f1, 0.0, levels, f1, f1, (f1, f1, 0.0), f1, flags, f1, 0, f1)),
-        "frames_of": (step, (f1, i2, f2, f3)),
+        "frames_of": (step, (f1, i2, f2, f3, f3)),
         "shapes_near": (step, (f3, i1, f2, i2, f3, i1, 0.0, 0.0)),
         "task_rows": (step, (f3, (i2, f2, i1, f3, 0), (i2, f2, f3), (0, f2, f2, False), 0.0, f2)),
         "diagonal_rows": (step, (f1, 0.0, np.zeros(1, np.int8), f2, f1, False)),
