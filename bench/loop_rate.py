@@ -1,6 +1,6 @@
 """Achieved control-loop rate and jitter with the marionette's servos on the simulated bus.
 
-    python bench/loop_rate.py [--seconds 5] [--baud 4000000]
+    python bench/loop_rate.py [--seconds 5] [--baud 4000000] [--realtime]
     python bench/loop_rate.py --ui [--seconds 10] [--rounds 2]
 
 Runs puppet.Controller in its own thread at 100 Hz and at 200 Hz against the
@@ -41,13 +41,20 @@ def marionette(baudrate: int | None = None) -> puppet.Puppet:
 
 
 def run(
-    rate_hz: float, seconds: float, baudrate: int | None = None, port: str = "sim"
+    rate_hz: float,
+    seconds: float,
+    baudrate: int | None = None,
+    port: str = "sim",
+    realtime: bool = False,
 ) -> dict[str, float]:
     """The loop on `port`: "sim" (the servos simulated in this process, their CPU
-    time taken from the loop's) or a device path (`serve_sim` in another process)."""
+    time taken from the loop's) or a device path (`serve_sim` in another process).
+    realtime: the loop thread on SCHED_FIFO, as `puppet teleop` asks for it."""
     description = marionette(baudrate)
     chain, _ = puppet.open_chain(description, port, rate_hz=rate_hz)
-    controller = puppet.Controller(description, chain, rate_hz=rate_hz, state_every=STATE_EVERY)
+    controller = puppet.Controller(
+        description, chain, rate_hz=rate_hz, state_every=STATE_EVERY, realtime=realtime
+    )
     starts: list[float] = []
     cpu: list[float] = []  # the loop thread's CPU clock at each tick (subscribers run there)
     controller.subscribe(lambda state: (starts.append(state.time), cpu.append(time.thread_time())))
@@ -222,6 +229,14 @@ def main() -> None:
         action="store_true",
         help="the servos simulated in a child process on a pty, as `puppet sim` serves them",
     )
+    parser.add_argument(
+        "--rate", type=float, action="append", help="a loop rate (Hz), repeatable; default 100, 200"
+    )
+    parser.add_argument(
+        "--realtime",
+        action="store_true",
+        help="the loop thread on SCHED_FIFO, as puppet teleop runs it (root or CAP_SYS_NICE)",
+    )
     parser.add_argument("--serve-sim", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.serve_sim:
@@ -235,9 +250,9 @@ def main() -> None:
         "target Hz  achieved Hz  median |dT-T| ms  p99 |dT-T| ms  overruns"
         "  loop CPU ms  tick CPU ms  tick wire ms (period ms)"
     )
-    for rate in (100.0, 200.0):
+    for rate in args.rate or (100.0, 200.0):
         with sim_process(args.baud) if args.pty else contextlib.nullcontext("sim") as port:
-            m = run(rate, args.seconds, args.baud, port)
+            m = run(rate, args.seconds, args.baud, port, args.realtime)
         print(
             f"{rate:9.0f}  {m['rate']:11.1f}  {m['median_dev'] * 1e3:16.3f}  "
             f"{m['p99_dev'] * 1e3:13.3f}  {m['overruns']:8d}  {m['loop_cpu'] * 1e3:11.2f}"
