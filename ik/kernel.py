@@ -45,8 +45,9 @@ LOOPS = {"reassoc", "contract"}
 # better conditioned: where D is much larger than k2, W D W + k2 I nearly cancels
 # in Woodbury's small matrix, and rounding grows a millionfold (1e-9 rad seen).
 WOODBURY_WIDTH = 256
-# Up to this width W is formed and W D W multiplied out, as ik.linalg does: the
-# low-rank expansion of W D W cancels terms of size D down to D floor / sigma^2.
+# Up to this width W is formed and W D W multiplied out, as ik.linalg does (the
+# low-rank expansion of W D W cancels terms of size D down to D floor / sigma^2);
+# wider, wherever level 1's column groups make that the cheaper form (_add_wdw).
 EXPLICIT_WIDTH = 64
 # Matrix products of at least this many multiply-adds call BLAS (numba's np.dot, no
 # Python in between): from about 2,000 it is 2-5 times faster than a loop here.
@@ -489,8 +490,12 @@ def _dense_solve(F, NF, S, d, k2, b):
     W D W = D - F^T C - C^T F + B^T (F D F^T) B with B = NF, C = B D."""
     n, r1 = b.shape[0], F.shape[0]
     A = _gram_t(S)
-    if r1 and n <= EXPLICIT_WIDTH:  # W itself, then W D W: as ik.linalg rounds
-        _add_wdw(A, F, NF, d)
+    group, groups = _column_groups(F)
+    # W itself, then W D W, as ik.linalg rounds: group by group at sum m_g^3
+    # multiply-adds, where the low-rank form below takes 2 r1 n^2.
+    explicit = r1 > 0 and (n <= EXPLICIT_WIDTH or _cubes(group, groups) <= 2 * r1 * n * n)
+    if explicit:
+        _add_wdw(A, F, NF, d, group, groups)
     elif r1:
         # B^T E B - F^T C - C^T F = Y + Y^T with Y = [B; F]^T [E B / 2; -C]: one
         # n x n product of inner width 2 r1 instead of three of width r1.
@@ -509,7 +514,6 @@ def _dense_solve(F, NF, S, d, k2, b):
                 A[i, j] += sym
                 if i != j:
                     A[j, i] += sym
-    explicit = r1 > 0 and n <= EXPLICIT_WIDTH
     for i in range(n):
         A[i, i] += k2 if explicit else d[i] + k2
     if n >= LAPACK_CHOLESKY:  # blocked: the loop's n^3 / 6 falls behind from here
@@ -562,9 +566,23 @@ def _column_groups(F):
     return group, groups
 
 
+@njit(cache=CACHE, error_model="numpy")
+def _cubes(group, groups):
+    """The sum of the cubes of the groups' sizes (_column_groups)."""
+    size = np.zeros(groups, np.int64)
+    for c in range(group.shape[0]):
+        if group[c] >= 0:
+            size[group[c]] += 1
+    total = 0
+    for g in range(groups):
+        total += size[g] ** 3
+    return total
+
+
 @njit(cache=CACHE, fastmath=LOOPS, error_model="numpy")
-def _add_wdw(A, F, NF, d):
-    """A += W D W for W = I - F^T NF, group by group of F's columns (_column_groups).
+def _add_wdw(A, F, NF, d, group, groups):
+    """A += W D W for W = I - F^T NF, group by group of F's columns (_column_groups
+    gives group, groups).
 
     NF = null F with null block diagonal in F's row blocks (_level_one), so W is
     the identity outside the groups and block diagonal in them: the groups' blocks
@@ -572,7 +590,6 @@ def _add_wdw(A, F, NF, d):
     products, in ik.linalg's order ((W D) W), at sum m_g^3 multiply-adds instead
     of n^3 (three pins on a 29-joint humanoid: groups of 6, 6 and 10 joints)."""
     r, n = F.shape
-    group, groups = _column_groups(F)
     for c in range(n):
         if group[c] < 0:
             A[c, c] += d[c]

@@ -215,23 +215,32 @@ def test_a_pin_on_the_fixed_root_beside_dependent_orientation_pins():
         q = q_ref
 
 
+WIDE = {  # model: (dragged link, pose pins)
+    "octopus80": ("a0_l19", ("a1_l19", "a2_l19", "a3_l19")),  # three groups of 20 joints
+    "eel80": ("l79", ("l59",)),  # one group of 60 (pins_first) or 80 (drag_first)
+}
+
+
+@pytest.mark.parametrize("name", sorted(WIDE))
 @pytest.mark.parametrize("priority", ["drag_first", "pins_first"])
-def test_compiled_and_numpy_agree_on_a_tree_wider_than_the_explicit_form(priority):
-    """80 coordinates: level 2 takes the low-rank form of W D W (the hypothesis test's
-    models are all narrower). Three arm tips pinned as poses, the fourth dragged."""
-    model = ik.load_urdf(URDF / "octopus80.urdf")
+def test_compiled_and_numpy_agree_on_a_tree_wider_than_the_explicit_form(name, priority):
+    """80 coordinates, wider than EXPLICIT_WIDTH (the hypothesis test's models are all
+    narrower): level 2 forms W D W group by group on the octopus (its pins move
+    small groups of joints), and takes the low-rank form on the eel (one long group)."""
+    model = ik.load_urdf(URDF / f"{name}.urdf")
     assert model.nq > kernel.EXPLICIT_WIDTH
+    dragged, pins = WIDE[name]
     solvers = [ik.PinDragSolver(model, priority=priority, compiled=c) for c in (True, False)]
     q = np.clip(0.3 * np.sin(np.arange(model.nq)), model.lower, model.upper)
-    tip = model.link_pose(q, "a0_l19")[:3, 3]
+    tip = model.link_pose(q, dragged)[:3, 3]
     for s in solvers:
-        for arm in (1, 2, 3):
-            s.pin(f"a{arm}_l19")
+        for link in pins:
+            s.pin(link)
     for k in range(12):
         target = tip + 0.05 * np.array([np.cos(k / 3), np.sin(k / 3), -0.5])
         steps = []
         for s in solvers:
-            s.drag("a0_l19", target)
+            s.drag(dragged, target)
             steps.append(s.step(q, 0.01))
         assert np.abs(steps[0] - steps[1]).max() <= TOLERANCE
         assert np.abs(steps[0] - q).max() > 1e-4  # it moves
@@ -470,5 +479,5 @@ def test_grouped_w_d_w_matches_the_dense_products(layout):
     W = np.eye(n) - F.T @ NF
     expected = A0 + (W * d) @ W
     A = A0.copy()
-    kernel._add_wdw(A, F, NF, d)
+    kernel._add_wdw(A, F, NF, d, *kernel._column_groups(F))
     assert np.allclose(A, expected, rtol=0, atol=1e-12 * np.abs(expected).max())
