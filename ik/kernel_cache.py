@@ -113,8 +113,10 @@ ENTRY_POINTS = (
 # What each of fill_cache's two children compiles, in this order, before the
 # step (the core) or ik.gjk (the geometry): about even in time, and each part
 # cached by the time the other child types its caller. The geometry child's
-# level-1 parts come first, the core child's own parts of velocity before it.
+# parts of the dense solve and of level 1 come first, the core child's own parts
+# of velocity before it.
 GEOMETRY_PARTS = (
+    "_add_wdw",
     "_eigh",
     "_cholesky",
     "_dot_t",
@@ -132,6 +134,8 @@ CORE_PARTS = (
     "priority_scale",
     "_columns",
     "_free",
+    "_column_groups",
+    "_cubes",
     "_dense_solve",
     "_level_two_damping",
     "velocity",
@@ -190,6 +194,9 @@ def _calls() -> dict[str, tuple[tuple[str, ...], tuple]]:
         "_columns": (("velocity",), (f2, f1, f1, flags)),
         "_free": (("velocity",), (f1, flags)),
         "_dense_solve": (solve, (f2, f2, f2, f1, 0.0, f1)),
+        "_column_groups": (("_dense_solve",), (f2,)),
+        "_cubes": (("_dense_solve",), (i1, 0)),
+        "_add_wdw": (("_dense_solve",), (f2, f2, f2, f1, i1, 0)),
         "_level_two_damping": (solve, (f2, 0.0, 0.0, 0.0)),
     }
     typeof = numba.typeof
