@@ -242,7 +242,8 @@ def cmd_play(args: argparse.Namespace) -> int:
     puppet = _recording_puppet(recording, args.puppet, args.file)
     clip = _clip(recording, args.start, args.stop)
     chain, _ = open_chain(puppet, args.port)
-    controller = Controller(puppet, chain)
+    # Real-time scheduling as in teleop: a played move keeps its timing on a busy machine.
+    controller = Controller(puppet, chain, realtime=True)
     trajectory = trajectory_of(clip, controller.layout, puppet.name, args.ignore_extra)
     with _closing(chain, torque_off=args.release), stop_on_signals() as stop:
         controller.start()
