@@ -587,7 +587,7 @@ def _add_wdw(A, F, NF, d, group, groups):
     NF = null F with null block diagonal in F's row blocks (_level_one), so W is
     the identity outside the groups and block diagonal in them: the groups' blocks
     (I - F_g^T NF_g) D_g (I - F_g^T NF_g) are every nonzero term of the n x n
-    products, in ik.linalg's order ((W D) W), at sum m_g^3 multiply-adds instead
+    products (W D W^T, W symmetric: half of them, mirrored), at sum m_g^3 / 2 instead
     of n^3 (three pins on a 29-joint humanoid: groups of 6, 6 and 10 joints)."""
     r, n = F.shape
     for c in range(n):
@@ -596,7 +596,7 @@ def _add_wdw(A, F, NF, d, group, groups):
     cols, rows = np.empty(n, np.int64), np.empty(r, np.int64)
     # Made once, each group using its top left corner: an allocation costs as much
     # as a small group's products.
-    Fg, NFg, W, WDW = np.empty((r, n)), np.empty((r, n)), np.empty((n, n)), np.empty((n, n))
+    Fg, NFg, W, WD = np.empty((r, n)), np.empty((r, n)), np.empty((n, n)), np.empty((n, n))
     for g in range(groups):
         m, p = 0, 0
         for c in range(n):
@@ -616,7 +616,6 @@ def _add_wdw(A, F, NF, d, group, groups):
         for a in range(m):
             for b in range(m):
                 W[a, b] = 1.0 if a == b else 0.0
-                WDW[a, b] = 0.0
         for k in range(p):
             for a in range(m):
                 f = Fg[k, a]
@@ -624,12 +623,15 @@ def _add_wdw(A, F, NF, d, group, groups):
                     W[a, b] -= f * NFg[k, b]
         for a in range(m):
             for c in range(m):
-                w = W[a, c] * d[cols[c]]
-                for b in range(m):
-                    WDW[a, b] += w * W[c, b]
-        for a in range(m):
-            for b in range(m):
-                A[cols[a], cols[b]] += WDW[a, b]
+                WD[a, c] = W[a, c] * d[cols[c]]
+        for a in range(m):  # W is symmetric: (W D W)_ab = sum_c (W D)_ac W_bc, along rows
+            for b in range(a + 1):
+                acc = 0.0
+                for c in range(m):
+                    acc += WD[a, c] * W[b, c]
+                A[cols[a], cols[b]] += acc
+                if a != b:
+                    A[cols[b], cols[a]] += acc
 
 
 @njit(cache=CACHE, error_model="numpy")
