@@ -490,13 +490,9 @@ def _dense_solve(F, NF, S, d, k2, b):
     W D W = D - F^T C - C^T F + B^T (F D F^T) B with B = NF, C = B D."""
     n, r1 = b.shape[0], F.shape[0]
     A = _gram_t(S)
-    group, groups = _column_groups(F)
-    # W itself, then W D W, as ik.linalg rounds: group by group at sum m_g^3
-    # multiply-adds, where the low-rank form below takes 2 r1 n^2.
-    explicit = r1 > 0 and (n <= EXPLICIT_WIDTH or _cubes(group, groups) <= 2 * r1 * n * n)
-    if explicit:
-        _add_wdw(A, F, NF, d, group, groups)
-    elif r1:
+    # W itself, then W D W, as ik.linalg rounds, where it is cheaper than the low-rank form
+    explicit = r1 > 0 and _add_wdw(A, F, NF, d, n <= EXPLICIT_WIDTH)
+    if r1 and not explicit:
         # B^T E B - F^T C - C^T F = Y + Y^T with Y = [B; F]^T [E B / 2; -C]: one
         # n x n product of inner width 2 r1 instead of three of width r1.
         B = NF
@@ -536,13 +532,15 @@ def _column_groups(F):
     root = np.empty(n, np.int64)
     for c in range(n):
         root[c] = c
-    touched = np.zeros(n, np.bool_)
+    touched = np.empty(n, np.int64)  # (np.empty's spelling here: each one is a compile)
+    for c in range(n):
+        touched[c] = 0
     for k in range(r):
         first = -1
         for c in range(n):
             if F[k, c] == 0.0:
                 continue
-            touched[c] = True
+            touched[c] = 1
             a = c
             while root[a] != a:
                 a = root[a]
@@ -566,23 +564,11 @@ def _column_groups(F):
     return group, groups
 
 
-@njit(cache=CACHE, error_model="numpy")
-def _cubes(group, groups):
-    """The sum of the cubes of the groups' sizes (_column_groups)."""
-    size = np.zeros(groups, np.int64)
-    for c in range(group.shape[0]):
-        if group[c] >= 0:
-            size[group[c]] += 1
-    total = 0
-    for g in range(groups):
-        total += size[g] ** 3
-    return total
-
-
 @njit(cache=CACHE, fastmath=LOOPS, error_model="numpy")
-def _add_wdw(A, F, NF, d, group, groups):
-    """A += W D W for W = I - F^T NF, group by group of F's columns (_column_groups
-    gives group, groups).
+def _add_wdw(A, F, NF, d, always):
+    """A += W D W for W = I - F^T NF, group by group of F's columns (_column_groups),
+    and True; unless `always`, only where that is cheaper than the low-rank form
+    (sum m_g^3 <= 2 r1 n^2), else False, A untouched.
 
     NF = null F with null block diagonal in F's row blocks (_level_one), so W is
     the identity outside the groups and block diagonal in them: the groups' blocks
@@ -590,6 +576,15 @@ def _add_wdw(A, F, NF, d, group, groups):
     products (W D W^T, W symmetric: half of them, mirrored), at sum m_g^3 / 2 instead
     of n^3 (three pins on a 29-joint humanoid: groups of 6, 6 and 10 joints)."""
     r, n = F.shape
+    group, groups = _column_groups(F)
+    cubes = 0
+    for g in range(groups if not always else 0):
+        m = 0
+        for c in range(n):
+            m += group[c] == g
+        cubes += m * m * m
+    if cubes > 2 * r * n * n:
+        return False
     for c in range(n):
         if group[c] < 0:
             A[c, c] += d[c]
@@ -632,6 +627,7 @@ def _add_wdw(A, F, NF, d, group, groups):
                 A[cols[a], cols[b]] += acc
                 if a != b:
                     A[cols[b], cols[a]] += acc
+    return True
 
 
 @njit(cache=CACHE, error_model="numpy")

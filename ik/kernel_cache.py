@@ -116,6 +116,7 @@ ENTRY_POINTS = (
 # parts of the dense solve and of level 1 come first, the core child's own parts
 # of velocity before it.
 GEOMETRY_PARTS = (
+    "_column_groups",
     "_add_wdw",
     "_eigh",
     "_cholesky",
@@ -134,8 +135,6 @@ CORE_PARTS = (
     "priority_scale",
     "_columns",
     "_free",
-    "_column_groups",
-    "_cubes",
     "_dense_solve",
     "_level_two_damping",
     "velocity",
@@ -194,9 +193,8 @@ def _calls() -> dict[str, tuple[tuple[str, ...], tuple]]:
         "_columns": (("velocity",), (f2, f1, f1, flags)),
         "_free": (("velocity",), (f1, flags)),
         "_dense_solve": (solve, (f2, f2, f2, f1, 0.0, f1)),
-        "_column_groups": (("_dense_solve",), (f2,)),
-        "_cubes": (("_dense_solve",), (i1, 0)),
-        "_add_wdw": (("_dense_solve",), (f2, f2, f2, f1, i1, 0)),
+        "_column_groups": (("_add_wdw",), (f2,)),
+        "_add_wdw": (("_dense_solve",), (f2, f2, f2, f1, False)),
         "_level_two_damping": (solve, (f2, 0.0, 0.0, 0.0)),
     }
     typeof = numba.typeof

@@ -479,5 +479,12 @@ def test_grouped_w_d_w_matches_the_dense_products(layout):
     W = np.eye(n) - F.T @ NF
     expected = A0 + (W * d) @ W
     A = A0.copy()
-    kernel._add_wdw(A, F, NF, d, *kernel._column_groups(F))
+    assert kernel._add_wdw(A, F, NF, d, True)
     assert np.allclose(A, expected, rtol=0, atol=1e-12 * np.abs(expected).max())
+    # Unless forced, only where the groups' cubes cost no more than the low-rank form:
+    cubes = sum(int(np.sum(kernel._column_groups(F)[0] == g)) ** 3 for g in range(n))
+    cheaper = cubes <= 2 * len(F) * n * n
+    A = A0.copy()
+    assert kernel._add_wdw(A, F, NF, d, False) == cheaper
+    assert np.array_equal(A, A0) != cheaper
+    assert cheaper == (len(layout) > 1)  # one pin over all 16 columns: 16^3 > 2 4 16^2
