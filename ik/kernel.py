@@ -321,37 +321,20 @@ def _add(A, B, sign):
 
 @njit(cache=CACHE, error_model="numpy")
 def _abt(A, B, alpha):
-    """A diag(alpha) B.T for A (r, n), B (s, n), alpha (n,): a loop below BLAS_MACS
-    multiply-adds, BLAS dgemm above."""
-    r, s, n = A.shape[0], B.shape[0], A.shape[1]
-    if r * s * n < BLAS_MACS or r == 0 or s == 0 or n == 0:
-        return _abt_loop(A, B, alpha)
+    """A diag(alpha) B.T for A (r, n), B (s, n), alpha (n,): _dot_t of the scaled A
+    (one loop function for both: each is a compile in every library that calls it)."""
+    r, n = A.shape[0], A.shape[1]
     scaled = np.empty((r, n))
     for i in range(r):
         for k in range(n):
             scaled[i, k] = A[i, k] * alpha[k]
-    return np.dot(scaled, B.T)
-
-
-@njit(cache=CACHE, fastmath=LOOPS, error_model="numpy")
-def _abt_loop(A, B, alpha):
-    r, s, n = A.shape[0], B.shape[0], A.shape[1]
-    out = np.empty((r, s))
-    scaled = np.empty(n)
-    for i in range(r):
-        for k in range(n):
-            scaled[k] = A[i, k] * alpha[k]
-        for j in range(s):
-            acc = 0.0
-            for k in range(n):
-                acc += scaled[k] * B[j, k]
-            out[i, j] = acc
-    return out
+    return _dot_t(scaled, B)
 
 
 @njit(cache=CACHE, fastmath=LOOPS, error_model="numpy")
 def _dot_t(A, B):
-    """A B^T for A (r, n), B (s, n) (_abt without weights)."""
+    """A B^T for A (r, n), B (s, n): a loop below BLAS_MACS multiply-adds, BLAS dgemm
+    above."""
     r, s, n = A.shape[0], B.shape[0], A.shape[1]
     if r * s * n < BLAS_MACS or r == 0 or s == 0 or n == 0:
         out = np.empty((r, s))
@@ -363,21 +346,6 @@ def _dot_t(A, B):
                 out[i, j] = acc
         return out
     return np.dot(A, B.T)
-
-
-@njit(cache=CACHE, fastmath=LOOPS, error_model="numpy")
-def _gram_t(S):
-    """S^T S for S (r, n): a sum of r outer products, or BLAS above BLAS_MACS."""
-    r, n = S.shape
-    if r * n * n >= BLAS_MACS and r > 0:
-        return np.dot(S.T, S)
-    out = np.zeros((n, n))
-    for k in range(r):
-        for i in range(n):
-            a = S[k, i]
-            for j in range(n):
-                out[i, j] += a * S[k, j]
-    return out
 
 
 @njit(cache=CACHE, fastmath=LOOPS, error_model="numpy")
@@ -489,7 +457,8 @@ def _dense_solve(F, NF, S, d, k2, b):
     NF = null F, with null = (F F^T + floor I)^-1.
     W D W = D - F^T C - C^T F + B^T (F D F^T) B with B = NF, C = B D."""
     n, r1 = b.shape[0], F.shape[0]
-    A = _gram_t(S)
+    St = np.ascontiguousarray(S.T)
+    A = _dot_t(St, St)  # S^T S (no function of its own: each is a compile)
     # W itself, then W D W, as ik.linalg rounds, where it is cheaper than the low-rank form
     explicit = r1 > 0 and _add_wdw(A, F, NF, d, n <= EXPLICIT_WIDTH)
     if r1 and not explicit:

@@ -184,7 +184,10 @@ def _calls() -> dict[str, tuple[tuple[str, ...], tuple]]:
         "_above": (step, (f2, f1, levels)),
         "_eigh": (("_block_inverses", "_smallest_eigenvalue"), (f2,)),
         "_cholesky": (("_block_inverses", "_dense_solve", "_level_two_damping"), (f2, 0.0)),
-        "_dot_t": (("_block_inverses", "_level_one", "two_level"), (f2, f2)),
+        "_dot_t": (
+            ("_abt", "_block_inverses", "_dense_solve", "_level_one", "two_level"),
+            (f2, f2),
+        ),
         "_spd_inverse": (("_block_inverses",), (f2,)),
         "_block_inverses": (("_level_one",), (f2, f1)),
         "_woodbury": (solve, (f2, f2, f2, f1, 0.0, f1)),
