@@ -35,16 +35,13 @@ WORKLOADS = ("none", "4 MB of data", "Python (JSON)", "the numpy step")
 
 
 def timed(call, kind: str, k: int, other: Ours, junk) -> float:
-    """Seconds of call() after the workload `kind`; for "none", after the same call
-    (its code and data then warm, as in a tight loop)."""
-    if kind == "none":
-        call()
-    elif kind == "4 MB of data":
+    """Seconds of call() after the workload `kind` ("none": nothing)."""
+    if kind == "4 MB of data":
         junk[::8] += 1.0  # one float of each 64-byte line
     elif kind == "Python (JSON)":
         for _ in range(3):
             json.loads(json.dumps({"a": list(range(200)), "b": {str(i): i for i in range(100)}}))
-    else:
+    elif kind == "the numpy step":
         other.tick(path(k % 600))
     t0 = time.perf_counter()
     call()
@@ -63,21 +60,23 @@ def kernel_call(ours: Ours):
 
 
 def medians(ours: Ours, other: Ours, ticks: int, junk) -> dict[str, tuple[float, ...]]:
-    """{workload: median us of the tick, the kernel alone and drag() alone}; the
+    """{workload: median us of the tick, the kernel alone and drag() alone}. "none"
+    runs alone (only the three calls, in turn: warm, as in a tight loop); the other
     workloads take turns tick by tick, so that the machine's drifting speed touches
-    them all alike."""
+    them alike."""
     entry, args = kernel_call(ours)
     times = {kind: ([], [], []) for kind in WORKLOADS}
-    for k in range(ticks):
-        offset = path(k % 600)
-        calls = (
-            lambda offset=offset: ours.tick(offset),
-            lambda: entry(*args),
-            lambda offset=offset: ours.solver.drag(ours.case.drag, ours.start + offset),
-        )
-        for kind, samples in times.items():
-            for call, out in zip(calls, samples, strict=True):
-                out.append(timed(call, kind, k, other, junk))
+    for kinds in (WORKLOADS[:1], WORKLOADS[1:]):
+        for k in range(ticks):
+            offset = path(k % 600)
+            calls = (
+                lambda offset=offset: ours.tick(offset),
+                lambda: entry(*args),
+                lambda offset=offset: ours.solver.drag(ours.case.drag, ours.start + offset),
+            )
+            for kind in kinds:
+                for call, out in zip(calls, times[kind], strict=True):
+                    out.append(timed(call, kind, k, other, junk))
     return {kind: tuple(statistics.median(x) * 1e6 for x in t) for kind, t in times.items()}
 
 
