@@ -349,20 +349,6 @@ def _dot_t(A, B):
 
 
 @njit(cache=CACHE, fastmath=LOOPS, error_model="numpy")
-def _ab(A, B):
-    """A @ B for A (r, s), B (s, n): a loop below BLAS_MACS multiply-adds, BLAS above."""
-    if A.shape[0] * A.shape[1] * B.shape[1] >= BLAS_MACS and A.shape[1] > 0:
-        return np.dot(A, B)
-    out = np.zeros((A.shape[0], B.shape[1]))
-    for i in range(A.shape[0]):
-        for k in range(A.shape[1]):
-            a = A[i, k]
-            for j in range(B.shape[1]):
-                out[i, j] += a * B[k, j]
-    return out
-
-
-@njit(cache=CACHE, fastmath=LOOPS, error_model="numpy")
 def _ax(A, x):
     """A @ x."""
     out = np.zeros(A.shape[0])
@@ -466,7 +452,7 @@ def _dense_solve(F, NF, S, d, k2, b):
         # n x n product of inner width 2 r1 instead of three of width r1.
         B = NF
         E = _abt(F, F, d)
-        EB = _ab(E, B)
+        EB = _dot_t(E, np.ascontiguousarray(B.T))  # E B
         left, right = np.empty((n, 2 * r1)), np.empty((n, 2 * r1))
         for a in range(r1):
             for i in range(n):
@@ -916,8 +902,11 @@ def two_level(J1, v1, J2, v2, d, r, damp, info):
         x1, null, gram, k1, s1, ok = _level_one(J1, v1, damp)
         if not ok:
             return x1, x1, False
-        NF = _ab(null, J1)
-        S = _add(J2, _ab(_dot_t(J2, J1), NF), -1.0)
+        # Products as A B^T (_dot_t), null being symmetric: NF = null J1, and
+        # S = J2 - ((J2 J1^T) null) J1 (no function of their own for A B: a compile).
+        J1t = np.ascontiguousarray(J1.T)
+        NF = _dot_t(null, J1t)
+        S = _add(J2, _dot_t(_dot_t(_dot_t(J2, J1), null), J1t), -1.0)
     else:
         x1, gram, NF, S = np.zeros(n), np.zeros((0, 0)), np.zeros((0, n)), J2
     if r2:

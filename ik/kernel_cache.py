@@ -113,11 +113,8 @@ ENTRY_POINTS = (
 # What each of fill_cache's two children compiles, in this order, before the
 # step (the core) or ik.gjk (the geometry): about even in time, and each part
 # cached by the time the other child types its caller. The geometry child's
-# parts of the dense solve and of level 1 come first, the core child's own parts
-# of velocity before it.
+# level-1 parts come first, the core child's own parts of velocity before it.
 GEOMETRY_PARTS = (
-    "_column_groups",
-    "_add_wdw",
     "_eigh",
     "_cholesky",
     "_dot_t",
@@ -135,6 +132,8 @@ CORE_PARTS = (
     "priority_scale",
     "_columns",
     "_free",
+    "_column_groups",
+    "_add_wdw",
     "_dense_solve",
     "_level_two_damping",
     "velocity",
