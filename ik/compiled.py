@@ -41,16 +41,21 @@ class RawReport(NamedTuple):
         k = 2 * (len(self.pins) + self.dragging)
         return self.out[k : k + len(self.joints)]
 
+    def _joint_rows(self) -> tuple[int, int]:
+        """(where the per-joint part of out starts, nv): clamped, then active."""
+        start = 2 * (len(self.pins) + self.dragging) + len(self.joints)
+        return start, (len(self.out) - start - 7) // 2
+
     @property
     def clamped(self) -> np.ndarray:
-        start = 2 * (len(self.pins) + self.dragging) + len(self.joints)
-        return self.out[start : start + (len(self.out) - start - 7) // 2] > 0
+        start, nv = self._joint_rows()
+        return self.out[start : start + nv] > 0
 
     @property
     def active(self) -> np.ndarray:
         """(nv,) bool: the limit rows that were on."""
-        start = 2 * (len(self.pins) + self.dragging) + len(self.joints)
-        return self.out[start + (len(self.out) - start - 7) // 2 : -7] != 0
+        start, nv = self._joint_rows()
+        return self.out[start + nv : start + 2 * nv] != 0
 
     @property
     def info(self) -> np.ndarray:
