@@ -271,7 +271,7 @@ class Controller:
     def _run(self) -> None:
         if self.realtime:
             _ask_for_realtime()
-        deadline = self.clock()
+        deadline = None  # the schedule starts when the first tick ends (see _wait)
         failing_since = None
         try:
             while not self._stop.is_set():
@@ -295,7 +295,13 @@ class Controller:
             log.debug("control loop stopped", exc_info=error)
             self._torque_off()
 
-    def _wait(self, deadline: float) -> float:
+    def _wait(self, deadline: float | None) -> float:
+        """Sleep until the next tick is due; its start (clock time, s). The first tick
+        of a start() pays one-time costs (the compiled step's first call, the bus's
+        first packets): 5-8 ms at 18 servos, more than a 200 Hz period. No period
+        has begun for it to overrun, so the schedule starts when it ends."""
+        if deadline is None:
+            deadline = self.clock()
         deadline += self.period
         late = self.clock() - deadline
         if late > 0:
