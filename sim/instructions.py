@@ -251,51 +251,64 @@ def _bulk_write(packet: Packet, servos: Servos, now: float) -> list[Reply]:
     return []
 
 
-def _fast_reply(parts: list[tuple[SimServo, int, int]], expected: list[int]) -> list[Reply]:
+def _fast_chain(
+    targets: list[tuple[int, int, int]], servos: Servos, now: float
+) -> tuple[list[Reply], int]:
     """One status packet from the whole chain: ERR ID DATA CRC per servo, each CRC
     over the packet so far. The first servo declares the length for all; the chain
-    stops at the first servo that does not answer, so the packet then comes up short."""
-    segments, first = [], None
-    for servo, address, length in parts:
-        refusal, data = servo.read_request(address, length)
-        segments.append(bytes([servo.error_byte(refusal), servo.id]) + data)
-        first = first or servo
-    declared = 1 + sum(length + 4 for length in expected)
-    if first is None or declared > 0xFFFF:
-        return []  # a reply no length field can declare: a broadcast stays silent
-    head = HEADER2 + bytes([BROADCAST, declared & 0xFF, declared >> 8, STATUS])
-    frame = bytearray(head)
-    crc, done = 0, 0  # the CRC of frame[:done], carried on rather than redone per servo
-    for segment in segments:
-        frame += stuff(segment)
-        crc = crc16(bytes(frame[done:]), crc)
-        frame += bytes([crc & 0xFF, crc >> 8])
-        done = len(frame) - 2
-    return [Reply(first, bytes(frame))]
-
-
-def _fast_chain(targets: list[tuple[int, int, int]], servos: Servos, now: float) -> list[Reply]:
-    parts = []
+    stops at the first servo that does not answer, so the packet then comes up short.
+    Each servo's part is sim.sync_kernel's where it applies, else framed here. The
+    reply, and how many targets the chain reached (each of them has heard it)."""
+    declared = 1 + sum(length + 4 for _, _, length in targets)
+    if declared > 0xFFFF:  # a reply no length field can declare: a broadcast stays silent
+        for reached, (id_, address, length) in enumerate(targets):
+            if (servo := servos.get(id_)) is None or not _fast_capable(servo, now):
+                return [], reached
+            servo.read_request(address, length)
+        return [], len(targets)
+    frame = bytearray(HEADER2 + bytes([BROADCAST, declared & 0xFF, declared >> 8, STATUS]))
+    frame += bytes(declared + declared // 2)  # room for the parts, stuffed or not
+    at, crc, first, reached = 8, crc16(bytes(frame[:8])), None, 0
     for id_, address, length in targets:
         servo = servos.get(id_)
-        if servo is None or servo.table.value("firmware_version") < servo.spec.fast_read_firmware:
+        if servo is None:
             break
-        servo.update(now)
-        if not _answers(servo, FAST_SYNC_READ):
+        end, crc = servo.kernel_fast_read(address, length, now, frame, at, crc)
+        if end == -2 and not _fast_capable(servo, now):
+            reached += 1
             break
-        parts.append((servo, address, length))
-    return _fast_reply(parts, [length for _, _, length in targets])
+        if end < 0:
+            refusal, data = servo.read_request(address, length)
+            part = stuff(bytes([servo.error_byte(refusal), servo.id]) + data)
+            crc = crc16(part, crc)
+            part += bytes([crc & 0xFF, crc >> 8])
+            frame[at : at + len(part)] = part
+            end, crc = at + len(part), crc16(part[-2:], crc)
+        at, first, reached = end, first or servo, reached + 1
+    return ([] if first is None else [Reply(first, bytes(frame[:at]))]), reached
+
+
+def _fast_capable(servo: SimServo, now: float) -> bool:
+    """Heard and brought up to `now`: whether the servo takes part in a fast read."""
+    servo.heard(now)
+    if servo.table.value("firmware_version") < servo.spec.fast_read_firmware:
+        return False
+    servo.update(now)
+    return _answers(servo, FAST_SYNC_READ)
 
 
 def _fast_sync_read(packet: Packet, servos: Servos, now: float) -> list[Reply]:
     if len(packet.params) < 5:
+        _hear_the_rest(servos, b"", now)
         return []
     address, length, ids = _sync_targets(packet.params)
-    return _fast_chain([(id_, address, length) for id_ in ids], servos, now)
+    replies, reached = _fast_chain([(id_, address, length) for id_ in ids], servos, now)
+    _hear_the_rest(servos, ids[:reached], now)
+    return replies
 
 
 def _fast_bulk_read(packet: Packet, servos: Servos, now: float) -> list[Reply]:
-    return _fast_chain(_bulk_targets(packet.params), servos, now)
+    return _fast_chain(_bulk_targets(packet.params), servos, now)[0]
 
 
 _BROADCAST2: dict[int, Callable[[Packet, Servos, float], list[Reply]]] = {
@@ -312,7 +325,7 @@ _BROADCAST2: dict[int, Callable[[Packet, Servos, float], list[Reply]]] = {
     BULK_WRITE: _bulk_write,
     FAST_BULK_READ: _fast_bulk_read,
 }
-_HEAR_THEMSELVES = frozenset({_sync_read, _sync_write})
+_HEAR_THEMSELVES = frozenset({_sync_read, _sync_write, _fast_sync_read})
 
 
 def crc_error2(packet_id: int, servos: Servos) -> list[Reply]:

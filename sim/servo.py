@@ -244,6 +244,21 @@ class SimServo:
             return 0
         return kernel.READ_POSITION(*args, address, size, now, self.kernel_frame)
 
+    def kernel_fast_read(
+        self, address: int, size: int, now: float, frame: bytearray, at: int, crc: int
+    ) -> tuple[int, int]:
+        """heard(now), update(now) and read_request(address, size) by sim.sync_kernel,
+        which also writes this servo's part of a Fast Sync Read's status packet at
+        frame[at:], its CRC after it (`crc`: the CRC of frame[:at]). Returns (where the
+        packet ends now, the CRC of it so far); (-1, crc) once brought up to now with
+        the part left to the caller (it needs byte stuffing); (-2, crc) where the
+        kernel does not apply (nothing changed)."""
+        _, args, _ = self._kernel_now()
+        item = self._position_item
+        if args is None or address != item.address or size != item.size:
+            return -2, crc
+        return kernel.FAST_READ_PART(*args, address, size, now, frame, at, crc)
+
     def kernel_write(self, address: int, size: int, body: bytes, at: int, now: float) -> bool:
         """heard(now), update(now) and write_request(address, body[at:at + size], now) by
         sim.sync_kernel: this servo's part of a Sync Write of Goal Position. False
@@ -271,7 +286,6 @@ class SimServo:
         settings, version = self.settings, self.table.version
         plain = self._use_kernel and not self._injected and not self._external_load
         plain = plain and self.spec.protocol == 2.0 and settings.positioning
-        plain = plain and settings.profile is not None
         low, high = settings.volt_limits
         plain = plain and low <= self._supply_voltage <= high
         if not plain or settings.status_return_level not in (1, 2):
@@ -283,7 +297,13 @@ class SimServo:
         p[kernel.P_OFFSET], p[kernel.P_TORQUE_LIMIT] = settings.offset, settings.torque_limit
         p[kernel.P_INERTIA] = settings.inertia_per_accel
         p[kernel.P_TEMPERATURE_LIMIT] = settings.temperature_limit
-        p[kernel.P_VMAX], p[kernel.P_AMAX] = settings.profile
+        if settings.timed is None:
+            p[kernel.P_VMAX], p[kernel.P_AMAX] = settings.profile
+        else:  # the limits follow each goal's distance (sim.telemetry.time_based_limits)
+            p[kernel.P_TIMED] = 1.0
+            p[kernel.P_TOTAL_MS], p[kernel.P_ACCEL_MS], p[kernel.P_VCAP] = settings.timed
+            p[kernel.P_APHYS] = self._a_phys
+        p[kernel.P_FAST] = self.table.value("firmware_version") >= self.spec.fast_read_firmware
         p[kernel.P_WATCHDOG] = settings.watchdog
         p[kernel.P_GOAL_LO], p[kernel.P_GOAL_HI] = rule.lo, rule.hi
         p[kernel.P_LIMIT_LO], p[kernel.P_LIMIT_HI] = rule.limit_lo, rule.limit_hi

@@ -33,8 +33,9 @@ TIME, TEMPERATURE, OVERLOAD, LAST_COMM = range(4)  # a SimServo's clock state, b
     P_TORQUE_ON, P_SIGN, P_OFFSET, P_TORQUE_LIMIT, P_INERTIA, P_TEMPERATURE_LIMIT,
     P_VMAX, P_AMAX, P_WATCHDOG, P_GOAL_LO, P_GOAL_HI, P_LIMIT_LO, P_LIMIT_HI,
     P_POSITION, P_ALERT, P_ID, P_AMBIENT, P_HEAT_RISE, P_HEAT_TAU,
-) = range(19)  # fmt: skip
-PARAMS = 19
+    P_TIMED, P_TOTAL_MS, P_ACCEL_MS, P_VCAP, P_APHYS, P_FAST,
+) = range(25)  # fmt: skip
+PARAMS = 25
 DONE, REFUSED, PYTHON = 0, 1, 2  # what a call did: all of it, all but the refused write, nothing
 
 
@@ -92,19 +93,75 @@ def write_goal(drive, clock, params, table, body, at, address, now):
     for k in range(4):
         table[address + k] = body[at + k]
     if params[P_TORQUE_ON] > 0.0:
-        drive[TARGET] = params[P_SIGN] * (goal - params[P_OFFSET])
-        drive[VMAX], drive[AMAX] = params[P_VMAX], params[P_AMAX]
+        target = params[P_SIGN] * (goal - params[P_OFFSET])
+        if params[P_TIMED] > 0.0:
+            vmax, amax = _timed_limits(params, abs(target - drive[THETA]))
+        else:
+            vmax, amax = params[P_VMAX], params[P_AMAX]
+        drive[TARGET], drive[VMAX], drive[AMAX] = target, vmax, amax
     return DONE, goal
 
 
 @njit(cache=True)
-def _crc16(frame, n):
-    crc = 0
-    for k in range(n):
+def _timed_limits(params, distance):
+    """sim.telemetry.time_based_limits, in its order of operations: the velocity
+    (ticks/s) and acceleration (ticks/s²) limits that cover `distance` (ticks) in
+    Profile Velocity ms, ramping for Profile Acceleration ms (at most half of it)."""
+    total_ms, accel_ms = params[P_TOTAL_MS], params[P_ACCEL_MS]
+    v_cap, a_phys = params[P_VCAP], params[P_APHYS]
+    if total_ms == 0.0 or distance == 0.0:
+        return v_cap, a_phys
+    total, ramp = total_ms / 1000.0, min(accel_ms, total_ms / 2) / 1000.0
+    if ramp == 0.0:
+        return min(v_cap, distance / total), a_phys
+    v = distance / (total - ramp)
+    return min(v_cap, v), min(a_phys, v / ramp)
+
+
+@njit(cache=True)
+def _crc_on(crc, frame, start, stop):
+    """The Protocol 2.0 CRC carried on from `crc` over frame[start:stop]."""
+    for k in range(start, stop):
         crc ^= frame[k] << 8
         for _ in range(8):
             crc = ((crc << 1) ^ 0x8005) & 0xFFFF if crc & 0x8000 else (crc << 1) & 0xFFFF
     return crc
+
+
+@njit(cache=True)
+def _publish_position(drive, params, table):
+    value = np.rint(params[P_SIGN] * drive[THETA] + params[P_OFFSET])
+    value = max(-2147483648.0, min(2147483647.0, value))
+    raw = int(value) & 0xFFFFFFFF
+    at = int(params[P_POSITION])
+    for k in range(4):
+        table[at + k] = (raw >> (8 * k)) & 0xFF
+
+
+@njit(cache=True)
+def fast_read_part(drive, clock, params, table, address, length, now, frame, at, crc):
+    """heard(now) and update(now), Present Position published, then this servo's part
+    of a Fast Sync Read's one status packet: ERR ID DATA at frame[at:], and the CRC
+    of the packet so far after it (`crc`: the CRC of frame[:at]). Returns (where
+    the packet ends now, the CRC of frame[:that]); (-1, crc) having published the
+    position but left the part to Python (it needs byte stuffing, or frame has no
+    room); (-2, crc) having changed nothing (off the plain path, or a servo whose
+    firmware has no fast read)."""
+    if params[P_FAST] == 0.0 or not _update(drive, clock, params, now):
+        return -2, crc
+    _publish_position(drive, params, table)
+    end = at + 2 + length
+    if end + 2 > len(frame):
+        return -1, crc
+    frame[at], frame[at + 1] = int(params[P_ALERT]), int(params[P_ID])
+    for k in range(length):
+        frame[at + 2 + k] = table[address + k]
+    for k in range(at, end - 2):
+        if frame[k] == 0xFF and frame[k + 1] == 0xFF and frame[k + 2] == 0xFD:
+            return -1, crc
+    crc = _crc_on(crc, frame, at, end)
+    frame[end], frame[end + 1] = crc & 0xFF, crc >> 8
+    return end + 2, _crc_on(crc, frame, end, end + 2)
 
 
 @njit(cache=True)
@@ -115,12 +172,7 @@ def read_position(drive, clock, params, table, address, length, now, frame):
     stuffing); 0 having changed nothing."""
     if not _update(drive, clock, params, now):
         return 0
-    value = np.rint(params[P_SIGN] * drive[THETA] + params[P_OFFSET])
-    value = max(-2147483648.0, min(2147483647.0, value))
-    raw = int(value) & 0xFFFFFFFF
-    at = int(params[P_POSITION])
-    for k in range(4):
-        table[at + k] = (raw >> (8 * k)) & 0xFF
+    _publish_position(drive, params, table)
     size = length + 4
     frame[0], frame[1], frame[2], frame[3] = 0xFF, 0xFF, 0xFD, 0x00
     frame[4], frame[5], frame[6] = int(params[P_ID]), size & 0xFF, size >> 8
@@ -131,7 +183,7 @@ def read_position(drive, clock, params, table, address, length, now, frame):
     for k in range(9, n - 2):
         if frame[k] == 0xFF and frame[k + 1] == 0xFF and frame[k + 2] == 0xFD:
             return -1
-    crc = _crc16(frame, n)
+    crc = _crc_on(0, frame, 0, n)
     frame[n], frame[n + 1] = crc & 0xFF, crc >> 8
     return n + 2
 
@@ -149,3 +201,6 @@ def _entry(function, *args):
 _DRIVE, _CLOCK, _PARAMS, _TABLE = np.zeros(6), np.zeros(4), np.zeros(PARAMS), bytearray(8)
 WRITE_GOAL = _entry(write_goal, _DRIVE, _CLOCK, _PARAMS, _TABLE, bytes(5), 1, 0, 0.0)
 READ_POSITION = _entry(read_position, _DRIVE, _CLOCK, _PARAMS, _TABLE, 0, 4, 0.0, bytearray(15))
+FAST_READ_PART = _entry(
+    fast_read_part, _DRIVE, _CLOCK, _PARAMS, _TABLE, 0, 4, 0.0, bytearray(14), 8, 0
+)

@@ -126,6 +126,20 @@ def test_bus_watchdog_trips_stops_and_refuses_goals_until_cleared(ph2):
     assert ph2.write4ByteTxRx(port, 1, 116, 3000) == (OK, 0)
 
 
+@pytest.mark.parametrize("ids", [[1, 2], [4, 1, 2], [1, 4, 2]])
+def test_every_servo_that_hears_a_fast_sync_read_restarts_its_bus_watchdog(ph2, ids):
+    """Past where the chain breaks (ID 4: nobody) and outside it (servo 3) too."""
+    bus = sim.SimBus([sim.SimServo(i, bus_watchdog=5, torque_enable=1) for i in (1, 2, 3)])
+    port = open_port(bus)
+    read = dxl.GroupSyncRead(port, ph2, 132, 4)
+    for i in ids:
+        read.addParam(i)
+    for _ in range(10):
+        bus.advance(0.06)  # more than half of the 100 ms each time: silence would trip it
+        read.fastSyncRead()
+    assert [bus.servo(i).read(98, 1) for i in (1, 2, 3)] == [5, 5, 5]
+
+
 def test_a_silent_servo_breaks_the_group_read_and_comes_back(ph2):
     bus = sim.SimBus([sim.SimServo(i) for i in (1, 2, 3)])
     port = open_port(bus)
