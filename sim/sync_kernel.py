@@ -1,17 +1,19 @@
-"""One servo's part of a Sync Write of Goal Position or a Sync Read of Present
-Position, compiled: what SimServo.heard, update, write_request and read_request
-do for a servo on the plain path, and the status packet, in one call per servo
-and packet.
+"""One servo's part of a Sync Write of Goal Position, or of a Sync Read or Fast
+Sync Read of Present Position, compiled: what SimServo.heard, update,
+write_request and read_request do for a servo on the plain path, and its status
+packet (or its part of the fast read's one packet), in one call per servo and
+packet.
 
-The plain path is a Protocol 2.0 servo in a position mode with a velocity-based
-profile, no injected fault, no external load and its supply within its voltage
-limits (SimServo.kernel_write and kernel_read decide, for sim.instructions).
-Along it the Python path takes no branch but these, so the kernel gives the
-same state, bytes and status packets; tests/sim/test_sync_kernel.py checks that
-it does. Where the packet would take the servo off it (its Bus Watchdog running
-out, its temperature crossing its limit), the kernel changes nothing and says
-so, and the Python path carries the servo through. A reply that needs byte
-stuffing is left to Python to frame.
+The plain path is a Protocol 2.0 servo in a position mode, its profile
+velocity-based or time-based (the limits then follow each goal's distance), no
+injected fault, no external load and its supply within its voltage limits
+(SimServo.kernel_write, kernel_read and kernel_fast_read decide, for
+sim.instructions). Along it the Python path takes no branch but these, so the
+kernel gives the same state, bytes and status packets; tests/sim/test_sync_kernel.py
+checks that it does. Where the packet would take the servo off it (its Bus
+Watchdog running out, its temperature crossing its limit), the kernel changes
+nothing and says so, and the Python path carries the servo through. A reply that
+needs byte stuffing is left to Python to frame.
 
 Arrays: drive, a Drive's state (sim.motion); clock, a SimServo's TIME,
 TEMPERATURE, OVERLOAD and LAST_COMM; params, the P_* items (SimServo's, per
