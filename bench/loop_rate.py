@@ -1,6 +1,6 @@
 """Achieved control-loop rate and jitter with the marionette's servos on the simulated bus.
 
-    python bench/loop_rate.py [--seconds 5] [--baud 4000000] [--realtime]
+    python bench/loop_rate.py [--seconds 5] [--baud 4000000] [--realtime] [--explain]
     python bench/loop_rate.py --ui [--seconds 10] [--rounds 2]
 
 Runs puppet.Controller in its own thread at 100 Hz and at 200 Hz against the
@@ -19,6 +19,7 @@ import argparse
 import contextlib
 import dataclasses
 import math
+import os
 import statistics
 import subprocess
 import sys
@@ -58,6 +59,8 @@ def run(
     starts: list[float] = []
     cpu: list[float] = []  # the loop thread's CPU clock at each tick (subscribers run there)
     controller.subscribe(lambda state: (starts.append(state.time), cpu.append(time.thread_time())))
+    ticks = _watch_ticks(controller)
+    stolen = _steal_s()
     controller.start()
     centre = description.model.link_pose(controller.state.commanded, "l_hand")[:3, 3]
     _circle(controller, centre, seconds)
@@ -65,7 +68,52 @@ def run(
     controller.stop()
     chain.close()
     loop_cpu = {"loop_cpu": statistics.median(np.diff(cpu[len(cpu) // 10 :]))}
-    return _timing(starts, rate_hz, overruns) | loop_cpu | tick_cost(rate_hz, baudrate)
+    late = {"late": _overrun_ticks(ticks, 1.0 / rate_hz), "steal": _steal_s() - stolen}
+    return _timing(starts, rate_hz, overruns) | loop_cpu | late | tick_cost(rate_hz, baudrate)
+
+
+def _steal_s() -> float:
+    """CPU time (s, all cores) the hypervisor has given other guests since boot: the
+    steal column of /proc/stat (Linux; 0 elsewhere)."""
+    try:
+        with open("/proc/stat") as stat:
+            fields = stat.readline().split()
+    except OSError:
+        return 0.0
+    return int(fields[8]) / os.sysconf("SC_CLK_TCK") if len(fields) > 8 else 0.0
+
+
+def _watch_ticks(controller: puppet.Controller) -> list[tuple[float, float, float, int]]:
+    """Each tick's start (s, the controller's clock), wall and thread CPU time (s), and
+    the overruns counted before it, from a wrapper around Controller.tick (it reads
+    the loop's private overrun count: a state snapshot per tick would cost more)."""
+    ticks: list[tuple[float, float, float, int]] = []
+    tick, clock = controller.tick, controller.clock
+
+    def watched():
+        before, start, cpu = controller._clock.overruns, clock(), time.thread_time()
+        try:
+            return tick()
+        finally:
+            ticks.append((start, clock() - start, time.thread_time() - cpu, before))
+
+    controller.tick = watched
+    return ticks
+
+
+def _overrun_ticks(ticks: list[tuple[float, float, float, int]], period: float) -> list[dict]:
+    """The ticks that overran: how late each started (s past when it was due: one
+    period after the tick before began, or at once if that one overran), its wall
+    and CPU time (s). Wall well above CPU: the thread lost its core during the
+    tick; a late start: it got the core back late after its sleep."""
+    late = []
+    for k in range(1, len(ticks) - 1):
+        if ticks[k + 1][3] > ticks[k][3]:
+            start, wall, cpu, _ = ticks[k]
+            before_start, before_wall, _, _ = ticks[k - 1]
+            begun = start - max(before_start + period, before_start + before_wall)
+            late.append({"tick": k, "late_start": begun, "wall": wall, "cpu": cpu})
+    return late
 
 
 def serve_sim(baudrate: int | None) -> None:
@@ -237,6 +285,11 @@ def main() -> None:
         action="store_true",
         help="the loop thread on SCHED_FIFO, as puppet teleop runs it (root or CAP_SYS_NICE)",
     )
+    parser.add_argument(
+        "--explain",
+        action="store_true",
+        help="for each overrun, how late its tick started and its wall and CPU time",
+    )
     parser.add_argument("--serve-sim", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.serve_sim:
@@ -250,6 +303,7 @@ def main() -> None:
         "target Hz  achieved Hz  median |dT-T| ms  p99 |dT-T| ms  overruns"
         "  loop CPU ms  tick CPU ms  tick wire ms (period ms)"
     )
+    reports = []
     for rate in args.rate or (100.0, 200.0):
         with sim_process(args.baud) if args.pty else contextlib.nullcontext("sim") as port:
             m = run(rate, args.seconds, args.baud, port, args.realtime)
@@ -258,6 +312,21 @@ def main() -> None:
             f"{m['p99_dev'] * 1e3:13.3f}  {m['overruns']:8d}  {m['loop_cpu'] * 1e3:11.2f}"
             f"  {m['tick_cpu'] * 1e3:11.2f}  {m['tick_wire'] * 1e3:12.2f} ({1e3 / rate:.1f})"
         )
+        reports.append((rate, m["late"], m["steal"]))
+    for rate, late, steal in reports if args.explain else ():
+        _explain(rate, late, steal)
+
+
+def _explain(rate: float, late: list[dict], steal: float) -> None:
+    print(f"\n{rate:.0f} Hz, the ticks that overran (ms):")
+    for t in late:
+        print(
+            f"  tick {t['tick']:6d}: started {t['late_start'] * 1e3:6.2f} late, "
+            f"wall {t['wall'] * 1e3:6.2f}, CPU {t['cpu'] * 1e3:6.2f}"
+        )
+    lost = sum(t["wall"] > 2 * t["cpu"] or t["late_start"] > 1e-3 for t in late)
+    print(f"  {lost} of {len(late)}: the thread lost its core (wall > 2 x CPU, or a late start)")
+    print(f"  the hypervisor took {steal * 1e3:.0f} ms of CPU meanwhile (steal, /proc/stat)")
 
 
 if __name__ == "__main__":
