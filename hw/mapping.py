@@ -250,6 +250,7 @@ class TickMap:
     def __init__(self, specs: list[ServoSpec]) -> None:
         self.offset = [float(s.ticks_offset) for s in specs]
         self.scale = [s.direction / s.servo.rad_per_tick for s in specs]
+        self._offsets, self._scales = np.array(self.offset), np.array(self.scale)
         # Per joint: offset, scale, angle range (rad), tick limits, ticks/s, move time (s).
         self._joints = tuple(
             (offset, scale, float(s.angle_range[0]), float(s.angle_range[1]),
@@ -259,10 +260,11 @@ class TickMap:
         )  # fmt: skip
 
     def to_angles(self, ticks: Sequence[float]) -> np.ndarray:
-        """Ticks -> rad, per joint (NaN stays NaN)."""
-        return np.array(
-            [(t - o) / k for t, o, k in zip(ticks, self.offset, self.scale, strict=True)]
-        )
+        """Ticks -> rad, per joint (NaN stays NaN): (tick - offset) / scale, two
+        numpy calls on the whole chain (a Python loop over it cost half again)."""
+        if len(ticks) != len(self.offset):
+            raise ValueError(f"{len(ticks)} ticks for {len(self.offset)} joints")
+        return (np.array(ticks, dtype=np.float64) - self._offsets) / self._scales
 
     def limit(self, targets: Sequence[float], last: Sequence[int], dt: float) -> list[int]:
         """Goals (ticks) for target angles (rad; NaN or inf holds the last goal)."""
