@@ -189,6 +189,25 @@ def test_threaded_loop_on_the_real_clock_stops_torque_off():
     chain.close()
 
 
+def test_the_first_tick_of_a_start_is_not_an_overrun():
+    """Its one-time costs (here a subscriber that takes 0.2 s once, four periods)
+    come before the schedule starts; the ticks after it keep to the schedule."""
+    ik.kernel_ready(timeout=None)  # its load would hold the GIL for a second mid-test
+    description = puppet.load("arm7")
+    chain, _ = puppet.open_chain(description, "sim")
+    controller = puppet.Controller(description, chain, rate_hz=20.0)
+    slow_once = [0.2]
+    controller.subscribe(lambda state: time.sleep(slow_once.pop()) if slow_once else None)
+    controller.start()
+    deadline = time.monotonic() + 10
+    while controller.state.tick < 6:
+        assert time.monotonic() < deadline and controller.running
+        time.sleep(0.01)
+    controller.stop()
+    chain.close()
+    assert not slow_once and controller.state.timing.overruns == 0
+
+
 def test_a_stream_of_goals_moves_the_servo_smoothly_between_ticks():
     """The time-based profile matched to the tick: inside each 10 ms tick the simulated
     horn keeps moving, at about the commanded speed, instead of stopping and starting."""
