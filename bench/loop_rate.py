@@ -102,17 +102,19 @@ def _watch_ticks(controller: puppet.Controller) -> list[tuple[float, float, floa
 
 
 def _overrun_ticks(ticks: list[tuple[float, float, float, int]], period: float) -> list[dict]:
-    """The ticks that overran: how late each started (s past when it was due: one
-    period after the tick before began, or at once if that one overran), its wall
-    and CPU time (s). Wall well above CPU: the thread lost its core during the
-    tick; a late start: it got the core back late after its sleep."""
+    """The ticks that overran: how late each started (s past when the schedule had
+    it due), its wall and CPU time (s). Wall well above CPU: the thread lost its
+    core during the tick; a late start: it got the core back late after its
+    sleep. The schedule is the controller's: it starts when the first tick ends,
+    and after an overrun it starts again from the overrunning tick's end."""
     late = []
+    due = ticks[0][0] + ticks[0][1] + period if ticks else 0.0
     for k in range(1, len(ticks) - 1):
-        if ticks[k + 1][3] > ticks[k][3]:
-            start, wall, cpu, _ = ticks[k]
-            before_start, before_wall, _, _ = ticks[k - 1]
-            begun = start - max(before_start + period, before_start + before_wall)
-            late.append({"tick": k, "late_start": begun, "wall": wall, "cpu": cpu})
+        start, wall, cpu, before = ticks[k]
+        overran = ticks[k + 1][3] > before
+        if overran:
+            late.append({"tick": k, "late_start": start - due, "wall": wall, "cpu": cpu})
+        due = start + wall if overran else due + period
     return late
 
 
