@@ -71,6 +71,7 @@ class ServoChain:
         self._sent = [0] * len(self.specs)  # last goals (or measured), ticks
         self._everyone = [True] * len(self.specs)
         self._ids = [spec.id for spec in self.specs]
+        self._shape = (len(self.specs),)
         self._last_write = 0.0
         self._missing: dict[str, float] = {}
         self._failed: dict[str, int] = {}  # joint -> failed position reads in a row
@@ -320,6 +321,8 @@ class ServoChain:
             return self._map.to_angles(sent)
 
     def _targets(self, q: Sequence[float] | Mapping[str, float]) -> list[float]:
+        if type(q) is np.ndarray and q.dtype == np.float64 and q.shape == self._shape:
+            return q.tolist()  # the controller's case, every cycle: nothing to convert
         if isinstance(q, Mapping):
             unknown = set(q) - set(self.joints)
             if unknown:
@@ -347,7 +350,9 @@ class ServoChain:
         """Present positions (rad, joint order); NaN for a servo that did not answer."""
         with self.bus.lock:
             self._require()
-            present = [spec for spec in self.specs if spec.joint not in self._missing]
+            present = self.specs  # (no copy of the chain every cycle when nobody is missing)
+            if self._missing:
+                present = [spec for spec in self.specs if spec.joint not in self._missing]
             got = self._group_read(present, self._present.address, self._present.size)
             signed = self._present.signed
             if len(got) == len(self.specs) and not self._failed:  # all answered, as usual
@@ -382,7 +387,7 @@ class ServoChain:
         tried once more (a lost packet is likelier than a dropout), then as a sync read
         (which keeps whoever answers), then whoever is still lacking is read one by one.
         Protocol 1.0: one by one, or one bulk read when every servo is an MX."""
-        ids = [spec.id for spec in specs]
+        ids = self._ids if specs is self.specs else [spec.id for spec in specs]
         if not ids:
             return {}
         if self.bus.protocol == 1.0:
