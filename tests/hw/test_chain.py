@@ -399,3 +399,39 @@ def test_reboot_clears_an_overload_and_torque_on_trips_it_again_while_the_load_s
     bus.advance(1.1)
     state = chain.read_state()["j1"]
     assert state.errors == {"overload"} and not state.torque  # and it tripped again
+
+
+@pytest.mark.parametrize(
+    "make",
+    [
+        list,
+        tuple,
+        np.array,
+        lambda q: np.array(q, dtype=np.float32),
+        lambda q: np.array([q]).T[:, 0],
+    ],
+    ids=["list", "tuple", "float64 array", "float32 array", "strided array"],
+)
+def test_write_angles_takes_any_sequence_of_the_chain_s_length_alike(make):
+    """The same goals reach the servos whatever the sequence; a wrong length or shape
+    is refused, naming the joints, and nothing is sent."""
+    targets = [0.25, -0.5, math.nan]
+    got = []
+    for q in (targets, make(targets)):
+        bus, chain = sim_chain([XL, XL, XL])
+        chain.torque(True)
+        bus.advance(1.0)
+        held = bus.servo(3).read(116, 4)
+        chain.write_angles(q)
+        got.append([bus.servo(i).read(116, 4) for i in (1, 2, 3)])
+        assert got[-1][2] == held  # NaN holds
+    assert got[0] == got[1]
+    bus, chain = sim_chain([XL, XL, XL])
+    chain.torque(True)
+    before = [bus.servo(i).read(116, 4) for i in (1, 2, 3)]
+    for wrong in (make(targets[:2]), np.zeros((2, 3)), np.zeros(4)):
+        with pytest.raises(
+            hw.SpecError, match=r"write_angles got \d+ angles for 3 joints \(j1, j2, j3\)"
+        ):
+            chain.write_angles(wrong)
+    assert [bus.servo(i).read(116, 4) for i in (1, 2, 3)] == before
