@@ -1,8 +1,8 @@
 """sim.sync_kernel against the Python path it stands in for.
 
 Two buses, compiled and not, get the same instruction packets through
-dynamixel-sdk: sync writes of goals and sync and fast sync reads of Present
-Position (the kernel's), mixed with everything that takes a servo off its plain path or
+dynamixel-sdk: sync writes of goals and sync, fast sync and fast bulk reads of
+Present Position (the kernel's), mixed with everything that takes a servo off its plain path or
 back (torque, the Bus Watchdog, a low temperature limit, injected faults, an
 external load, the supply voltage, a hand on the horn, reboots), with the
 time-based profile switched on and off (the kernel plans it too) and with time
@@ -35,6 +35,7 @@ COMMANDS = st.one_of(
     st.tuples(st.just("fast read"), st.lists(IDS, min_size=1, max_size=4, unique=True)),
     st.tuples(st.just("fast read"), st.lists(IDS, min_size=1, max_size=4, unique=True)),
     st.tuples(st.just("fast window"), st.lists(IDS, min_size=1, max_size=3, unique=True)),
+    st.tuples(st.just("fast bulk"), st.lists(IDS, min_size=1, max_size=3, unique=True)),
     st.tuples(st.just("write1"), IDS, st.sampled_from([TORQUE, DRIVE_MODE]), st.integers(0, 4)),
     st.tuples(st.just("write1"), IDS, st.just(WATCHDOG), st.integers(0, 3)),
     st.tuples(st.just("write1"), IDS, st.just(TEMPERATURE_LIMIT), st.integers(24, 27)),
@@ -69,6 +70,15 @@ def group_read(port, handler, ids: list[int], address: int, size: int, fast=Fals
     return result, data
 
 
+def bulk_read(port, handler, ids: list[int]) -> tuple:
+    group = dxl.GroupBulkRead(port, handler)
+    items = [(id_, PRESENT, 4) for id_ in ids[:-1]] + [(ids[-1], CURRENT, 2)]
+    for item in items:
+        group.addParam(*item)
+    result = group.fastBulkRead()
+    return result, [group.getData(*i) if group.isAvailable(*i) else None for i in items]
+
+
 def run(bus: sim.SimBus, port, handler, command) -> tuple:
     kind, *args = command
     if kind == "goals":
@@ -81,6 +91,10 @@ def run(bus: sim.SimBus, port, handler, command) -> tuple:
         return group_read(port, handler, args[0], PRESENT, 4, fast=True)
     if kind == "fast window":
         return group_read(port, handler, args[0], CURRENT, 10, fast=True)
+    if (
+        kind == "fast bulk"
+    ):  # Present Position (the kernel's) of all but the last, which reads Current
+        return bulk_read(port, handler, args[0])
     if kind == "write1":
         return handler.write1ByteTxRx(port, *args)
     if kind == "write4":
