@@ -131,6 +131,15 @@ def _crc_on(crc, frame, start, stop):
 
 
 @njit(cache=True)
+def _has_header(frame, start, stop):
+    """Whether an FF FF FD starts in frame[start:stop - 2]: the part needs byte stuffing."""
+    for k in range(start, stop - 2):
+        if frame[k] == 0xFF and frame[k + 1] == 0xFF and frame[k + 2] == 0xFD:
+            return True
+    return False
+
+
+@njit(cache=True)
 def _publish_position(drive, params, table):
     value = np.rint(params[P_SIGN] * drive[THETA] + params[P_OFFSET])
     value = max(-2147483648.0, min(2147483647.0, value))
@@ -158,9 +167,8 @@ def fast_read_part(drive, clock, params, table, address, length, now, frame, at,
     frame[at], frame[at + 1] = int(params[P_ALERT]), int(params[P_ID])
     for k in range(length):
         frame[at + 2 + k] = table[address + k]
-    for k in range(at, end - 2):
-        if frame[k] == 0xFF and frame[k + 1] == 0xFF and frame[k + 2] == 0xFD:
-            return -1, crc
+    if _has_header(frame, at, end):
+        return -1, crc
     crc = _crc_on(crc, frame, at, end)
     frame[end], frame[end + 1] = crc & 0xFF, crc >> 8
     return end + 2, _crc_on(crc, frame, end, end + 2)
@@ -182,9 +190,8 @@ def read_position(drive, clock, params, table, address, length, now, frame):
     for k in range(length):
         frame[9 + k] = table[address + k]
     n = 9 + length
-    for k in range(9, n - 2):
-        if frame[k] == 0xFF and frame[k + 1] == 0xFF and frame[k + 2] == 0xFD:
-            return -1
+    if _has_header(frame, 9, n):
+        return -1
     crc = _crc_on(0, frame, 0, n)
     frame[n], frame[n + 1] = crc & 0xFF, crc >> 8
     return n + 2
