@@ -185,6 +185,26 @@ def test_the_kernel_plans_each_time_based_profile_as_python_does(velocity_ms, ac
     assert compiled.servo(1).drive.target == 2500
 
 
+@pytest.mark.parametrize("position", [-131073, -33554433])  # FF FF FD FF, FF FF FF FD
+def test_a_reply_that_needs_byte_stuffing_is_framed_as_python_does(position):
+    """A horn at a position whose bytes hold a header (extended position mode): the
+    kernel brings the servo up to now and leaves the stuffed part to Python, in
+    the sync read's status packet and in the fast reads' one packet."""
+    compiled, python = buses(limits=(70, 70, 70), profile={"operating_mode": 4})
+    ports = open_port(compiled), open_port(python)
+    handler = dxl.PacketHandler(2.0)
+    for bus, port in zip((compiled, python), ports, strict=True):
+        assert run(bus, port, handler, ("write1", 1, TORQUE, 0)) == (dxl.COMM_SUCCESS, 0)
+        bus.servo(1).move_by_hand(position)
+    commands = [("read", [1, 2]), ("fast read", [2, 1, 3]), ("fast bulk", [1, 2, 3])]
+    for command in commands + [("wait", 0.02)] + commands:
+        got = run(compiled, ports[0], handler, command)
+        assert got == run(python, ports[1], handler, command), command
+        assert state(compiled) == state(python), command
+        if command[0] == "read":
+            assert got == (dxl.COMM_SUCCESS, [position & 0xFFFFFFFF, got[1][1]])
+
+
 def test_the_kernel_carries_a_teleop_cycle():
     """Sync writes and reads of moving servos go through the kernel (no Python path
     update), and the horns move as the goals say."""
