@@ -349,6 +349,19 @@ def _dot_t(A, B):
 
 
 @njit(cache=CACHE, fastmath=LOOPS, error_model="numpy")
+def _add_ab(C, A, B, sign):
+    """C += sign A B, in place, for A (r, m), B (m, n): a row of B for each nonzero
+    entry of A, so that A's exact zeros cost one test each; returns C."""
+    for i in range(A.shape[0]):
+        for j in range(A.shape[1]):
+            a = sign * A[i, j]
+            if a != 0.0:
+                for c in range(B.shape[1]):
+                    C[i, c] += a * B[j, c]
+    return C
+
+
+@njit(cache=CACHE, fastmath=LOOPS, error_model="numpy")
 def _ax(A, x):
     """A @ x."""
     out = np.zeros(A.shape[0])
@@ -902,11 +915,15 @@ def two_level(J1, v1, J2, v2, d, r, damp, info):
         x1, null, gram, k1, s1, ok = _level_one(J1, v1, damp)
         if not ok:
             return x1, x1, False
-        # Products as A B^T (_dot_t), null being symmetric: NF = null J1, and
-        # S = J2 - ((J2 J1^T) null) J1 (no function of their own for A B: a compile).
-        J1t = np.ascontiguousarray(J1.T)
-        NF = _dot_t(null, J1t)
-        S = _add(J2, _dot_t(_dot_t(_dot_t(J2, J1), null), J1t), -1.0)
+        # NF = null J1 and S = J2 - (J2 J1^T) NF, by rows of J1 and NF for each
+        # nonzero entry of null and J2 J1^T (_add_ab): null is block diagonal, and
+        # J2 J1^T is zero wherever a pin shares no joint with level 2's rows.
+        NF = _add_ab(np.zeros((r1, n)), null, J1, 1.0)
+        S = np.empty((r2, n))
+        for a in range(r2):
+            for c in range(n):
+                S[a, c] = J2[a, c]
+        S = _add_ab(S, _dot_t(J2, J1), NF, -1.0)
     else:
         x1, gram, NF, S = np.zeros(n), np.zeros((0, 0)), np.zeros((0, n)), J2
     if r2:
