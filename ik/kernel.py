@@ -456,8 +456,8 @@ def _dense_solve(F, NF, S, d, k2, b):
     NF = null F, with null = (F F^T + floor I)^-1.
     W D W = D - F^T C - C^T F + B^T (F D F^T) B with B = NF, C = B D."""
     n, r1 = b.shape[0], F.shape[0]
-    St = np.ascontiguousarray(S.T)
-    A = _dot_t(St, St)  # S^T S (no function of its own: each is a compile)
+    # S^T S by rows of S (_add_ab): the pins' rows are zero off their limbs.
+    A = _add_ab(np.zeros((n, n)), np.ascontiguousarray(S.T), S, 1.0)
     # W itself, then W D W, as ik.linalg rounds, where it is cheaper than the low-rank form
     explicit = r1 > 0 and _add_wdw(A, F, NF, d, n <= EXPLICIT_WIDTH)
     if r1 and not explicit:
@@ -609,19 +609,33 @@ def _project(F, NF, x):
 
 @njit(cache=CACHE, fastmath=LOOPS, error_model="numpy")
 def _cholesky(G, shift):
-    """Lower Cholesky factor of G + shift I, and whether G + shift I is positive definite."""
+    """Lower Cholesky factor of G + shift I, and whether G + shift I is positive definite.
+
+    Only G's envelope is worked, each row from its first nonzero column on: the
+    factor has no entry left of it (George and Liu's envelope method). Level 2's
+    matrix is block diagonal in the limbs that share no pin, and at 108 joints the
+    dense loop's n^3 / 6 multiply-adds are mostly of zeros."""
     n = G.shape[0]
     L = np.zeros((n, n))
+    first = np.empty(n, np.int64)  # row i's first nonzero column, which L keeps
+    for i in range(n):
+        first[i] = i
+        for j in range(i):
+            if G[i, j] != 0.0:
+                first[i] = j
+                break
     for j in range(n):
         acc = G[j, j] + shift
-        for k in range(j):
+        for k in range(first[j], j):
             acc -= L[j, k] * L[j, k]
         if not acc > 0.0:  # also catches NaN
             return L, False
         L[j, j] = np.sqrt(acc)
         for i in range(j + 1, n):
+            if first[i] > j:  # L[i, j] = 0: nothing of row i is left of its first
+                continue
             acc = G[i, j]
-            for k in range(j):
+            for k in range(max(first[i], first[j]), j):
                 acc -= L[i, k] * L[j, k]
             L[i, j] = acc / L[j, j]
     return L, True
@@ -682,15 +696,8 @@ def _level_one(J1, v1, damp):
     for b in range(r1):
         if block[b] != b:  # a block is named by its smallest row: b is none's
             continue
-        m = 0
-        for i in range(b, r1):
-            if block[i] == b:
-                rows[m] = i
-                m += 1
-        sub = np.empty((m, m))
-        for i in range(m):
-            for j in range(m):
-                sub[i, j] = gram[rows[i], rows[j]]
+        sub = _sub_block(gram, block, b, rows)
+        m = sub.shape[0]
         sub_task, sub_null, kb, sb, ok = _block_inverses(sub, damp)
         if not ok:
             return np.zeros(n), gram, gram, 0.0, 0.0, False
@@ -721,6 +728,22 @@ def _blocks(G):
 
 
 @njit(cache=CACHE, error_model="numpy")
+def _sub_block(G, block, b, rows):
+    """G's rows and columns in block b (_blocks) as a matrix of their own; rows[:m]
+    gets their indices in G."""
+    m = 0
+    for i in range(b, G.shape[0]):
+        if block[i] == b:
+            rows[m] = i
+            m += 1
+    sub = np.empty((m, m))
+    for i in range(m):
+        for j in range(m):
+            sub[i, j] = G[rows[i], rows[j]]
+    return sub
+
+
+@njit(cache=CACHE, error_model="numpy")
 def _block_inverses(G, damp):
     """(task, null, k, sigma, ok) of Damping.inverses for one block G."""
     r = G.shape[0]
@@ -748,12 +771,27 @@ def _block_inverses(G, damp):
 
 @njit(cache=CACHE, error_model="numpy")
 def _level_two_damping(S, k0, w0, floor):
-    """(k2, sigma2) of ik.linalg.Damping.__call__ for the block S."""
-    gram = _dot_t(S, S)
+    """(k2, sigma2) of ik.linalg.Damping.__call__ for the block S.
+
+    The Gram matrix S S^T is block diagonal in the rows of pins that share no
+    joint (_blocks), and its smallest eigenvalue is the smallest of its blocks'.
+    Taken whole, the feet of identical humanoids tie, and inverse iteration
+    leaves them to dsyevd: 78 us of a 180 us step at 108 joints."""
+    r = S.shape[0]
+    gram = _add_ab(np.zeros((r, r)), S, np.ascontiguousarray(S.T), 1.0)
     _, ok = _cholesky(gram, -w0 * w0)
     if ok:
         return floor, w0
-    lam2 = _smallest_eigenvalue(gram)
+    block, rows, lam2 = _blocks(gram), np.empty(r, np.int64), np.inf
+    for b in range(r):
+        if block[b] != b:
+            continue
+        sub = _sub_block(gram, block, b, rows)
+        _, fine = _cholesky(sub, -w0 * w0)  # above w0^2: not the smallest
+        if not fine:
+            lam2 = min(lam2, _smallest_eigenvalue(sub))
+    if lam2 == np.inf:  # every block passed where the whole did not: by rounding
+        return floor, w0
     return _damping_of(lam2, k0, w0, floor), np.sqrt(lam2)
 
 

@@ -411,6 +411,68 @@ def test_level_one_by_blocks_matches_the_whole_gram(sizes):
     assert k1 == pytest.approx(k, rel=1e-9) and s1 == pytest.approx(sigma, rel=1e-6)
 
 
+@pytest.mark.parametrize("case", ["identical", "one weak", "all weak", "all fine", "one"])
+def test_level_two_damping_by_blocks_matches_the_whole_gram(case):
+    """Level 2's damping from its Gram matrix's blocks (rows of pins that share no
+    joint, interleaved) is Damping's of the whole: identical blocks (the feet of
+    identical humanoids, whose eigenvalues tie), near-singular ones among
+    well-conditioned ones, and a single block."""
+    from ik.linalg import Damping
+
+    rng = np.random.default_rng(17)
+    base = rng.standard_normal((6, 8))
+    base[0] = base[-1] + 2e-3 * rng.standard_normal(8)  # sigma << w0
+    blocks = {
+        "identical": [base, base, base],
+        "one weak": [base, 3 * rng.standard_normal((6, 8)), 3 * rng.standard_normal((4, 8))],
+        "all weak": [base, 0.5 * base, base + 1e-3],
+        "all fine": [3 * rng.standard_normal((6, 8)), 3 * rng.standard_normal((5, 8))],
+        "one": [base],
+    }[case]
+    S = np.zeros((sum(len(b) for b in blocks), 10 * len(blocks)))
+    for i, b in enumerate(blocks):
+        S[sum(len(c) for c in blocks[:i]) :][: len(b), 10 * i : 10 * i + 8] = b
+    S = S[rng.permutation(len(S))]
+    k, sigma = Damping(k0=0.05, w0=0.1, floor=1e-6)(S @ S.T)
+    got_k, got_sigma = kernel._level_two_damping(S, 0.05, 0.1, 1e-6)
+    assert (case == "all fine") == (got_sigma == 0.1 == sigma)
+    assert got_k == pytest.approx(k, rel=1e-9) and got_sigma == pytest.approx(sigma, rel=1e-6)
+
+
+@pytest.mark.parametrize("shape", ["blocks", "band", "arrow", "dense", "indefinite"])
+def test_cholesky_on_the_envelope_matches_lapack(shape):
+    """The loop Cholesky works each row from its first nonzero column: matrices
+    whose rows start late (permuted blocks, a band, an arrow's last dense row),
+    a dense one, and one that is not positive definite."""
+    rng = np.random.default_rng(23)
+    n = 14
+    M = rng.standard_normal((n, n))
+    if shape == "blocks":
+        cols = rng.permutation(n)
+        M[np.ix_(cols[:5], cols[5:])] = M[np.ix_(cols[5:], cols[:5])] = 0.0
+    elif shape == "band":
+        M[np.abs(np.subtract.outer(range(n), range(n))) > 2] = 0.0
+    elif shape == "arrow":
+        M[: n - 1, : n - 1] = np.diag(np.diag(M)[: n - 1])
+    G = M @ M.T if shape != "arrow" else M + M.T + 2 * n * np.eye(n)
+    if shape == "indefinite":
+        G -= (np.linalg.eigvalsh(G)[2] + 1e-3) * np.eye(n)
+    assert (np.count_nonzero(G) < n * n) == (shape in ("blocks", "band", "arrow"))
+    L, ok = kernel._cholesky(G, 0.5)
+    assert ok == (shape != "indefinite")
+    if ok:
+        assert np.allclose(L, np.linalg.cholesky(G + 0.5 * np.eye(n)), rtol=1e-12, atol=1e-12)
+
+
+def test_a_b_by_rows_of_b_skips_only_exact_zeros():
+    rng = np.random.default_rng(29)
+    A = rng.standard_normal((5, 7)) * (rng.random((5, 7)) < 0.4)
+    B, C = rng.standard_normal((7, 4)), rng.standard_normal((5, 4))
+    A[0, 0], B[0] = 1e-300, 1e300  # tiny, not zero: its row of B counts
+    expected = C - A @ B
+    assert np.allclose(kernel._add_ab(C.copy(), A, B, -1.0), expected, rtol=0, atol=1e-14)
+
+
 @pytest.mark.parametrize(
     ("n", "r1", "r2"),
     [(12, 3, 4), (80, 30, 3), (80, 3, 30)],  # the explicit W, then the low-rank form
