@@ -361,6 +361,17 @@ def _add_ab(C, A, B, sign):
     return C
 
 
+@njit(cache=CACHE, error_model="numpy")
+def _sparse(A):
+    """Whether at most a third of A's entries are nonzero: there _add_ab's products
+    by rows beat BLAS (level 2's pins on limbs of a tree), and above, BLAS wins
+    by up to 5 times (a chain, where every row is full)."""
+    nonzero = 0
+    for x in A.ravel():
+        nonzero += x != 0.0
+    return 3 * nonzero <= A.size
+
+
 @njit(cache=CACHE, fastmath=LOOPS, error_model="numpy")
 def _ax(A, x):
     """A @ x."""
@@ -456,8 +467,8 @@ def _dense_solve(F, NF, S, d, k2, b):
     NF = null F, with null = (F F^T + floor I)^-1.
     W D W = D - F^T C - C^T F + B^T (F D F^T) B with B = NF, C = B D."""
     n, r1 = b.shape[0], F.shape[0]
-    # S^T S by rows of S (_add_ab): the pins' rows are zero off their limbs.
-    A = _add_ab(np.zeros((n, n)), np.ascontiguousarray(S.T), S, 1.0)
+    St = np.ascontiguousarray(S.T)  # S^T S: by rows of S where the pins leave most zero
+    A = _add_ab(np.zeros((n, n)), St, S, 1.0) if _sparse(S) else _dot_t(St, St)
     # W itself, then W D W, as ik.linalg rounds, where it is cheaper than the low-rank form
     explicit = r1 > 0 and _add_wdw(A, F, NF, d, n <= EXPLICIT_WIDTH)
     if r1 and not explicit:
@@ -611,13 +622,14 @@ def _project(F, NF, x):
 def _cholesky(G, shift):
     """Lower Cholesky factor of G + shift I, and whether G + shift I is positive definite.
 
-    Only G's envelope is worked, each row from its first nonzero column on: the
-    factor has no entry left of it (George and Liu's envelope method). Level 2's
-    matrix is block diagonal in the limbs that share no pin, and at 108 joints the
-    dense loop's n^3 / 6 multiply-adds are mostly of zeros."""
+    A row of G whose first nonzero column is right of j has L[i, j] = 0 (the factor
+    has no entry left of a row's first nonzero: George and Liu's envelope), and is
+    skipped there. Level 2's matrix is block diagonal in the limbs that share no
+    pin. (The sums themselves run from column 0: a loop from the envelope's edge
+    is not vectorised, four times slower at 100 joints.)"""
     n = G.shape[0]
     L = np.zeros((n, n))
-    first = np.empty(n, np.int64)  # row i's first nonzero column, which L keeps
+    first = np.empty(n, np.int64)  # row i's first nonzero column
     for i in range(n):
         first[i] = i
         for j in range(i):
@@ -626,16 +638,16 @@ def _cholesky(G, shift):
                 break
     for j in range(n):
         acc = G[j, j] + shift
-        for k in range(first[j], j):
+        for k in range(j):
             acc -= L[j, k] * L[j, k]
         if not acc > 0.0:  # also catches NaN
             return L, False
         L[j, j] = np.sqrt(acc)
         for i in range(j + 1, n):
-            if first[i] > j:  # L[i, j] = 0: nothing of row i is left of its first
+            if first[i] > j:
                 continue
             acc = G[i, j]
-            for k in range(max(first[i], first[j]), j):
+            for k in range(j):
                 acc -= L[i, k] * L[j, k]
             L[i, j] = acc / L[j, j]
     return L, True
@@ -778,12 +790,19 @@ def _level_two_damping(S, k0, w0, floor):
     Taken whole, the feet of identical humanoids tie, and inverse iteration
     leaves them to dsyevd: 78 us of a 180 us step at 108 joints."""
     r = S.shape[0]
-    gram = _add_ab(np.zeros((r, r)), S, np.ascontiguousarray(S.T), 1.0)
+    gram = (
+        _add_ab(np.zeros((r, r)), S, np.ascontiguousarray(S.T), 1.0) if _sparse(S) else _dot_t(S, S)
+    )
     _, ok = _cholesky(gram, -w0 * w0)
     if ok:
         return floor, w0
     block, rows, lam2 = _blocks(gram), np.empty(r, np.int64), np.inf
-    for b in range(r):
+    one_block = True
+    for i in range(r):
+        one_block &= block[i] == 0
+    if one_block:  # no copy, and no second test
+        lam2 = _smallest_eigenvalue(gram)
+    for b in range(0 if one_block else r):
         if block[b] != b:
             continue
         sub = _sub_block(gram, block, b, rows)
