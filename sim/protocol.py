@@ -2,7 +2,9 @@
 
 The simulator's own implementation, shared with nothing else: `hw` speaks the
 protocol through dynamixel-sdk, and sharing packet code between the two ends
-would hide exactly the mistakes the simulator is there to catch.
+would hide exactly the mistakes the simulator is there to catch. (Both ends
+take the CRC from one library, fastcrc; tests/sim/test_protocol.py and
+tests/hw/test_packet_handler.py hold each to the SDK's own CRC.)
 
 Protocol 2.0 instruction packet:
     FF FF FD 00 | ID | LEN_L LEN_H | INST | params | CRC_L CRC_H
@@ -18,9 +20,9 @@ Protocol 1.0 packet:
 
 from __future__ import annotations
 
-import functools
-import struct
 from typing import NamedTuple
+
+from fastcrc.crc16 import umts as crc16_umts
 
 HEADER2 = b"\xff\xff\xfd\x00"
 HEADER1 = b"\xff\xff"
@@ -28,45 +30,12 @@ STATUS = 0x55
 BROADCAST = 0xFE
 
 
-def _crc_table() -> list[int]:
-    table = []
-    for byte in range(256):
-        crc = byte << 8
-        for _ in range(8):
-            crc = ((crc << 1) ^ 0x8005) if crc & 0x8000 else crc << 1
-        table.append(crc & 0xFFFF)
-    return table
-
-
-_CRC_TABLE = _crc_table()
-
-
-def _crc_table16() -> list[int]:
-    """The CRC register after two whole bytes: a 16-bit CRC shifts its register out in
-    16 bits, so crc' = T16[crc ^ (b0 << 8 | b1)], half the Python steps of T8."""
-    table = []
-    for word in range(1 << 16):
-        crc = ((word << 8) ^ _CRC_TABLE[(word >> 8) & 0xFF]) & 0xFFFF
-        table.append(((crc << 8) ^ _CRC_TABLE[(crc >> 8) & 0xFF]) & 0xFFFF)
-    return table
-
-
-# At import (60 ms), not at the first packet: a servo on the real clock must answer
-# its first ping within the host's timeout.
-_CRC_TABLE16 = _crc_table16()
-
-
-@functools.lru_cache(maxsize=4096)  # status packets repeat while servos hold still
 def crc16(data: bytes, crc: int = 0) -> int:
-    """CRC-16 of Protocol 2.0 (polynomial 0x8005, init 0, no reflection, no final xor).
-    `crc`: the CRC of the bytes before `data`, to go on from there."""
-    even = len(data) & ~1
-    table = _CRC_TABLE16
-    for (word,) in struct.iter_unpack(">H", data[:even]):
-        crc = table[crc ^ word]
-    if even != len(data):
-        crc = ((crc << 8) ^ _CRC_TABLE[((crc >> 8) ^ data[-1]) & 0xFF]) & 0xFFFF
-    return crc
+    """CRC-16 of Protocol 2.0 (polynomial 0x8005, init 0, no reflection, no final xor),
+    which is CRC-16/UMTS: fastcrc's, compiled (0.2 us for a 152-byte packet; the
+    two-byte table in Python took 9 us, and every instruction packet's check paid
+    it). `crc`: the CRC of the bytes before `data`, to go on from there."""
+    return crc16_umts(data, crc)
 
 
 def stuff(body: bytes) -> bytes:
