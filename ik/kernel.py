@@ -626,16 +626,10 @@ def _cholesky(G, shift):
     has no entry left of a row's first nonzero: George and Liu's envelope), and is
     skipped there. Level 2's matrix is block diagonal in the limbs that share no
     pin. (The sums themselves run from column 0: a loop from the envelope's edge
-    is not vectorised, four times slower at 100 joints.)"""
+    is not vectorised, four times slower at 100 joints.) Until column i, L[i, i]
+    marks whether row i has had a nonzero yet: no array for the envelope."""
     n = G.shape[0]
     L = np.zeros((n, n))
-    first = np.empty(n, np.int64)  # row i's first nonzero column
-    for i in range(n):
-        first[i] = i
-        for j in range(i):
-            if G[i, j] != 0.0:
-                first[i] = j
-                break
     for j in range(n):
         acc = G[j, j] + shift
         for k in range(j):
@@ -644,8 +638,9 @@ def _cholesky(G, shift):
             return L, False
         L[j, j] = np.sqrt(acc)
         for i in range(j + 1, n):
-            if first[i] > j:
+            if L[i, i] == 0.0 and G[i, j] == 0.0:  # nothing of row i yet, nor here
                 continue
+            L[i, i] = 1.0
             acc = G[i, j]
             for k in range(j):
                 acc -= L[i, k] * L[j, k]

@@ -439,11 +439,12 @@ def test_level_two_damping_by_blocks_matches_the_whole_gram(case):
     assert got_k == pytest.approx(k, rel=1e-9) and got_sigma == pytest.approx(sigma, rel=1e-6)
 
 
-@pytest.mark.parametrize("shape", ["blocks", "band", "arrow", "dense", "indefinite"])
+@pytest.mark.parametrize("shape", ["blocks", "band", "arrow", "fill", "dense", "indefinite"])
 def test_cholesky_on_the_envelope_matches_lapack(shape):
-    """The loop Cholesky works each row from its first nonzero column: matrices
+    """The loop Cholesky skips each row left of its first nonzero column: matrices
     whose rows start late (permuted blocks, a band, an arrow's last dense row),
-    a dense one, and one that is not positive definite."""
+    zeros inside rows that the factor fills in, a dense one, and one that is not
+    positive definite."""
     rng = np.random.default_rng(23)
     n = 14
     M = rng.standard_normal((n, n))
@@ -455,13 +456,20 @@ def test_cholesky_on_the_envelope_matches_lapack(shape):
     elif shape == "arrow":
         M[: n - 1, : n - 1] = np.diag(np.diag(M)[: n - 1])
     G = M @ M.T if shape != "arrow" else M + M.T + 2 * n * np.eye(n)
+    if shape == "fill":  # L[i, j] is not 0 where these are: rows i start at column 0
+        G += n * np.eye(n)
+        for i, j in ((5, 3), (9, 1), (13, 12)):
+            G[i, j] = G[j, i] = 0.0
     if shape == "indefinite":
         G -= (np.linalg.eigvalsh(G)[2] + 1e-3) * np.eye(n)
-    assert (np.count_nonzero(G) < n * n) == (shape in ("blocks", "band", "arrow"))
+    assert (np.count_nonzero(G) < n * n) == (shape in ("blocks", "band", "arrow", "fill"))
     L, ok = kernel._cholesky(G, 0.5)
     assert ok == (shape != "indefinite")
     if ok:
-        assert np.allclose(L, np.linalg.cholesky(G + 0.5 * np.eye(n)), rtol=1e-12, atol=1e-12)
+        expected = np.linalg.cholesky(G + 0.5 * np.eye(n))
+        assert np.allclose(L, expected, rtol=1e-12, atol=1e-12)
+        if shape == "fill":
+            assert abs(expected[5, 3]) > 1e-3 and abs(expected[9, 1]) > 1e-3
 
 
 def test_a_b_by_rows_of_b_skips_only_exact_zeros():
