@@ -476,7 +476,8 @@ def test_a_b_by_rows_of_b_skips_only_exact_zeros():
     rng = np.random.default_rng(29)
     A = rng.standard_normal((5, 7)) * (rng.random((5, 7)) < 0.4)
     B, C = rng.standard_normal((7, 4)), rng.standard_normal((5, 4))
-    A[0, 0], B[0] = 1e-300, 1e300  # tiny, not zero: its row of B counts
+    A[:, 0], B[0] = 0.0, 1e300
+    A[0, 0] = 1e-300  # tiny, not zero: its row of B counts (1 in C's row 0)
     expected = C - A @ B
     assert np.allclose(kernel._add_ab(C.copy(), A, B, -1.0), expected, rtol=0, atol=1e-14)
 
