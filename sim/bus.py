@@ -28,8 +28,9 @@ from dataclasses import dataclass, field
 
 from .errors import SimError
 from .instructions import Reply, checksum_error1, crc_error2, dispatch1, dispatch2
-from .protocol import ProtocolError, checksum1, crc16, decode1, decode2
+from .protocol import HEADER2, ProtocolError, checksum1, crc16, decode1, decode2
 from .servo import SimServo
+from .sync_batch import SyncBatches
 
 GAP_S = 0.0015
 WAIT_EPSILON_S = 1e-6  # past a deadline, as a timed-out host is
@@ -113,6 +114,7 @@ class SimBus:
         self._clock = self._make_clock(clock)
         self._servos: list[SimServo] = []
         self._layers: tuple | None = None  # (key, tuned-in servos, their layers)
+        self._batches = SyncBatches()  # sync packets' servos for sim.sync_kernel, by shape
         self._inbox = bytearray()
         self._last_byte = 0.0
         self._flight: deque[tuple[float, bytes]] = deque()
@@ -157,6 +159,7 @@ class SimBus:
             servo.attach(self.lock, self.now)
             self._servos.append(servo)
             self._layers = None
+            self._batches.clear()
 
     def _configure(self, servo: SimServo) -> None:
         """A servo whose Baud Rate (or Protocol Type) was not given follows the bus."""
@@ -177,6 +180,7 @@ class SimBus:
             servo = self.servo(id)
             self._servos.remove(servo)
             self._layers = None
+            self._batches.clear()
             servo.detach()
             return servo
 
@@ -218,12 +222,19 @@ class SimBus:
             self._last_byte = now = self.now()
             faults = self.faults
             self._inbox += faults.mangle(bytes(data)) if faults.corrupt else data
-            while (frame := self._take_frame()) is not None:
+            while self._inbox and (frame := self._take_frame()) is not None:
                 if not faults.loss or not faults.lost():
                     self._schedule(self._handle(*frame, baudrate, now), byte_time, now)
 
     def _take_frame(self) -> tuple[float, bytes] | None:
         buf = self._inbox
+        size = len(buf)
+        # One whole Protocol 2.0 packet, as a host writes it: the loop's path, at once
+        whole = 10 <= size <= 7 + MAX_LENGTH2 and buf.startswith(HEADER2)
+        if whole and size == 7 + (buf[5] | buf[6] << 8) and _unstuffed_header(buf, size) < 0:
+            frame = bytes(buf)
+            buf.clear()
+            return 2.0, frame
         while True:
             start = buf.find(b"\xff\xff")
             if start < 0:
@@ -260,7 +271,8 @@ class SimBus:
         that share an ID (an ID item rewritten) each act on it."""
         tuned = self._tuned_in(protocol, baudrate)
         for servo in tuned:  # (a loop, not all() over a generator: every packet's)
-            if not servo.hears(now):
+            # SimServo.hears, inline where the servo has booted and nothing is injected
+            if now < servo._boot_until or (servo._injected and not servo.hears(now)):
                 return _layered([servo for servo in tuned if servo.hears(now)])
         return self._layers[2]
 
@@ -281,16 +293,26 @@ class SimBus:
 
     def _handle(self, protocol: float, frame: bytes, baudrate: float, now: float) -> list[Reply]:
         layers = self._listeners(protocol, baudrate, now)
+        if len(layers) == 1:
+            # Batches while every tuned-in servo hears (the layers then stand, cached)
+            batches = self._batches if self.compiled and layers is self._layers[2] else None
+            return self._dispatch(protocol, frame, layers[0], now, batches)
         replies = [r for layer in layers for r in self._dispatch(protocol, frame, layer, now)]
         return _collide(replies) if len(layers) > 1 else replies
 
     @staticmethod
-    def _dispatch(protocol: float, frame: bytes, listeners: dict, now: float) -> list[Reply]:
+    def _dispatch(
+        protocol: float,
+        frame: bytes,
+        listeners: dict,
+        now: float,
+        batches: SyncBatches | None = None,
+    ) -> list[Reply]:
         if protocol == 2.0:
             if crc16(frame[:-2]) != (frame[-2] | frame[-1] << 8):
                 return crc_error2(frame[4], listeners)
             try:
-                return dispatch2(decode2(frame, verified=True), listeners, now)
+                return dispatch2(decode2(frame, verified=True), listeners, now, batches)
             except ProtocolError:
                 return []
         if checksum1(frame[2:-1]) != frame[-1]:

@@ -427,7 +427,7 @@ class ControlTable(Mapping[str, ItemValue]):
             self._byte_owner[item.address : item.address + item.size] = [item] * item.size
         # RW items but Goal Position: telemetry and sim.sync_kernel write behind its back
         self._memo: dict[str, int] = {}
-        self.version = 0  # counts changes to items other than Goal Position
+        self.version = 0  # counts changes to items other than Goal Position (and touch())
         self.reset()
 
     def reset(self, keep: tuple[str, ...] = ()) -> None:
@@ -483,6 +483,11 @@ class ControlTable(Mapping[str, ItemValue]):
             if item.name != "goal_position":
                 self.version += 1
         return before
+
+    def touch(self) -> None:
+        """Count a change made outside the table that readers of `version` must see
+        (sim.servo: what sim.sync_kernel's params depend on)."""
+        self.version += 1
 
     def put_goal(self, address: int, data: bytes) -> None:
         """Write Goal Position's raw bytes at its address (which the caller knows)."""

@@ -12,9 +12,11 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import NamedTuple
 
+from . import sync_kernel as kernel
 from .protocol import BROADCAST, HEADER2, STATUS, Packet, crc16, encode1, status2, stuff
 from .refusals import Refusal
 from .servo import SimServo
+from .sync_batch import SyncBatch, SyncBatches, fast_read_parts, read_positions, write_goals
 
 PING, READ, WRITE, REG_WRITE, ACTION, RESET, REBOOT, CLEAR = 1, 2, 3, 4, 5, 6, 8, 0x10
 SYNC_READ, SYNC_WRITE, FAST_SYNC_READ = 0x82, 0x83, 0x8A
@@ -53,14 +55,17 @@ def _status1(servo: SimServo, refusal: Refusal | None, params: bytes = b"") -> b
 # ---- Protocol 2.0 ---------------------------------------------------------------------
 
 
-def dispatch2(packet: Packet, servos: Servos, now: float) -> list[Reply]:
+def dispatch2(
+    packet: Packet, servos: Servos, now: float, batches: SyncBatches | None = None
+) -> list[Reply]:
     """Carry out one Protocol 2.0 instruction; the status packets it earns. Every
     servo that hears a broadcast restarts its Bus Watchdog; only those it acts on
-    are brought up to `now` (the rest catch up when next observed)."""
+    are brought up to `now` (the rest catch up when next observed). batches: the
+    bus's sim.sync_batch, for sync packets of the compiled path (None: none)."""
     if packet.id == BROADCAST:
         handler = _BROADCAST2.get(packet.instruction)
         if handler in _HEAR_THEMSELVES:
-            return handler(packet, servos, now)
+            return handler(packet, servos, now, batches)
         for servo in servos.values():
             servo.heard(now)
         return handler(packet, servos, now) if handler else []
@@ -198,17 +203,47 @@ def _hear_the_rest(servos: Servos, heard: bytes, now: float) -> None:
                 servo.heard(now)
 
 
-def _sync_read(packet: Packet, servos: Servos, now: float) -> list[Reply]:
+def _sync_read(
+    packet: Packet, servos: Servos, now: float, batches: SyncBatches | None
+) -> list[Reply]:
     if len(packet.params) < 5:
         _hear_the_rest(servos, b"", now)
         return []
     address, length, ids = _sync_targets(packet.params)
-    replies = _read_each([(id_, address, length) for id_ in ids], servos, SYNC_READ, now)
-    _hear_the_rest(servos, ids, now)
+    batch = batches.get(servos, ids, address, length, False) if batches else None
+    if batch is None:
+        replies = _read_each([(id_, address, length) for id_ in ids], servos, SYNC_READ, now)
+    else:
+        replies = _read_batch(batch, ids, servos, now)
+    if batch is None or not batch.names_all:
+        _hear_the_rest(servos, ids, now)
     return replies
 
 
-def _sync_write(packet: Packet, servos: Servos, now: float) -> list[Reply]:
+def _read_batch(batch: SyncBatch, ids: bytes, servos: Servos, now: float) -> list[Reply]:
+    """_read_each, the kernel's targets in one call: the rest (the kernel stops at
+    each, having changed nothing or only brought the servo up to now, which
+    _read_each's second kernel call leaves as it is) by _read_each."""
+    replies: list[Reply] = []
+    start, n, view = 0, len(ids), batch.view
+    while start <= n:
+        stop, _ = read_positions(batch, now, start)
+        ends = batch.ends.tolist()
+        at = ends[start - 1] if start else 0
+        for servo, end in zip(batch.servos[start:stop], ends[start:stop], strict=True):
+            if end > at:  # (tuple.__new__: a NamedTuple's own is a Python call, per servo)
+                replies.append(tuple.__new__(Reply, (servo, bytes(view[at:end]))))
+                at = end
+        if stop < n:
+            target = (ids[stop], batch.address, batch.length)
+            replies += _read_each([target], servos, SYNC_READ, now)
+        start = stop + 1
+    return replies
+
+
+def _sync_write(
+    packet: Packet, servos: Servos, now: float, batches: SyncBatches | None
+) -> list[Reply]:
     if len(packet.params) < 4:
         _hear_the_rest(servos, b"", now)
         return []
@@ -217,14 +252,40 @@ def _sync_write(packet: Packet, servos: Servos, now: float) -> list[Reply]:
     if length == 0 or len(body) % stride:
         _hear_the_rest(servos, b"", now)
         return []  # data length error; a broadcast has no one to tell
-    for at in range(0, len(body), stride):
-        servo = servos.get(body[at])
-        if servo is not None and not servo.kernel_write(address, length, body, at + 1, now):
-            servo.heard(now)
-            servo.update(now)
-            servo.write_request(address, body[at + 1 : at + stride], now)
-    _hear_the_rest(servos, body[::stride], now)
+    ids = body[::stride]
+    batch = batches.get(servos, ids, address, length, True) if batches and length == 4 else None
+    if batch is None:
+        for at in range(0, len(body), stride):
+            _write_one(servos.get(body[at]), address, length, body, at + 1, now)
+    else:
+        _write_batch(batch, body, now)
+    if batch is None or not batch.names_all:
+        _hear_the_rest(servos, ids, now)
     return []
+
+
+def _write_one(
+    servo: SimServo | None, address: int, length: int, body: bytes, at: int, now: float
+) -> None:
+    """One servo's part of a sync write, body[at:at + length]."""
+    if servo is not None and not servo.kernel_write(address, length, body, at, now):
+        servo.heard(now)
+        servo.update(now)
+        servo.write_request(address, body[at : at + length], now)
+
+
+def _write_batch(batch: SyncBatch, body: bytes, now: float) -> None:
+    """_write_one of each target, the kernel's in one call: the rest (where the
+    kernel stops, having changed nothing) by _write_one."""
+    codes, n = batch.codes, len(batch.servos)
+    codes.fill(kernel.PYTHON)
+    stop = write_goals(batch, body, now, 0)
+    while stop < n:
+        _write_one(batch.servos[stop], batch.address, 4, body, 5 * stop + 1, now)
+        stop = write_goals(batch, body, now, stop + 1)
+    for servo, code, goal in zip(batch.servos, codes.tolist(), batch.goals.tolist(), strict=True):
+        if code == kernel.DONE:
+            servo.received.append((now, goal))
 
 
 def _bulk_targets(params: bytes) -> list[tuple[int, int, int]]:
@@ -252,13 +313,18 @@ def _bulk_write(packet: Packet, servos: Servos, now: float) -> list[Reply]:
 
 
 def _fast_chain(
-    targets: list[tuple[int, int, int]], servos: Servos, now: float
+    targets: list[tuple[int, int, int]],
+    servos: Servos,
+    now: float,
+    batch: SyncBatch | None = None,
 ) -> tuple[list[Reply], int]:
     """One status packet from the whole chain: ERR ID DATA CRC per servo, each CRC
     over the packet so far. The first servo declares the length for all; the chain
     stops at the first servo that does not answer, so the packet then comes up short.
-    Each servo's part is sim.sync_kernel's where it applies, else framed here. The
-    reply, and how many targets the chain reached (each of them has heard it)."""
+    Each servo's part is sim.sync_kernel's where it applies (a batch's in one call, up
+    to a servo it stops at, which a second kernel call finds as the batch left it),
+    else framed here. The reply, and how many targets the chain reached (each of
+    them has heard it)."""
     declared = 1 + sum(length + 4 for _, _, length in targets)
     if declared > 0xFFFF:  # a reply no length field can declare: a broadcast stays silent
         for reached, (id_, address, length) in enumerate(targets):
@@ -269,7 +335,16 @@ def _fast_chain(
     frame = bytearray(HEADER2 + bytes([BROADCAST, declared & 0xFF, declared >> 8, STATUS]))
     frame += bytes(declared + declared // 2)  # room for the parts, stuffed or not
     at, crc, first, reached = 8, crc16(bytes(frame[:8])), None, 0
-    for id_, address, length in targets:
+    k, n = 0, len(targets)
+    while k < n:
+        if batch is not None:
+            stop, at, crc, _ = fast_read_parts(batch, now, frame, at, crc, k)
+            if stop > k:
+                first, reached = first or batch.servos[k], reached + stop - k
+            if stop == n:
+                break
+            k = stop
+        id_, address, length = targets[k]
         servo = servos.get(id_)
         if servo is None:
             break
@@ -285,6 +360,7 @@ def _fast_chain(
             frame[at : at + len(part)] = part
             end, crc = at + len(part), crc16(part[-2:], crc)
         at, first, reached = end, first or servo, reached + 1
+        k += 1
     return ([] if first is None else [Reply(first, bytes(frame[:at]))]), reached
 
 
@@ -297,13 +373,18 @@ def _fast_capable(servo: SimServo, now: float) -> bool:
     return _answers(servo, FAST_SYNC_READ)
 
 
-def _fast_sync_read(packet: Packet, servos: Servos, now: float) -> list[Reply]:
+def _fast_sync_read(
+    packet: Packet, servos: Servos, now: float, batches: SyncBatches | None
+) -> list[Reply]:
     if len(packet.params) < 5:
         _hear_the_rest(servos, b"", now)
         return []
     address, length, ids = _sync_targets(packet.params)
-    replies, reached = _fast_chain([(id_, address, length) for id_ in ids], servos, now)
-    _hear_the_rest(servos, ids[:reached], now)
+    targets = [(id_, address, length) for id_ in ids]
+    batch = batches.get(servos, ids, address, length, False) if batches else None
+    replies, reached = _fast_chain(targets, servos, now, batch)
+    if batch is None or not batch.names_all or reached < len(ids):
+        _hear_the_rest(servos, ids[:reached], now)
     return replies
 
 
@@ -311,7 +392,7 @@ def _fast_bulk_read(packet: Packet, servos: Servos, now: float) -> list[Reply]:
     return _fast_chain(_bulk_targets(packet.params), servos, now)[0]
 
 
-_BROADCAST2: dict[int, Callable[[Packet, Servos, float], list[Reply]]] = {
+_BROADCAST2: dict[int, Callable[..., list[Reply]]] = {  # (_HEAR_THEMSELVES take batches)
     PING: _broadcast_ping,
     WRITE: _broadcast_each,
     REG_WRITE: _broadcast_each,

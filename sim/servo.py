@@ -77,7 +77,7 @@ def _kernel_input(name: str, doc: str) -> property:
 
     def put(servo: SimServo, value) -> None:
         setattr(servo, name, value)
-        servo._kernel = _NO_KERNEL
+        servo._drop_kernel()
 
     return property(get, put, doc=doc)
 
@@ -138,6 +138,7 @@ class SimServo:
         # TIME, TEMPERATURE, OVERLOAD, LAST_COMM: arrays, as sim.sync_kernel moves them
         self.clock_state = np.zeros(4)
         self.table = ControlTable(self.spec)
+        self.table_bytes = np.frombuffer(self.table.data, np.uint8)  # sim.sync_kernel's view
         top = 252 if self.spec.protocol == 2.0 else 253
         if not isinstance(id, int) or not 0 <= id <= top:
             raise SimError(f"servo ID {id!r} out of range 0-{top} for {model}")
@@ -275,6 +276,12 @@ class SimServo:
             self.received.append((now, goal))
         return True
 
+    def _drop_kernel(self) -> None:
+        """Something sim.sync_kernel's params depend on, outside the control table, has
+        changed: the table's version moves, so that the params are worked out again,
+        and the bus's batches (sim.sync_batch), which hold them, are made again."""
+        self.table.touch()
+
     def _kernel_now(self) -> tuple:
         """(table version, read args, write args), kept while the table's version stands."""
         if self._kernel[0] != self.table.version:
@@ -311,7 +318,7 @@ class SimServo:
         p[kernel.P_ALERT], p[kernel.P_ID] = settings.alert, self.id
         p[kernel.P_AMBIENT], p[kernel.P_HEAT_RISE] = AMBIENT_C, HEAT_RISE_C
         p[kernel.P_HEAT_TAU] = HEAT_TAU_S
-        args = (self.drive.state, self.clock_state, p, self.table.data)
+        args = (self.drive.state, self.clock_state, p, self.table_bytes)
         return version, args, args if rule.goal else None
 
     @property
@@ -397,7 +404,7 @@ class SimServo:
             now = self._clock()
             self.update(now)
             self._injected[fault] = math.inf if duration is None else now + duration
-            self._kernel = _NO_KERNEL
+            self._drop_kernel()
             if fault == "overheating":
                 self._temperature = max(
                     self._temperature, self.table.value("temperature_limit") + 5
@@ -464,7 +471,7 @@ class SimServo:
             for fault, until in list(self._injected.items()):
                 if until <= now:
                     del self._injected[fault]
-                    self._kernel = _NO_KERNEL
+                    self._drop_kernel()
         if self._settings_version != self.table.version:
             return self.settings  # a fault the physics raised changed the table
         return settings

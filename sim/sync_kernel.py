@@ -26,7 +26,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import carray, njit, types
+from numba.extending import intrinsic
 
 from .motion import ACCEL, AMAX, TARGET, THETA, VELOCITY, VMAX, run_substeps
 
@@ -180,21 +181,133 @@ def read_position(drive, clock, params, table, address, length, now, frame):
     packet of a read of `length` bytes at `address` into `frame`. Returns its
     length; -1 having published it but left the packet to Python (it needs byte
     stuffing); 0 having changed nothing."""
+    return _read_into(drive, clock, params, table, address, length, now, frame, 0)
+
+
+@njit(cache=True)
+def _read_into(drive, clock, params, table, address, length, now, frame, at):
+    """read_position, its status packet framed at frame[at:]; returns where it ends
+    (-1, 0: read_position's)."""
     if not _update(drive, clock, params, now):
         return 0
     _publish_position(drive, params, table)
     size = length + 4
-    frame[0], frame[1], frame[2], frame[3] = 0xFF, 0xFF, 0xFD, 0x00
-    frame[4], frame[5], frame[6] = int(params[P_ID]), size & 0xFF, size >> 8
-    frame[7], frame[8] = 0x55, int(params[P_ALERT])
+    frame[at], frame[at + 1], frame[at + 2], frame[at + 3] = 0xFF, 0xFF, 0xFD, 0x00
+    frame[at + 4], frame[at + 5], frame[at + 6] = int(params[P_ID]), size & 0xFF, size >> 8
+    frame[at + 7], frame[at + 8] = 0x55, int(params[P_ALERT])
     for k in range(length):
-        frame[9 + k] = table[address + k]
-    n = 9 + length
-    if _has_header(frame, 9, n):
+        frame[at + 9 + k] = table[address + k]
+    n = at + 9 + length
+    if _has_header(frame, at + 9, n):
         return -1
-    crc = _crc_on(0, frame, 0, n)
+    crc = _crc_on(0, frame, at, n)
     frame[n], frame[n + 1] = crc & 0xFF, crc >> 8
     return n + 2
+
+
+# ---- one call a packet: the targets' arrays, by their addresses --------------------------
+
+TAKE, ABSENT, OFF_PATH = 0, -1, -2  # a target: the kernel's, no servo, a servo off its path
+DRIVE_AT, CLOCK_AT, PARAMS_AT, TABLE_AT, TABLE_SIZE = range(5)  # a row of `addresses`
+
+
+@intrinsic
+def _float64s_at(typingctx, address):
+    """An address (an int) as a pointer to float64s."""
+    pointer = types.CPointer(types.float64)
+
+    def codegen(context, builder, signature, args):
+        return builder.inttoptr(args[0], context.get_value_type(pointer))
+
+    return pointer(types.intp), codegen
+
+
+@intrinsic
+def _bytes_at(typingctx, address):
+    """An address (an int) as a pointer to bytes."""
+    pointer = types.CPointer(types.uint8)
+
+    def codegen(context, builder, signature, args):
+        return builder.inttoptr(args[0], context.get_value_type(pointer))
+
+    return pointer(types.intp), codegen
+
+
+@njit(cache=True)
+def _arrays(addresses, k):
+    """Target k's drive, clock, params and table, from row k of `addresses` (the
+    arrays' data addresses and the table's size: sim.sync_batch keeps the arrays
+    alive, and checks that they are still the servos' before every call)."""
+    row = addresses[k]
+    return (
+        carray(_float64s_at(row[DRIVE_AT]), 6),
+        carray(_float64s_at(row[CLOCK_AT]), 4),
+        carray(_float64s_at(row[PARAMS_AT]), PARAMS),
+        carray(_bytes_at(row[TABLE_AT]), row[TABLE_SIZE]),
+    )
+
+
+@njit(cache=True)
+def write_goals(addresses, kinds, body, address, now, start, codes, goals):
+    """write_goal for each target k >= start of a Sync Write of Goal Position (body:
+    an ID and 4 bytes a target), on the arrays of row k of `addresses`; an ABSENT
+    target is passed over. Stops at the first target the kernel does not take
+    (OFF_PATH, or write_goal's PYTHON), having changed nothing of it, and returns it
+    (len(kinds): none); codes[k], goals[k]: write_goal's (DONE or REFUSED, goal) for
+    each target it took."""
+    for k in range(start, len(kinds)):
+        if kinds[k] == ABSENT:
+            continue
+        if kinds[k] == OFF_PATH:
+            return k
+        drive, clock, params, table = _arrays(addresses, k)
+        code, goal = write_goal(drive, clock, params, table, body, 5 * k + 1, address, now)
+        if code == PYTHON:
+            return k
+        codes[k], goals[k] = code, goal
+    return len(kinds)
+
+
+@njit(cache=True)
+def read_positions(addresses, kinds, address, length, now, frames, ends, start):
+    """read_position for each target k >= start of a Sync Read of Present Position,
+    the status packets framed one after another into `frames`: target k's ends at
+    ends[k] (an ABSENT target's, and the one it stops at, are empty; it starts at
+    ends[start - 1], or 0). Returns (the first target it did not frame,
+    read_position's code for it: -1 brought up to now, the packet left to Python;
+    0 or OFF_PATH, nothing changed), or (len(kinds), 0)."""
+    at = ends[start - 1] if start > 0 else 0
+    for k in range(start, len(kinds)):
+        ends[k] = at  # (empty, unless framed here)
+        if kinds[k] == OFF_PATH:
+            return k, OFF_PATH
+        if kinds[k] == TAKE:
+            drive, clock, params, table = _arrays(addresses, k)
+            end = _read_into(drive, clock, params, table, address, length, now, frames, at)
+            if end <= 0:
+                return k, end
+            at = ends[k] = end
+    return len(kinds), 0
+
+
+@njit(cache=True)
+def fast_read_parts(addresses, kinds, address, length, now, frame, at, crc, start):
+    """fast_read_part for each target k >= start of a Fast Sync Read of Present
+    Position, each part after the last in `frame` (from frame[at:], whose CRC so far
+    is `crc`). Returns (the first target it did not take, where the packet ends, its
+    CRC so far, why it stopped there: ABSENT, OFF_PATH, or fast_read_part's -1 or
+    -2), or (len(kinds), end, crc, 0)."""
+    for k in range(start, len(kinds)):
+        if kinds[k] != TAKE:
+            return k, at, crc, kinds[k]
+        drive, clock, params, table = _arrays(addresses, k)
+        end, next_crc = fast_read_part(
+            drive, clock, params, table, address, length, now, frame, at, crc
+        )
+        if end < 0:
+            return k, at, crc, end
+        at, crc = end, next_crc
+    return len(kinds), at, crc, 0
 
 
 def _entry(function, *args):
@@ -207,9 +320,15 @@ def _entry(function, *args):
 
 # At import (compiled, or loaded from numba's cache, cache=True): a servo on the real
 # clock must answer the first packet that reaches the kernel within the host's timeout.
-_DRIVE, _CLOCK, _PARAMS, _TABLE = np.zeros(6), np.zeros(4), np.zeros(PARAMS), bytearray(8)
+_DRIVE, _CLOCK, _PARAMS = np.zeros(6), np.zeros(4), np.zeros(PARAMS)
+_TABLE = np.zeros(8, np.uint8)  # a control table's bytes, as SimServo.table_bytes
 WRITE_GOAL = _entry(write_goal, _DRIVE, _CLOCK, _PARAMS, _TABLE, bytes(5), 1, 0, 0.0)
 READ_POSITION = _entry(read_position, _DRIVE, _CLOCK, _PARAMS, _TABLE, 0, 4, 0.0, bytearray(15))
 FAST_READ_PART = _entry(
     fast_read_part, _DRIVE, _CLOCK, _PARAMS, _TABLE, 0, 4, 0.0, bytearray(14), 8, 0
 )
+_NONE, _I64 = np.full(1, ABSENT), np.zeros(1, np.int64)
+_ADDRESSES = np.zeros((1, 5), np.intp)  # (never read: the one target is ABSENT)
+WRITE_GOALS = _entry(write_goals, _ADDRESSES, _NONE, bytes(5), 0, 0.0, 0, _I64, _I64)
+READ_POSITIONS = _entry(read_positions, _ADDRESSES, _NONE, 0, 4, 0.0, bytearray(15), _I64, 0)
+FAST_READ_PARTS = _entry(fast_read_parts, _ADDRESSES, _NONE, 0, 4, 0.0, bytearray(14), 8, 0, 0)
