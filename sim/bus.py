@@ -114,11 +114,11 @@ class SimBus:
         self._clock = self._make_clock(clock)
         self._servos: list[SimServo] = []
         self._layers: tuple | None = None  # (key, tuned-in servos, their layers)
-        self._batches = SyncBatches()  # sync packets' servos for sim.sync_kernel, by shape
         self._inbox = bytearray()
         self._last_byte = 0.0
         self._flight: deque[tuple[float, bytes]] = deque()
         self._arrived = bytearray()
+        self._batches = SyncBatches(self._flight)  # sync packets' servos for sim.sync_kernel
         for servo in servos:
             self.add(servo)
 
@@ -222,6 +222,8 @@ class SimBus:
             self._last_byte = now = self.now()
             faults = self.faults
             self._inbox += faults.mangle(bytes(data)) if faults.corrupt else data
+            drawn = faults.loss or faults.corrupt or faults.delay_jitter
+            self._batches.byte_time = 0.0 if drawn else byte_time
             while self._inbox and (frame := self._take_frame()) is not None:
                 if not faults.loss or not faults.lost():
                     self._schedule(self._handle(*frame, baudrate, now), byte_time, now)

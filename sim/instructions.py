@@ -214,31 +214,45 @@ def _sync_read(
     if batch is None:
         replies = _read_each([(id_, address, length) for id_ in ids], servos, SYNC_READ, now)
     else:
-        replies = _read_batch(batch, ids, servos, now)
+        replies = _read_batch(batches, batch, ids, servos, now)
     if batch is None or not batch.names_all:
         _hear_the_rest(servos, ids, now)
     return replies
 
 
-def _read_batch(batch: SyncBatch, ids: bytes, servos: Servos, now: float) -> list[Reply]:
+def _read_batch(
+    batches: SyncBatches, batch: SyncBatch, ids: bytes, servos: Servos, now: float
+) -> list[Reply]:
     """_read_each, the kernel's targets in one call: the rest (the kernel stops at
     each, having changed nothing or only brought the servo up to now, which
-    _read_each's second kernel call leaves as it is) by _read_each."""
+    _read_each's second kernel call leaves as it is) by _read_each. Where the
+    kernel frames them all, and no faults are drawn, their status packets go
+    straight on the wire (batches.flight), as SimBus._schedule would put them."""
+    stop, _ = read_positions(batch, now, 0, batches.byte_time)
+    n = len(ids)
+    if stop == n and batches.byte_time:
+        blob, at, append = bytes(batch.frames), 0, batches.flight.append
+        times = batch.wire[1 + n :].tolist()
+        for end, t in zip(batch.ends.tolist(), times, strict=True):
+            if end > at:
+                append((t, blob[at:end]))
+                at = end
+        return []
     replies: list[Reply] = []
-    start, n, view = 0, len(ids), batch.view
-    while start <= n:
-        stop, _ = read_positions(batch, now, start)
+    start, view = 0, batch.view
+    while True:
         ends = batch.ends.tolist()
         at = ends[start - 1] if start else 0
         for servo, end in zip(batch.servos[start:stop], ends[start:stop], strict=True):
             if end > at:  # (tuple.__new__: a NamedTuple's own is a Python call, per servo)
                 replies.append(tuple.__new__(Reply, (servo, bytes(view[at:end]))))
                 at = end
-        if stop < n:
-            target = (ids[stop], batch.address, batch.length)
-            replies += _read_each([target], servos, SYNC_READ, now)
+        if stop >= n:
+            return replies
+        target = (ids[stop], batch.address, batch.length)
+        replies += _read_each([target], servos, SYNC_READ, now)
         start = stop + 1
-    return replies
+        stop, _ = read_positions(batch, now, start, 0.0)
 
 
 def _sync_write(

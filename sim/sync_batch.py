@@ -19,6 +19,8 @@ taken on the next, so that a packet shape seen once costs nothing more.
 
 from __future__ import annotations
 
+from collections import deque
+
 import numpy as np
 
 from . import sync_kernel as kernel
@@ -42,6 +44,7 @@ class SyncBatch:
         self.kinds = np.full(n, kernel.ABSENT)
         self.codes, self.goals = np.zeros(n, np.int64), np.zeros(n, np.int64)
         self.ends = np.zeros(n, np.int64)
+        self.wire = np.zeros(1 + 2 * n)  # (sync_kernel.read_positions's)
         self.frames = bytearray(n * (11 + length))  # status packets, one after another
         self.view = memoryview(self.frames)
 
@@ -66,6 +69,7 @@ class SyncBatch:
                 self.kinds[k] = kernel.OFF_PATH
                 continue
             self.kinds[k] = kernel.TAKE
+            self.wire[1 + k] = servo.return_delay
             drive, clock, params, table = args
             addresses[k] = (
                 drive.ctypes.data, clock.ctypes.data, params.ctypes.data,
@@ -75,10 +79,15 @@ class SyncBatch:
 
 
 class SyncBatches:
-    """A bus's batches by packet shape."""
+    """A bus's batches by packet shape, and the wire their status packets go on:
+    `flight`, the bus's (arrival time (s), bytes) queue; `byte_time`, the host's
+    (s) for the packet at hand, or 0.0 while faults are injected (the bus's own
+    schedule then draws them, status packet by status packet)."""
 
-    def __init__(self) -> None:
+    def __init__(self, flight: deque[tuple[float, bytes]]) -> None:
         self._by_shape: dict[tuple, SyncBatch] = {}
+        self.flight = flight
+        self.byte_time = 0.0
 
     def clear(self) -> None:
         self._by_shape.clear()
@@ -108,11 +117,13 @@ def write_goals(batch: SyncBatch, body: bytes, now: float, start: int) -> int:
     )
 
 
-def read_positions(batch: SyncBatch, now: float, start: int) -> tuple[int, int]:
-    """sim.sync_kernel.read_positions from target `start`, into batch.frames."""
+def read_positions(batch: SyncBatch, now: float, start: int, byte_time: float) -> tuple[int, int]:
+    """sim.sync_kernel.read_positions from target `start`, into batch.frames, the arrival
+    times into batch.wire (`byte_time`: the host's, s)."""
+    batch.wire[0] = byte_time
     return kernel.READ_POSITIONS(
         batch.addresses, batch.kinds, batch.address, batch.length, now, batch.frames, batch.ends,
-        start,
+        start, batch.wire,
     )  # fmt: skip
 
 

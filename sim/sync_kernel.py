@@ -269,15 +269,20 @@ def write_goals(addresses, kinds, body, address, now, start, codes, goals):
 
 
 @njit(cache=True)
-def read_positions(addresses, kinds, address, length, now, frames, ends, start):
+def read_positions(addresses, kinds, address, length, now, frames, ends, start, wire):
     """read_position for each target k >= start of a Sync Read of Present Position,
     the status packets framed one after another into `frames`: target k's ends at
     ends[k] (an ABSENT target's, and the one it stops at, are empty; it starts at
     ends[start - 1], or 0). Returns (the first target it did not frame,
     read_position's code for it: -1 brought up to now, the packet left to Python;
-    0 or OFF_PATH, nothing changed), or (len(kinds), 0)."""
+    0 or OFF_PATH, nothing changed), or (len(kinds), 0).
+
+    wire: (the host's byte time (s), then for each target its Return Delay (s),
+    then, from start = 0, each status packet's arrival time (s), as the bus
+    schedules them one after another from `now`)."""
     at = ends[start - 1] if start > 0 else 0
-    for k in range(start, len(kinds)):
+    n, byte_time, t = len(kinds), wire[0], now
+    for k in range(start, n):
         ends[k] = at  # (empty, unless framed here)
         if kinds[k] == OFF_PATH:
             return k, OFF_PATH
@@ -286,8 +291,10 @@ def read_positions(addresses, kinds, address, length, now, frames, ends, start):
             end = _read_into(drive, clock, params, table, address, length, now, frames, at)
             if end <= 0:
                 return k, end
+            t = t + wire[1 + k] + (end - at) * byte_time  # (SimBus._schedule's sum)
+            wire[1 + n + k] = t
             at = ends[k] = end
-    return len(kinds), 0
+    return n, 0
 
 
 @njit(cache=True)
@@ -330,5 +337,7 @@ FAST_READ_PART = _entry(
 _NONE, _I64 = np.full(1, ABSENT), np.zeros(1, np.int64)
 _ADDRESSES = np.zeros((1, 5), np.intp)  # (never read: the one target is ABSENT)
 WRITE_GOALS = _entry(write_goals, _ADDRESSES, _NONE, bytes(5), 0, 0.0, 0, _I64, _I64)
-READ_POSITIONS = _entry(read_positions, _ADDRESSES, _NONE, 0, 4, 0.0, bytearray(15), _I64, 0)
+READ_POSITIONS = _entry(
+    read_positions, _ADDRESSES, _NONE, 0, 4, 0.0, bytearray(15), _I64, 0, np.zeros(3)
+)
 FAST_READ_PARTS = _entry(fast_read_parts, _ADDRESSES, _NONE, 0, 4, 0.0, bytearray(14), 8, 0, 0)

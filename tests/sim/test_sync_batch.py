@@ -114,3 +114,28 @@ def test_a_teleop_cycle_takes_one_kernel_call_a_packet(read):
         cycle(k)
     assert calls == [2] * 8  # servo 2's part of each packet, and only servo 2's
     assert [s.received[-1][1] for s in compiled.servos] == [2109, 2209, 2309]
+
+
+@pytest.mark.parametrize(
+    "faults",
+    [{"loss": 0.2}, {"corrupt": 0.2}, {"delay_jitter": 0.0004}],
+    ids=["loss", "corrupt", "jitter"],
+)
+def test_a_batch_s_status_packets_draw_the_bus_s_faults(faults):
+    """With faults injected, a batch's status packets are scheduled one by one, as
+    on the Python path: the same seed loses, garbles and delays the same ones."""
+    compiled, python = buses(limits=(70, 70, 70))
+    for bus in (compiled, python):
+        bus.faults = sim.Faults(**faults, seed=5)
+    ports = open_port(compiled), open_port(python)
+    handler = dxl.PacketHandler(2.0)
+    results = []
+    for k in range(40):  # (the batch is made on the first cycle, used from the second)
+        for command in cycles([(1, 2100 + k), (2, 2200 + k), (3, 2300 + k)], "read", 1):
+            got = run(compiled, ports[0], handler, command)
+            assert got == run(python, ports[1], handler, command), command
+            assert compiled.now() == python.now(), command
+            results.append(got)
+    if "delay_jitter" not in faults:  # (jitter shows in the clocks, compared above)
+        reads = [got for got in results if len(got) == 2]
+        assert any(result != dxl.COMM_SUCCESS for result, _ in reads)  # some were hit
