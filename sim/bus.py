@@ -114,6 +114,7 @@ class SimBus:
         self._clock = self._make_clock(clock)
         self._servos: list[SimServo] = []
         self._layers: tuple | None = None  # (key, tuned-in servos, their layers)
+        self._changes = [0]  # changes to the servos' tables, counted (ControlTable.changes)
         self._inbox = bytearray()
         self._last_byte = 0.0
         self._flight: deque[tuple[float, bytes]] = deque()
@@ -157,6 +158,7 @@ class SimBus:
             self._configure(servo)
             servo.use_kernel = self.compiled
             servo.attach(self.lock, self.now)
+            servo.table.changes = self._changes
             self._servos.append(servo)
             self._layers = None
             self._batches.clear()
@@ -182,6 +184,7 @@ class SimBus:
             self._layers = None
             self._batches.clear()
             servo.detach()
+            servo.table.changes = [0]
             return servo
 
     # ---- time -----------------------------------------------------------------------
@@ -281,8 +284,7 @@ class SimBus:
     def _tuned_in(self, protocol: float, baudrate: float) -> list[SimServo]:
         """The servos set to this protocol and baud rate (3 % tolerance), cached until
         a servo's control table changes (ID, Baud Rate and Protocol Type are items)."""
-        versions = [servo.table.version for servo in self._servos]
-        key = (protocol, baudrate, versions)
+        key = (protocol, baudrate, self._changes[0])
         if self._layers is None or self._layers[0] != key:
             tuned = [
                 servo

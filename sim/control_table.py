@@ -428,6 +428,8 @@ class ControlTable(Mapping[str, ItemValue]):
         # RW items but Goal Position: telemetry and sim.sync_kernel write behind its back
         self._memo: dict[str, int] = {}
         self.version = 0  # counts changes to items other than Goal Position (and touch())
+        # Counts them too, shared by the tables of one bus (sim.bus: any change, at a look)
+        self.changes = [0]
         self.reset()
 
     def reset(self, keep: tuple[str, ...] = ()) -> None:
@@ -463,7 +465,7 @@ class ControlTable(Mapping[str, ItemValue]):
         self.data[item.address : item.address + item.size] = raw.to_bytes(item.size, "little")
         self._memo.pop(name, None)
         if name != "goal_position":
-            self.version += 1
+            self.touch()
 
     def poke(self, address: int, data: bytes) -> None:
         """Write raw bytes at an address (every item they touch changes)."""
@@ -471,7 +473,7 @@ class ControlTable(Mapping[str, ItemValue]):
         for item in self.items_at(address, len(data)):
             self._memo.pop(item.name, None)
             if item.name != "goal_position":
-                self.version += 1
+                self.touch()
 
     def poke_item(self, item: Item, data: bytes) -> bytes:
         """Write one whole item's raw bytes; returns the bytes it held before."""
@@ -481,13 +483,14 @@ class ControlTable(Mapping[str, ItemValue]):
             self.data[start:stop] = data
             self._memo.pop(item.name, None)
             if item.name != "goal_position":
-                self.version += 1
+                self.touch()
         return before
 
     def touch(self) -> None:
-        """Count a change made outside the table that readers of `version` must see
-        (sim.servo: what sim.sync_kernel's params depend on)."""
+        """Count a change (of an item other than Goal Position, or one made outside the
+        table that readers of `version` must see: sim.servo's kernel inputs)."""
         self.version += 1
+        self.changes[0] += 1
 
     def put_goal(self, address: int, data: bytes) -> None:
         """Write Goal Position's raw bytes at its address (which the caller knows)."""

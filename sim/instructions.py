@@ -291,13 +291,17 @@ def _write_one(
 def _write_batch(batch: SyncBatch, body: bytes, now: float) -> None:
     """_write_one of each target, the kernel's in one call: the rest (where the
     kernel stops, having changed nothing) by _write_one."""
-    codes, n = batch.codes, len(batch.servos)
-    codes.fill(kernel.PYTHON)
-    stop = write_goals(batch, body, now, 0)
+    n = len(batch.servos)
+    stop, done = write_goals(batch, body, now, 0)
+    if stop == n and done == n and batch.logs is not None:  # every goal, in one call
+        for log, goal in zip(batch.logs, batch.goals.tolist(), strict=True):
+            log((now, goal))
+        return
     while stop < n:
         _write_one(batch.servos[stop], batch.address, 4, body, 5 * stop + 1, now)
-        stop = write_goals(batch, body, now, stop + 1)
-    for servo, code, goal in zip(batch.servos, codes.tolist(), batch.goals.tolist(), strict=True):
+        stop, _ = write_goals(batch, body, now, stop + 1)
+    codes, goals = batch.codes.tolist(), batch.goals.tolist()
+    for servo, code, goal in zip(batch.servos, codes, goals, strict=True):
         if code == kernel.DONE:
             servo.received.append((now, goal))
 

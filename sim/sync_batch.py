@@ -38,6 +38,8 @@ class SyncBatch:
         self.listeners, self.address, self.length, self.goal = listeners, address, length, goal
         self.servos = [listeners.get(id_) for id_ in ids]
         self.kernels = [servo._kernel_now() for servo in self.servos if servo is not None]
+        # Each target's log of goals (SimServo.received), where every target is a servo
+        self.logs = None if None in self.servos else [s.received.append for s in self.servos]
         self.names_all = listeners.keys() <= set(ids)  # every listener is a target
         self.addresses: np.ndarray | None = None  # (target, sync_kernel.DRIVE_AT...)
         n = len(ids)
@@ -110,8 +112,9 @@ class SyncBatches:
         return None
 
 
-def write_goals(batch: SyncBatch, body: bytes, now: float, start: int) -> int:
-    """sim.sync_kernel.write_goals from target `start`: the target it stopped at."""
+def write_goals(batch: SyncBatch, body: bytes, now: float, start: int) -> tuple[int, int]:
+    """sim.sync_kernel.write_goals from target `start`: the target it stopped at, and
+    how many goals it wrote."""
     return kernel.WRITE_GOALS(
         batch.addresses, batch.kinds, body, batch.address, now, start, batch.codes, batch.goals
     )

@@ -252,20 +252,24 @@ def write_goals(addresses, kinds, body, address, now, start, codes, goals):
     """write_goal for each target k >= start of a Sync Write of Goal Position (body:
     an ID and 4 bytes a target), on the arrays of row k of `addresses`; an ABSENT
     target is passed over. Stops at the first target the kernel does not take
-    (OFF_PATH, or write_goal's PYTHON), having changed nothing of it, and returns it
-    (len(kinds): none); codes[k], goals[k]: write_goal's (DONE or REFUSED, goal) for
-    each target it took."""
+    (OFF_PATH, or write_goal's PYTHON), having changed nothing of it. Returns (that
+    target (len(kinds): none), how many goals it wrote); codes[k], goals[k]:
+    write_goal's (DONE or REFUSED, goal) for each target it took, PYTHON for the
+    others it passed."""
+    done = 0
     for k in range(start, len(kinds)):
+        codes[k] = PYTHON
         if kinds[k] == ABSENT:
             continue
         if kinds[k] == OFF_PATH:
-            return k
+            return k, done
         drive, clock, params, table = _arrays(addresses, k)
         code, goal = write_goal(drive, clock, params, table, body, 5 * k + 1, address, now)
         if code == PYTHON:
-            return k
+            return k, done
         codes[k], goals[k] = code, goal
-    return len(kinds)
+        done += code == DONE
+    return len(kinds), done
 
 
 @njit(cache=True)
