@@ -18,6 +18,7 @@ A callable returning seconds may stand in for either.
 
 from __future__ import annotations
 
+import math
 import random
 import threading
 import time
@@ -275,15 +276,18 @@ class SimBus:
         """The servos that hear this packet, by ID: one dict per layer, so that servos
         that share an ID (an ID item rewritten) each act on it."""
         tuned = self._tuned_in(protocol, baudrate)
+        if now >= self._layers[3]:  # every one of them hears, until a table changes
+            return self._layers[2]
         for servo in tuned:  # (a loop, not all() over a generator: every packet's)
-            # SimServo.hears, inline where the servo has booted and nothing is injected
-            if now < servo._boot_until or (servo._injected and not servo.hears(now)):
+            if not servo.hears(now):
                 return _layered([servo for servo in tuned if servo.hears(now)])
         return self._layers[2]
 
     def _tuned_in(self, protocol: float, baudrate: float) -> list[SimServo]:
         """The servos set to this protocol and baud rate (3 % tolerance), cached until
-        a servo's control table changes (ID, Baud Rate and Protocol Type are items)."""
+        a servo's control table changes (ID, Baud Rate and Protocol Type are items),
+        with when they all hear (SimServo.hears: booted, and no fault injected;
+        injecting, recovering and rebooting change the table too), or inf."""
         key = (protocol, baudrate, self._changes[0])
         if self._layers is None or self._layers[0] != key:
             tuned = [
@@ -292,7 +296,9 @@ class SimBus:
                 if servo.settings.protocol == protocol
                 and abs(servo.settings.baudrate - baudrate) <= 0.03 * servo.settings.baudrate
             ]
-            self._layers = (key, tuned, _layered(tuned))
+            quiet = not any(servo._injected for servo in tuned)
+            heard_from = max((s._boot_until for s in tuned), default=-math.inf)
+            self._layers = (key, tuned, _layered(tuned), heard_from if quiet else math.inf)
         return self._layers[1]
 
     def _handle(self, protocol: float, frame: bytes, baudrate: float, now: float) -> list[Reply]:

@@ -230,13 +230,11 @@ def _read_batch(
     straight on the wire (batches.flight), as SimBus._schedule would put them."""
     stop, _ = read_positions(batch, now, 0, batches.byte_time)
     n = len(ids)
-    if stop == n and batches.byte_time:
-        blob, at, append = bytes(batch.frames), 0, batches.flight.append
+    if stop == n and batches.byte_time and batch.logs is not None:  # each target framed
+        blob, ends = bytes(batch.frames), batch.ends.tolist()
+        starts = [0, *ends[:-1]]
         times = batch.wire[1 + n :].tolist()
-        for end, t in zip(batch.ends.tolist(), times, strict=True):
-            if end > at:
-                append((t, blob[at:end]))
-                at = end
+        batches.flight.extend([(t, blob[a:b]) for t, a, b in zip(times, starts, ends, strict=True)])
         return []
     replies: list[Reply] = []
     start, view = 0, batch.view

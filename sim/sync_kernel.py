@@ -121,13 +121,25 @@ def _timed_limits(params, distance):
     return min(v_cap, v), min(a_phys, v / ramp)
 
 
+def _crc_table() -> np.ndarray:
+    """The Protocol 2.0 CRC's (polynomial 0x8005) of each byte value, a byte at a time."""
+    table = np.zeros(256, np.int64)
+    for byte in range(256):
+        crc = byte << 8
+        for _ in range(8):
+            crc = ((crc << 1) ^ 0x8005) & 0xFFFF if crc & 0x8000 else (crc << 1) & 0xFFFF
+        table[byte] = crc
+    return table
+
+
+_CRC_TABLE = _crc_table()  # (a global array: numba compiles it in as a constant)
+
+
 @njit(cache=True)
 def _crc_on(crc, frame, start, stop):
     """The Protocol 2.0 CRC carried on from `crc` over frame[start:stop]."""
     for k in range(start, stop):
-        crc ^= frame[k] << 8
-        for _ in range(8):
-            crc = ((crc << 1) ^ 0x8005) & 0xFFFF if crc & 0x8000 else (crc << 1) & 0xFFFF
+        crc = ((crc << 8) & 0xFFFF) ^ _CRC_TABLE[((crc >> 8) ^ frame[k]) & 0xFF]
     return crc
 
 
