@@ -66,8 +66,7 @@ class SyncBatch:
                 continue
             _, read_args, write_args = next(kernels)
             args = write_args if self.goal else read_args
-            item = servo._goal_item if self.goal else servo._position_item
-            if args is None or (item.address, item.size) != (self.address, self.length):
+            if args is None or _kernel_item(servo, self.goal) != (self.address, self.length):
                 self.kinds[k] = kernel.OFF_PATH
                 continue
             self.kinds[k] = kernel.TAKE
@@ -106,10 +105,20 @@ class SyncBatches:
             return batch
         if len(set(ids)) != len(ids):
             return None  # a servo twice in one packet: its second part must see its first
-        if len(self._by_shape) >= MAX_BATCHES:
-            self._by_shape.clear()
+        servos = [servo for servo in map(listeners.get, ids) if servo is not None]
+        if not any(_kernel_item(servo, goal) == (address, length) for servo in servos):
+            return None  # not the kernel's item (a state read): nothing to batch
+        if len(self._by_shape) >= MAX_BATCHES:  # the oldest shape goes
+            del self._by_shape[next(iter(self._by_shape))]
         self._by_shape[shape] = SyncBatch(listeners, ids, address, length, goal)
         return None
+
+
+def _kernel_item(servo: SimServo, goal: bool) -> tuple[int, int]:
+    """(address, size) of the item sim.sync_kernel writes (Goal Position) or reads
+    (Present Position) on this servo."""
+    item = servo._goal_item if goal else servo._position_item
+    return item.address, item.size
 
 
 def write_goals(batch: SyncBatch, body: bytes, now: float, start: int) -> tuple[int, int]:
