@@ -139,3 +139,25 @@ def test_a_batch_s_status_packets_draw_the_bus_s_faults(faults):
     if "delay_jitter" not in faults:  # (jitter shows in the clocks, compared above)
         reads = [got for got in results if len(got) == 2]
         assert any(result != dxl.COMM_SUCCESS for result, _ in reads)  # some were hit
+
+
+def test_state_reads_between_cycles_leave_the_batches_standing():
+    """A host that reads a few servos' state a tick (sync reads of a window the kernel
+    does not read, a new set of servos each time) between its cycles: the cycle's
+    packets stay batched."""
+    compiled, python = buses(limits=(70, 70, 70))
+    ports = open_port(compiled), open_port(python)
+    handler = dxl.PacketHandler(2.0)
+    calls, in_cycles = per_servo_calls(compiled), []
+    subsets = [[1], [2], [3], [1, 2], [2, 3], [1, 3], [3, 1], [2, 1], [3, 2], [1, 2, 3]]
+    for k in range(30):
+        goals = [(1, 2100 + k), (2, 2200 + k), (3, 2300 + k)]
+        window = ("read window", subsets[k % len(subsets)])
+        for command in [*cycles(goals, "fast read", 1), window]:
+            got = run(compiled, ports[0], handler, command)
+            assert got == run(python, ports[1], handler, command), command
+            assert state(compiled) == state(python), command
+            if command is not window and k > 0:  # (the first cycle makes the batches)
+                in_cycles += calls
+            calls.clear()  # (the window's read goes servo by servo)
+    assert in_cycles == []
