@@ -2,23 +2,26 @@
 Sync Read of Present Position, compiled: what SimServo.heard, update,
 write_request and read_request do for a servo on the plain path, and its status
 packet (or its part of the fast read's one packet), in one call per servo and
-packet.
+packet; and the same for every target of a packet in one call (write_goals,
+read_positions, fast_read_parts: sim.sync_batch's), which reaches each servo's
+arrays by their addresses.
 
 The plain path is a Protocol 2.0 servo in a position mode, its profile
 velocity-based or time-based (the limits then follow each goal's distance), no
 injected fault, no external load and its supply within its voltage limits
 (SimServo.kernel_write, kernel_read and kernel_fast_read decide, for
-sim.instructions). Along it the Python path takes no branch but these, so the
-kernel gives the same state, bytes and status packets; tests/sim/test_sync_kernel.py
-checks that it does. Where the packet would take the servo off it (its Bus
+sim.instructions; a batch asks the same of each servo once). Along it the
+Python path takes no branch but these, so the kernel gives the same state,
+bytes and status packets; tests/sim/test_sync_kernel.py and test_sync_batch.py
+check that it does. Where the packet would take the servo off it (its Bus
 Watchdog running out, its temperature crossing its limit), the kernel changes
 nothing and says so, and the Python path carries the servo through. A reply that
 needs byte stuffing is left to Python to frame.
 
 Arrays: drive, a Drive's state (sim.motion); clock, a SimServo's TIME,
 TEMPERATURE, OVERLOAD and LAST_COMM; params, the P_* items (SimServo's, per
-control-table version); table, the control table's bytes; frame, room for a
-status packet.
+control-table version); table, the control table's bytes (SimServo.table_bytes,
+a view of them); frame, room for a status packet.
 """
 
 from __future__ import annotations
@@ -223,26 +226,22 @@ TAKE, ABSENT, OFF_PATH = 0, -1, -2  # a target: the kernel's, no servo, a servo 
 DRIVE_AT, CLOCK_AT, PARAMS_AT, TABLE_AT, TABLE_SIZE = range(5)  # a row of `addresses`
 
 
-@intrinsic
-def _float64s_at(typingctx, address):
-    """An address (an int) as a pointer to float64s."""
-    pointer = types.CPointer(types.float64)
+def _pointer_from_address(dtype) -> intrinsic:
+    """A numba intrinsic that takes an address (an int) for a pointer to `dtype`s."""
+    pointer = types.CPointer(dtype)
 
-    def codegen(context, builder, signature, args):
-        return builder.inttoptr(args[0], context.get_value_type(pointer))
+    @intrinsic
+    def pointer_at(typingctx, address):
+        def codegen(context, builder, signature, args):
+            return builder.inttoptr(args[0], context.get_value_type(pointer))
 
-    return pointer(types.intp), codegen
+        return pointer(types.intp), codegen
+
+    return pointer_at
 
 
-@intrinsic
-def _bytes_at(typingctx, address):
-    """An address (an int) as a pointer to bytes."""
-    pointer = types.CPointer(types.uint8)
-
-    def codegen(context, builder, signature, args):
-        return builder.inttoptr(args[0], context.get_value_type(pointer))
-
-    return pointer(types.intp), codegen
+_float64s_at = _pointer_from_address(types.float64)
+_bytes_at = _pointer_from_address(types.uint8)
 
 
 @njit(cache=True)
