@@ -230,7 +230,7 @@ def _read_batch(
     straight on the wire (batches.flight), as SimBus._schedule would put them."""
     stop, _ = read_positions(batch, now, 0, batches.byte_time)
     n = len(ids)
-    if stop == n and batches.byte_time and batch.logs is not None:  # each target framed
+    if stop == n and batches.byte_time and batch.complete:  # each target framed
         blob, ends = bytes(batch.frames), batch.ends.tolist()
         starts = [0, *ends[:-1]]
         times = batch.wire[1 + n :].tolist()
@@ -265,6 +265,7 @@ def _sync_write(
         _hear_the_rest(servos, b"", now)
         return []  # data length error; a broadcast has no one to tell
     ids = body[::stride]
+    # (the kernel's goals are 4 bytes, a target every 5: _write_batch's stride)
     batch = batches.get(servos, ids, address, length, True) if batches and length == 4 else None
     if batch is None:
         for at in range(0, len(body), stride):
@@ -291,7 +292,7 @@ def _write_batch(batch: SyncBatch, body: bytes, now: float) -> None:
     kernel stops, having changed nothing) by _write_one."""
     n = len(batch.servos)
     stop, done = write_goals(batch, body, now, 0)
-    if stop == n and done == n and batch.logs is not None:  # every goal, in one call
+    if stop == n and done == n and batch.complete:  # every goal, in one call
         for log, goal in zip(batch.logs, batch.goals.tolist(), strict=True):
             log((now, goal))
         return

@@ -38,8 +38,9 @@ class SyncBatch:
         self.listeners, self.address, self.length, self.goal = listeners, address, length, goal
         self.servos = [listeners.get(id_) for id_ in ids]
         self.kernels = [servo._kernel_now() for servo in self.servos if servo is not None]
-        # Each target's log of goals (SimServo.received), where every target is a servo
-        self.logs = None if None in self.servos else [s.received.append for s in self.servos]
+        self.complete = None not in self.servos  # every target is a servo on the bus
+        # Each target's log of goals (SimServo.received), where the batch is complete
+        self.logs = [s.received.append for s in self.servos] if self.complete else None
         self.names_all = listeners.keys() <= set(ids)  # every listener is a target
         self.addresses: np.ndarray | None = None  # (target, sync_kernel.DRIVE_AT...)
         n = len(ids)
