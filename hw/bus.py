@@ -418,7 +418,8 @@ class Bus:
             id_ = raw[at + 1]
             if id_ not in asked:
                 return {}
-            got[id_] = Status(raw[at], raw[at + 2 : at + 2 + size])
+            # tuple.__new__: a NamedTuple's own __new__ is a Python call, per servo a cycle
+            got[id_] = tuple.__new__(Status, (raw[at], raw[at + 2 : at + 2 + size]))
             at += size + 4
         return got
 

@@ -250,7 +250,6 @@ class TickMap:
     def __init__(self, specs: list[ServoSpec]) -> None:
         self.offset = [float(s.ticks_offset) for s in specs]
         self.scale = [s.direction / s.servo.rad_per_tick for s in specs]
-        self._offsets, self._scales = np.array(self.offset), np.array(self.scale)
         # Per joint: offset, scale, angle range (rad), tick limits, ticks/s, move time (s).
         self._joints = tuple(
             (offset, scale, float(s.angle_range[0]), float(s.angle_range[1]),
@@ -260,11 +259,14 @@ class TickMap:
         )  # fmt: skip
 
     def to_angles(self, ticks: Sequence[float]) -> np.ndarray:
-        """Ticks -> rad, per joint (NaN stays NaN): (tick - offset) / scale, two
-        numpy calls on the whole chain (a Python loop over it cost half again)."""
+        """Ticks -> rad, per joint (NaN stays NaN): (tick - offset) / scale, by a loop
+        and one numpy call. (Whole-array arithmetic took 1.7 us alone but 3.8 us
+        inside a bus cycle, twice a cycle; this loop costs less there up to 24
+        joints: `bench/bus_cycle.py`.)"""
         if len(ticks) != len(self.offset):
             raise ValueError(f"{len(ticks)} ticks for {len(self.offset)} joints")
-        return (np.array(ticks, dtype=np.float64) - self._offsets) / self._scales
+        pairs = zip(ticks, self.offset, self.scale, strict=True)
+        return np.array([(tick - offset) / scale for tick, offset, scale in pairs])
 
     def limit(self, targets: Sequence[float], last: Sequence[int], dt: float) -> list[int]:
         """Goals (ticks) for target angles (rad; NaN or inf holds the last goal)."""
