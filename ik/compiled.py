@@ -29,7 +29,7 @@ class RawReport(NamedTuple):
     pins: tuple[str, ...]
     joints: tuple[str, ...]
     dragging: bool
-    out: np.ndarray  # errors (k, 2), joint errors (m,), clamped (nv,), active (nv,), info (7,)
+    out: np.ndarray  # errors (k, 2), joint errors (m,), clamped (nv,), active (nv,), info (8,)
 
     @property
     def errors(self) -> np.ndarray:
@@ -44,7 +44,7 @@ class RawReport(NamedTuple):
     def _joint_rows(self) -> tuple[int, int]:
         """(where the per-joint part of out starts, nv): clamped, then active."""
         start = 2 * (len(self.pins) + self.dragging) + len(self.joints)
-        return start, (len(self.out) - start - 7) // 2
+        return start, (len(self.out) - start - 8) // 2
 
     @property
     def clamped(self) -> np.ndarray:
@@ -59,8 +59,8 @@ class RawReport(NamedTuple):
 
     @property
     def info(self) -> np.ndarray:
-        """[k1, k2, sigma1, sigma2, scale, moved, failed]."""
-        return self.out[-7:]
+        """[k1, k2, sigma1, sigma2, scale, moved, trust, failed]."""
+        return self.out[-8:]
 
 
 class _Tasks:
@@ -85,7 +85,7 @@ class _Tasks:
             self.task_f[:, 4:6] = task_set.caps
             self.task_f[:, 6:] = task_set.scale
         self.filled = False
-        self.out_size = 2 * k + 2 * nv + 7  # the step's `out` less the joint tasks' m
+        self.out_size = 2 * k + 2 * nv + 8  # the step's `out` less the joint tasks' m
 
     def fill(self) -> None:
         """Copy the tasks' targets in (a pin's target is captured at its first step)."""
@@ -121,7 +121,7 @@ class CompiledStep:
             [0, o.idle_posture, o.gain_limit, o.gain_posture, o.max_step,
              o.resolve_iterations, lim.weight, 0, 0,
              d1.k0, d1.w0, d1.floor, d2.k0, d2.w0, d2.floor, CLAMP_SLACK, 0.0,
-             VERLET_SKIN_M], dtype=float
+             VERLET_SKIN_M, 1.0], dtype=float
         )  # fmt: skip
         self._no_drag = np.eye(4)  # the target and previous passed when no drag has them
         self.frames = np.zeros((len(tree.parent_frame) + 1, 4, 4))  # the last step's, world
@@ -129,6 +129,7 @@ class CompiledStep:
         self._shape = (model.nq,)
         self.watch(None, 0.0)
         self._flags = (False, False, False)  # params[0], [7], [8] as last written
+        self._trust = 1.0  # params[18], the drag's trust, as last written
         self.warm = False  # the kernel was ready at a step (it stays so)
         self._entry = None  # the kernel's compiled entry point for these argument types
         self._entry_for: tuple = (None, None)  # the task arrays it was found for
@@ -184,6 +185,9 @@ class CompiledStep:
         flags += (flags[1] and drag.previous is not None,)
         if flags != self._flags:  # a numpy item write costs more than this compare
             params[0], params[7], params[8] = self._flags = flags
+        trust = 1.0 if drag is None else drag.trust
+        if trust != self._trust:
+            params[18] = self._trust = trust
         # The drag's own arrays, not copies: drag() makes each target a fresh (4, 4)
         # float array and never writes into it, and only this step's end makes it previous.
         target = self._no_drag if drag is None else drag.target

@@ -23,7 +23,7 @@ tests/ik/test_kernel.py holds both to the same commands within 1e-9 rad.
 Floating-base models take ik.solver's numpy path.
 
 Every array is float64 or int64 and C-contiguous; ik.compiled.CompiledStep
-packs them. `info` out: [k1, k2, sigma1, sigma2, scale, moved, failed].
+packs them. `info` out: [k1, k2, sigma1, sigma2, scale, moved, trust, failed].
 
 The code is plain loops over scalars on purpose: numba compiles every numpy
 array expression, `@` layout and np.linalg routine separately (a second or more
@@ -35,6 +35,8 @@ from __future__ import annotations
 
 import numpy as np
 from numba import njit
+
+from .constraints import TRUST_MIN, TRUST_NEAR, TRUST_PREDICTED, TRUST_STALL
 
 CACHE = True  # compiled once per machine into __pycache__; later starts load it
 # Sums may be reassociated (vectorised) and multiply-adds fused: rounding-level
@@ -1062,9 +1064,52 @@ def _free(x, locked):
 
 
 @njit(cache=CACHE, error_model="numpy")
+def _share_of_two(x, x1, share):
+    """x = x1 + share (x - x1) in place: level 2's part of a solve scaled by share."""
+    if share != 1.0:
+        for i in range(x.shape[0]):
+            x[i] = x1[i] + share * (x[i] - x1[i])
+
+
+@njit(cache=CACHE, error_model="numpy")
+def _drag_residual(frames, task_i, task_f, link_frame, link_offset, target, pose, R, e):
+    """The drag's (task 0's) error rows scaled as its rows of J, into e (6,): zero on
+    the axes it does not hold (constraints.LinkTaskSet.residual)."""
+    link = task_i[0, 0]
+    _compose(frames[link_frame[link]], link_offset[link], pose)
+    for a in range(3):
+        p = pose[a, 3] + pose[a, 0] * task_f[0, 0] + pose[a, 1] * task_f[0, 1]
+        e[a] = target[a, 3] - (p + pose[a, 2] * task_f[0, 2])
+        e[3 + a] = 0.0
+    if task_i[0, 4]:
+        _rot_log(_r_rt(target, pose, R), np.bool_(False), e[3:])
+    for a in range(6):
+        e[a] *= task_f[0, 6 + a]
+
+
+@njit(cache=CACHE, error_model="numpy")
+def _next_trust(trust, before, predicted, after, held):
+    """constraints.next_trust: the drag's trust after a step whose squared error rows
+    were `before`, predicted by J dq `predicted`, and are `after`."""
+    gain = before - predicted
+    x = 0.0
+    if gain > TRUST_PREDICTED * before:
+        fit = min(max(4.0 * (before - after) / gain - 2.0, -1.0), 1.0)
+        x = fit * min(gain / (TRUST_PREDICTED * before) - 1.0, 1.0)
+    if held:
+        x = min(x, 0.0)
+        far = min(max(before / (TRUST_NEAR * TRUST_NEAR) - 1.0, 0.0), 1.0)
+        if far > 0.0:
+            stall = min(max((before - after) / (TRUST_STALL * before) - 2.0, -1.0), 0.0)
+            x = min(x, far * stall)
+    return min(max(trust * 2.0**x, TRUST_MIN), 1.0)
+
+
+@njit(cache=CACHE, error_model="numpy")
 def velocity(q, dt, levels, d, r, bounds, cap, locked, damp, iterations, info):
     """Solve, scale to the speed caps, and lock joints that would leave range, as
-    PinDragSolver._velocity. Returns (qdot, locked); info[:5] gets k, sigma, scale."""
+    PinDragSolver._velocity. Returns (qdot, locked); info[:5] gets k, sigma, scale;
+    info[6] is the drag's trust, level 2's share."""
     J1, v1, J2, v2 = levels
     lower, upper, slack = bounds
     n = q.shape[0]
@@ -1078,6 +1123,7 @@ def velocity(q, dt, levels, d, r, bounds, cap, locked, damp, iterations, info):
             x, x1, ok = two_level(J1, v1, J2, v2, d, r, damp, info)
             if not ok:
                 return qdot, locked, False
+            _share_of_two(x, x1, info[6])
             qdot, info[4] = priority_scale(x1, x, cap)
         else:
             A1, b1 = _columns(J1, v1, qdot, locked)
@@ -1085,6 +1131,7 @@ def velocity(q, dt, levels, d, r, bounds, cap, locked, damp, iterations, info):
             x, x1, ok = two_level(A1, b1, A2, b2, _free(d, locked), _free(r, locked), damp, info)
             if not ok:
                 return qdot, locked, False
+            _share_of_two(x, x1, info[6])
             part, info[4] = priority_scale(x1, x, _free(cap, locked))
             f = 0
             for i in range(n):
@@ -1110,7 +1157,7 @@ def step(q, dt, joint_data, node_i, node_f, basis, link_frame, link_offset, task
          contact_v, frames_out, shape_i, shape_f, pairs, memory, found, out, q_new):  # fmt: skip
     """One PinDragSolver step (see ik.solver) from q (clipped into range); the new q
     (rad or m) is written into q_new (nv,), so that no array is boxed on the way
-    out. A q that is not finite leaves info[6] = 2 and q_new unwritten (the
+    out. A q that is not finite leaves info[7] = 2 and q_new unwritten (the
     caller's check names the joints). Arrays as ik.compiled.CompiledStep packs them:
 
     joint_data (10, nv): lower, upper, speed limit, soft upper, soft lower, their
@@ -1121,7 +1168,8 @@ def step(q, dt, joint_data, node_i, node_f, basis, link_frame, link_offset, task
     joint_tasks (m, 3): joint index, target, rate of the joint targets.
     params: drag_first, idle_posture, K_L, K_D, max_step, resolve_iterations,
         limit weight, n_drag, has_previous, the damping (k0, w0, floor) x 2,
-        the clamp's slack (ik.solver.CLAMP_SLACK), the collision margin and skin.
+        the clamp's slack (ik.solver.CLAMP_SLACK), the collision margin and skin,
+        the drag's trust (ik.constraints.next_trust).
     active (nv,) int8: the limit rows' state, updated. locked (nv,) bool.
     contact_J (c, nv), contact_v (c,): rows put first at level 1 (ik.collision's
         ContactGuard, weighted); c = 0 for none.
@@ -1131,17 +1179,18 @@ def step(q, dt, joint_data, node_i, node_f, basis, link_frame, link_offset, task
         clipped q (shapes_near; P = 0 for none), within params[16] m, skin
         params[17] m.
     out: errors (k, 2), joint errors (m,), clamped (nv,), the limit rows' state
-        after this step's update (nv,), info (7,), flat."""
+        after this step's update (nv,), info (8,), flat."""
     nv, k, m = q.shape[0], task_i.shape[0], joint_tasks.shape[0]
     lower, upper = joint_data[0], joint_data[1]
     out[:] = 0.0
     errors = out[: 2 * k].reshape((k, 2))
     info = out[2 * k + m + 2 * nv :]
-    info[0], info[1], info[2], info[3], info[4], info[5], info[6] = 0, 0, np.inf, np.inf, 1, 0, 0
+    info[0], info[1], info[2], info[3], info[4], info[5] = 0, 0, np.inf, np.inf, 1, 0
+    info[6], info[7] = params[18], 0  # the drag's trust: this step's, until the next one's
     x = q_new
     for i in range(nv):
         if not np.isfinite(q[i]):
-            info[6] = 2
+            info[7] = 2
             return
         x[i] = min(max(q[i], lower[i]), upper[i])
     n_drag = int(params[7])
@@ -1153,6 +1202,14 @@ def step(q, dt, joint_data, node_i, node_f, basis, link_frame, link_offset, task
     tree = (node_i, node_f, link_frame, link_offset, nv)
     drag = (n_drag, drag_target, previous, params[8] > 0)
     J, v = task_rows(frames, tree, (task_i, task_f, targets), drag, dt, errors)
+    scratch = np.empty(31)  # the drag's error rows at q and a pose and rotation for them
+    if n_drag:
+        pose, R = scratch[6:22].reshape((4, 4)), scratch[22:31].reshape((3, 3))
+        _drag_residual(frames, task_i, task_f, link_frame, link_offset, drag_target, pose, R,
+                       scratch[:6])  # fmt: skip
+        if params[0] > 0:  # the trust scales the drag's rows at level 1 (at 2, velocity)
+            for row in range(split_of(task_i, n_drag)):
+                v[row] *= params[18]
     moving = n_drag > 0 or params[1] > 0
     for i in range(m):
         out[2 * k + i] = abs(joint_tasks[i, 1] - x[int(joint_tasks[i, 0])])
@@ -1175,11 +1232,52 @@ def step(q, dt, joint_data, node_i, node_f, basis, link_frame, link_offset, task
     bounds = (lower, upper, params[15])
     damp = params[9:15]
     qdot, now, ok = velocity(x, dt, levels, d, r, bounds, cap, locked, damp, int(params[5]), info)
-    info[6] = not ok
+    info[7] = not ok
     for i in range(nv):
         out[2 * k + m + i] = now[i] and not locked[i]
         x[i] = min(max(x[i] + qdot[i] * dt, lower[i]), upper[i])
     info[5] = ok
+    if n_drag and ok:
+        held = params[8] > 0
+        for i in range(4):
+            for j in range(4):
+                held &= drag_target[i, j] == previous[i, j]
+        tree = (node_i, node_f, basis, link_frame, link_offset)
+        info[6] = _trust_after(x, qdot * dt, tree, task_i, task_f, J, drag_target, held,
+                               params[18], scratch)  # fmt: skip
+
+
+@njit(cache=CACHE, error_model="numpy")
+def _trust_after(x, dq, tree, task_i, task_f, J, target, held, trust, scratch):
+    """The drag's trust after a step of dq to x (PinDragSolver._next_trust), from its
+    error rows at the step's input (scratch[:6]) and rows of J (the first of J), and
+    its error at x."""
+    node_i, node_f, basis, link_frame, link_offset = tree
+    e0, pose, R = scratch[:6], scratch[6:22].reshape((4, 4)), scratch[22:31].reshape((3, 3))
+    frames = np.empty((node_i.shape[0] + 1, 4, 4))
+    frames_of(x, node_i, node_f, basis, frames)
+    e1 = np.empty(6)
+    _drag_residual(frames, task_i, task_f, link_frame, link_offset, target, pose, R, e1)
+    before, predicted, after, row = 0.0, 0.0, 0.0, 0
+    for a in range(6):
+        before += e0[a] * e0[a]
+        after += e1[a] * e1[a]
+        if task_i[0, 1 + a]:
+            left = e0[a]
+            for c in range(dq.shape[0]):
+                left -= J[row, c] * dq[c]
+            predicted += left * left
+            row += 1
+    return _next_trust(trust, before, predicted, after, held)
+
+
+@njit(cache=CACHE, error_model="numpy")
+def split_of(task_i, n_drag):
+    """How many of the task rows are the drag's (its held axes; 0 without a drag)."""
+    split = 0
+    for a in range(6 * n_drag):
+        split += task_i[0, 1 + a]
+    return split
 
 
 @njit(cache=CACHE, error_model="numpy")
@@ -1187,9 +1285,7 @@ def _levels(q, dt, J, v, task_i, joint_tasks, n_drag, drag_first):
     """(J1, v1, J2, v2): the drag's and joint targets' rows, and the pins' rows, in
     the order the priority mode gives them."""
     nv, m = q.shape[0], joint_tasks.shape[0]
-    split = 0
-    for a in range(6 * n_drag):
-        split += task_i[0, 1 + a]
+    split = split_of(task_i, n_drag)
     # Views of J where they can be (no row is written after task_rows made it).
     driven, vd = J[:split], v[:split]
     if m:

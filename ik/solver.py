@@ -30,6 +30,9 @@ What each mode promises (tests/ik/test_pins_first.py measures it):
 
 State kept between steps (so step(q, dt) is a function of q, dt and this):
 - the drag's previous target, for its feed-forward (reset by a new drag);
+- the drag's trust, the share of its request it asks: a drag held past reach, or
+  held back by pins or a contact, settles and stays instead of swinging between
+  two poses every tick (ik.constraints.next_trust; reset by a new drag);
 - which joint-limit rows are on (the hysteresis);
 - pin targets captured at the first step after pin(link) without a target.
 """
@@ -56,6 +59,7 @@ from .constraints import (
     LinkTaskSet,
     Posture,
     Rows,
+    next_trust,
 )
 from .errors import SolverError
 from .linalg import Damping, prioritized_solve, priority_scale
@@ -177,6 +181,9 @@ class StepReport:
     negative: level 1 itself was scaled by -scale).
     contacts: the link pairs whose self-collision rows held the step, with their
     distances (m) at its input q.
+    trust: the share of the drag's desired velocity that the next step asks (1: all
+    of it; less after steps whose linear model overshot, as past reach; see
+    ik.constraints.next_trust).
     """
 
     drag_error: float = float("nan")
@@ -190,6 +197,7 @@ class StepReport:
     scale: float = 1.0
     moved: bool = False
     contacts: tuple[tuple[str, str, float], ...] = ()  # (link, link, distance m) held
+    trust: float = 1.0
 
 
 class PinDragSolver:
@@ -231,6 +239,7 @@ class PinDragSolver:
         self._report: StepReport | None = StepReport()
         self._raw = None  # a compiled step's RawReport, made a StepReport when read
         self._held: tuple = ()  # the last step's held pairs, for its report
+        self._drag_rows: tuple = ()  # the drag's (J, residual, held) at the last solve's q
         self._uncaptured = False  # a pin waits for its first step to take its target
         compiled = o.compiled and not model.floating_base
         self._compiled = CompiledStep(self) if compiled else None
@@ -449,11 +458,13 @@ class PinDragSolver:
             self._report = None
         else:
             q_new = self._free_step(q, dt)
-        if self._guard is None:
-            return q_new
-        if self._report is None and self._compiled.found[0] == 0:
-            return q_new  # the compiled step's broad phase: no pair may be near
-        return self._guarded_step(q, q_new, dt, previous)
+        if self._guard is not None and (self._report is not None or compiled.found[0]):
+            # (a compiled step's broad phase found no pair near: no contact can hold it)
+            q_new = self._guarded_step(q, q_new, dt, previous)
+        if self._drag is not None:  # the last solve's, once a step: re-solves start alike
+            report = self._report
+            self._drag.trust = self._raw.out.item(-2) if report is None else report.trust
+        return q_new
 
     def _guarded_step(self, q, q_new: np.ndarray, dt: float, previous) -> np.ndarray:
         """The step again, with level-1 rows for the pairs it would bring together too
@@ -523,6 +534,7 @@ class PinDragSolver:
             self._report = StepReport(**report)
             return q
         qdot, clamped, scale, sol = self._velocity(q, levels, dt)
+        q_new = self._integrate(q, qdot, dt)
         self._report = StepReport(
             **report,
             clamped=tuple(model.joint_names[i] for i in np.flatnonzero(clamped & ~self._locked)),
@@ -530,8 +542,21 @@ class PinDragSolver:
             sigma=sol.sigma,
             scale=scale,
             moved=True,
+            trust=self._next_trust(qdot * dt, q_new),
         )
-        return self._integrate(q, qdot, dt)
+        return q_new
+
+    def _next_trust(self, dq: np.ndarray, q_new: np.ndarray) -> float:
+        """The drag's trust after a step of dq (tangent coordinates) to q_new, from its
+        rows at the step's input (_levels kept them) and its error at q_new."""
+        drag = self._drag
+        if drag is None:
+            return 1.0
+        J, e, held = self._drag_rows
+        after = self._task_set.residual(0, self.model.kinematics(q_new))
+        predicted = e - J @ dq
+        f = (float(e @ e), float(predicted @ predicted), float(after @ after))
+        return next_trust(drag.trust, *f, held)
 
     def solve(self, q, tol: float = 1e-5, max_iter: int = 100) -> np.ndarray:
         """Iterate steps until no coordinate moves more than tol (offline use)."""
@@ -554,9 +579,11 @@ class PinDragSolver:
             if self._task_set is None:
                 tasks = ([self._drag] if self._drag else []) + list(self._pins.values())
                 self._task_set = LinkTaskSet(tasks, model.characteristic_length)
+            held = self._drag is not None and _target_held(self._drag)  # before rows() moves it on
             rows = self._task_set.rows(kin, dt)
             drag, pins = rows.split(1 if self._drag else 0)
             errors = rows.errors
+            self._drag_rows = (drag.J, rows.residuals[: len(drag.v)], held)  # _next_trust's
         self._limits.update(q)
         names = list(self._pins)
         pin_err = errors[1:] if self._drag else errors
@@ -574,6 +601,8 @@ class PinDragSolver:
         diagonal = [self._limits.rows(q, dt, o.gain_limit)]
         if self._drag or o.idle_posture:
             diagonal.append(self._posture.rows(q, dt, o.gain_posture))
+        if self._drag and self._drag.trust != 1.0 and self.priority == "drag_first":
+            drag = Rows(drag.J, drag.v * self._drag.trust)  # at level 2, the level is scaled
         driven = [drag, joints.rows(q, dt)] if joints else [drag]
         if self.priority == "drag_first":
             levels = (driven, [pins], diagonal)
@@ -597,10 +626,12 @@ class PinDragSolver:
         cap = np.minimum(o.max_step, self._vmax * dt)
         locked = self._locked.copy()
         qdot = np.zeros(model.nv)
+        below = 1.0 if self._drag is None else self._drag.trust  # level 2's share
         for attempt in range(o.resolve_iterations + 1):
             if not locked.any():
                 sol = prioritized_solve(J1, v1, J2, v2, d, r, *self._damping)
-                qdot, scale = priority_scale(sol.primary, sol.qdot, cap / dt)
+                total = sol.qdot if below == 1.0 else sol.primary + below * (sol.qdot - sol.primary)
+                qdot, scale = priority_scale(sol.primary, total, cap / dt)
             else:
                 free = ~locked
                 sol = prioritized_solve(
@@ -612,7 +643,8 @@ class PinDragSolver:
                     r[free],
                     *self._damping,
                 )
-                qdot[free], scale = priority_scale(sol.primary, sol.qdot, cap[free] / dt)
+                total = sol.qdot if below == 1.0 else sol.primary + below * (sol.qdot - sol.primary)
+                qdot[free], scale = priority_scale(sol.primary, total, cap[free] / dt)
             q_new = q + qdot * dt
             over = (q_new > model.upper + CLAMP_SLACK) | (q_new < model.lower - CLAMP_SLACK)
             if not over.any() or attempt == o.resolve_iterations:
@@ -647,7 +679,13 @@ def _report_of(raw, model: Model, contacts: tuple = ()) -> StepReport:
         scale=float(info[4]),
         moved=bool(info[5]),
         contacts=contacts,
+        trust=float(info[6]),
     )
+
+
+def _target_held(drag: Drag) -> bool:
+    """Whether the drag's target is where it was at the step before."""
+    return drag.previous is not None and np.array_equal(drag.previous, drag.target)
 
 
 def _stack(rows: list[Rows]) -> tuple[np.ndarray, np.ndarray]:

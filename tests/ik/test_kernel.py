@@ -171,19 +171,23 @@ def test_compiled_and_numpy_steps_agree_with_contact_rows(hand, priority, offset
     for k in range(80):
         for s in solvers:
             s.drag(hand, start + min(1.0, (k + 1) / 40) * (goal - start))
-        previous = solvers[1]._drag.previous
+        # The state a step starts from: its steps' contacts may differ (see above), and
+        # with them the drag's trust after it.
+        previous, trust = solvers[1]._drag.previous, solvers[1]._drag.trust
+        solvers[0]._drag.trust = trust
         q_next = [s.step(q, dt) for s in solvers][1]
         contacts = solvers[1]._guard.near(q)
         if contacts:
             rows = solvers[1]._guard.rows(contacts, dt)
             before = copy.deepcopy(solvers[1], {id(model): model})
+            before._drag.trust = trust
             results = []
             for s, compiled in zip(solvers, (True, False), strict=True):
-                s._drag.previous = previous
+                s._drag.previous, s._drag.trust = previous, trust
                 results.append(s._held_step(q, dt, rows, compiled))
 
-            def held(s, x, previous=previous, rows=rows):
-                s._drag.previous = previous
+            def held(s, x, previous=previous, rows=rows, trust=trust):
+                s._drag.previous, s._drag.trust = previous, trust
                 return s._held_step(x, dt, rows, False)
 
             noise = sensitivity(before, q, results[1], held)
