@@ -23,6 +23,7 @@ resume() posted before an estop() is cancelled by it: the last one wins.
 
 from __future__ import annotations
 
+import dataclasses
 import gc
 import logging
 import os
@@ -324,8 +325,21 @@ class Controller:
     def _torque_up(self) -> None:
         """Torque on (the torque lock held) and read it back."""
         self.chain.torque(True)
-        self._servo_torque = self.chain.read_torque()
+        self._read_torque()
         self._torque_on = True
+
+    def _read_torque(self, joints=None) -> None:
+        """Torque Enable read back, into the telemetry too: the servos whose state was
+        read while torque was off would otherwise report it off (a "torque off" fault)
+        until their turn to be read comes round."""
+        fresh = self.chain.read_torque(joints)
+        if joints is None:
+            self._servo_torque = fresh
+        else:
+            self._servo_torque.update(fresh)
+        for joint, on in fresh.items():
+            if joint in self._servos:
+                self._servos[joint] = dataclasses.replace(self._servos[joint], torque=on)
 
     def _from_measured(self, fallback: np.ndarray) -> np.ndarray:
         """The measured servo vector, `fallback` where a servo does not answer. Out of
@@ -397,6 +411,7 @@ class Controller:
                     if np.isfinite(self._measured[k]):
                         self._commanded[k] = self._measured[k]
                 self.chain.torque(True, back)
+                self._read_torque(back)
             off = [j for j in joints if j not in kept]
             if off:
                 self.chain.torque(False, off)

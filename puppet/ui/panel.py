@@ -19,6 +19,8 @@ import math
 import time
 from typing import TYPE_CHECKING
 
+import numpy as np
+
 import ik
 
 from .. import commands as cmd
@@ -60,6 +62,7 @@ class Panel:
         gui.add_button("Home").on_click(lambda _: ui.post(cmd.Home()))
         gui.add_button("Release drag").on_click(lambda _: ui.post(cmd.Release()))
         self._message = gui.add_markdown("")
+        self._until = None  # (test of a State, message) that ends the message shown
         self._telemetry = gui.add_markdown("")
         self._sliders = {}
         self._touched: dict[str, float] = {}
@@ -92,14 +95,27 @@ class Panel:
             gui.add_button("Save keyframe").on_click(lambda _: self._save_keyframe())
             names = studio.keyframe_names() or ["(none yet)"]
             self._keyframes = gui.add_dropdown("Keyframe", names, initial_value=names[0])
-            gui.add_button("Go to keyframe").on_click(
-                lambda _: self.say(studio.go_to(self._keyframes.value))
-            )
+            gui.add_button("Go to keyframe").on_click(lambda _: self._go_to())
             self._by_hand = gui.add_checkbox("By hand", False)
             self._by_hand.on_update(lambda e: e.client and self._toggle_by_hand())
             self._by_hand_joints = gui.add_text(
                 "By-hand joints", initial_value=",".join(studio.by_hand_joints)
             )
+
+    def _go_to(self) -> None:
+        """Go to the chosen keyframe; the panel says so until the move has ended."""
+        name = self._keyframes.value
+        message = self.ui.studio.go_to(name)
+        if not message.startswith("going to"):
+            self.say(message)
+            return
+        # The command takes effect at the next tick; a tick later the move is on or over.
+        started = self.ui.controller.state.tick + 2
+        self.say(
+            message,
+            until=lambda s: s.tick >= started and (s.playback is None or not s.playback.active),
+            then=f"at keyframe {name!r}",
+        )
 
     def _toggle_record(self) -> None:
         self.say(self.ui.studio.record())
@@ -134,8 +150,11 @@ class Panel:
         if self._link.value != link:
             self._link.value = link
 
-    def say(self, message: str) -> None:
+    def say(self, message: str, until=None, then: str = "") -> None:
+        """Show `message`; with `until` (a test of a State), until a shown state passes it,
+        and then `then`."""
         self._message.content = message
+        self._until = None if until is None else (until, then)
 
     def _set_priority(self) -> None:
         self._touched[PRIORITY] = time.monotonic()
@@ -175,6 +194,8 @@ class Panel:
                 value = round(float(vector[k]), 2)
                 if abs(slider.value - value) >= 0.01:
                     slider.value = min(max(value, slider.min), slider.max)
+        if self._until is not None and self._until[0](state):
+            self.say(self._until[1])
         self._telemetry.content = telemetry(self.ui, state)
         self._servos.content = servo_table(state)
 
@@ -196,9 +217,12 @@ def telemetry(ui: WebTeleop, state: State) -> str:
     if all(map(math.isfinite, measured_q)):
         lines.append(f"measured {_xyz(ui.model.link_pose(measured_q, link)[:3, 3])} m")
     if state.dragging is not None and state.drag_target is not None:
+        # While stopped the solver does not step: its last error is not the distance.
+        at = ui.model.link_pose(state.commanded, state.dragging)[:3, 3]
+        error = np.linalg.norm(np.asarray(state.drag_target) - at)
         lines.append(
             f"dragging {state.dragging} to {_xyz(state.drag_target)} m, "
-            f"error {1000 * state.drag_error:.1f} mm"
+            f"error {1000 * error:.1f} mm" + (" (stopped)" if state.estopped else "")
         )
     if state.pins:
         errors = ", ".join(f"{p} {1000 * state.pin_errors.get(p, 0.0):.1f} mm" for p in state.pins)

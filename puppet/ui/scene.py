@@ -12,6 +12,15 @@ reports a fault. A fault outranks a contact, and a contact a limit.
 Each kind of primitive is one instanced mesh (viser's batched meshes), so a
 frame sends one message per kind and copy, not one per link; and only when
 something moved more than 0.1 mm or 1 mrad, so a still puppet costs nothing.
+The batches are drag targets only: a clickable batch gets viser's hover outline,
+a hidden mesh that rays still hit, which takes presses on empty space (with no
+instance) and keeps the camera from turning. A click picks its link here instead
+(PuppetScene.pick), by the same primitives.
+
+Boxes are drawn a little inside their URDF size (INSET_M, 2 INSET_M, ... per face),
+each box a step apart from every box whose face lies in the same plane at the
+pose the scene starts from, so that parts built face to face do not flicker
+(z-fighting).
 """
 
 from __future__ import annotations
@@ -32,6 +41,7 @@ NEAR, FAULT, PIN, TARGET = (255, 150, 30), (220, 40, 40), (230, 30, 30), (250, 2
 CONTACT = (150, 60, 255)
 GHOST_OPACITY = 0.3
 MOVED_M, MOVED_RAD = 1e-4, 1e-3
+INSET_M = 2e-4  # m; the step between insets, many times the depth buffer's at a metre
 
 
 @dataclass(frozen=True)
@@ -100,19 +110,110 @@ def _unit_mesh(kind: str) -> tuple[np.ndarray, np.ndarray]:
     return np.asarray(mesh.vertices, np.float32), np.asarray(mesh.faces, np.uint32)
 
 
-def _scale(visual: Visual) -> tuple[float, float, float]:
+def _scale(visual: Visual, inset: float = 0.0) -> tuple[float, float, float]:
+    """The unit primitive's scale for `visual`, each face `inset` m further in (a box
+    keeps at least half of each size)."""
     if visual.kind == "box":
-        return visual.size
+        return tuple(max(s - 2 * inset, s / 2) for s in visual.size)
     if visual.kind == "cylinder":
         radius, length = visual.size
         return (radius, radius, length)
     return (visual.size[0],) * 3
 
 
-def _still(poses: np.ndarray, sent: np.ndarray) -> bool:
-    """No pose moved more than MOVED_M or turned more than about MOVED_RAD."""
-    moved = np.max(np.abs(poses[:, :3, 3] - sent[:, :3, 3]))
-    return moved < MOVED_M and np.max(np.abs(poses[:, :3, :3] - sent[:, :3, :3])) < MOVED_RAD
+def _box_faces(pose: np.ndarray, size) -> list[tuple[np.ndarray, float, np.ndarray]]:
+    """The six faces of a box at `pose` (4x4, world): (outward normal, offset along it,
+    corners (4, 3), world m)."""
+    half = np.asarray(size, float) / 2
+    faces = []
+    for axis in range(3):
+        u, w = (a for a in range(3) if a != axis)
+        for sign in (-1.0, 1.0):
+            normal = sign * pose[:3, axis]
+            centre = pose[:3, 3] + normal * half[axis]
+            corners = np.array(
+                [centre + i * half[u] * pose[:3, u] + j * half[w] * pose[:3, w]
+                 for i in (-1, 1) for j in (-1, 1)]
+            )  # fmt: skip
+            faces.append((normal, float(normal @ centre), corners))
+    return faces
+
+
+def _share_a_plane(a: list, b: list, tol: float = 1e-6) -> bool:
+    """Whether two boxes' faces (_box_faces) overlap in one plane, facing either way."""
+    for normal, offset, corners in a:
+        for other, other_offset, other_corners in b:
+            if abs(abs(normal @ other) - 1.0) > 1e-9:
+                continue
+            if abs(other_offset * float(normal @ other) - offset) > tol:
+                continue
+            u, w = corners[1] - corners[0], corners[2] - corners[0]
+            if all(
+                min((corners @ d).max(), (other_corners @ d).max())
+                - max((corners @ d).min(), (other_corners @ d).min())
+                > tol * np.linalg.norm(d)
+                for d in (u, w)
+            ):
+                return True
+    return False
+
+
+def box_insets(parts: list[Visual], link_poses: np.ndarray, links: list[str]) -> list[float]:
+    """Each box's inset (m), so that no two boxes that share a face plane at link_poses
+    ((L, 4, 4), world, in `links` order) are drawn in one plane: a greedy colouring
+    of the boxes by that relation, INSET_M apart (other kinds: INSET_M)."""
+    faces = [
+        _box_faces(link_poses[links.index(p.link)] @ p.origin, p.size) if p.kind == "box" else []
+        for p in parts
+    ]
+    steps: list[int] = []
+    for i, mine in enumerate(faces):
+        taken = {steps[j] for j in range(i) if mine and faces[j] and _share_a_plane(mine, faces[j])}
+        steps.append(next(k for k in range(len(parts) + 1) if k not in taken))
+    return [INSET_M * (1 + k) for k in steps]
+
+
+def _ray_hits(visual: Visual, pose: np.ndarray, origin, direction) -> float:
+    """Distance along a ray (origin, unit direction; world) to the primitive `visual`
+    at `pose` (its link's, world), or inf: the ray in the unit primitive's frame,
+    against the unit cube, sphere or cylinder (radius 1, length 1 along z)."""
+    T = pose @ visual.origin
+    scale = np.asarray(_scale(visual))
+    o = (T[:3, :3].T @ (np.asarray(origin, float) - T[:3, 3])) / scale
+    d = (T[:3, :3].T @ np.asarray(direction, float)) / scale
+    if visual.kind == "box":
+        return _slab(o, d, np.full(3, -0.5), np.full(3, 0.5))
+    if visual.kind == "sphere":
+        return _quadric(o, d, np.ones(3), lambda p: True)
+    hit = _quadric(o, d, np.array([1.0, 1.0, 0.0]), lambda p: abs(p[2]) <= 0.5)
+    caps = _slab(o, d, np.array([-1.0, -1.0, -0.5]), np.array([1.0, 1.0, 0.5]))
+    if np.isfinite(caps):  # a cap: the slab's entry point inside the unit disc
+        p = o + caps * d
+        if abs(abs(p[2]) - 0.5) < 1e-9 and p[0] ** 2 + p[1] ** 2 <= 1.0:
+            hit = min(hit, caps)
+    return hit
+
+
+def _slab(o: np.ndarray, d: np.ndarray, low: np.ndarray, high: np.ndarray) -> float:
+    """The ray parameter where o + t d (t >= 0) enters the box [low, high], or inf."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t1, t2 = (low - o) / d, (high - o) / d
+    t1 = np.where(d == 0, np.where((o >= low) & (o <= high), -np.inf, np.inf), t1)
+    t2 = np.where(d == 0, np.where((o >= low) & (o <= high), np.inf, -np.inf), t2)
+    near, far = float(np.max(np.minimum(t1, t2))), float(np.min(np.maximum(t1, t2)))
+    return max(near, 0.0) if near <= far and far >= 0 else np.inf
+
+
+def _quadric(o: np.ndarray, d: np.ndarray, mask: np.ndarray, inside) -> float:
+    """The first t >= 0 with |(o + t d) * mask| = 1 whose point passes `inside`, or inf."""
+    a, b, c = (d * mask) @ d, (o * mask) @ d, (o * mask) @ o - 1.0
+    if a == 0 or b * b - a * c < 0:
+        return np.inf
+    root = np.sqrt(b * b - a * c)
+    for t in ((-b - root) / a, (-b + root) / a):
+        if t >= 0 and inside(o + t * d):
+            return float(t)
+    return np.inf
 
 
 def _wxyz(rotations: np.ndarray) -> np.ndarray:
@@ -121,10 +222,16 @@ def _wxyz(rotations: np.ndarray) -> np.ndarray:
     return np.concatenate([xyzw[:, 3:], xyzw[:, :3]], axis=1)
 
 
+def _still(poses: np.ndarray, sent: np.ndarray) -> bool:
+    """No pose moved more than MOVED_M or turned more than about MOVED_RAD."""
+    moved = np.max(np.abs(poses[:, :3, 3] - sent[:, :3, 3]))
+    return moved < MOVED_M and np.max(np.abs(poses[:, :3, :3] - sent[:, :3, :3])) < MOVED_RAD
+
+
 class _Batch:
     """The visuals of one kind, drawn as one instanced mesh: one message a frame."""
 
-    def __init__(self, scene, name: str, kind: str, parts: list[Visual], links, opacity):
+    def __init__(self, scene, name: str, kind: str, parts: list[Visual], links, opacity, insets):
         self.parts = parts
         self.link_rows = np.array([links.index(p.link) for p in parts])
         self.origins = np.array([p.origin for p in parts])
@@ -137,7 +244,7 @@ class _Batch:
             faces,
             batched_wxyzs=np.tile([1.0, 0.0, 0.0, 0.0], (n, 1)),
             batched_positions=np.zeros((n, 3)),
-            batched_scales=np.array([_scale(p) for p in parts]),
+            batched_scales=np.array([_scale(p, i) for p, i in zip(parts, insets, strict=True)]),
             batched_colors=self.colors,
             batched_opacities=None if opacity is None else np.full(n, opacity),
             lod="off",
@@ -150,10 +257,7 @@ class _Batch:
 
     def place(self, link_poses: np.ndarray) -> None:
         poses = link_poses[self.link_rows] @ self.origins
-        if self._sent is not None and (
-            np.max(np.abs(poses[:, :3, 3] - self._sent[:, :3, 3])) < MOVED_M
-            and np.max(np.abs(poses[:, :3, :3] - self._sent[:, :3, :3])) < MOVED_RAD
-        ):
+        if self._sent is not None and _still(poses, self._sent):
             return
         self.handle.batched_positions = poses[:, :3, 3]
         self.handle.batched_wxyzs = _wxyz(poses[:, :3, :3])
@@ -172,22 +276,26 @@ class PuppetScene:
     `batch.parts[i].link` (what `handle` maps to the link to drag).
     """
 
-    def __init__(self, server: viser.ViserServer, model: ik.Model, geometry: Geometry) -> None:
+    def __init__(
+        self, server: viser.ViserServer, model: ik.Model, geometry: Geometry, q: np.ndarray
+    ) -> None:
         self.server, self.model = server, model
         self.joint_links = [geometry.joint_child.get(j, "") for j in model.joint_names]
         self.handle = geometry.handle
         links = list(model.link_names)
-        parts = [v for v in geometry.visuals if v.link in links]
+        self.parts = parts = [v for v in geometry.visuals if v.link in links]
+        insets = box_insets(parts, model.kinematics(q).poses(), links)
+        inset = dict(zip(map(id, parts), insets, strict=True))
         kinds = sorted({p.kind for p in parts})
         scene = server.scene
-        self.batches = [
-            _Batch(scene, f"/puppet/{k}", k, [p for p in parts if p.kind == k], links, None)
-            for k in kinds
-        ]
-        self.ghosts = [
-            _Batch(scene, f"/ghost/{k}", k, [p for p in parts if p.kind == k], links, GHOST_OPACITY)
-            for k in kinds
-        ]
+
+        def batch(root: str, kind: str, opacity: float | None) -> _Batch:
+            chosen = [p for p in parts if p.kind == kind]
+            insets = [inset[id(p)] for p in chosen]
+            return _Batch(scene, f"{root}/{kind}", kind, chosen, links, opacity, insets)
+
+        self.batches = [batch("/puppet", k, None) for k in kinds]
+        self.ghosts = [batch("/ghost", k, GHOST_OPACITY) for k in kinds]
         size = model.characteristic_length
         self.pins: dict[str, viser.IcosphereHandle] = {}
         self.pin_radius = 0.025 * size
@@ -198,6 +306,19 @@ class PuppetScene:
             "/drag/line", np.zeros((2, 3)), color=TARGET, thickness=0.01 * size, visible=False
         )
         self._sent: dict[str, np.ndarray] = {}
+
+    def pick(self, q: np.ndarray, origin, direction) -> str | None:
+        """The link a click's ray (origin, direction; world) meets first on the solid
+        copy posed at q (the one a press drags), as a press drags it (Geometry.handle);
+        None when it meets none."""
+        poses = self.model.kinematics(q).poses()
+        direction = np.asarray(direction, float) / np.linalg.norm(direction)
+        best, link = np.inf, None
+        for part in self.parts:
+            t = _ray_hits(part, poses[self.model.link_index(part.link)], origin, direction)
+            if t < best:
+                best, link = t, self.handle.get(part.link, part.link)
+        return link
 
     def show(self, state: State, faulted: set[str]) -> None:
         """Pose both copies, colour the links, place pins and the drag target."""

@@ -12,8 +12,12 @@ origin follows the pointer on a camera-facing plane through the grab point.
 The target stays where the button was let go, so the loop finishes the move at
 its own speed; "Release drag" (or a home) lets go. The transform gizmo on the
 selected link drags it too, with its orientation when "Drag orientation" is
-on. P (or the button) pins or unpins the selected link; W/A/S/D/Q/E and the
-arrows stay the camera's.
+on, and follows the link a press drags. A click on a link selects it. P (or
+the button) pins or unpins the selected link. The camera is viser's: a drag on
+the background orbits, a right-drag pans, the wheel zooms, and W/A/S/D/Q/E and
+the arrows move it. While e-stopped, drags are refused (the panel says so):
+resume starts from the measured pose, and a target set meanwhile would be
+dropped there.
 
 Every tab sees the same puppet (the scene is the server's), and a reload shows
 the current state. Nothing from the browser is evaluated: events carry
@@ -70,7 +74,8 @@ class WebTeleop:
         scene.configure_default_lights(True, cast_shadow=False)
         scene.configure_environment_map(None)  # light for software rendering: no HDRI
         scene.add_light_hemisphere("/fill", ground_color=(90, 90, 100), intensity=2.0)
-        self.scene = PuppetScene(self.server, model, load_geometry(model.source))
+        geometry = load_geometry(model.source)
+        self.scene = PuppetScene(self.server, model, geometry, controller.state.commanded)
         self.selected = _first_link(controller)
         self._grab: dict | None = None  # the drag in progress: link, grab point, origin
         self._gizmo_held = False
@@ -101,6 +106,9 @@ class WebTeleop:
 
     def post(self, command: cmd.Command) -> None:
         """Post, and show a refusal in the panel instead of raising in viser's thread."""
+        if isinstance(command, cmd.Drag) and self.controller.state.estopped:
+            self.panel.say("E-STOP: drag refused; press Resume first")
+            return
         try:
             self.controller.post(command)
         except ValueError as error:
@@ -117,14 +125,24 @@ class WebTeleop:
         self.post(cmd.Unpin(link) if pinned else cmd.Pin(link))
 
     def _bind_links(self) -> None:
+        """Drags on the batches (never clicks: see ui.scene); clicks by the scene's ray."""
         for batch in self.scene.batches:
             links = [self.scene.handle.get(p.link, p.link) for p in batch.parts]
-            batch.handle.on_click(lambda e, links=links: self.select(links[e.instance_index]))
             batch.handle.on_drag(self._link_drag(links))
+        self.server.scene.on_click()(self._clicked)
+
+    def _clicked(self, event: viser.SceneClickEvent) -> None:
+        state = self.controller.state
+        link = self.scene.pick(state.commanded, event.ray_origin, event.ray_direction)
+        if link is not None:
+            self.select(link)
 
     def _link_drag(self, links: list[str]):
         async def on_drag(event: viser.SceneNodeDragEvent) -> None:  # async: in order
-            link = links[event.instance_index]
+            index = event.instance_index
+            if index is None or not 0 <= index < len(links):
+                return  # no instance under the press: nothing of ours to drag
+            link = links[index]
             if event.phase == "start":
                 self.select(link)
                 pose = self.model.link_pose(self.controller.state.commanded, link)
@@ -204,7 +222,7 @@ class WebTeleop:
             if f.joint in self.model.joint_names
         }
         self.scene.show(state, faulted)
-        if not self._gizmo_held and self._grab is None:
+        if not self._gizmo_held:  # on the selected link, the one a press drags too
             pose = vtf.SE3.from_matrix(self.model.link_pose(state.commanded, self.selected))
             self.gizmo.position = pose.translation()
             self.gizmo.wxyz = pose.rotation().wxyz

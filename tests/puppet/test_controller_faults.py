@@ -321,3 +321,20 @@ def test_a_lossy_bus_costs_retries_not_missing_servos():
             runs = {joint: runs.get(joint, 0) + 1 for joint in chain.missing}
             assert max(runs.values(), default=0) <= 3, (seed, runs)
         chain.close()
+
+
+def test_torque_off_on_purpose_is_no_fault_when_it_comes_back_on():
+    """An e-stop turns torque off on purpose; after resume, the telemetry read while it
+    was off (a few servos a tick) must not report "torque off" until each servo's
+    turn to be read comes round again."""
+    controller, bus = virtual_controller(state_every=6)
+    run(controller, bus, 12)  # every servo's telemetry read, torque on
+    controller.estop()
+    run(controller, bus, 12)  # and read again, torque off
+    controller.resume()
+    seen = []
+    for _ in range(12):
+        seen.extend(controller.tick().faults)
+        bus.advance(controller.period)
+    assert torque_values(bus) == [1] * len(bus.servos)
+    assert not [f for f in seen if f.what == "torque off"]

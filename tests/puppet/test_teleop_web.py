@@ -202,6 +202,9 @@ def test_record_button_and_hotkey_keyframes_and_by_hand_from_the_panel(web):
     i = controller.model.joint_index("head_pan")
     saved = studio.store.get("from_web")["head_pan"]
     wait_for(lambda: abs(controller.state.commanded[i] - saved) < 1e-4, what="back at it")
+    # The panel says the move is on only while it is.
+    page.get_by_text("at keyframe 'from_web'").first.wait_for(timeout=10_000)
+    assert not page.get_by_text("going to keyframe").count()
     page.get_by_text("By hand", exact=True).click()
     wait_for(lambda: controller.state.by_hand, what="by hand from the checkbox")
     joint = controller.state.by_hand[0]
@@ -295,3 +298,80 @@ def test_a_box_just_clicked_is_not_put_back_by_a_state_from_before_the_click(web
     wait_for(lambda: not controller.state.by_hand, what="by hand off")
     box = page.get_by_role("checkbox", name="By hand")
     wait_for(lambda: not box.is_checked(), what="the box unchecked in the browser")
+
+
+def test_the_gizmo_follows_the_link_a_mouse_drag_moves(web):
+    """Selected r_hand, then l_hand pressed and moved: mid-drag the gizmo is on l_hand
+    (it used to wait at r_hand until the button was let go, then jump)."""
+    session, page, client, _ = web
+    controller, model = session.controller, session.controller.model
+    state = settle(session, 0.5)
+    camera = Camera(client)
+    page.mouse.click(*camera.pixel(visual_centre(session, state.commanded, "r_hand")))
+    wait_for(lambda: session.web.selected == "r_hand", what="r_hand selected by a click")
+    start = camera.pixel(visual_centre(session, state.commanded, "l_hand"))
+    page.mouse.move(*start)
+    page.mouse.down()
+    try:
+        for k in range(1, 16):
+            page.mouse.move(start[0], start[1] - 3 * k)
+            time.sleep(0.04)
+        wait_for(lambda: controller.state.dragging == "l_hand", what="the drag")
+        time.sleep(0.3)  # the scene's redraws
+        hand = model.link_pose(controller.state.commanded, "l_hand")[:3, 3]
+        gizmo = np.asarray(session.web.gizmo.position)
+    finally:
+        page.mouse.up()
+    assert np.linalg.norm(gizmo - hand) < 0.01
+
+
+def test_while_e_stopped_a_drag_is_refused_and_the_panel_says_so(web):
+    session, page, client, _ = web
+    controller = session.controller
+    controller.post(cmd.Release())
+    wait_for(lambda: controller.state.dragging is None, what="no drag")
+    page.get_by_role("button", name="E-STOP").click()
+    wait_for(lambda: controller.state.estopped, what="the e-stop")
+    drag_link(session, page, client, "l_hand", 0, -60)
+    page.get_by_text("drag refused").first.wait_for(timeout=10_000)
+    time.sleep(0.3)
+    assert controller.state.dragging is None  # nothing waits to be dropped at resume
+    page.get_by_role("button", name="Resume").click()
+    wait_for(lambda: controller.state.torque and not controller.state.estopped, what="resume")
+
+
+def drawn(page) -> np.ndarray:
+    """The page as an RGB array (float)."""
+    from PIL import Image
+
+    return np.asarray(Image.open(io.BytesIO(page.screenshot())).convert("RGB"), float)
+
+
+def test_background_drags_turn_the_camera_and_nothing_on_empty_space_raises(web, capfd):
+    """A left-drag on empty space orbits (as in any viser app), measured on the camera
+    the browser reports and on a screenshot; presses and clicks on empty space log
+    no traceback (they did: a TypeError from a batch hit with no instance under it,
+    and the camera stayed put). Last in this file: it turns the view."""
+    session, page, client, _ = web
+    controller = session.controller
+    settle(session, 0.5)
+    capfd.readouterr()
+    selected, before = session.web.selected, np.asarray(client.camera.position)
+    image = drawn(page)
+    width = VIEWPORT["width"] - 400  # left of the panel
+    empty = [(60, 60), (60, VIEWPORT["height"] - 60), (width, 60), (width, VIEWPORT["height"] - 60)]
+    for x, y in empty:
+        page.mouse.click(x, y)
+        time.sleep(0.15)
+    for x, y in empty[:2]:
+        mouse_drag(page, (x, y), (x + 160, y + 30))
+        time.sleep(0.5)
+    after = np.asarray(client.camera.position)
+    assert np.linalg.norm(after - before) > 0.05  # m: the camera turned
+    changed = np.mean(np.abs(drawn(page) - image).max(axis=2) > 30)
+    assert changed > 0.01  # the puppet is drawn elsewhere on the page
+    assert session.web.selected == selected  # a click on nothing selects nothing
+    assert controller.state.dragging is None
+    out = capfd.readouterr()
+    assert "Traceback" not in out.out + out.err
+    assert "Error" not in out.out + out.err
