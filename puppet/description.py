@@ -120,6 +120,12 @@ def bundled() -> list[str]:
     )
 
 
+def is_bundled(puppet: Puppet) -> bool:
+    """Whether `puppet` is one of the package's own (its description in the package)."""
+    folder = Path(str(resources.files("puppet") / "models")).resolve()
+    return puppet.path.resolve().parent == folder
+
+
 def locate(path_or_name: str | Path) -> Path:
     """A description's path: an existing file, or the name of a bundled puppet."""
     candidate = Path(path_or_name)

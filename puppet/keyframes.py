@@ -1,32 +1,36 @@
 """Keyframes: named poses kept in a TOML file, and motions built from them.
 
-The file sits beside the puppet's description (`marionette.toml` ->
-`marionette.keyframes.toml`) unless one is named (`--keyframes`):
+Where they are kept: in the file named (`--keyframes`); else beside the
+puppet's description (`marionette.toml` -> `marionette.keyframes.toml`), or,
+for a bundled puppet, in the user's data folder (puppet.files.user_folder:
+`keyframes/marionette.keyframes.toml`), read together with the keyframes the
+package ships, which are never written:
 
     [wave_up]
     l_shoulder_pitch = -1.2   # rad, one entry per servo joint
     ...
 
-Saving rewrites the file through a temporary one and a rename, so a crash or
-a full disk never loses the keyframes already there; an existing name is
-replaced only when asked (`force`). A motion from keyframes is a Recording of
-"planned" columns: rest-to-rest ruckig moves (puppet.trajectory.plan_moves)
-within each servo's velocity and acceleration limits.
+Saving keeps the file's comments and layout (tomlkit), and rewrites it through
+a temporary one and a rename, so a crash or a full disk never loses the
+keyframes already there; an existing name (the package's too) is replaced only
+when asked (`force`). A motion from keyframes is a Recording of "planned"
+columns: rest-to-rest ruckig moves (puppet.trajectory.plan_moves) within each
+servo's velocity and acceleration limits.
 """
 
 from __future__ import annotations
 
 import math
 import os
-import tempfile
 import tomllib
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
-import tomli_w
+import tomlkit
 
-from .description import DescriptionError, Puppet
+from . import files
+from .description import DescriptionError, Puppet, is_bundled
 from .joints import JointLayout
 from .recording import Recording
 from .trajectory import minimum_duration, plan_moves
@@ -40,31 +44,45 @@ def default_path(puppet: Puppet) -> Path:
 
 
 class KeyframeStore:
-    """The keyframes of `puppet` in `path` (default: beside its description)."""
+    """The keyframes of `puppet`: `path`, where saves go (module docstring), and for a
+    bundled puppet `shipped`, the package's own (read-only; None otherwise)."""
 
     def __init__(self, puppet: Puppet, path: str | os.PathLike | None = None) -> None:
         self.puppet = puppet
         self.layout = JointLayout.of(puppet)
-        self.path = Path(path) if path is not None else default_path(puppet)
+        self.shipped: Path | None = None
+        if path is not None:
+            self.path = Path(path)
+        elif is_bundled(puppet):
+            self.shipped = default_path(puppet)
+            self.path = files.user_folder("keyframes") / self.shipped.name
+        else:
+            self.path = default_path(puppet)
 
     def load(self) -> dict[str, dict[str, float]]:
-        """Every keyframe, checked: name -> {joint: rad}. {} when the file is absent."""
-        if not self.path.exists():
+        """Every keyframe, checked: name -> {joint: rad}; the user's over the package's
+        of the same name. {} when there are none."""
+        keyframes = {} if self.shipped is None else self._read(self.shipped)
+        keyframes.update(self._read(self.path))
+        return keyframes
+
+    def _read(self, path: Path) -> dict[str, dict[str, float]]:
+        if not path.exists():
             return {}
         try:
-            data = tomllib.loads(self.path.read_text(encoding="utf-8"))
+            data = tomllib.loads(path.read_text(encoding="utf-8"))
         except tomllib.TOMLDecodeError as error:
-            raise DescriptionError(f"{self.path}: invalid TOML: {error}") from None
+            raise DescriptionError(f"{path}: invalid TOML: {error}") from None
         except (OSError, UnicodeDecodeError) as error:
-            raise DescriptionError(f"{self.path}: cannot read it: {error}") from None
-        return {name: self._checked(name, pose) for name, pose in data.items()}
+            raise DescriptionError(f"{path}: cannot read it: {error}") from None
+        return {name: self._checked(name, pose, path) for name, pose in data.items()}
 
-    def _checked(self, name: str, pose) -> dict[str, float]:
+    def _checked(self, name: str, pose, path: Path) -> dict[str, float]:
         layout = self.layout
         if not isinstance(pose, dict):
-            raise DescriptionError(f"{self.path}: [{name}] must be a table of joint angles")
+            raise DescriptionError(f"{path}: [{name}] must be a table of joint angles")
         for joint, angle in pose.items():
-            where = f"{self.path}: [{name}] {joint}"
+            where = f"{path}: [{name}] {joint}"
             if joint not in layout.joints:
                 raise DescriptionError(f"{where}: {self.puppet.name} has no servo joint {joint!r}")
             if isinstance(angle, bool) or not isinstance(angle, int | float):
@@ -87,35 +105,49 @@ class KeyframeStore:
         return keyframes[name]
 
     def save(self, name: str, pose: Mapping[str, float], force: bool = False) -> None:
-        """Keep `pose` ({joint: rad}) as `name`; DescriptionError if the name is taken
-        (unless `force`) or the file cannot be written. The old file stays whole."""
+        """Keep `pose` ({joint: rad}) as `name` in `path`; DescriptionError if the name is
+        taken (unless `force`) or the file cannot be written. The old file stays whole."""
+        self.check_free(name, force)
+        pose = self._checked(name, dict(pose), self.path)
+        document = self._document()
+        document[name] = {joint: angle for joint, angle in pose.items()}
+        self._write(document)
+
+    def check_free(self, name: str, force: bool = False) -> None:
+        """DescriptionError unless `name` is a keyframe name that is free (or `force`)."""
         if not name or not name.replace("_", "").replace("-", "").isalnum():
             raise DescriptionError(f"keyframe name {name!r}: use letters, digits, '_' and '-' only")
-        keyframes = self.load()
-        if name in keyframes and not force:
-            raise DescriptionError(
-                f"{self.path}: keyframe {name!r} exists (give --force to replace it)"
-            )
-        keyframes[name] = self._checked(name, dict(pose))
-        self._write(keyframes)
+        if force or name not in self.load():
+            return
+        where = self.path if name in self._read(self.path) else self.shipped
+        raise DescriptionError(f"{where}: keyframe {name!r} exists (give --force to replace it)")
 
-    def _write(self, keyframes: dict[str, dict[str, float]]) -> None:
-        folder = self.path.parent
+    @property
+    def where(self) -> str:
+        """Where the keyframes are read from, for a user."""
+        if self.shipped is None:
+            return str(self.path)
+        return f"{self.shipped} and {self.path}"
+
+    def _document(self) -> tomlkit.TOMLDocument:
+        """The file's TOML as tomlkit keeps it (comments and all), or a new one."""
+        if not self.path.exists():
+            document = tomlkit.document()
+            document.add(tomlkit.comment(f"keyframes of {self.puppet.name} (rad)"))
+            return document
+        self._read(self.path)  # checked: a broken file is named, not overwritten
+        return tomlkit.parse(self.path.read_text(encoding="utf-8"))
+
+    def _write(self, document: tomlkit.TOMLDocument) -> None:
         try:
-            handle, temporary = tempfile.mkstemp(prefix=f".{self.path.name}.", dir=folder)
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            with files.replacing(self.path) as temporary:
+                temporary.write_text(tomlkit.dumps(document), encoding="utf-8")
         except OSError as error:
             raise DescriptionError(
-                f"{self.path}: cannot write keyframes there ({error.strerror}); "
+                f"{self.path}: cannot write keyframes there ({error.strerror or error}); "
                 "name another file with --keyframes"
             ) from None
-        try:
-            with os.fdopen(handle, "wb") as file:
-                file.write(f"# keyframes of {self.puppet.name} (rad)\n".encode())
-                tomli_w.dump(keyframes, file)
-            os.replace(temporary, self.path)
-        except OSError as error:
-            Path(temporary).unlink(missing_ok=True)
-            raise DescriptionError(f"{self.path}: cannot write it: {error.strerror}") from None
 
     def vector(self, name: str, around: np.ndarray | None = None) -> np.ndarray:
         """Keyframe `name` as a servo vector (rad); joints it does not name take

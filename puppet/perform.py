@@ -12,9 +12,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import os
 import sys
-import tempfile
 import time
 import warnings
 from importlib import resources
@@ -24,6 +22,7 @@ import numpy as np
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
+from . import files
 from . import plot as plotting
 from .controller import Controller
 from .description import DescriptionError, Puppet
@@ -366,17 +365,10 @@ def cmd_plot(args: argparse.Namespace) -> int:
 def _replacing(path: Path):
     """A temporary file beside `path` that replaces it when the block succeeds."""
     try:
-        handle, name = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent or Path())
+        with files.replacing(path) as temporary:
+            yield str(temporary)
     except OSError as error:
-        raise RecordingError(f"{path}: cannot write there ({error.strerror})") from None
-    os.close(handle)
-    try:
-        yield name
-        os.replace(name, path)
-    except OSError as error:
-        raise RecordingError(f"{path}: cannot write it ({error.strerror})") from None
-    finally:
-        Path(name).unlink(missing_ok=True)
+        raise RecordingError(f"{path}: cannot write it ({error.strerror or error})") from None
 
 
 # ---- keyframe -------------------------------------------------------------------------
@@ -393,11 +385,7 @@ def _keyframe_save(args: argparse.Namespace) -> int:
 
     puppet = load_checked(args.puppet)
     store = KeyframeStore(puppet, args.keyframes)
-    names = store.load()  # a broken file, or a name taken, is found before the bus
-    if args.name in names and not args.force:
-        raise DescriptionError(
-            f"{store.path}: keyframe {args.name!r} exists (give --force to replace it)"
-        )
+    store.check_free(args.name, args.force)  # a broken file, or a name taken: before the bus
     chain, _ = open_chain(puppet, args.port)
     with chain:
         chain.connect(configure=False)
@@ -415,9 +403,9 @@ def _keyframe_list(args: argparse.Namespace) -> int:
     store = KeyframeStore(puppet, args.keyframes)
     keyframes = store.load()
     if not keyframes:
-        print(f"no keyframes in {store.path}")
+        print(f"no keyframes in {store.where}")
         return 0
-    table = Table(title=f"keyframes of {puppet.name} ({store.path}), rad")
+    table = Table(title=f"keyframes of {puppet.name} ({store.where}), rad")
     table.add_column("joint")
     for name in keyframes:
         table.add_column(name, justify="right")

@@ -1,5 +1,6 @@
 """Session-wide set-up for every test package."""
 
+import os
 import threading
 from pathlib import Path
 
@@ -51,3 +52,18 @@ def no_files_left_in_the_working_directory():
     yield
     left = sorted(p.name for p in set(cwd.iterdir()) - before if not p.name.startswith("."))
     assert not left, f"tests left files in {cwd}: {', '.join(left)}"
+
+
+@pytest.fixture(scope="session", autouse=True)
+def user_data_in_a_temporary_folder(tmp_path_factory):
+    """The user's data folder (puppet.files.user_folder, where a bundled puppet's own
+    keyframes go) in a temporary folder, for this process and the CLI's children
+    (platformdirs reads XDG_DATA_HOME): no test writes into the real one."""
+    folder = tmp_path_factory.mktemp("user-data")
+    before = os.environ.get("XDG_DATA_HOME")
+    os.environ["XDG_DATA_HOME"] = str(folder)
+    yield folder
+    if before is None:
+        os.environ.pop("XDG_DATA_HOME", None)
+    else:
+        os.environ["XDG_DATA_HOME"] = before

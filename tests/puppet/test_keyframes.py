@@ -188,3 +188,98 @@ def test_a_recording_on_a_full_disk_says_so_in_one_line_and_the_session_goes_on(
     assert studio.recording is None and studio.recording_status() == "not recording"
     state = controller.tick()  # the session goes on
     assert state.error is None
+
+
+# ---- where keyframes are kept ---------------------------------------------------------
+
+
+def shipped_file():
+    return default_path(puppet.load("marionette"))
+
+
+def test_a_bundled_puppets_keyframes_are_saved_in_the_users_folder_not_the_package(
+    tmp_path, user_data_in_a_temporary_folder, monkeypatch
+):
+    """`puppet keyframe save` on the bundled marionette: the package's file is left as
+    it ships (comments and all), the keyframe lands in the user's data folder, and
+    both are listed together."""
+    monkeypatch.chdir(tmp_path)
+    shipped = shipped_file()
+    before = shipped.read_bytes()
+    assert main(["keyframe", "save", "mine", "--port", "sim"]) == 0
+    assert shipped.read_bytes() == before
+    saved = user_data_in_a_temporary_folder / "puppet" / "keyframes" / shipped.name
+    assert "[mine]" in saved.read_text()
+    store = KeyframeStore(puppet.load("marionette"))
+    assert store.path == saved
+    names = list(store.load())
+    assert "rest" in names and "mine" in names  # the package's and the user's together
+    assert main(["keyframe", "save", "rest", "--port", "sim"]) == 2  # taken by the package
+    assert shipped.read_bytes() == before
+
+
+def test_a_description_in_a_users_folder_keeps_its_keyframes_beside_it(tmp_path):
+    description = tmp_path / "mine.toml"
+    source = puppet.load("marionette").path
+    urdf = f'urdf = "{source.parent}/marionette.urdf"'
+    text = source.read_text().replace('urdf = "marionette.urdf"', urdf)
+    description.write_text(text)
+    store = KeyframeStore(puppet.load(description))
+    store.save("here", {"jaw": 0.1})
+    assert store.path == tmp_path / "mine.keyframes.toml"
+    assert "[here]" in store.path.read_text()
+
+
+def test_comments_and_layout_survive_a_save(tmp_path):
+    path = tmp_path / "poses.toml"
+    path.write_text(
+        "# my puppet's poses\n\n[mid]  # the one I like\njaw = 0.1  # barely open\n\n"
+        "[low]\njaw = 0.0\n",
+        encoding="utf-8",
+    )
+    store = KeyframeStore(puppet.load("marionette"), path)
+    store.save("high", {"jaw": 0.4})
+    store.save("low", {"jaw": 0.2}, force=True)
+    text = path.read_text()
+    assert text.startswith("# my puppet's poses\n")
+    assert "[mid]  # the one I like\njaw = 0.1  # barely open\n" in text
+    assert store.load() == {"mid": {"jaw": 0.1}, "low": {"jaw": 0.2}, "high": {"jaw": 0.4}}
+
+
+@pytest.mark.parametrize("umask", [0o022, 0o002])
+def test_written_files_get_the_users_umask(tmp_path, umask):
+    """Keyframes and plots are written through a temporary file (0600) and a rename:
+    they must end with the permissions any new file gets, and a file they replace
+    keeps its own."""
+    import os
+    import stat
+
+    old = os.umask(umask)
+    try:
+        store = KeyframeStore(puppet.load("marionette"), tmp_path / "poses.toml")
+        store.save("one", {"jaw": 0.1})
+        assert stat.S_IMODE(store.path.stat().st_mode) == 0o666 & ~umask
+        os.chmod(store.path, 0o640)
+        store.save("two", {"jaw": 0.2})
+        assert stat.S_IMODE(store.path.stat().st_mode) == 0o640
+        take = tmp_path / "take.csv"
+        assert main(["keyframe", "build", "rest", "wave_up", "-o", str(take)]) == 0
+        plot = tmp_path / "take.png"
+        assert main(["plot", str(take), "-o", str(plot)]) == 0
+        assert stat.S_IMODE(plot.stat().st_mode) == 0o666 & ~umask
+    finally:
+        os.umask(old)
+
+
+def test_every_bundled_keyframe_names_every_servo_joint():
+    """Going to a bundled keyframe after a drag brings every joint there (the legs
+    stayed folded when "rest" named only the arms, head, torso and jaw)."""
+    for name in puppet.bundled():
+        description = puppet.load(name)
+        store = KeyframeStore(description)
+        if store.shipped is None or not store.shipped.exists():
+            continue
+        joints = {spec.joint for spec in description.servos}
+        for keyframe, pose in store.load().items():
+            assert set(pose) == joints, f"{name} {keyframe}: {sorted(joints - set(pose))}"
+            assert not np.isnan(store.vector(keyframe)).any()
