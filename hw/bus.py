@@ -41,7 +41,7 @@ import serial
 
 from .errors import BusError
 from .packet_handler import StuffingPacketHandler
-from .port import WaitingPortHandler
+from .port import PortInUse, WaitingPortHandler
 
 SYSFS_USB_SERIAL = Path("/sys/bus/usb-serial/devices")
 PORT_ERRORS = (serial.SerialException, OSError, termios.error)  # a port that went away
@@ -151,6 +151,8 @@ def _open_error(device: str, error: Exception) -> BusError:
             f"no permission to open {device}: add yourself to the 'dialout' group "
             "(sudo usermod -aG dialout $USER) and log in again"
         )
+    if isinstance(error, PortInUse):
+        return BusError(f"cannot open {device}: {error.strerror}")
     if code == errno.ENOENT or "No such file" in text or "could not open port" in text:
         return BusError(f"cannot open {device}: no such port (is the adapter plugged in?)")
     return BusError(f"cannot open {device}: {text}")

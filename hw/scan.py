@@ -36,8 +36,10 @@ def scan(
     protocols: Iterable[float] = (2.0, 1.0),
     ids: Iterable[int] = range(253),
     progress: Callable[[int, int], None] | None = None,
+    announce: Callable[[int, float], None] | None = None,
 ) -> list[FoundServo]:
-    """Every servo that answers, by baud rate, protocol and ID."""
+    """Every servo that answers, by baud rate, protocol and ID. announce(baudrate,
+    protocol) is called as each of them begins (for a log where no bar can be drawn)."""
     baudrates, protocols, ids = list(baudrates), list(protocols), list(ids)
     steps = [(b, p) for b in baudrates for p in protocols]
     total = sum(1 if p == 2.0 else len(ids) for _, p in steps)
@@ -45,6 +47,8 @@ def scan(
     buses: dict[float, Bus] = {}
     try:
         for baudrate, protocol in steps:
+            if announce:
+                announce(baudrate, protocol)
             bus = buses.get(protocol) or Bus(port, baudrate=baudrate, protocol=protocol)
             buses[protocol] = bus
             bus.open()

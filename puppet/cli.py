@@ -37,13 +37,14 @@ from sim.__main__ import parse_ids
 from sim.port import serve_until_signalled
 
 from . import calibrate as calibration
-from . import perform
+from . import interrupts, perform
 from .controller import Controller
 from .description import DescriptionError, Puppet, bundled, load
 from .recording import RecordingError
 from .teleop import UIS, Teleop, TeleopOptions
 from .wiring import open_chain, sim_bus
 
+INTERRUPTED = interrupts.INTERRUPTED
 USER_ERRORS = (
     DescriptionError,
     hw.BusError,
@@ -61,7 +62,7 @@ def _ids(text: str) -> list[int]:
     try:
         ids = parse_ids(text)
     except sim.SimError as error:
-        raise argparse.ArgumentTypeError(str(error)) from None
+        raise argparse.ArgumentTypeError(str(error).removeprefix("--ids: ")) from None
     if ids and (ids[0] < 0 or ids[-1] > 253):
         raise argparse.ArgumentTypeError(f"IDs {text!r} are outside 0-252 (253 for Protocol 1.0)")
     return ids
@@ -83,7 +84,8 @@ def number(check, wanted: str):
     return parse
 
 
-_positive = number(lambda v: v > 0, "a number > 0")  # seconds, rad/s, Hz ...
+_positive = number(lambda v: v > 0, "a number > 0")  # seconds, rad/s ...
+_rate = number(lambda v: 0 < v <= perform.MAX_RATE_HZ, f"a rate in (0, {perform.MAX_RATE_HZ:g}] Hz")
 
 
 def _joint_list(text: str) -> tuple[str, ...]:
@@ -121,9 +123,15 @@ def _add_teleop(commands, puppets: str) -> None:
     tele.add_argument("puppet", nargs="?", default="marionette", help=puppets)
     tele.add_argument("--port", help='device path, or "sim" (default: the description\'s)')
     tele.add_argument("--ui", choices=UIS, default="web", help="web (default), keyboard or both")
-    tele.add_argument("--host", default="127.0.0.1", help="where the web UI listens")
-    tele.add_argument("--http-port", type=int, default=8080, help="the web UI's TCP port")
-    tele.add_argument("--rate", type=_positive, default=100.0, help="control loop rate, Hz")
+    tele.add_argument(
+        "--host", default="127.0.0.1", help="where the web UI listens (default 127.0.0.1)"
+    )
+    tele.add_argument(
+        "--http-port", type=int, default=8080, help="the web UI's TCP port (default 8080)"
+    )
+    tele.add_argument(
+        "--rate", type=_rate, default=100.0, help="control loop rate, Hz (default 100)"
+    )
     tele.add_argument("--record", type=Path, metavar="FILE", help="record the session to CSV")
     tele.add_argument("--force", action="store_true", help="--record may overwrite FILE")
     tele.add_argument(
@@ -133,7 +141,11 @@ def _add_teleop(commands, puppets: str) -> None:
         metavar="JOINTS",
         help="joints to release (torque off) and move by hand, e.g. l_elbow,l_wrist",
     )
-    tele.add_argument("--keyframes", type=Path, help="keyframe file (default: beside the puppet)")
+    tele.add_argument(
+        "--keyframes",
+        type=Path,
+        help="keyframe file (default: beside the puppet; a bundled one's in your data folder)",
+    )
 
 
 def _add_tools(commands, puppets: str) -> None:
@@ -142,11 +154,29 @@ def _add_tools(commands, puppets: str) -> None:
     check.add_argument("puppet", nargs="?", default="marionette", help=puppets)
 
     scan = commands.add_parser(
-        "scan", help="list the servos on a port, over baud rates and protocols"
+        "scan",
+        help="list the servos on a port, over baud rates and protocols",
+        description="Ping every ID at each baud rate and protocol and list the servos that "
+        "answer (model, firmware); with --puppet, map them to its joints. A line per baud "
+        "rate shows the progress.",
     )
     scan.add_argument("--port", required=True, help='device path, or "sim" (with --puppet)')
-    scan.add_argument("--baud", type=int, nargs="+", default=list(BAUDRATES))
-    scan.add_argument("--protocol", type=float, nargs="+", choices=(1.0, 2.0), default=[2.0, 1.0])
+    scan.add_argument(
+        "--baud",
+        type=int,
+        nargs="+",
+        default=list(BAUDRATES),
+        metavar="BPS",
+        help=f"baud rates to try (default: {' '.join(map(str, BAUDRATES))})",
+    )
+    scan.add_argument(
+        "--protocol",
+        type=float,
+        nargs="+",
+        choices=(1.0, 2.0),
+        default=[2.0, 1.0],
+        help="protocols to try, in order (default: 2.0 1.0)",
+    )
     scan.add_argument("--ids", type=_ids, default=list(range(253)), help="e.g. 0-252 or 1,3,5-7")
     scan.add_argument(
         "--puppet",
@@ -155,7 +185,7 @@ def _add_tools(commands, puppets: str) -> None:
     )
 
     cal = commands.add_parser("calibrate", help="guided calibration: offsets and ranges by hand")
-    cal.add_argument("puppet", help=puppets)
+    cal.add_argument("puppet", nargs="?", default="marionette", help=puppets)
     cal.add_argument("--port", help="default: the description's")
     cal.add_argument("-o", "--output", type=Path, help="new TOML (default NAME-calibrated.toml)")
     cal.add_argument("--margin", type=float, default=0.05, help="rad taken off each end of a sweep")
@@ -188,14 +218,6 @@ def _add_tools(commands, puppets: str) -> None:
     pose.add_argument("--interval", type=_positive, default=0.5, help="s between --watch readings")
 
 
-INTERRUPTED = threading.Event()  # a Ctrl-C came, even if a library swallowed it
-
-
-def _interrupt(signum, frame) -> None:
-    INTERRUPTED.set()
-    raise KeyboardInterrupt
-
-
 def load_checked(name: str) -> Puppet:
     """load(), then honour a Ctrl-C that came while it ran: loading imports trimesh and
     rtree, and rtree catches BaseException, so the KeyboardInterrupt may not surface."""
@@ -209,7 +231,7 @@ def main(argv: list[str] | None = None) -> int:
     """The CLI; exit 0, 1 (a bug or a failure), 2 (bad input), 130 (interrupted)."""
     INTERRUPTED.clear()
     if threading.current_thread() is threading.main_thread():
-        previous = signal.signal(signal.SIGINT, _interrupt)
+        previous = signal.signal(signal.SIGINT, interrupts.on_sigint)
         try:
             return _main(argv)
         finally:
@@ -262,7 +284,14 @@ def _main(argv: list[str] | None) -> int:
 def stop_on_signals() -> Iterator[threading.Event]:
     """SIGINT / SIGTERM set the event instead of raising (the main thread owns signals)."""
     stop = threading.Event()
-    previous = {s: signal.signal(s, lambda *_: stop.set()) for s in (signal.SIGINT, signal.SIGTERM)}
+
+    def on_signal(signum, frame) -> None:
+        INTERRUPTED.set()
+        stop.set()
+
+    previous = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+    if INTERRUPTED.is_set():  # one came before, and a library swallowed its KeyboardInterrupt
+        stop.set()
     try:
         yield stop
     finally:
@@ -369,7 +398,8 @@ def cmd_scan(args: argparse.Namespace) -> int:
         probe = hw.Bus(args.port)
         probe.open()
         probe.close()
-    with Progress(console=Console(stderr=True), transient=True) as progress:
+    errors = Console(stderr=True)
+    with Progress(console=errors, transient=True, disable=not errors.is_terminal) as progress:
         task = progress.add_task(f"scanning {args.port}", total=None)
         found = hw.scan(
             port,
@@ -377,6 +407,8 @@ def cmd_scan(args: argparse.Namespace) -> int:
             protocols=args.protocol,
             ids=args.ids,
             progress=lambda done, total: progress.update(task, completed=done, total=total),
+            # no bar to draw (a log, a pipe): a line for each baud rate and protocol
+            announce=None if errors.is_terminal else _announce(args.port),
         )
     if not found:
         print(
@@ -387,6 +419,15 @@ def cmd_scan(args: argparse.Namespace) -> int:
         return 1
     out.print(scan_table(args.port, found, expected))
     return 0 if expected is None or _matches(expected, found) else 1
+
+
+def _announce(port: str):
+    def say(baudrate: int, protocol: float) -> None:
+        print(
+            f"scanning {port} at {baudrate} bps, Protocol {protocol}", file=sys.stderr, flush=True
+        )
+
+    return say
 
 
 def _expected_by_id(puppet: Puppet) -> dict[int, hw.ServoSpec]:
@@ -458,10 +499,22 @@ def _looking_chain(puppet: Puppet, port: str | None, allow_missing: bool = False
     return chain
 
 
+WATCHDOG_NOTE = (
+    "watchdog: the servo's Bus Watchdog stopped it, because the program that drove it "
+    "stopped sending goals with torque on (it holds where it is; the next program's "
+    "first goal lets it move again)"
+)
+
+
 def pose_table(puppet: Puppet, chain: hw.ServoChain) -> Table:
     angles = dict(zip(chain.joints, chain.read_angles(), strict=True))
     states = chain.read_state()
-    table = Table(title=f"{puppet.name} on {chain.bus}")
+    tripped = any(state.watchdog_tripped for state in states.values())
+    table = Table(
+        title=f"{puppet.name} on {chain.bus}",
+        caption=WATCHDOG_NOTE if tripped else None,
+        caption_justify="left",
+    )
     for column in ("joint", "deg", "rad", "rad/s", "load", "°C", "V", "errors"):
         table.add_column(column, justify="left" if column in ("joint", "errors") else "right")
     for joint in chain.joints:

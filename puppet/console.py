@@ -1,8 +1,9 @@
 """The `puppet` console script: Ctrl-C is one line from the very first moment.
 
 Importing the CLI pulls in numpy, scipy and the URDF stack, which takes a
-second; a Ctrl-C meanwhile would print a traceback. Here it prints one line and
-exits 130 instead, and puppet.cli.main takes over from there.
+second; a Ctrl-C meanwhile waits for the import it lands in to finish
+(puppet.interrupts), then prints one line and exits 130, and puppet.cli.main
+takes over from there.
 """
 
 from __future__ import annotations
@@ -10,16 +11,31 @@ from __future__ import annotations
 import os
 import sys
 
+from . import interrupts
+
 
 def main(argv: list[str] | None = None) -> int:
+    interrupts.install()  # before the imports: a Ctrl-C waits for the import it lands in
     try:
         from .cli import main as run
-    except KeyboardInterrupt:
+    except BaseException:
+        if not interrupts.INTERRUPTED.is_set():
+            raise
+        _leave()
+    if interrupts.INTERRUPTED.is_set():
+        _leave()
+    try:
+        return run(argv)
+    except KeyboardInterrupt:  # between the imports and the CLI's own handling
         print("puppet: interrupted", file=sys.stderr, flush=True)
-        # Nothing is open yet (no port, no servo): leave at once. A normal exit could
-        # die of SIGINT after all, when the interrupt cut a module's import short.
-        os._exit(130)
-    return run(argv)
+        return 130
+
+
+def _leave() -> None:
+    print("puppet: interrupted", file=sys.stderr, flush=True)
+    # Nothing is open yet (no port, no servo): leave at once. A normal exit could die of
+    # SIGINT after all, where the interrupt cut a module's import short.
+    os._exit(130)
 
 
 if __name__ == "__main__":

@@ -250,8 +250,10 @@ def read_recording(path: str | os.PathLike) -> Recording:
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise RecordingError(f"{path}: no such file") from None
-    except (OSError, UnicodeDecodeError) as error:
-        raise RecordingError(f"{path}: cannot read it: {error}") from None
+    except UnicodeDecodeError:
+        raise RecordingError(f"{path}: not a recording (not CSV text)") from None
+    except OSError as error:
+        raise RecordingError(f"{path}: cannot read it: {error.strerror or error}") from None
     lines = text.split("\n")
     cut = lines.pop()  # "" when the file ends in a newline, as every whole row does
     meta, first = _metadata(path, lines)

@@ -8,6 +8,9 @@ import subprocess
 import sys
 import time
 
+import numpy as np
+import pytest
+
 import puppet
 import puppet.cli as cli
 
@@ -67,3 +70,155 @@ def test_puppet_names_and_submodules_load_on_first_use():
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
+
+
+def test_a_ctrl_c_inside_an_import_waits_for_the_import_to_finish(tmp_path, monkeypatch):
+    """A KeyboardInterrupt raised inside an extension's initialisation is an ImportError
+    ("initialization failed") or a module left half made for the next import: the
+    handler lets the import finish and raises just after it."""
+    from puppet import interrupts
+
+    (tmp_path / "slow_to_import.py").write_text(
+        "import os, signal, time\n"
+        "os.kill(os.getpid(), signal.SIGINT)\n"
+        "deadline = time.monotonic() + 0.3\n"
+        "while time.monotonic() < deadline:\n"
+        "    pass\n"
+        "WHOLE = True\n"
+    )
+    monkeypatch.syspath_prepend(str(tmp_path))
+    previous = signal.signal(signal.SIGINT, interrupts.on_sigint)
+    interrupts.INTERRUPTED.clear()
+    imported = []
+    try:
+        try:
+            import slow_to_import
+
+            imported.append(slow_to_import)
+            time.sleep(2.0)  # the interrupt is delivered again once the import is done
+            raise AssertionError("the Ctrl-C was lost")
+        except KeyboardInterrupt:
+            pass
+    finally:
+        signal.signal(signal.SIGINT, previous)
+        sys.modules.pop("slow_to_import", None)
+    assert interrupts.INTERRUPTED.is_set()
+    assert imported and imported[0].WHOLE  # the import ran to its end: nothing half made
+
+
+def test_a_ctrl_c_a_library_swallowed_while_opening_the_port_still_stops_home(monkeypatch, capsys):
+    """The Ctrl-C came, and something swallowed its KeyboardInterrupt, before `home`
+    took over the signals: it must stop at once, torque off, one line, exit 130
+    (it used to ignore it and home the puppet to the end)."""
+    real_open = cli.open_chain
+    buses = []
+
+    def open_swallowing(*args, **kwargs):
+        chain, bus = real_open(*args, **kwargs)
+        buses.append(bus)
+        try:
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.05)
+        except BaseException:
+            pass
+        return chain, bus
+
+    monkeypatch.setattr(cli, "open_chain", open_swallowing)
+    assert cli.main(["home", "--port", "sim", "--speed", "0.05"]) == 130
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err[-1].startswith("puppet home: stopped after") and "Traceback" not in "".join(err)
+    (bus,) = buses
+    assert all(s.control_table["torque_enable"].value == 0 for s in bus.servos)
+
+
+# ---- Ctrl-C swept over the first seconds of the commands -------------------------------
+
+WAVE = str(puppet.load("marionette").path.with_name("marionette-wave.csv"))
+DELAYS = sorted(np.random.default_rng(29).uniform(0.05, 2.5, 6).round(3))
+
+
+def served_sim():
+    """`puppet sim` serving the marionette on a pty: (process, path)."""
+    server = subprocess.Popen(
+        [sys.executable, "-m", "puppet.console", "sim", "marionette"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    return server, server.stdout.readline().strip()
+
+
+def torque_on(path: str) -> list[int]:
+    """The IDs whose Torque Enable reads 1 on the served bus (through dynamixel-sdk)."""
+    import dynamixel_sdk as dxl
+
+    description = puppet.load("marionette")
+    port = dxl.PortHandler(path)
+    assert port.openPort() and port.setBaudRate(description.bus.baudrate)
+    packets = dxl.PacketHandler(2.0)
+    try:
+        on = []
+        for spec in description.servos:
+            value, result, _ = packets.read1ByteTxRx(port, spec.id, 64)
+            assert result == dxl.COMM_SUCCESS, spec.joint
+            on += [spec.id] if value else []
+        return on
+    finally:
+        port.closePort()
+
+
+def interrupted(args: list[str], delay: float) -> tuple[int, str]:
+    process = subprocess.Popen(
+        [sys.executable, "-m", "puppet.console", *args],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        stdin=subprocess.DEVNULL,
+        text=True,
+    )
+    time.sleep(delay)
+    process.send_signal(signal.SIGINT)
+    try:
+        _, err = process.communicate(timeout=30)
+    except subprocess.TimeoutExpired:  # it ignored the Ctrl-C
+        process.kill()
+        _, err = process.communicate()
+        return -1, err
+    return process.returncode, err
+
+
+def assert_one_line(code: int, err: str, what: str) -> None:
+    lines = [line for line in err.splitlines() if line.strip()]
+    assert code in (0, 130), f"{what}: exit {code}: {err[-800:]}"
+    assert "Traceback" not in err and len(lines) <= 1 + (code == 0), f"{what}: {err[-800:]}"
+
+
+@pytest.mark.parametrize("command", ["teleop", "home", "play"])
+def test_ctrl_c_at_any_moment_of_a_servo_command_is_one_line_and_torque_off(command):
+    """SIGINT swept over the first 2.5 s (imports, loading, opening the port, torque on,
+    the loop): exit 130 (or 0 if the work was done), one line, no traceback, and every
+    servo torque-off after it, read back from the bus."""
+    from .browser import free_port
+
+    server, path = served_sim()
+    args = {
+        "teleop": ["teleop", "--port", path, "--http-port", str(free_port())],
+        "home": ["home", "--port", path, "--speed", "0.05"],
+        "play": ["play", WAVE, "--port", path],
+    }[command]
+    try:
+        for delay in DELAYS:
+            code, err = interrupted(args, delay)
+            assert_one_line(code, err, f"{command} interrupted after {delay} s")
+            assert torque_on(path) == [], f"{command} after {delay} s left torque on"
+    finally:
+        server.send_signal(signal.SIGINT)
+        server.communicate(timeout=20)
+
+
+def test_ctrl_c_at_any_moment_of_plot_is_one_line(tmp_path):
+    """plot imports matplotlib, whose extensions must never be cut short."""
+    for delay in DELAYS:
+        output = tmp_path / f"p{delay}.png"
+        code, err = interrupted(["plot", WAVE, "-o", str(output)], delay)
+        assert_one_line(code, err, f"plot interrupted after {delay} s")
+        assert code == 130 or output.exists()
