@@ -28,7 +28,9 @@ AXES = {"position": (True, False), "orientation": (False, True), "pose": (True, 
 # (rounding would be the ratio). TRUST_NEAR: a drag nearer its target than this (scaled
 # error rows, dimensionless: 1e-4 of the model's length) is not stalled but there.
 # TRUST_STALL: a held drag whose f falls by less than this share a step is stalled.
-TRUST_MIN, TRUST_PREDICTED, TRUST_NEAR, TRUST_STALL = 1e-3, 1e-9, 1e-4, 1e-3
+# TRUST_BACK: a target that moves so that f falls by this share of itself gives its drag
+# its whole trust back (returned_trust).
+TRUST_MIN, TRUST_PREDICTED, TRUST_NEAR, TRUST_STALL, TRUST_BACK = 1e-3, 1e-9, 1e-4, 1e-3, 1e-2
 
 
 @dataclass(frozen=True)
@@ -172,15 +174,17 @@ class LinkTaskSet:
         held = self.held
         return LinkRows(J[held], v[held], self.counts, errors, (e * self.scale)[held])
 
-    def residual(self, i: int, kin: Kinematics) -> np.ndarray:
+    def residual(self, i: int, kin: Kinematics, target: np.ndarray | None = None) -> np.ndarray:
         """Task i's error rows at kin, scaled as its rows of J: (target - pose) on the
-        held axes, position / length, times sqrt(weight) (dimensionless)."""
+        held axes, position / length, times sqrt(weight) (dimensionless); against
+        `target` (4x4, world) when given, else the task's own."""
         task = self.tasks[i]
         T = kin.pose(task.link)
         if task.point is not None:
             T = T.copy()
             T[:3, 3] += T[:3, :3] @ task.point
-        e = np.concatenate(pose_error(T, task.target)) * self.scale[i]
+        goal = task.target if target is None else target
+        e = np.concatenate(pose_error(T, goal)) * self.scale[i]
         return e[self.held[i]]
 
 
@@ -226,6 +230,20 @@ def next_trust(trust: float, before: float, predicted: float, after: float, held
             stall = min(max((before - after) / (TRUST_STALL * before) - 2.0, -1.0), 0.0)
             x = min(x, far * stall)
     return min(max(trust * 2.0**x, TRUST_MIN), 1.0)
+
+
+def returned_trust(trust: float, before: float, previous: float) -> float:
+    """The trust a step starts with once the drag's target has moved: before, previous:
+    f = |e|^2 of the link's error rows against the new target and against the old one,
+    at the same pose. A target brought nearer the link (back into reach, say) asks for
+    what the link can do again, and gets it at once, rather than ten steps later:
+
+        trust = max(trust, clip((previous - before) / (TRUST_BACK previous), 0, 1)).
+    """
+    if not previous > 0.0:
+        return trust
+    back = min(max((previous - before) / (TRUST_BACK * previous), 0.0), 1.0)
+    return max(trust, back)
 
 
 @dataclass(frozen=True)

@@ -36,7 +36,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .constraints import TRUST_MIN, TRUST_NEAR, TRUST_PREDICTED, TRUST_STALL
+from .constraints import TRUST_BACK, TRUST_MIN, TRUST_NEAR, TRUST_PREDICTED, TRUST_STALL
 
 CACHE = True  # compiled once per machine into __pycache__; later starts load it
 # Sums may be reassociated (vectorised) and multiply-adds fused: rounding-level
@@ -1106,6 +1106,22 @@ def _next_trust(trust, before, predicted, after, held):
 
 
 @njit(cache=CACHE, error_model="numpy")
+def _returned_trust(trust, before, previous):
+    """constraints.returned_trust: the trust a step starts with once the target moved."""
+    if not previous > 0.0:
+        return trust
+    return max(trust, min(max((previous - before) / (TRUST_BACK * previous), 0.0), 1.0))
+
+
+@njit(cache=CACHE, error_model="numpy")
+def _squares(e):
+    total = 0.0
+    for a in range(e.shape[0]):
+        total += e[a] * e[a]
+    return total
+
+
+@njit(cache=CACHE, error_model="numpy")
 def velocity(q, dt, levels, d, r, bounds, cap, locked, damp, iterations, info):
     """Solve, scale to the speed caps, and lock joints that would leave range, as
     PinDragSolver._velocity. Returns (qdot, locked); info[:5] gets k, sigma, scale;
@@ -1202,14 +1218,23 @@ def step(q, dt, joint_data, node_i, node_f, basis, link_frame, link_offset, task
     tree = (node_i, node_f, link_frame, link_offset, nv)
     drag = (n_drag, drag_target, previous, params[8] > 0)
     J, v = task_rows(frames, tree, (task_i, task_f, targets), drag, dt, errors)
-    scratch = np.empty(31)  # the drag's error rows at q and a pose and rotation for them
+    scratch = np.empty(37)  # the drag's error rows at q (against its target, and the old)
+    held = False
     if n_drag:
-        pose, R = scratch[6:22].reshape((4, 4)), scratch[22:31].reshape((3, 3))
+        pose, R = scratch[12:28].reshape((4, 4)), scratch[28:37].reshape((3, 3))
         _drag_residual(frames, task_i, task_f, link_frame, link_offset, drag_target, pose, R,
                        scratch[:6])  # fmt: skip
+        held = params[8] > 0
+        for i in range(4):
+            for j in range(4):
+                held &= drag_target[i, j] == previous[i, j]
+        if params[8] > 0 and not held and info[6] != 1.0:
+            _drag_residual(frames, task_i, task_f, link_frame, link_offset, previous, pose, R,
+                           scratch[6:12])  # fmt: skip
+            info[6] = _returned_trust(info[6], _squares(scratch[:6]), _squares(scratch[6:12]))
         if params[0] > 0:  # the trust scales the drag's rows at level 1 (at 2, velocity)
             for row in range(split_of(task_i, n_drag)):
-                v[row] *= params[18]
+                v[row] *= info[6]
     moving = n_drag > 0 or params[1] > 0
     for i in range(m):
         out[2 * k + i] = abs(joint_tasks[i, 1] - x[int(joint_tasks[i, 0])])
@@ -1238,13 +1263,9 @@ def step(q, dt, joint_data, node_i, node_f, basis, link_frame, link_offset, task
         x[i] = min(max(x[i] + qdot[i] * dt, lower[i]), upper[i])
     info[5] = ok
     if n_drag and ok:
-        held = params[8] > 0
-        for i in range(4):
-            for j in range(4):
-                held &= drag_target[i, j] == previous[i, j]
         tree = (node_i, node_f, basis, link_frame, link_offset)
         info[6] = _trust_after(x, qdot * dt, tree, task_i, task_f, J, drag_target, held,
-                               params[18], scratch)  # fmt: skip
+                               info[6], scratch)  # fmt: skip
 
 
 @njit(cache=CACHE, error_model="numpy")
@@ -1253,7 +1274,7 @@ def _trust_after(x, dq, tree, task_i, task_f, J, target, held, trust, scratch):
     error rows at the step's input (scratch[:6]) and rows of J (the first of J), and
     its error at x."""
     node_i, node_f, basis, link_frame, link_offset = tree
-    e0, pose, R = scratch[:6], scratch[6:22].reshape((4, 4)), scratch[22:31].reshape((3, 3))
+    e0, pose, R = scratch[:6], scratch[12:28].reshape((4, 4)), scratch[28:37].reshape((3, 3))
     frames = np.empty((node_i.shape[0] + 1, 4, 4))
     frames_of(x, node_i, node_f, basis, frames)
     e1 = np.empty(6)

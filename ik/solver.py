@@ -60,6 +60,7 @@ from .constraints import (
     Posture,
     Rows,
     next_trust,
+    returned_trust,
 )
 from .errors import SolverError
 from .linalg import Damping, prioritized_solve, priority_scale
@@ -240,6 +241,7 @@ class PinDragSolver:
         self._raw = None  # a compiled step's RawReport, made a StepReport when read
         self._held: tuple = ()  # the last step's held pairs, for its report
         self._drag_rows: tuple = ()  # the drag's (J, residual, held) at the last solve's q
+        self._trust = 1.0  # the last solve's drag trust (_starting_trust)
         self._uncaptured = False  # a pin waits for its first step to take its target
         compiled = o.compiled and not model.floating_base
         self._compiled = CompiledStep(self) if compiled else None
@@ -556,7 +558,18 @@ class PinDragSolver:
         after = self._task_set.residual(0, self.model.kinematics(q_new))
         predicted = e - J @ dq
         f = (float(e @ e), float(predicted @ predicted), float(after @ after))
-        return next_trust(drag.trust, *f, held)
+        return next_trust(self._trust, *f, held)
+
+    def _starting_trust(self, kin, held: bool) -> float:
+        """The trust this step asks with: the drag's, or more if its target came nearer
+        (returned_trust); 1 without a drag."""
+        drag = self._drag
+        if drag is None:
+            return 1.0
+        if held or drag.previous is None or drag.trust == 1.0:
+            return drag.trust
+        e, old = (self._task_set.residual(0, kin, t) for t in (drag.target, drag.previous))
+        return returned_trust(drag.trust, float(e @ e), float(old @ old))
 
     def solve(self, q, tol: float = 1e-5, max_iter: int = 100) -> np.ndarray:
         """Iterate steps until no coordinate moves more than tol (offline use)."""
@@ -580,6 +593,7 @@ class PinDragSolver:
                 tasks = ([self._drag] if self._drag else []) + list(self._pins.values())
                 self._task_set = LinkTaskSet(tasks, model.characteristic_length)
             held = self._drag is not None and _target_held(self._drag)  # before rows() moves it on
+            self._trust = self._starting_trust(kin, held)
             rows = self._task_set.rows(kin, dt)
             drag, pins = rows.split(1 if self._drag else 0)
             errors = rows.errors
@@ -601,8 +615,8 @@ class PinDragSolver:
         diagonal = [self._limits.rows(q, dt, o.gain_limit)]
         if self._drag or o.idle_posture:
             diagonal.append(self._posture.rows(q, dt, o.gain_posture))
-        if self._drag and self._drag.trust != 1.0 and self.priority == "drag_first":
-            drag = Rows(drag.J, drag.v * self._drag.trust)  # at level 2, the level is scaled
+        if self._drag and self._trust != 1.0 and self.priority == "drag_first":
+            drag = Rows(drag.J, drag.v * self._trust)  # at level 2, the level is scaled
         driven = [drag, joints.rows(q, dt)] if joints else [drag]
         if self.priority == "drag_first":
             levels = (driven, [pins], diagonal)
@@ -626,7 +640,7 @@ class PinDragSolver:
         cap = np.minimum(o.max_step, self._vmax * dt)
         locked = self._locked.copy()
         qdot = np.zeros(model.nv)
-        below = 1.0 if self._drag is None else self._drag.trust  # level 2's share
+        below = 1.0 if self._drag is None else self._trust  # level 2's share
         for attempt in range(o.resolve_iterations + 1):
             if not locked.any():
                 sol = prioritized_solve(J1, v1, J2, v2, d, r, *self._damping)

@@ -43,9 +43,16 @@ class Release:
 
 @dataclass(frozen=True)
 class Pin:
-    """Hold `link`'s pose where it is at the next tick."""
+    """Hold `link`'s pose: at `target` (4x4 world pose, m, as nested tuples), or where
+    it is at the next tick (None)."""
 
     link: str
+    target: tuple[tuple[float, ...], ...] | None = None
+
+    def __post_init__(self) -> None:
+        if self.target is not None:  # JSON gives lists: a frozen command keeps tuples
+            rows = tuple(tuple(float(v) for v in row) for row in self.target)
+            object.__setattr__(self, "target", rows)
 
 
 @dataclass(frozen=True)

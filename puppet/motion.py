@@ -110,6 +110,12 @@ class Motion:
         model = self.model
         if isinstance(command, cmd.Drag | cmd.Pin | cmd.Unpin):
             model.link_index(command.link)
+        if isinstance(command, cmd.Pin) and command.target is not None:
+            pose = np.asarray(command.target, dtype=float)
+            if pose.shape != (4, 4):
+                raise ValueError(f"pin target for {command.link!r} must be a 4x4 pose")
+            ik.check_position(model, pose[:3, 3], "pin target")
+            ik.check_rotation(pose[:3, :3], "pin target rotation")
         if isinstance(command, cmd.Drag):
             ik.check_position(model, command.position, "drag target")
             if command.orientation is not None:
@@ -160,10 +166,11 @@ class Motion:
                 solver.release()
             case cmd.Pin():
                 self._set_aside.pop(command.link, None)
+                target = None if command.target is None else np.array(command.target)
                 if self.homing:
-                    self._set_aside[command.link] = ik.PinView(command.link, None, "pose", 1.0)
+                    self._set_aside[command.link] = ik.PinView(command.link, target, "pose", 1.0)
                 else:
-                    solver.pin(command.link)
+                    solver.pin(command.link, target)
             case cmd.Unpin():
                 self._set_aside.pop(command.link, None)
                 solver.unpin(command.link)

@@ -42,12 +42,18 @@ def servo_vector(layout: JointLayout, state: State, source: str) -> np.ndarray:
 
 def session_commands(controller) -> list[cmd.Command]:
     """What a re-solve must know of the session when a recording starts: the
-    priority, the pins that differ from the description's, and the drag."""
+    priority, every pin with the pose it holds (the description's default pins too:
+    they were captured where the session began, not where the take does), and the
+    drag."""
     state = controller.state
+    held = controller.solver.pins
     defaults = set(controller.puppet.default_pins)
     out: list[cmd.Command] = [cmd.SetPriority(state.priority)]
     out += [cmd.Unpin(link) for link in sorted(defaults - set(state.pins))]
-    out += [cmd.Pin(link) for link in state.pins if link not in defaults]
+    for link in state.pins:
+        view = held.get(link)
+        target = None if view is None or view.target is None else view.target
+        out.append(cmd.Pin(link, None if target is None else tuple(map(tuple, target.tolist()))))
     if state.dragging is not None and state.drag_target is not None:
         out.append(cmd.Drag.of(state.dragging, state.drag_target))
     return out

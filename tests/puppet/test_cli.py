@@ -223,3 +223,45 @@ def test_pose_watch_repeats_until_sigint():
     watcher.send_signal(signal.SIGINT)
     watcher.communicate(timeout=20)
     assert watcher.returncode == 0
+
+
+def test_help_texts_say_what_they_do_and_their_defaults(capsys):
+    """The help that a new user met wanting: calibrate's puppet shown as optional (it
+    defaults), scan described and its options explained, teleop's defaults."""
+
+    def help_of(command: str) -> str:
+        with pytest.raises(SystemExit):
+            main([command, "--help"])
+        return " ".join(capsys.readouterr().out.split())
+
+    assert "[puppet]" in help_of("calibrate")
+    scan = help_of("scan")
+    assert "Ping every ID" in scan and "baud rates to try" in scan and "protocols to try" in scan
+    teleop = help_of("teleop")
+    assert (
+        "(default 8080)" in teleop and "(default 100)" in teleop and "(default 127.0.0.1)" in teleop
+    )
+
+
+def test_rate_errors_are_worded_alike_and_ids_errors_say_it_once(capsys):
+    def error_of(*argv: str) -> str:
+        with pytest.raises(SystemExit) as leaving:
+            main(list(argv))
+        assert leaving.value.code == 2
+        return capsys.readouterr().err
+
+    teleop = error_of("teleop", "--rate", "0")
+    record = error_of("record", "x.csv", "--rate", "0")
+    assert (
+        teleop.split("--rate:")[1].split("(see")[0] == record.split("--rate:")[1].split("(see")[0]
+    )
+    err = error_of("scan", "--port", "sim", "--ids", "9-1")
+    assert err.count("--ids") == 1 and "runs backwards" in err
+
+
+def test_play_of_a_picture_says_it_is_not_a_recording(tmp_path, capsys):
+    picture = tmp_path / "wave.png"
+    picture.write_bytes(b"\x89PNG\r\n\x1a\n" + bytes(range(256)))
+    assert main(["play", str(picture), "--port", "sim"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err == f"puppet play: error: {picture}: not a recording (not CSV text)"

@@ -100,3 +100,83 @@ def test_scan_given_a_puppet_maps_ids_to_joints_and_flags_missing_and_strangers(
     assert "joint5" in rows["5"] and "MISSING" in rows["5"]
     assert "wrong model" in rows["6"]
     assert "stranger" in rows["30"] and "-" in rows["30"]
+
+
+def test_a_second_program_on_a_port_is_refused_and_told_who_holds_it():
+    """`pose` while `home` drives the same bus would interleave their packets: refused,
+    exit 2, naming the process that holds the port; once it is gone the port opens."""
+    server = subprocess.Popen(
+        [*PUPPET, "sim", "arm7", "--pose", "neutral"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    path = server.stdout.readline().strip()
+    home = subprocess.Popen(
+        [*PUPPET, "home", "arm7", "--port", path, "--speed", "0.05"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        assert home.stderr.readline().startswith("homing arm7")
+        second = subprocess.run(
+            [*PUPPET, "pose", "arm7", "--port", path], capture_output=True, text=True, timeout=60
+        )
+        assert second.returncode == 2, second.stderr
+        line = second.stderr.strip()
+        assert line.count("\n") == 0 and "in use by another program" in line
+        assert f"pid {home.pid}: " in line and "home arm7" in line
+        home.send_signal(signal.SIGINT)
+        home.communicate(timeout=30)
+        third = subprocess.run(
+            [*PUPPET, "pose", "arm7", "--port", path], capture_output=True, text=True, timeout=60
+        )
+        assert third.returncode == 0, third.stderr
+    finally:
+        for process in (home, server):
+            if process.poll() is None:
+                process.send_signal(signal.SIGINT)
+                process.communicate(timeout=20)
+
+
+def test_scan_into_a_log_prints_a_line_per_baud_rate_and_protocol():
+    done = subprocess.run(
+        [*PUPPET, "scan", "--port", "sim", "--baud", "57600", "1000000"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stderr.splitlines() == [
+        f"scanning sim at {baud} bps, Protocol {protocol}"
+        for baud in (57600, 1000000)
+        for protocol in (2.0, 1.0)
+    ]
+
+
+def test_pose_explains_a_tripped_watchdog():
+    """A program that stops sending goals with torque on leaves its servos stopped by
+    their Bus Watchdog: `pose` says so in words, not only "watchdog"."""
+    import dynamixel_sdk as dxl
+
+    server = subprocess.Popen(
+        [*PUPPET, "sim", "arm7"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
+    path = server.stdout.readline().strip()
+    try:
+        port, packets = dxl.PortHandler(path), dxl.PacketHandler(2.0)
+        assert port.openPort() and port.setBaudRate(1_000_000)
+        for id_ in range(1, 8):  # watchdog 20 ms (item 98), torque on (64), and a goal
+            packets.write1ByteTxRx(port, id_, 98, 1)
+            packets.write1ByteTxRx(port, id_, 64, 1)
+        time.sleep(0.2)
+        port.closePort()
+        shown = subprocess.run(
+            [*PUPPET, "pose", "arm7", "--port", path], capture_output=True, text=True, timeout=60
+        )
+        assert "watchdog" in shown.stdout
+        assert "stopped sending goals with torque on" in " ".join(shown.stdout.split())
+    finally:
+        server.send_signal(signal.SIGINT)
+        server.communicate(timeout=20)

@@ -29,8 +29,10 @@ def test_the_drag_and_pin_commands_are_kept_beside_the_angles(performance):
     assert kinds.count("Drag") == 150 and kinds[-1] == "Release"
     times = [t for t, _ in recording.commands]
     assert times == sorted(times) and times[0] == recording.times[0]
-    session = [c for t, c in recording.commands if t == 0.0][:2]
-    assert session == [cmd.SetPriority("drag_first"), cmd.Pin("r_hand")]  # as it started
+    session = [c for t, c in recording.commands if t == 0.0][:4]
+    assert session[0] == cmd.SetPriority("drag_first")  # as it started: every pin, held where
+    assert [c.link for c in session[1:]] == ["l_foot", "r_foot", "r_hand"]
+    assert all(isinstance(c, cmd.Pin) and np.shape(c.target) == (4, 4) for c in session[1:])
     first = next(c for _, c in recording.commands if isinstance(c, cmd.Drag))
     assert first.link == "l_hand"
     frame = pd.read_csv(path, comment="#")  # pandas skips them
@@ -105,3 +107,40 @@ def test_a_garbled_command_line_is_refused(performance, tmp_path):
     stray.write_text("".join(lines))
     with pytest.raises(RecordingError, match="line 21: among the rows"):
         read_recording(stray)
+
+
+def test_a_take_keeps_the_default_pins_where_the_session_holds_them(tmp_path):
+    """The description's foot pins were captured where the session began; a far drag
+    before the take pulled r_foot 4 mm off that. The take releases the drag and the
+    foot goes back; solved again, it must go back to the same place, not stay where
+    the take began (the recording kept only the pins set in the UI)."""
+    from puppet.recorder import StateRecorder
+
+    from .test_playback import on_time
+
+    controller, bus = virtual_controller()
+    model = controller.model
+    on_time(controller, bus, 3)
+    hand = model.link_pose(controller.state.commanded, "r_hand")[:3, 3]
+    for _ in range(150):
+        controller.drag("r_hand", hand + np.array([0.0, 0.0, -0.3]))
+        on_time(controller, bus, 1)
+    assert controller.state.pin_errors["r_foot"] > 0.002  # it gave way
+    path = tmp_path / "take.csv"
+    recorder = StateRecorder(controller, path)
+    controller.release()
+    on_time(controller, bus, 100)
+    recorder.stop()
+    recording = read_recording(path)
+    again = resolve(recording, puppet.load("marionette"))
+    columns = [again.joints.index(j) for j in recording.joints]
+    layout = controller.layout
+    for row in (50, -1):
+        feet = []
+        for angles in (recording.angles[row], again.angles[row, columns]):
+            q = puppet.load("marionette").reference.copy()
+            vector = layout.from_model(np.zeros(len(layout.joints)), q)
+            for joint, angle in zip(recording.joints, angles, strict=True):
+                vector[layout.slot(joint)] = angle
+            feet.append(model.link_pose(layout.to_model(vector), "r_foot")[:3, 3])
+        assert np.linalg.norm(feet[0] - feet[1]) < 5e-4, row
