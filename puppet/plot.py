@@ -73,6 +73,15 @@ def speed_violations(recording: Recording, layout: JointLayout) -> dict[str, np.
 
 def plot(recording: Recording, puppet: Puppet, output: str | os.PathLike) -> int:
     """Write the figure to `output` (PNG); the number of panels."""
+    drawn, panels = figure_of(recording, puppet)
+    drawn.savefig(output, format="png")
+    plt.close(drawn)
+    return panels
+
+
+def figure_of(recording: Recording, puppet: Puppet):
+    """(the matplotlib Figure of `recording`, its number of panels); close it after use.
+    Each panel's legend stands beside it, not over its lines."""
     layout = JointLayout.of(puppet)
     groups = [
         (title, [j for j in joints if j in recording.joints]) for title, joints in limbs(puppet)
@@ -96,7 +105,7 @@ def plot(recording: Recording, puppet: Puppet, output: str | os.PathLike) -> int
         ax.set_title(title, fontsize=10, loc="left")
         ax.set_ylabel("rad")
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=7, loc="upper right", ncol=2, framealpha=0.7)
+        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0)
     for ax in list(axes.flat)[len(groups) :]:
         ax.set_visible(False)
     for column in range(columns):  # the lowest panel shown in each column gets the time axis
@@ -110,6 +119,4 @@ def plot(recording: Recording, puppet: Puppet, output: str | os.PathLike) -> int
         fontsize=11,
     )
     figure.tight_layout()
-    figure.savefig(output, format="png")
-    plt.close(figure)
-    return len(groups)
+    return figure, len(groups)

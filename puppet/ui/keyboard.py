@@ -57,6 +57,20 @@ HELP = (
     "+/- step  p pin  x priority  h home  SPACE estop  r resume  q quit  "
     "R record  f keyframe  g go to next  y by hand"
 )
+WIDTH = 100  # columns, where the terminal does not say
+
+
+def help_lines(width: int) -> list[str]:
+    """HELP in lines of at most `width` columns, broken between its key groups (two
+    spaces apart), never inside one: a terminal would break a word."""
+    lines, line = [], ""
+    for group in HELP.split("  "):
+        candidate = f"{line}  {group}" if line else group
+        if line and len(candidate) > width:
+            lines.append(line)
+            candidate = group
+        line = candidate
+    return lines + [line]
 
 
 def movable_links(controller: Controller) -> list[str]:
@@ -242,8 +256,14 @@ class KeyboardTeleop:
             f"faults: {faults}",
             _studio_line(self.studio, state),
             f"{self.message}",
-            HELP,
+            *help_lines(self._columns()),
         ]
+
+    def _columns(self) -> int:
+        try:
+            return os.get_terminal_size(self.fd).columns or WIDTH
+        except OSError:  # not a terminal after all
+            return WIDTH
 
     def draw(self, state: State) -> None:
         """Redraw the status area in place (home, each line cleared to its end)."""

@@ -68,3 +68,28 @@ def test_cli_plot_writes_the_file_and_refuses_to_overwrite(tmp_path, capsys):
     assert main(["plot", str(path), "-o", str(output), "--force"]) == 0
     assert main(["plot", str(path), "-o", str(tmp_path / "no" / "x.png")]) == 2
     assert "does not exist" in capsys.readouterr().err
+
+
+def test_no_legend_covers_a_panel():
+    """Each legend stands beside its panel (inside, it hid the lines it names), and
+    clear of every other panel too."""
+    import matplotlib.pyplot as plt
+
+    from puppet.plot import figure_of
+    from puppet.recording import read_recording
+
+    description = puppet.load("marionette")
+    recording = read_recording(description.path.with_name("marionette-wave.csv"))
+    figure, panels = figure_of(recording, description)
+    try:
+        figure.canvas.draw()
+        renderer = figure.canvas.get_renderer()
+        shown = [ax for ax in figure.axes if ax.get_visible()]
+        assert len(shown) == panels
+        for ax in shown:
+            legend = ax.get_legend().get_window_extent(renderer)
+            for other in shown:
+                box = other.get_window_extent(renderer)
+                assert not legend.overlaps(box), (ax.get_title(), other.get_title())
+    finally:
+        plt.close(figure)

@@ -230,3 +230,27 @@ def test_R_records_f_saves_a_keyframe_g_goes_there_and_y_releases_by_hand(keyboa
     os.write(master, b"y")
     wait_for(lambda: not controller.state.by_hand, what="by hand off")
     wait_for(lambda: servo.control_table["torque_enable"].value == 1, what="torque on again")
+
+
+@pytest.mark.parametrize("columns", [100, 60])
+def test_the_help_fits_the_terminal_and_breaks_between_keys(keyboard, columns):
+    """At 100 columns (and 60) the help came as one line that the terminal broke
+    mid-word: it is broken between key groups, each line within the width."""
+    import fcntl
+    import struct
+
+    from puppet.ui.keyboard import HELP
+
+    ui, _, _, master, _ = keyboard
+    fcntl.ioctl(ui.fd, termios.TIOCSWINSZ, struct.pack("HHHH", 24, columns, 0, 0))
+    read_screen(master, 0.5)
+    screen = last_status(read_screen(master, 0.5))
+    lines = [
+        line.replace("\x1b[K", "").replace("\x1b[J", "").strip("\r")
+        for line in screen.split("\r\n")
+    ]
+    groups = HELP.split("  ")
+    shown = [line for line in lines if any(line.startswith(g) for g in groups)]
+    assert len(shown) > 1
+    assert all(len(line) <= columns for line in shown)
+    assert "  ".join(shown) == HELP  # every group whole, in order
