@@ -9,6 +9,7 @@ takes over from there.
 from __future__ import annotations
 
 import os
+import signal
 import sys
 
 from . import interrupts
@@ -25,10 +26,14 @@ def main(argv: list[str] | None = None) -> int:
     if interrupts.INTERRUPTED.is_set():
         _leave()
     try:
-        return run(argv)
+        code = run(argv)
     except KeyboardInterrupt:  # between the imports and the CLI's own handling
         print("puppet: interrupted", file=sys.stderr, flush=True)
-        return 130
+        code = 130
+    # Done, and said so: a Ctrl-C now (or one put off during an import) would only cut
+    # the exit short, and kill the process by SIGINT instead of its exit code.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    return code
 
 
 def _leave() -> None:

@@ -135,6 +135,10 @@ def test_a_ctrl_c_a_library_swallowed_while_opening_the_port_still_stops_home(mo
 
 WAVE = str(puppet.load("marionette").path.with_name("marionette-wave.csv"))
 DELAYS = sorted(np.random.default_rng(29).uniform(0.05, 2.5, 6).round(3))
+# The servo commands start moving 2.5-4 s in (imports, the port, the compiled step):
+# their sweep runs on into the motion.
+SERVO_DELAYS = sorted(np.random.default_rng(30).uniform(0.05, 4.5, 6).round(3))
+STARTS = ("homing ", "playing ")  # a command's own first line, before its stop line
 
 
 def served_sim():
@@ -187,32 +191,40 @@ def interrupted(args: list[str], delay: float) -> tuple[int, str]:
 
 
 def assert_one_line(code: int, err: str, what: str) -> None:
-    lines = [line for line in err.splitlines() if line.strip()]
+    """Exit 130 (or 0: done), no traceback, and one line besides the command's own start
+    line (or its progress, which a pipe does not get)."""
+    lines = [line for line in err.splitlines() if line.strip() and not line.startswith(STARTS)]
     assert code in (0, 130), f"{what}: exit {code}: {err[-800:]}"
-    assert "Traceback" not in err and len(lines) <= 1 + (code == 0), f"{what}: {err[-800:]}"
+    assert "Traceback" not in err and len(lines) <= 1, f"{what}: {err[-800:]}"
 
 
 @pytest.mark.parametrize("command", ["teleop", "home", "play"])
 def test_ctrl_c_at_any_moment_of_a_servo_command_is_one_line_and_torque_off(command):
-    """SIGINT swept over the first 2.5 s (imports, loading, opening the port, torque on,
-    the loop): exit 130 (or 0 if the work was done), one line, no traceback, and every
-    servo torque-off after it, read back from the bus."""
+    """SIGINT swept over the first 4.5 s (imports, loading, opening the port, torque on,
+    the loop and its motion): exit 130 (or 0 if the work was done), one line, no
+    traceback, and every servo torque-off after it, read back from the bus. (`play`
+    holds the pose torque-on when stopped, on purpose, so that a puppet does not
+    slump: with --release it ends torque-off, which is what is swept here.)"""
     from .browser import free_port
 
     server, path = served_sim()
     args = {
         "teleop": ["teleop", "--port", path, "--http-port", str(free_port())],
         "home": ["home", "--port", path, "--speed", "0.05"],
-        "play": ["play", WAVE, "--port", path],
+        "play": ["play", WAVE, "--port", path, "--release"],
     }[command]
+    seen = set()
     try:
-        for delay in DELAYS:
+        for delay in SERVO_DELAYS:
             code, err = interrupted(args, delay)
             assert_one_line(code, err, f"{command} interrupted after {delay} s")
             assert torque_on(path) == [], f"{command} after {delay} s left torque on"
+            seen.add(any(line.startswith(STARTS) for line in err.splitlines()))
     finally:
         server.send_signal(signal.SIGINT)
         server.communicate(timeout=20)
+    if command != "teleop":  # the sweep reached the motion as well as the start
+        assert seen == {True, False}
 
 
 def test_ctrl_c_at_any_moment_of_plot_is_one_line(tmp_path):

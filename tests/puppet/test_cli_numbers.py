@@ -22,7 +22,7 @@ from .conftest import marionette_text, write_description
         (["scan", "--port", "sim", "--ids", "300"], "outside 0-252 (253 for Protocol 1.0)"),
         (["scan", "--port", "sim", "--ids", "-1"], "is not an ID or a range"),
         (["scan", "--port", "sim", "--ids", "253"], "ID 253 exists in Protocol 1.0 only"),
-        (["teleop", "--rate", "-100"], "--rate: -100 must be a number > 0"),
+        (["teleop", "--rate", "-100"], "--rate: -100 must be a rate in (0, 1000] Hz"),
     ],
 )
 def test_nonsense_numbers_are_one_line_and_exit_2(capsys, argv, message):
