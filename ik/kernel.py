@@ -36,7 +36,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .constraints import TRUST_BACK, TRUST_MIN, TRUST_NEAR, TRUST_PREDICTED, TRUST_STALL
+from .constraints import next_trust, returned_trust
 
 CACHE = True  # compiled once per machine into __pycache__; later starts load it
 # Sums may be reassociated (vectorised) and multiply-adds fused: rounding-level
@@ -1087,30 +1087,9 @@ def _drag_residual(frames, task_i, task_f, link_frame, link_offset, target, pose
         e[a] *= task_f[0, 6 + a]
 
 
-@njit(cache=CACHE, error_model="numpy")
-def _next_trust(trust, before, predicted, after, held):
-    """constraints.next_trust: the drag's trust after a step whose squared error rows
-    were `before`, predicted by J dq `predicted`, and are `after`."""
-    gain = before - predicted
-    x = 0.0
-    if gain > TRUST_PREDICTED * before:
-        fit = min(max(4.0 * (before - after) / gain - 2.0, -1.0), 1.0)
-        x = fit * min(gain / (TRUST_PREDICTED * before) - 1.0, 1.0)
-    if held:
-        x = min(x, 0.0)
-        far = min(max(before / (TRUST_NEAR * TRUST_NEAR) - 1.0, 0.0), 1.0)
-        if far > 0.0:
-            stall = min(max((before - after) / (TRUST_STALL * before) - 2.0, -1.0), 0.0)
-            x = min(x, far * stall)
-    return min(max(trust * 2.0**x, TRUST_MIN), 1.0)
-
-
-@njit(cache=CACHE, error_model="numpy")
-def _returned_trust(trust, before, previous):
-    """constraints.returned_trust: the trust a step starts with once the target moved."""
-    if not previous > 0.0:
-        return trust
-    return max(trust, min(max((previous - before) / (TRUST_BACK * previous), 0.0), 1.0))
+# The drag's trust: the reference's own functions, compiled (plain float arithmetic).
+_next_trust = njit(cache=CACHE, error_model="numpy")(next_trust)
+_returned_trust = njit(cache=CACHE, error_model="numpy")(returned_trust)
 
 
 @njit(cache=CACHE, error_model="numpy")

@@ -102,6 +102,12 @@ class LevelSolution:
     damping: tuple[float, float]
     sigma: tuple[float, float]
 
+    def with_share(self, share: float) -> np.ndarray:
+        """qdot with level 2's part scaled by `share`: x1 + share (qdot - x1)."""
+        if share == 1.0:
+            return self.qdot
+        return self.primary + share * (self.qdot - self.primary)
+
 
 def prioritized_solve(
     J1: np.ndarray,

@@ -616,7 +616,7 @@ class PinDragSolver:
         if self._drag or o.idle_posture:
             diagonal.append(self._posture.rows(q, dt, o.gain_posture))
         if self._drag and self._trust != 1.0 and self.priority == "drag_first":
-            drag = Rows(drag.J, drag.v * self._trust)  # at level 2, the level is scaled
+            drag = Rows(drag.J, drag.v * self._trust)  # (pins_first: _velocity scales level 2)
         driven = [drag, joints.rows(q, dt)] if joints else [drag]
         if self.priority == "drag_first":
             levels = (driven, [pins], diagonal)
@@ -644,8 +644,7 @@ class PinDragSolver:
         for attempt in range(o.resolve_iterations + 1):
             if not locked.any():
                 sol = prioritized_solve(J1, v1, J2, v2, d, r, *self._damping)
-                total = sol.qdot if below == 1.0 else sol.primary + below * (sol.qdot - sol.primary)
-                qdot, scale = priority_scale(sol.primary, total, cap / dt)
+                qdot, scale = priority_scale(sol.primary, sol.with_share(below), cap / dt)
             else:
                 free = ~locked
                 sol = prioritized_solve(
@@ -657,8 +656,8 @@ class PinDragSolver:
                     r[free],
                     *self._damping,
                 )
-                total = sol.qdot if below == 1.0 else sol.primary + below * (sol.qdot - sol.primary)
-                qdot[free], scale = priority_scale(sol.primary, total, cap[free] / dt)
+                part = sol.with_share(below)
+                qdot[free], scale = priority_scale(sol.primary, part, cap[free] / dt)
             q_new = q + qdot * dt
             over = (q_new > model.upper + CLAMP_SLACK) | (q_new < model.lower - CLAMP_SLACK)
             if not over.any() or attempt == o.resolve_iterations:

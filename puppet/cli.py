@@ -267,6 +267,7 @@ def _main(argv: list[str] | None) -> int:
         print(f"puppet {args.command}: error: {error}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
+        interrupts.honoured()
         print(f"puppet {args.command}: interrupted", file=sys.stderr)
         return 130
     except Exception as error:  # a bug: one line, unless --debug asks for the traceback

@@ -19,15 +19,17 @@ def main(argv: list[str] | None = None) -> int:
     interrupts.install()  # before the imports: a Ctrl-C waits for the import it lands in
     try:
         from .cli import main as run
+
+        if interrupts.INTERRUPTED.is_set():  # put off until the import had ended
+            raise KeyboardInterrupt
     except BaseException:
         if not interrupts.INTERRUPTED.is_set():
             raise
         _leave()
-    if interrupts.INTERRUPTED.is_set():
-        _leave()
     try:
         code = run(argv)
     except KeyboardInterrupt:  # between the imports and the CLI's own handling
+        interrupts.leaving()
         print("puppet: interrupted", file=sys.stderr, flush=True)
         code = 130
     # Done, and said so: a Ctrl-C now (or one put off during an import) would only cut
@@ -37,6 +39,7 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _leave() -> None:
+    interrupts.leaving()
     print("puppet: interrupted", file=sys.stderr, flush=True)
     # Nothing is open yet (no port, no servo): leave at once. A normal exit could die of
     # SIGINT after all, where the interrupt cut a module's import short.

@@ -25,6 +25,8 @@ from types import FrameType
 INTERRUPTED = threading.Event()  # a Ctrl-C came, even if a library swallowed it
 RETRY_S = 0.05
 _UNSAFE_FILES = ("<frozen importlib._bootstrap>", "<frozen importlib._bootstrap_external>")
+_RETRY: list[threading.Timer] = []  # the one delivery put off, if any
+_RETRY_LOCK = threading.Lock()
 
 
 def unsafe(frame: FrameType | None) -> bool:
@@ -41,11 +43,38 @@ def on_sigint(signum: int, frame: FrameType | None) -> None:
     """The SIGINT handler: KeyboardInterrupt now, or as soon as it is safe."""
     INTERRUPTED.set()
     if unsafe(frame):
-        later = threading.Timer(RETRY_S, _thread.interrupt_main)
-        later.daemon = True
-        later.start()
+        with _RETRY_LOCK:
+            if not _RETRY:  # one Ctrl-C is one KeyboardInterrupt, however often put off
+                later = threading.Timer(RETRY_S, _deliver)
+                later.daemon = True
+                _RETRY.append(later)
+                later.start()
         return
+    honoured()
     raise KeyboardInterrupt
+
+
+def _deliver() -> None:
+    with _RETRY_LOCK:
+        if not _RETRY:
+            return  # honoured meanwhile
+        _RETRY.clear()
+    _thread.interrupt_main()
+
+
+def honoured() -> None:
+    """The interrupt is being acted on: no delivery put off is to come after it."""
+    with _RETRY_LOCK:
+        for later in _RETRY:
+            later.cancel()
+        _RETRY.clear()
+
+
+def leaving() -> None:
+    """The program is ending because of it: a further Ctrl-C would only cut that short."""
+    honoured()
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def install() -> None:

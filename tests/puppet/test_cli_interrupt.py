@@ -134,10 +134,12 @@ def test_a_ctrl_c_a_library_swallowed_while_opening_the_port_still_stops_home(mo
 # ---- Ctrl-C swept over the first seconds of the commands -------------------------------
 
 WAVE = str(puppet.load("marionette").path.with_name("marionette-wave.csv"))
-DELAYS = sorted(np.random.default_rng(29).uniform(0.05, 2.5, 6).round(3))
+# From 0.25 s: before that Python itself is starting (site's .pth files), and no
+# handler of ours can be there yet.
+DELAYS = sorted(np.random.default_rng(29).uniform(0.25, 2.5, 6).round(3))
 # The servo commands start moving 2.5-4 s in (imports, the port, the compiled step):
 # their sweep runs on into the motion.
-SERVO_DELAYS = sorted(np.random.default_rng(30).uniform(0.05, 4.5, 6).round(3))
+SERVO_DELAYS = sorted(np.random.default_rng(30).uniform(0.25, 4.5, 6).round(3))
 STARTS = ("homing ", "playing ")  # a command's own first line, before its stop line
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import signal
 import subprocess
 import sys
@@ -30,7 +31,10 @@ def test_something_that_is_not_a_serial_port_is_named_as_such(
     assert f"{port} is not a serial port (it is {what})" in err
 
 
-def test_a_port_that_dies_mid_run_is_one_line_without_a_traceback():
+@contextlib.contextmanager
+def homing_on_a_pty():
+    """`puppet sim arm7` serving a pty and `puppet home` slowly driving it: (server, path,
+    home), once home has said it started; both ended on the way out."""
     server = subprocess.Popen(
         [*PUPPET, "sim", "arm7", "--pose", "neutral"],
         stdout=subprocess.PIPE,
@@ -46,14 +50,23 @@ def test_a_port_that_dies_mid_run_is_one_line_without_a_traceback():
     )
     try:
         assert home.stderr.readline().startswith("homing arm7")
+        yield server, path, home
+    finally:
+        for process in (home, server):
+            if process.poll() is None:
+                process.send_signal(signal.SIGINT)
+                try:
+                    process.communicate(timeout=20)
+                except subprocess.TimeoutExpired:
+                    process.kill()
+
+
+def test_a_port_that_dies_mid_run_is_one_line_without_a_traceback():
+    with homing_on_a_pty() as (server, path, home):
         time.sleep(0.5)
         server.send_signal(signal.SIGINT)  # the adapter is pulled out
         server.communicate(timeout=20)
         _, err = home.communicate(timeout=60)
-    finally:
-        for process in (server, home):
-            if process.poll() is None:
-                process.kill()
     assert home.returncode == 2, err
     assert "Traceback" not in err
     assert path in err.strip().splitlines()[-1]
@@ -105,21 +118,7 @@ def test_scan_given_a_puppet_maps_ids_to_joints_and_flags_missing_and_strangers(
 def test_a_second_program_on_a_port_is_refused_and_told_who_holds_it():
     """`pose` while `home` drives the same bus would interleave their packets: refused,
     exit 2, naming the process that holds the port; once it is gone the port opens."""
-    server = subprocess.Popen(
-        [*PUPPET, "sim", "arm7", "--pose", "neutral"],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    path = server.stdout.readline().strip()
-    home = subprocess.Popen(
-        [*PUPPET, "home", "arm7", "--port", path, "--speed", "0.05"],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    try:
-        assert home.stderr.readline().startswith("homing arm7")
+    with homing_on_a_pty() as (_, path, home):
         second = subprocess.run(
             [*PUPPET, "pose", "arm7", "--port", path], capture_output=True, text=True, timeout=60
         )
@@ -133,11 +132,6 @@ def test_a_second_program_on_a_port_is_refused_and_told_who_holds_it():
             [*PUPPET, "pose", "arm7", "--port", path], capture_output=True, text=True, timeout=60
         )
         assert third.returncode == 0, third.stderr
-    finally:
-        for process in (home, server):
-            if process.poll() is None:
-                process.send_signal(signal.SIGINT)
-                process.communicate(timeout=20)
 
 
 def test_scan_into_a_log_prints_a_line_per_baud_rate_and_protocol():
