@@ -152,7 +152,13 @@ class Controller:
         is wrong): nothing that is accepted can fail in the loop."""
         if not isinstance(command, cmd.Command):
             raise TypeError(f"{command!r} is not a puppet command")
-        self.motion.check(command)
+        try:
+            self.motion.check(command)
+        except (TypeError, AttributeError, IndexError) as error:  # a field of the wrong kind
+            raise ValueError(f"{type(command).__name__}: {error}") from None
+        if isinstance(command, cmd.Resume) and command.estop is None:
+            # Stamped now: an e-stop after this call cancels it, however it was posted.
+            command = cmd.Resume(self._estops)
         self._commands.put(command)
 
     def drag(self, link: str, position, orientation=None) -> None:

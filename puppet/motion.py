@@ -30,6 +30,8 @@ thread: whatever it accepts, `apply` and `step` take without raising.
 from __future__ import annotations
 
 import dataclasses
+import math
+import numbers
 from collections import deque
 from dataclasses import dataclass, field
 
@@ -122,7 +124,14 @@ class Motion:
                 ik.check_rotation(command.orientation, "drag orientation")
         if isinstance(command, cmd.SetJoint):
             self.layout.slot(command.joint)
-            if isinstance(command.angle, bool) or not np.isfinite(command.angle):
+            angle = command.angle
+            # A real number only: a list or an array fails in the loop, a complex one
+            # would lose its imaginary part, a string is no angle.
+            if (
+                not isinstance(angle, numbers.Real)
+                or isinstance(angle, bool)
+                or not (math.isfinite(angle))
+            ):
                 raise DescriptionError(
                     f"joint angle {command.angle!r} for {command.joint!r} is not a finite "
                     "number (rad)"

@@ -35,6 +35,13 @@ class Trajectory:
     times: np.ndarray
     vectors: np.ndarray
 
+    def __post_init__(self) -> None:
+        times = np.asarray(self.times, dtype=float)
+        if times.ndim != 1 or len(times) == 0 or not np.all(np.isfinite(times)):
+            raise ValueError("a trajectory's times must be finite numbers (s), one per row")
+        if np.any(np.diff(times) <= 0):
+            raise ValueError("a trajectory's times must increase")
+
     @classmethod
     def single(cls, vector: Sequence[float]) -> Trajectory:
         """One pose to go to (NaN: hold)."""

@@ -338,3 +338,51 @@ def test_torque_off_on_purpose_is_no_fault_when_it_comes_back_on():
         bus.advance(controller.period)
     assert torque_values(bus) == [1] * len(bus.servos)
     assert not [f for f in seen if f.what == "torque off"]
+
+
+# ---- issue 30: safety faults found by the fuzz ------------------------------------------
+
+
+def test_a_posted_resume_loses_to_a_later_estop():
+    """post(Resume()) with its default estop=None was honoured whatever e-stops came
+    after it: the last of resume and e-stop wins, however it is posted."""
+    controller, bus = virtual_controller()
+    run(controller, bus, 3)
+    controller.estop()
+    run(controller, bus, 3)
+    controller.post(puppet.Resume())
+    controller.estop()  # after the resume, before its tick
+    state = run(controller, bus, 5)
+    assert state.estopped and not state.torque
+    assert torque_values(bus) == [0] * len(bus.servos)
+    controller.post(puppet.Resume())  # and alone, it resumes
+    state = run(controller, bus, 3)
+    assert state.torque and torque_values(bus) == [1] * len(bus.servos)
+
+
+@pytest.mark.parametrize("angle", [[0.3], (0.3,), np.array([0.3]), None, "0.3", 0.3 + 1j, True])
+def test_a_joint_angle_that_is_not_a_real_number_is_a_value_error_at_post(angle):
+    """A list, tuple or array was accepted and made every tick raise; None and a string
+    raised TypeError from post; a complex angle lost its imaginary part."""
+    controller, bus = virtual_controller()
+    run(controller, bus, 2)
+    sent = [len(s.received) for s in bus.servos]
+    with pytest.raises(ValueError, match="jaw"):
+        controller.post(puppet.SetJoint("jaw", angle))
+    state = run(controller, bus, 5)
+    assert state.error is None and state.jog is None
+    jaw = bus.servo(controller.puppet.servo("jaw").id)
+    assert jaw.control_table["goal_position"].value == jaw.control_table["present_position"].value
+    assert [len(s.received) for s in bus.servos] > sent  # the loop goes on sending
+
+
+@pytest.mark.parametrize("times", [[np.nan, 1.0], [0.0, np.nan], [0.0, np.inf], [0.0, 0.0]])
+def test_a_trajectory_with_times_that_are_not_finite_and_increasing_is_refused(times):
+    """NaN first made every tick raise with the pose held; NaN or inf last played
+    forever. Refused where the trajectory is made, before it reaches a servo."""
+    from puppet.trajectory import Trajectory
+
+    controller, _ = virtual_controller()
+    width = len(controller.layout.joints)
+    with pytest.raises(ValueError, match="times"):
+        Trajectory(np.array(times), np.zeros((2, width)))
