@@ -137,6 +137,18 @@ asked, so that the IK can solve them again on an edited puppet. (Play carries a
 whole trajectory, and Resume belongs to the session, not the performance.)"""
 
 
+def plain(command: Command) -> Command:
+    """`command` with numpy numbers and arrays made Python floats and tuples, as to_json
+    writes them: the controller keeps, and the recorder writes, commands in this form."""
+    match command:
+        case Drag():
+            return Drag.of(command.link, command.position, command.orientation)
+        case SetJoint():
+            return SetJoint(command.joint, float(command.angle))
+        case _:
+            return command
+
+
 def to_json(command: Command) -> str:
     """One kept command as a line of JSON: {"command": "Drag", "link": ...}."""
     fields = {f.name: getattr(command, f.name) for f in dataclasses.fields(command)}

@@ -156,6 +156,7 @@ class Controller:
             self.motion.check(command)
         except (TypeError, AttributeError, IndexError) as error:  # a field of the wrong kind
             raise ValueError(f"{type(command).__name__}: {error}") from None
+        command = cmd.plain(command)  # numpy fields as Python numbers: what a recording writes
         if isinstance(command, cmd.Resume) and command.estop is None:
             # Stamped now: an e-stop after this call cancels it, however it was posted.
             command = cmd.Resume(self._estops)

@@ -13,6 +13,7 @@ keeps its last value; rows start once every servo has been read.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import queue
 import threading
@@ -150,6 +151,13 @@ class StateRecorder:
                     self.writer.flush()
         except RecordingError as error:
             self.error = error
+        except Exception as error:  # any other: said at once (UIs, stop), the rows kept
+            self.error = RecordingError(
+                f"{self.path}: writing stopped after {self.writer.rows} rows: "
+                f"{type(error).__name__}: {error}"
+            )
+            with contextlib.suppress(RecordingError, OSError):
+                self.writer.flush()
 
     def stop(self) -> None:
         """Stop recording; everything queued is written and the file closed."""

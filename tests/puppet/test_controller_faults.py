@@ -386,3 +386,49 @@ def test_a_trajectory_with_times_that_are_not_finite_and_increasing_is_refused(t
     width = len(controller.layout.joints)
     with pytest.raises(ValueError, match="times"):
         Trajectory(np.array(times), np.zeros((2, width)))
+
+
+def test_commands_with_numpy_fields_are_recorded_like_any_other(tmp_path):
+    """SetJoint with a numpy float and Drag with an array (accepted by the controller)
+    killed the recorder's writer thread: rows stopped, recorder.error stayed None."""
+    from puppet.recorder import StateRecorder
+    from puppet.recording import read_recording
+
+    controller, bus = virtual_controller()
+    run(controller, bus, 3)
+    path = tmp_path / "take.csv"
+    recorder = StateRecorder(controller, path)
+    hand = controller.model.link_pose(controller.state.commanded, "l_hand")[:3, 3]
+    controller.post(puppet.SetJoint("jaw", np.float32(0.3)))
+    controller.post(puppet.Drag("l_hand", hand + np.array([0.0, 0.01, 0.0])))
+    run(controller, bus, 150)
+    recorder.stop()
+    assert recorder.error is None
+    recording = read_recording(path)
+    assert len(recording.times) >= 150
+    kinds = {type(c).__name__: c for _, c in recording.commands}
+    assert kinds["SetJoint"].angle == pytest.approx(0.3) and "Drag" in kinds
+
+
+def test_a_writer_failure_is_said_at_once_and_the_rows_so_far_are_kept(tmp_path):
+    from puppet.recorder import StateRecorder
+    from puppet.recording import read_recording
+
+    controller, bus = virtual_controller()
+    run(controller, bus, 3)
+    path = tmp_path / "take.csv"
+    recorder = StateRecorder(controller, path)
+    run(controller, bus, 50)
+
+    def broken(*args):
+        raise TypeError("a writer bug")
+
+    recorder.writer.write_command = broken
+    controller.post(puppet.Release())
+    run(controller, bus, 5)
+    deadline = time.monotonic() + 5
+    while recorder.error is None and time.monotonic() < deadline:
+        time.sleep(0.01)
+    assert recorder.error is not None and "a writer bug" in str(recorder.error)
+    recorder.stop()
+    assert len(read_recording(path).times) >= 50  # what was written before is kept
