@@ -30,6 +30,8 @@ REFUSALS1 = {
     0x40: "instruction error",
 }
 WATCHDOG_UNIT_S = 0.02
+POSITION_LIMITS1 = ("cw_angle_limit", "ccw_angle_limit")
+POSITION_LIMITS2 = ("min_position_limit", "max_position_limit")
 ATTEMPTS = 10  # a lost or corrupted packet during set-up is retried (each try is short)
 
 
@@ -52,10 +54,10 @@ def desired_items(spec: ServoSpec) -> list[tuple[str, int]]:
     low, high = spec.tick_limits
     units = spec.velocity_units
     if spec.servo.protocol == 1.0:
-        items = [("return_delay_time", 0), ("cw_angle_limit", low), ("ccw_angle_limit", high)]
+        items = [("return_delay_time", 0), *zip(POSITION_LIMITS1, (low, high), strict=True)]
         items.append(("moving_speed", settings.pop("moving_speed", units)))
         return items + sorted(settings.items())
-    mode = settings.pop("operating_mode", 4 if spec.continuous else 3)
+    mode = settings.pop("operating_mode", operating_mode(spec))
     drive = settings.pop("drive_mode", 0)
     items = [
         ("drive_mode", drive),
@@ -65,12 +67,32 @@ def desired_items(spec: ServoSpec) -> list[tuple[str, int]]:
         ("velocity_limit", units),
     ]
     if mode == 3:
-        items += [("min_position_limit", low), ("max_position_limit", high)]
+        items += list(zip(POSITION_LIMITS2, (low, high), strict=True))
     eeprom = sorted((k, v) for k, v in settings.items() if spec.servo.is_eeprom(k))
     ram = sorted((k, v) for k, v in settings.items() if not spec.servo.is_eeprom(k))
     if not drive & 0b100 and "profile_velocity" not in settings:
         ram.insert(0, ("profile_velocity", units))  # the servo itself never outruns the limit
     return items + eeprom + ram
+
+
+def operating_mode(spec: ServoSpec) -> int:
+    """Protocol 2.0 Operating Mode: the settings', else 3 (position) or 4 (extended)."""
+    return (spec.settings or {}).get("operating_mode", 4 if spec.continuous else 3)
+
+
+def position_limit_items(spec: ServoSpec) -> tuple[str, str] | None:
+    """The two items (EEPROM) within which the servo itself takes a Goal Position, or
+    None where it takes any (extended, current-based position, wheel modes)."""
+    if spec.continuous:
+        return None
+    if spec.servo.protocol == 1.0:
+        return POSITION_LIMITS1
+    return POSITION_LIMITS2 if operating_mode(spec) == 3 else None
+
+
+def ram_items(spec: ServoSpec) -> list[tuple[str, int]]:
+    """The RAM items desired_items sets: a power cycle puts them back to defaults."""
+    return [(name, value) for name, value in desired_items(spec) if not spec.servo.is_eeprom(name)]
 
 
 def read_item(bus: Bus, spec: ServoSpec, name: str) -> int:

@@ -238,10 +238,12 @@ class TickMap:
 
     `limit` does for every joint at once what the module docstring says: clip to
     [min_angle, max_angle], round to ticks, stay within speed_limit·dt of the last
-    goal (ticks), then within the tick limits. With the time-based profile (Drive
-    Mode bit 2) a servo takes Profile Velocity ms for any step, so dt counts up to
-    that long only: after a pause of the host, a long dt would otherwise allow a
-    big step that the servo then takes in one profile time, far too fast.
+    goal (ticks), then within the tick limits, or between them and the last goal
+    where that was outside them (a measured position: it comes back, at its speed).
+    With the time-based profile (Drive Mode bit 2) a servo takes Profile Velocity
+    ms for any step, so dt counts up to that long only: after a pause of the host,
+    a long dt would otherwise allow a big step that the servo then takes in one
+    profile time, far too fast.
 
     The joints are few (a puppet has 6 to 30), so the maps are plain lists: one
     numpy call costs more here than the whole loop over the joints.
@@ -268,26 +270,44 @@ class TickMap:
         pairs = zip(ticks, self.offset, self.scale, strict=True)
         return np.array([(tick - offset) / scale for tick, offset, scale in pairs])
 
-    def limit(self, targets: Sequence[float], last: Sequence[int], dt: float) -> list[int]:
-        """Goals (ticks) for target angles (rad; NaN or inf holds the last goal)."""
-        goals = []
-        inf = math.inf
-        # Comparisons, not min()/max() calls: this runs for every joint every tick.
-        # Each clamp is max-then-min, as np.clip is.
-        for target, held, joint in zip(targets, last, self._joints, strict=True):
-            offset, scale, low, high, low_tick, high_tick, speed, move_time = joint
-            if -inf < target < inf:  # NaN and inf hold
-                angle = low if target < low else target
-                angle = high if angle > high else angle
-                wanted = round(offset + scale * angle)
-            else:
-                wanted = held
-            step = math.floor(speed * (dt if dt < move_time else move_time) + 1e-9)
-            goal = held - step if wanted < held - step else wanted
-            goal = held + step if goal > held + step else goal
-            goal = low_tick if goal < low_tick else goal
-            goals.append(high_tick if goal > high_tick else goal)
+    def limit(
+        self,
+        targets: Sequence[float],
+        last: Sequence[int],
+        dt: float,
+        since: Mapping[int, float] | None = None,
+    ) -> list[int]:
+        """Goals (ticks) for target angles (rad; NaN or inf holds the last goal), each
+        within speed·dt of `last`; `since` gives some joints (by index) a shorter dt
+        (s): those whose `last` is a position measured since the last goals."""
+        goals = _limit(targets, last, dt, self._joints)
+        for k, dt_k in (since or {}).items():
+            goals[k] = _limit([targets[k]], [last[k]], min(dt, dt_k), self._joints[k : k + 1])[0]
         return goals
+
+
+def _limit(targets: Sequence[float], last: Sequence[int], dt: float, joints: tuple) -> list[int]:
+    """TickMap.limit for `joints` (TickMap._joints entries), one dt."""
+    goals = []
+    inf = math.inf
+    # Comparisons, not min()/max() calls: this runs for every joint every tick.
+    # Each clamp is max-then-min, as np.clip is.
+    for target, held, joint in zip(targets, last, joints, strict=True):
+        offset, scale, low, high, low_tick, high_tick, speed, move_time = joint
+        if -inf < target < inf:  # NaN and inf hold
+            angle = low if target < low else target
+            angle = high if angle > high else angle
+            wanted = round(offset + scale * angle)
+        else:
+            wanted = held
+        step = math.floor(speed * (dt if dt < move_time else move_time) + 1e-9)
+        goal = held - step if wanted < held - step else wanted
+        goal = held + step if goal > held + step else goal
+        # Within the tick limits, or between them and a held goal outside them
+        # (a servo measured out of its range comes back at its speed, never out).
+        goal = low_tick if goal < low_tick and goal < held else goal
+        goals.append(high_tick if goal > high_tick and goal > held else goal)
+    return goals
 
 
 def _move_time(spec: ServoSpec) -> float:
