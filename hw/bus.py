@@ -413,6 +413,8 @@ class Bus:
         raw = bytes(packet)
         if b"\xff\xff\xfd\xfd" in raw:  # the SDK skips unstuffing for fast replies
             raw = bytes(self.handler.removeStuffing(packet))
+        if len(raw) < 8 + len(wanted) * (size + 4):  # cut short (a late servo): none
+            return {}
         got: dict[int, Status] = {}
         asked = set(wanted)  # (a list would cost n checks a servo)
         at = 8

@@ -7,16 +7,31 @@ Safety, enforced here whatever the caller sends:
   (the first command after connect, or after a servo comes back, starts from
   the measured position), and Profile Velocity caps the servo itself.
 
+Coming back, a servo always starts from where it is measured, never from a goal
+it had before:
+- torque(True) measures first; a servo whose position cannot be read is left
+  torque-off (and sent no goal) until a later read_angles measures it;
+- a servo measured outside its limits (at power-up, or moved by hand while
+  torque-off) comes back at its speed limit: its goals stay between where it is
+  and its range, and its own position limits are widened to let it (they are
+  narrowed again when torque next comes on with the servo inside them);
+- joints whose goals restart from a measurement are listed by pop_restarts(),
+  for a caller that integrates its own command.
+
 Faults: a servo whose position read fails MISSING_AFTER times in a row (a lost
 or corrupted packet is not a dropout) is left out of the group read and named in
 `.missing`; every `probe_every` reads (default: every read) one missing servo is
-pinged, and when it answers it is configured again and rejoins. A group read so
+pinged, and when it answers it is configured again and rejoins, torque as it
+should be. A servo whose RAM items read back at their defaults (a power bounce
+too short to count as missing) is configured again the same way, from the
+telemetry (read_state) or before torque(True) turns it on. A group read so
 waits for at most one (short: see hw.bus) timeout once a dropout is known.
 """
 
 from __future__ import annotations
 
 import atexit
+import dataclasses
 import logging
 import math
 import threading
@@ -31,6 +46,8 @@ from .configure import (
     ATTEMPTS,
     arm_watchdog,
     configure,
+    position_limit_items,
+    ram_items,
     read_item,
     watchdog_units,
     who,
@@ -45,6 +62,9 @@ log = logging.getLogger("hw")
 BOOT_WAIT_S = 1.0  # how long reboot() waits for a servo to answer again
 MISSING_AFTER = 3  # failed reads in a row before a servo counts as missing
 GARBLED_IN_A_ROW = 3  # garbled probe answers before a collision is suspected (not noise)
+MEASURE_ATTEMPTS = 3  # one-by-one reads of a position the group read lost, at torque-on
+OFF_ROUNDS = 2  # torque(False)'s sync writes, each read back (then callers confirm)
+STATE_RETRIES = 2  # servos a telemetry read lost that are read again on their own
 
 
 class ServoChain:
@@ -88,6 +108,12 @@ class ServoChain:
         self._last_identify_error: ServoError | None = None
         self._wrong_model: dict[str, int] = {}
         self._garbled: dict[str, int] = {}  # joint -> garbled probe answers in a row
+        self._waiting: set[str] = set()  # torque wanted, position not read yet: off
+        self._limits: dict[str, tuple[int, int]] = {}  # the servo's own goal bounds, ticks
+        self._restarts: dict[str, float] = {}  # joint -> measured angle goals restart from
+        self._measured_at: dict[int, float] = {}  # joint index -> when its torque came on
+        self._ram = {spec.joint: ram_items(spec) for spec in self.specs}
+        self._state_turn = 0
         _close_at_exit(self)
 
     def _check_specs(self) -> None:
@@ -192,14 +218,22 @@ class ServoChain:
             raise self._last_identify_error
         return read_item(self.bus, spec, "firmware_version")
 
-    def _setup(self, spec: ServoSpec) -> None:
-        """Configure one servo, arm its watchdog, restore torque, measure its position."""
+    def _setup(self, spec: ServoSpec, rejoin: bool = False) -> None:
+        """Configure one servo, measure its position, arm its watchdog, restore torque.
+
+        rejoin: the servo comes back (from missing, a reboot or a bounce): torque is
+        made what the chain wants, off too (it may have missed a torque-off)."""
         changed = configure(self.bus, spec)
         if changed:
             log.info("%s: wrote %s", who(spec), ", ".join(changed))
+        self._limits[spec.joint] = spec.tick_limits
         self._observe(spec)
+        self._cover(spec, self._sent[self._index[spec.joint]])
         arm_watchdog(self.bus, spec, self.watchdog)
-        if not self._torque[spec.joint]:
+        joint = spec.joint
+        if not self._torque[joint] and joint not in self._waiting:
+            if rejoin and read_item(self.bus, spec, "torque_enable"):
+                write_item(self.bus, spec, "torque_enable", 0)
             return
         if spec.servo.protocol == 2.0 and read_item(self.bus, spec, "hardware_error_status"):
             # A shut-down servo refuses torque until rebooted: it is back, but in error
@@ -207,9 +241,31 @@ class ServoChain:
             log.warning("%s is in a hardware error: torque stays off until reboot()", who(spec))
             return
         write_item(self.bus, spec, "torque_enable", 1)
+        self._torque[joint] = True
+        self._waiting.discard(joint)
+        self._measured_at[self._index[joint]] = self.clock()
+
+    def _cover(self, spec: ServoSpec, ticks: int) -> None:
+        """Make the servo's own position limits the spec's, widened to take in `ticks`
+        (where it is): a servo outside its limits then takes the goals that bring it
+        back at its speed, where the spec's limits alone would refuse every one of them
+        but the limit itself. EEPROM: torque goes off first, if a write is needed."""
+        items = position_limit_items(spec)
+        if items is None:
+            return
+        low, high = spec.tick_limits
+        wanted = (min(low, ticks), max(high, ticks))
+        if self._limits.get(spec.joint) == wanted:
+            return
+        if spec.servo.protocol == 2.0:
+            write_item(self.bus, spec, "torque_enable", 0)
+        for name, value in zip(items, wanted, strict=True):
+            write_item(self.bus, spec, name, value)
+        self._limits[spec.joint] = wanted
 
     def _observe(self, spec: ServoSpec) -> None:
-        """Read what the chain needs to know of a servo: load scale, position."""
+        """Read what the chain needs to know of a servo: load scale, position (the
+        goals' new start)."""
         if "current_limit" in spec.servo.items:
             self._load_max[spec.joint] = float(read_item(self.bus, spec, "current_limit") or 1)
         self._set_sent(spec, read_item(self.bus, spec, "present_position"))
@@ -229,7 +285,10 @@ class ServoChain:
 
         Servos turned off by name are *released*: write_angles sends them no goal
         until torque(True) names them again, so that a servo moved by hand never
-        holds a stale goal that torque-on would then jump to."""
+        holds a stale goal that torque-on would then jump to. On: a servo found back
+        at its RAM defaults is configured first, and one whose position cannot be read
+        stays off until read_angles reads it (module docstring). Off is sent to the
+        missing servos too, and not read back here (read_torque does)."""
         with self.bus.lock:
             self._require(writing=on)
             chosen = [self.spec(j) for j in joints] if joints is not None else self.specs
@@ -237,14 +296,83 @@ class ServoChain:
                 self._released.update(spec.joint for spec in chosen)
             else:
                 self._released.difference_update(spec.joint for spec in chosen)
+            if not on:
+                self._send_torque(chosen, 0, OFF_ROUNDS)
+                for spec in chosen:
+                    self._torque[spec.joint] = False
+                    self._waiting.discard(spec.joint)
+                return
             present = [spec for spec in chosen if spec.joint not in self._missing]
-            if on:
-                self._measure_into_sent(present)
-                self._last_write = self.clock()  # the next step starts from here and now
-            item = self.specs[0].servo.items["torque_enable"]
-            self.bus.sync_write(item.address, item.size, {s.id: int(on) for s in present})
+            self._set_up_bounced(present)
+            read = self._measure_into_sent(present)
+            ready = [spec for spec in present if spec.joint in read]
+            for spec in ready:
+                if not self._torque[spec.joint]:
+                    self._cover(spec, self._sent[self._index[spec.joint]])
+            self._send_torque(ready, 1, ATTEMPTS)
+            now = self.clock()  # the next step of these starts from here and now
+            for spec in ready:
+                self._measured_at[self._index[spec.joint]] = now
             for spec in chosen:
-                self._torque[spec.joint] = on
+                joint = spec.joint
+                on_now = joint in self._missing or joint in read  # a missing one: when back
+                self._torque[joint] = on_now
+                (self._waiting.discard if on_now else self._waiting.add)(joint)
+            if self._waiting:
+                log.warning("%s: position not read, torque stays off until it is",
+                            ", ".join(sorted(self._waiting)))  # fmt: skip
+
+    def _send_torque(self, specs: list[ServoSpec], value: int, rounds: int) -> None:
+        """Torque Enable `value` to the servos, sent again (a sync write has no status
+        packet: a lost one is only seen by reading back) to those that do not confirm
+        it, up to `rounds` times; the missing ones are sent it, not asked. One plain
+        group read a round: a silent servo costs one timeout, not a chain of retries."""
+        item = self.specs[0].servo.items["torque_enable"]
+        for _ in range(rounds):
+            if not specs:
+                return
+            self.bus.sync_write(item.address, item.size, {s.id: value for s in specs})
+            asked = [spec for spec in specs if spec.joint not in self._missing]
+            requests = [(spec.id, item.address, item.size) for spec in asked]
+            if self.bus.protocol == 1.0:
+                got = self.bus.read_many(requests)
+            else:
+                got = self.bus.sync_read(item.address, item.size, [r[0] for r in requests])
+            specs = [s for s in asked if s.id not in got or got[s.id].value() != value]
+
+    def _set_up_bounced(self, specs: list[ServoSpec]) -> None:
+        """Configure again the servos whose RAM items read back at their defaults."""
+        if self.bus.protocol == 2.0:
+            first = self.specs[0].servo.items["bus_watchdog"]
+            last = self.specs[0].servo.items["profile_velocity"]
+            block = (first.address, last.address + last.size - first.address)
+        else:
+            block = BLOCK1
+        got = self._group_read(specs, *block)
+        for spec in specs:
+            if spec.id in got and self._bounced(spec, got[spec.id], block[0]):
+                self._set_up_again(spec)
+
+    def _bounced(self, spec: ServoSpec, status: Status, base: int) -> bool:
+        """Whether a read of the servo's table from `base` shows RAM at its defaults
+        where the chain set it (a power cycle): an unarmed Bus Watchdog, or a RAM item
+        of desired_items' back at another value."""
+        end = base + len(status.data)
+        items = spec.servo.items
+        if spec.servo.protocol == 2.0 and self.watchdog > 0:
+            dog = items["bus_watchdog"]
+            if base <= dog.address < end and status.value(False, dog.address - base, 1) == 0:
+                return True
+        for name, value in self._ram[spec.joint]:
+            item = items[name]
+            inside = base <= item.address and item.address + item.size <= end
+            if inside and status.value(item.signed, item.address - base, item.size) != value:
+                return True
+        return False
+
+    def _set_up_again(self, spec: ServoSpec) -> None:
+        log.warning("%s was reset (a power bounce?): setting it up again", who(spec))
+        self._setup(spec, rejoin=True)
 
     def emergency_stop(self) -> None:
         """Torque Enable 0 to every servo of the chain at once, whatever the chain is
@@ -260,6 +388,7 @@ class ServoChain:
         with self.bus.lock:
             for joint in self.joints:
                 self._torque[joint] = False
+            self._waiting.clear()
             if self._closed:
                 return
             self.bus.open()
@@ -276,16 +405,34 @@ class ServoChain:
             got = self._group_read(present, item.address, item.size)
             return {s.joint: bool(got[s.id].value()) for s in present if s.id in got}
 
-    def _measure_into_sent(self, specs: list[ServoSpec]) -> None:
-        got = self._group_read(specs, self._present.address, self._present.size)
+    def _measure_into_sent(self, specs: list[ServoSpec]) -> set[str]:
+        """Measure the servos' positions into the goals' start; the joints read (a lost
+        position is read again on its own: it decides whether torque may come on)."""
+        address, size = self._present.address, self._present.size
+        got = self._group_read(specs, address, size)
+        for spec in specs:
+            if spec.id not in got:
+                status = self.bus.read(spec.id, address, size, attempts=MEASURE_ATTEMPTS)
+                if status is not None:
+                    got[spec.id] = status
         for spec in specs:
             if spec.id in got:
                 self._set_sent(spec, got[spec.id].value(self._present.signed))
+        return {spec.joint for spec in specs if spec.id in got}
 
     def _set_sent(self, spec: ServoSpec, ticks: int) -> None:
-        """Start the rate limit from a measured position (kept within the limits)."""
-        low, high = spec.tick_limits
-        self._sent[self._index[spec.joint]] = min(max(ticks, low), high)
+        """Start the rate limit from a measured position, as it is: one outside the
+        limits comes back from there (TickMap.limit)."""
+        self._sent[self._index[spec.joint]] = ticks
+        self._restarts[spec.joint] = spec.to_angle(ticks)
+
+    def pop_restarts(self) -> dict[str, float]:
+        """The joints whose goals restart from a measured position since the last call
+        (torque on, a servo back, a position read at last): joint -> angle (rad). A
+        caller integrating its own command sets it to these, so that it does not pull
+        the servo back toward where it was before."""
+        restarts, self._restarts = self._restarts, {}
+        return restarts
 
     # ---- write ------------------------------------------------------------------------
 
@@ -300,9 +447,14 @@ class ServoChain:
             dt = max(0.0, now - self._last_write)
             if self.bus.protocol == 2.0 and (dt > 0.8 * self.watchdog or self._rearm):
                 self._rearm_watchdogs()
-            goals = self._map.limit(targets, self._sent, dt)
-            if self._missing or self._released:
-                present = [j not in self._missing and j not in self._released for j in self.joints]
+            since = None
+            if self._measured_at:  # torque came on since the last goals: count from then
+                since = {k: now - t for k, t in self._measured_at.items()}
+                self._measured_at.clear()
+            goals = self._map.limit(targets, self._sent, dt, since)
+            if self._missing or self._released or self._waiting:
+                off = self._missing.keys() | self._released | self._waiting
+                present = [j not in off for j in self.joints]
                 values = {}
                 for k, (spec, here) in enumerate(zip(self.specs, present, strict=True)):
                     if here:
@@ -376,11 +528,29 @@ class ServoChain:
             return self._finish_read(ticks)
 
     def _finish_read(self, ticks: list[float]) -> np.ndarray:
-        """Probe for missing servos when it is their turn; the ticks as angles (rad)."""
+        """Probe for missing servos when it is their turn, turn on those waiting for a
+        position that was read now; the ticks as angles (rad)."""
         self._reads += 1
         if self._missing and self._reads % self.probe_every == 0:
             self._probe()
+        if self._waiting:
+            self._turn_on_measured(ticks)
         return self._map.to_angles(ticks)
+
+    def _turn_on_measured(self, ticks: list[float]) -> None:
+        for k, spec in enumerate(self.specs):
+            if spec.joint not in self._waiting or not math.isfinite(ticks[k]):
+                continue
+            self._set_sent(spec, int(ticks[k]))
+            try:
+                self._cover(spec, int(ticks[k]))
+                write_item(self.bus, spec, "torque_enable", 1)
+            except (BusError, ServoError) as error:  # still waiting: tried at the next read
+                log.warning("%s: torque on failed: %s", who(spec), error)
+                continue
+            self._waiting.discard(spec.joint)
+            self._torque[spec.joint] = True
+            self._measured_at[k] = self.clock()
 
     def _group_read(self, specs: list[ServoSpec], address: int, size: int) -> dict[int, Status]:
         """Fast sync read where every servo has it, else sync read; a failed fast read is
@@ -446,7 +616,10 @@ class ServoChain:
             return
         self._wrong_model.pop(joint, None)
         try:
-            (self._observe if self._read_only else self._setup)(spec)  # looking only: no writes
+            if self._read_only:  # looking only: no writes
+                self._observe(spec)
+            else:
+                self._setup(spec, rejoin=True)
         except BusError as error:
             log.warning("%s answers again but cannot be set up: %s", who(spec), error)
             return
@@ -462,19 +635,42 @@ class ServoChain:
             self._require()
             chosen = self.specs if joints is None else [self.spec(j) for j in joints]
             present = [spec for spec in chosen if spec.joint not in self._missing]
-            if self.bus.protocol == 1.0:
-                got = self._group_read(present, *BLOCK1)
-                return {s.joint: decode1(s, got[s.id]) for s in present if s.id in got}
-            got = self.bus.sync_read(*BLOCK2, [spec.id for spec in present])
+            if not present:
+                return {}
+            block = BLOCK1 if self.bus.protocol == 1.0 else BLOCK2
+            got = self._read_block(present, block)
             states = {}
             for spec in present:
-                if spec.id not in got:
+                status = got.get(spec.id)
+                if status is None:
                     continue
-                state = decode2(spec, got[spec.id], self._load_max.get(spec.joint, 1.0))
+                if self.bus.protocol == 1.0:
+                    state = decode1(spec, status)
+                else:
+                    state = decode2(spec, status, self._load_max.get(spec.joint, 1.0))
                 if state.watchdog_tripped:
                     self._rearm.add(spec.joint)
+                if not self._read_only and self._bounced(spec, status, block[0]):
+                    try:
+                        self._set_up_again(spec)
+                    except BusError as error:
+                        log.warning("%s cannot be set up again: %s", who(spec), error)
+                    state = dataclasses.replace(state, torque=self._torque[spec.joint])
                 states[spec.joint] = state
             return states
+
+    def _read_block(self, specs: list[ServoSpec], block: tuple[int, int]) -> dict[int, Status]:
+        """A telemetry block of each servo. The group's order turns at each call, and up
+        to STATE_RETRIES servos it lost are read on their own: on a slow or jittery bus
+        the last servos of a group would otherwise time out every time."""
+        turn = self._state_turn % len(specs)
+        self._state_turn += 1
+        order = specs[turn:] + specs[:turn]
+        if self.bus.protocol == 1.0:
+            return self._group_read(order, *block)
+        got = self.bus.sync_read(*block, [spec.id for spec in order])
+        lacking = [(spec.id, *block) for spec in order if spec.id not in got]
+        return got | self.bus.read_many(lacking[:STATE_RETRIES])
 
     def reboot(self, joints: Iterable[str] | None = None) -> list[str]:
         """Reboot servos in error (or the joints named) and set them up again; returns the
