@@ -17,8 +17,15 @@ post commands (checked at once, in their own thread) and read snapshots.
 
 Torque: estop() cuts it from the calling thread at once, whatever the loop is
 doing (even before the first tick, or during connect); the loop then reads
-Torque Enable back and repeats the cut until every servo confirms it. A
-resume() posted before an estop() is cancelled by it: the last one wins.
+Torque Enable back and repeats the cut until every servo confirms it (a servo
+that does not answer has not confirmed; a missing one is sent it every tick).
+A resume() posted before an estop() is cancelled by it: the last one wins. A
+joint released by hand is likewise read back until its servo says torque off;
+until then it is not in state.by_hand, and state.faults says so.
+
+The command restarts from the measured pose wherever hw says a servo's goals do
+(ServoChain.pop_restarts: torque on, a servo back, a bounce), so that a stale
+command never pulls a servo back to where it was before.
 """
 
 from __future__ import annotations
@@ -46,6 +53,7 @@ from .state import ContactTracker, Fault, State, TickClock, frozen
 log = logging.getLogger("puppet")
 Subscriber = Callable[[State], None]
 ESTOP_ATTEMPTS = 3  # torque-off sync writes per tick until every servo confirms
+NOT_RELEASED = "not released: torque still on"
 
 
 _BLAS_LIMIT: list = []
@@ -133,6 +141,7 @@ class Controller:
         self._estopped = self._torque_on = self._started = False
         self._estops = 0
         self._servo_torque: dict[str, bool] = {}
+        self._releasing: dict[str, float] = {}  # by hand, torque-off not confirmed: since
         self._servos: dict[str, hw.ServoState] = {}
         self._tick = 0
         self._clock = TickClock(self.period)
@@ -332,8 +341,14 @@ class Controller:
     def _torque_up(self) -> None:
         """Torque on (the torque lock held) and read it back."""
         self.chain.torque(True)
+        self._restart_from_measured()
         self._read_torque()
         self._torque_on = True
+
+    def _restart_from_measured(self) -> None:
+        """The command of every joint whose goals hw restarted from a measurement."""
+        for joint, angle in self.chain.pop_restarts().items():
+            self._commanded[self.layout.slot(joint)] = angle
 
     def _read_torque(self, joints=None) -> None:
         """Torque Enable read back, into the telemetry too: the servos whose state was
@@ -360,6 +375,7 @@ class Controller:
                 return
             self._commanded = self._from_measured(self._commanded)
             self.motion.restart()
+            self._releasing.clear()
             self._torque_up()
             self._estopped = False
 
@@ -378,6 +394,9 @@ class Controller:
             self._read_some_states()
             if self._estopped:
                 self._confirm_estop()
+            elif self._releasing:
+                self._confirm_released()
+            self._restart_from_measured()
             state = self._snapshot(now)
             self._state = state
             self._tick += 1
@@ -412,17 +431,30 @@ class Controller:
                 return
             released, kept = set(joints), set(self.motion.by_hand)
             back = [j for j in self.motion.by_hand if j not in released]
-            if back:  # they rejoin where the hand left them: no jump
-                self._measured = self.chain.read_angles()
-                for k in map(self.layout.slot, back):
-                    if np.isfinite(self._measured[k]):
-                        self._commanded[k] = self._measured[k]
+            if back:  # they rejoin where the hand left them: no jump (pop_restarts)
+                for joint in back:
+                    self._releasing.pop(joint, None)
                 self.chain.torque(True, back)
+                self._restart_from_measured()
                 self._read_torque(back)
             off = [j for j in joints if j not in kept]
             if off:
                 self.chain.torque(False, off)
+                now = self.clock()
+                self._releasing.update((joint, now) for joint in off)
             self.motion.apply(cmd.ByHand(joints))
+
+    def _confirm_released(self) -> None:
+        """Read Torque Enable of the joints released by hand back; cut again where a
+        servo still says on or did not answer."""
+        fresh = self.chain.read_torque(list(self._releasing))
+        self._servo_torque.update(fresh)
+        for joint in [j for j in self._releasing if fresh.get(j) is False]:
+            del self._releasing[joint]
+        if self._releasing:
+            with self._torque_lock:
+                if not self._estopped:
+                    self.chain.torque(False, list(self._releasing))
 
     def _move(self) -> None:
         """The motion step; if it fails, the pose holds and the state says why."""
@@ -440,15 +472,21 @@ class Controller:
         self._step_error = message
 
     def _confirm_estop(self) -> None:
-        """Read Torque Enable back; cut again until every answering servo says off."""
+        """Read Torque Enable back; cut again until every servo that is not missing says
+        off (one that did not answer has not), and once a tick while one is missing."""
+        unsure: list[str] = []
         for _ in range(ESTOP_ATTEMPTS):
-            self._servo_torque = self.chain.read_torque()
-            if not any(self._servo_torque.values()):
+            self._servo_torque = torque = self.chain.read_torque()
+            missing = self.chain.missing
+            unsure = [j for j in self.chain.joints if j not in missing and torque.get(j, True)]
+            if not unsure and not missing:
                 return
             with self._torque_lock:
                 if self._estopped:
                     self.chain.emergency_stop()
-        log.error("emergency stop: %s still report torque on", _on(self._servo_torque))
+            if not unsure:
+                return
+        log.error("emergency stop: %s not confirmed torque off", ", ".join(unsure))
 
     def _read_some_states(self) -> None:
         """Telemetry for a share of the servos each tick: all of them every state_every
@@ -492,6 +530,7 @@ class Controller:
         )
         if self._bus_error is not None:
             faults += (self._bus_error,)
+        faults += tuple(Fault(j, NOT_RELEASED, t) for j, t in self._releasing.items())
         return State(
             time=now,
             tick=self._tick,
@@ -514,7 +553,7 @@ class Controller:
             jog=motion.jog,
             error=self._step_error,
             playback=motion.playback,
-            by_hand=motion.by_hand,
+            by_hand=tuple(j for j in motion.by_hand if j not in self._releasing),
             contacts=self._contacts.update(now, held),
         )
 
@@ -526,10 +565,6 @@ def _ask_for_realtime(priority: int = 20) -> None:
         os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
     except (AttributeError, OSError) as error:  # not Linux, or not allowed
         log.info("no real-time scheduling for the control loop: %s", error)
-
-
-def _on(torque: dict[str, bool]) -> str:
-    return ", ".join(joint for joint, on in torque.items() if on)
 
 
 def _sleep_until(clock: Callable[[], float], deadline: float, stop: threading.Event) -> None:

@@ -155,6 +155,9 @@ class SimServo:
         self.write_rules: dict = {}  # (address, size) -> refusals.WholeItemRule
         self.baud_given = "baud_rate" in initial
         self.received: deque[tuple[float, int]] = deque(maxlen=RECEIVED_LEN)
+        # Torque Enable as it changed: (time, on, Goal Position then, ticks). Torque on
+        # sets the goal to where the horn is, so a judge of the goals starts there.
+        self.torque_changes: deque[tuple[float, bool, int]] = deque(maxlen=RECEIVED_LEN)
         self._kernel: tuple = _NO_KERNEL  # (table version, read args, write args)
         self._external_load = 0.0
         self._supply_voltage = self.spec.voltage
@@ -647,6 +650,7 @@ class SimServo:
             self.table.set("torque_enable", 0)
             self.drive.release()
             self._overload_s = 0.0
+            self.torque_changes.append((self._time, False, self.table.value("goal_position")))
 
     @property
     def hardware_error(self) -> int:
@@ -741,6 +745,7 @@ class SimServo:
         self._registered = None
         self._boot_until = now + BOOT_S
         self._last_comm = now
+        self.torque_changes.append((now, False, self.table.value("goal_position")))
         self._check_conditions()
         self._publish()
 
@@ -781,6 +786,7 @@ class SimServo:
                 self._last_comm = now
             else:
                 self.drive.release()
+            self.torque_changes.append((now, self.torque_on, table.value("goal_position")))
         elif name == "goal_position":
             self._on_goal(table.value("goal_position"), now)
         elif name == "bus_watchdog":
