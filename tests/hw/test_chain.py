@@ -362,6 +362,10 @@ def test_connect_without_configure_only_looks():
         chain.write_angles([0.1])
     chain.torque(False)  # allowed: it only makes things safer
     assert not bus.servo(1).received
+    before = bytes(bus.servo(1).table.data[:64])
+    assert set(chain.read_state()) == {"a"}  # its RAM at defaults is no reason to write
+    assert bytes(bus.servo(1).table.data[:64]) == before
+    assert table["bus_watchdog"].value == 0 and table["profile_velocity"].value == 0
 
 
 def test_a_servo_that_answers_again_in_error_rejoins_and_reboot_recovers_it():

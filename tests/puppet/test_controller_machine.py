@@ -3,18 +3,23 @@
 A hypothesis state machine drives the marionette's controller on the virtual-clock
 simulated bus with drags (near, far and out of reach, with and without an
 orientation), releases, pins, unpins, home, jogs of IK and direct joints (in and
-out of range), priority switches, playbacks (too fast, out of range, looped) and
-holds, joints released by hand and taken back, emergency stops, resumes, stop
-and start, hand moves of torque-off servos, and bad commands. After every step
-it checks:
-- every goal a simulated servo received is within the servo's limits, and within
-  the joint's speed limit times the time since the one before (or since the
-  servo was last measured, after a torque-off spell);
-- after an estop, every servo reads torque-off once the next tick has ended;
+out of range, numpy-typed too), priority switches, playbacks (too fast, out of
+range, looped) and holds, joints released by hand and taken back, emergency
+stops, resumes (on a lossy bus too), stop and start, hand moves of torque-off
+servos (out of their range too, narrowed servo limits included), and bad
+commands; and servo faults: silences, unplug and replug (moved meanwhile),
+power bounces shorter than a read, lossy and jittery spells. After every step
+it checks, from what the simulated servos received and did:
+- every goal a servo took with torque on is within its speed limit of its goal
+  before (or of where it stood when torque came on: torque-on sets the goal
+  there), and within the servo's and the joint's limits, or between them and
+  that goal when it was outside (coming back, never further out);
+- after an estop, every servo that hears reads torque-off within a few ticks;
+- a joint in state.by_hand has its servo torque-off; a servo released by hand
+  receives no goal until it is taken back;
 - a home that ended left the puppet within 1 mrad of home, and it stays there
-  while nothing else is asked;
-- a jog that says reached is within 1 mrad of its target;
-- a servo released by hand receives no goal until it is taken back;
+  while nothing else is asked; a jog that says reached is within 1 mrad of its
+  target (both while no servo fault has struck since the command);
 - no accepted command ever raised in the loop (state.error stays None).
 """
 
@@ -30,6 +35,7 @@ from hypothesis.stateful import RuleBasedStateMachine, invariant, precondition, 
 
 import ik
 import puppet
+import sim
 from puppet.trajectory import Trajectory
 
 from .conftest import virtual_controller
@@ -47,6 +53,44 @@ def rotation(angle: float, axis: int) -> np.ndarray:
     return R
 
 
+class ServoJudge:
+    """One servo's goals and Torque Enable changes, judged in time order (module
+    docstring): the reference is the last goal taken with torque on, or where the
+    servo stood when torque came on."""
+
+    def __init__(self, spec, servo, speed: float, lower: float, upper: float) -> None:
+        self.spec, self.servo, self.speed = spec, servo, speed
+        low, high = sorted((spec.to_ticks(lower), spec.to_ticks(upper)))
+        tick_low, tick_high = spec.tick_limits
+        self.low, self.high = max(low, tick_low), min(high, tick_high)  # ticks
+        self.goals = self.torques = 0  # how many of each were judged
+        self.on = False
+        self.reference: tuple[float, int] | None = None
+
+    def judge(self, released: bool) -> None:
+        goals = list(self.servo.received)[self.goals :]
+        torques = list(self.servo.torque_changes)[self.torques :]
+        self.goals += len(goals)
+        self.torques += len(torques)
+        assert not (released and goals), (self.spec.joint, "a goal while released by hand")
+        events = [(t, 0, on, g) for t, on, g in torques] + [(t, 1, None, g) for t, g in goals]
+        for when, kind, on, goal in sorted(events, key=lambda e: (e[0], e[1])):
+            if kind == 0:
+                self.on, self.reference = on, (when, goal) if on else None
+            elif self.on:
+                self._step(when, goal)
+
+    def _step(self, when: float, goal: int) -> None:
+        joint, tick = self.spec.joint, self.spec.servo.rad_per_tick
+        since, held = self.reference
+        slack = 1.01  # ticks: the rounding of a goal and of the reference
+        assert min(self.low, held) - slack <= goal <= max(self.high, held) + slack, (
+            joint, goal, held, self.low, self.high)  # fmt: skip
+        step = abs(goal - held) * tick
+        assert step <= self.speed * (when - since) + slack * tick, (joint, step, when - since)
+        self.reference = (when, goal)
+
+
 class ControllerMachine(RuleBasedStateMachine):
     def __init__(self) -> None:
         super().__init__()
@@ -54,59 +98,52 @@ class ControllerMachine(RuleBasedStateMachine):
         self.c = self.controller
         self.layout = self.c.layout
         self.specs = {spec.joint: spec for spec in self.c.puppet.servos}
-        self.checked = {}  # servo id -> how many of its received goals were judged
-        self.since = {}  # servo id -> (time, ticks) of the last goal, or of a measurement
-        self.stopped = False
+        self.servos = {joint: self.bus.servo(spec.id) for joint, spec in self.specs.items()}
+        self.judges = {}
+        for joint, spec in self.specs.items():
+            k = self.layout.slot(joint)
+            speed, lower, upper = self.layout.speed[k], self.layout.lower[k], self.layout.upper[k]
+            self.judges[joint] = ServoJudge(spec, self.servos[joint], speed, lower, upper)
+        self.unplugged: set[str] = set()
         self.released: set[str] = set()  # joints by hand, since the command's tick
         self.home_held = False  # a home ended and nothing has moved the puppet since
-        self._mark_measured()  # before the first goal
+        self.disturbed = False  # a servo fault struck since the last jog or home began
         self.ticks(1)
 
     # ---- helpers ------------------------------------------------------------------------
 
-    def _mark_measured(self, joints=None) -> None:
-        """After a torque-off spell the next goal starts from where the servo is."""
-        for spec in self.c.puppet.servos:
-            if joints is not None and spec.joint not in joints:
-                continue
-            servo = self.bus.servo(spec.id)
-            self.since[spec.id] = (self.bus.now(), servo.control_table["present_position"].value)
-            self.checked[spec.id] = len(servo.received)
+    def hearing(self) -> list[str]:
+        """Joints whose servos are plugged in and hear now."""
+        now = self.bus.now()
+        return [j for j, s in self.servos.items() if j not in self.unplugged and s.hears(now)]
 
     def ticks(self, n: int) -> None:
         for _ in range(n):
             state = self.c.tick()
             self.bus.advance(self.c.period)
             assert state.error is None, state.error
-            if state.jog is not None and state.jog.reached:
+            if state.jog is not None and state.jog.reached and not self.disturbed:
                 i = self.layout.slot(state.jog.joint)
                 assert abs(self.c._commanded[i] - state.jog.target) <= TOL
             if self.home_held:
                 assert np.max(np.abs(state.commanded - self.c.puppet.home)) <= TOL
-            self.check_goals()
+            for joint in state.by_hand:
+                if joint not in self.unplugged:
+                    assert self.servos[joint].control_table["torque_enable"].value == 0, joint
+            for joint, judge in self.judges.items():
+                judge.judge(joint in self.released)
 
     def moved(self) -> None:
         self.home_held = False
 
-    def check_goals(self) -> None:
-        for joint, spec in self.specs.items():
-            servo = self.bus.servo(spec.id)
-            received = list(servo.received)
-            low, high = spec.tick_limits
-            speed = self.layout.speed[self.layout.slot(joint)]
-            start = self.checked[spec.id]
-            if start >= len(received):
-                continue
-            assert joint not in self.released, (joint, "a goal while released by hand")
-            previous = self.since[spec.id]  # the last goal, or where a hand left it
-            for when, goal in received[start:]:
-                assert low <= goal <= high, (joint, goal)
-                dt = when - previous[0]
-                step = abs(goal - previous[1]) * spec.servo.rad_per_tick
-                assert step <= speed * dt + 1.01 * spec.servo.rad_per_tick, (joint, step, dt)
-                previous = (when, goal)
-            self.checked[spec.id] = len(received)
-            self.since[spec.id] = previous
+    def struck(self) -> None:
+        """A servo fault: what the puppet holds may change under the commands."""
+        self.home_held = False
+        self.disturbed = True
+
+    def fresh_command(self) -> None:
+        if not self.unplugged and not self.c.chain.missing and len(self.hearing()) == 18:
+            self.disturbed = False
 
     # ---- rules --------------------------------------------------------------------------
 
@@ -122,7 +159,7 @@ class ControllerMachine(RuleBasedStateMachine):
         q = self.c.state.commanded
         here = self.c.model.link_pose(q, link)
         R = here[:3, :3] @ rotation(angle, axis) if oriented else None
-        self.c.drag(link, here[:3, 3] + np.array(offset), R)
+        self.c.post(puppet.Drag(link, here[:3, 3] + np.array(offset, np.float32), R))
         self.moved()
         self.ticks(n)
 
@@ -147,15 +184,18 @@ class ControllerMachine(RuleBasedStateMachine):
             ["l_knee", "l_elbow", "r_shoulder_pitch", "head_pan", "torso_yaw", "jaw"]
         ),
         angle=st.floats(-4.0, 4.0),
+        kind=st.sampled_from([float, np.float32, np.float64]),
         n=st.integers(1, 60),
     )
-    def set_joint(self, joint, angle, n):
-        self.c.set_joint(joint, angle)
+    def set_joint(self, joint, angle, kind, n):
+        self.fresh_command()
+        self.c.post(puppet.SetJoint(joint, kind(angle)))
         self.moved()
         self.ticks(n)
 
     @rule()
     def home(self):
+        self.fresh_command()
         self.c.home()
         self.moved()
         for _ in range(600):
@@ -163,7 +203,7 @@ class ControllerMachine(RuleBasedStateMachine):
             if not self.c.state.homing:
                 break
         state = self.c.state
-        if not state.homing and not state.estopped:
+        if not state.homing and not state.estopped and not self.disturbed:
             assert np.max(np.abs(state.commanded - self.c.puppet.home)) <= TOL
             self.home_held = True
             self.ticks(20)
@@ -171,25 +211,34 @@ class ControllerMachine(RuleBasedStateMachine):
     @rule()
     def estop(self):
         self.c.estop()
-        self.ticks(1)
-        assert all(s.control_table["torque_enable"].value == 0 for s in self.bus.servos)
+        self.ticks(3)  # a lossy spell may still be on: the loop confirms, tick by tick
+        for joint in self.hearing():
+            assert self.servos[joint].control_table["torque_enable"].value == 0, joint
         assert self.c.state.estopped and not self.c.state.torque
 
-    @rule(n=st.integers(1, 10))
-    def resume(self, n):
+    @rule(
+        n=st.integers(1, 10), loss=st.sampled_from([0.0, 0.0, 0.1, 0.25]), seed=st.integers(0, 99)
+    )
+    def resume(self, n, loss, seed):
         if self.c.state.estopped:
-            self._mark_measured()
             self.released = set()  # resume ends by-hand
         self.c.resume()
         self.moved()
+        clean = self.bus.faults
+        self.bus.faults = sim.Faults(loss=loss, seed=seed) if loss else clean
+        self.ticks(1)  # the resume's tick
+        self.bus.faults = clean
         self.ticks(n)
 
-    @rule()
-    def stop_then_start(self):
+    @rule(
+        joint=st.sampled_from(["head_tilt", "jaw", "torso_yaw", "l_elbow"]), at=st.floats(-0.5, 1.5)
+    )
+    def stop_then_start(self, joint, at):
         self.c.stop()
-        assert all(s.control_table["torque_enable"].value == 0 for s in self.bus.servos)
+        for name in self.hearing():
+            assert self.servos[name].control_table["torque_enable"].value == 0, name
         self.bus.advance(0.05)
-        self._mark_measured()
+        self.place(joint, at)  # powered up out of its range, maybe
         self.released = set()  # a start drives every joint again
         self.moved()
         self.ticks(2)
@@ -221,23 +270,80 @@ class ControllerMachine(RuleBasedStateMachine):
     @precondition(lambda self: not self.c.state.estopped)
     @rule(joints=st.sampled_from([(), ("l_knee",), ("l_elbow", "l_shoulder_roll"), ("jaw",)]))
     def by_hand(self, joints):
-        back = self.released - set(joints)
-        self._mark_measured(back)  # they start again from where the hand left them
         self.released = set(joints)  # from the next tick's start: no goal in it
         self.c.by_hand(joints)
         self.moved()
         self.ticks(3)
-        for joint in joints:
-            assert self.bus.servo(self.specs[joint].id).control_table["torque_enable"].value == 0
+        for joint in joints:  # released once its servo hears (the loop reads it back)
+            if joint in self.hearing() and joint in self.c.state.by_hand:
+                assert self.servos[joint].control_table["torque_enable"].value == 0
 
-    @precondition(lambda self: self.c.state.estopped or self.released)
-    @rule(joint=st.sampled_from(["l_elbow", "r_knee", "head_tilt", "jaw"]), at=st.floats(0, 1))
-    def move_by_hand(self, joint, at):
+    def place(self, joint: str, at: float) -> None:
+        """Move a servo by hand to `at` of its joint's range (outside: below 0, above 1)."""
         spec = self.specs[joint]
         k = self.layout.slot(joint)
         low, high = self.layout.lower[k], self.layout.upper[k]
-        angle = low + at * (high - low)
-        self.bus.servo(spec.id).move_by_hand(round(spec.to_ticks(angle)))
+        ticks = round(spec.to_ticks(low + at * (high - low)))
+        first, last = spec.servo.position_range
+        self.servos[joint].move_by_hand(min(max(ticks, first), last))
+
+    @precondition(lambda self: self.c.state.estopped or self.released)
+    @rule(
+        joint=st.sampled_from(["l_elbow", "r_knee", "head_tilt", "jaw", "torso_yaw"]),
+        at=st.floats(-0.5, 1.5),
+    )
+    def move_by_hand(self, joint, at):
+        self.place(joint, at)
+
+    # ---- servo faults -------------------------------------------------------------------
+
+    @rule(
+        joint=st.sampled_from(["l_elbow", "jaw", "r_wrist", "l_knee"]),
+        silence=st.floats(0.01, 0.6),
+        n=st.integers(1, 40),
+    )
+    def silence(self, joint, silence, n):
+        self.servos[joint].inject("silent", silence)
+        self.struck()
+        self.ticks(n)
+
+    @precondition(lambda self: not self.unplugged)
+    @rule(
+        joint=st.sampled_from(["torso_yaw", "head_tilt", "l_elbow"]),
+        n=st.integers(1, 20),
+        at=st.floats(-0.5, 1.5),
+        m=st.integers(1, 40),
+    )
+    def unplug_and_replug(self, joint, n, at, m):
+        self.bus.remove(self.specs[joint].id)
+        self.unplugged.add(joint)
+        self.struck()
+        self.ticks(n)
+        self.place(joint, at)  # turned by hand while unplugged
+        self.bus.add(self.servos[joint])
+        self.unplugged.discard(joint)
+        self.ticks(m)
+
+    @rule(joint=st.sampled_from(["l_elbow", "jaw", "head_tilt", "r_knee"]), n=st.integers(1, 30))
+    def bounce(self, joint, n):
+        """A power cycle between two reads: RAM back to defaults, torque off."""
+        self.servos[joint].reboot(self.bus.now())
+        self.bus.advance(sim.servo.BOOT_S + 0.002)
+        self.struck()
+        self.ticks(n)
+
+    @rule(
+        loss=st.floats(0.0, 0.3),
+        jitter=st.sampled_from([0.0, 0.002]),
+        seed=st.integers(0, 99),
+        n=st.integers(1, 30),
+    )
+    def lossy_spell(self, loss, jitter, seed, n):
+        clean = self.bus.faults
+        self.bus.faults = sim.Faults(loss=loss, delay_jitter=jitter, seed=seed)
+        self.struck()
+        self.ticks(n)
+        self.bus.faults = clean
 
     @rule(
         bad=st.sampled_from(
