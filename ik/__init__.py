@@ -5,6 +5,7 @@ Knows nothing of servos. Units: rad and m; poses are (4, 4) world-frame arrays.
 
 from pathlib import Path
 
+from . import kernel_cache  # registers the kernel's loader with kernel_state
 from .constraints import (
     DiagonalRows,
     Drag,
@@ -16,8 +17,9 @@ from .constraints import (
     pose_error,
 )
 from .errors import ModelError, SolverError
-from .kernel_cache import kernel_ready, warm_up
+from .kernel_state import kernel_ready, warm_up
 from .model import BASE_COORDS, Kinematics, Model, load_urdf
+from .shapes import Shape
 from .solver import (
     PinDragSolver,
     PinView,
@@ -45,11 +47,13 @@ __all__ = [
     "PinView",
     "Posture",
     "Rows",
+    "Shape",
     "SolverError",
     "SolverOptions",
     "StepReport",
     "check_position",
     "check_rotation",
+    "kernel_cache",
     "kernel_ready",
     "load_urdf",
     "pose_error",

@@ -31,49 +31,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import kernel_state
+from .shapes import Shape
+
+# As ik.gjk's, which numba compiles in: its cache would not see them change elsewhere.
 GJK_ITERATIONS = 64
 GJK_TOLERANCE = 1e-12  # relative progress below which v is the nearest point (m^2 / m^2)
 HOME_CONTACT_M = 1e-4  # pairs this close at home touch by design (a foot on its plate)
-VERLET_SKIN_M = 0.02  # how far a shape moves before the broad phase retests every pair
-
-
-@dataclass(frozen=True)
-class Shape:
-    """One convex shape of a link: `kind` "sphere", "capsule" or "box"; `origin`
-    (4, 4) its pose in the link frame; `half` (3,) the core's half extents (m);
-    `radius` the sweep (m)."""
-
-    link: str
-    kind: str
-    origin: np.ndarray
-    half: np.ndarray
-    radius: float
-
-    @staticmethod
-    def sphere(link: str, radius: float, origin: np.ndarray | None = None) -> Shape:
-        return Shape(link, "sphere", _pose(origin), np.zeros(3), float(radius))
-
-    @staticmethod
-    def capsule(
-        link: str, radius: float, half_length: float, origin: np.ndarray | None = None
-    ) -> Shape:
-        """A segment of half length `half_length` along the origin's z, swept by `radius`."""
-        half = np.array([0.0, 0.0, float(half_length)])
-        return Shape(link, "capsule", _pose(origin), half, float(radius))
-
-    @staticmethod
-    def box(link: str, size, origin: np.ndarray | None = None) -> Shape:
-        """A box of edge lengths `size` (3,) m, centred on the origin."""
-        return Shape(link, "box", _pose(origin), 0.5 * np.asarray(size, float), 0.0)
-
-    @property
-    def bound(self) -> float:
-        """Radius of a sphere about the shape's centre that holds it (m)."""
-        return float(np.linalg.norm(self.half)) + self.radius
-
-
-def _pose(origin: np.ndarray | None) -> np.ndarray:
-    return np.eye(4) if origin is None else np.asarray(origin, float)
 
 
 class Core:
@@ -503,9 +467,7 @@ def _compiled_measure(Ta, ea, Tb, eb) -> tuple[Closest, np.ndarray]:
 
 def _compiled_ready() -> bool:
     """Whether ik.gjk is compiled (ik.kernel_cache does it with the kernel)."""
-    from .kernel_cache import _WARM
-
-    return _WARM.is_set()
+    return kernel_state.READY.is_set()
 
 
 def _in_link(pose: np.ndarray, point: np.ndarray) -> np.ndarray:

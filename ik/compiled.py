@@ -15,9 +15,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .collision import VERLET_SKIN_M
+from .constants import CLAMP_SLACK, VERLET_SKIN_M
 from .constraints import LinkTaskSet
-from .kernel_cache import _KERNEL, _WARM, warm_up
+from .kernel_state import KERNEL, READY, warm_up
 
 _FLOAT64 = np.dtype(np.float64)  # native-order float64; any other q goes through check_q
 
@@ -98,8 +98,6 @@ class CompiledStep:
     """PinDragSolver.step through ik.kernel.step, for fixed-base models."""
 
     def __init__(self, solver):
-        from .solver import CLAMP_SLACK
-
         self.solver = solver
         model, tree, o = solver.model, solver.model._tree, solver.options
         self.node_i = np.column_stack((tree.parent_frame, tree.master, tree.rev_mask > 0)).astype(
@@ -155,7 +153,7 @@ class CompiledStep:
         """Whether the kernel is compiled; the first ask starts compiling it (a solver
         that never steps, as in `puppet check`, never loads numba). Once it is, `warm`
         says so without the property's calls."""
-        if _WARM.is_set():
+        if READY.is_set():
             self.warm = True
             return True
         warm_up()
@@ -229,7 +227,7 @@ class CompiledStep:
         (12 us of a 40 us panda step); they change only with the task arrays
         (made here), as q is always a plain contiguous writable float array (step
         makes it one)."""
-        kernel = _KERNEL[0].step
+        kernel = KERNEL[0].step
         kernel(*args)
         compiled = kernel.overloads.get(tuple(kernel.typeof_pyval(a) for a in args))
         self._entry = None if compiled is None else compiled.entry_point

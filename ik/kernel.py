@@ -36,7 +36,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .constraints import next_trust, returned_trust
+from .trust import next_trust, returned_trust
 
 CACHE = True  # compiled once per machine into __pycache__; later starts load it
 # Sums may be reassociated (vectorised) and multiply-adds fused: rounding-level
@@ -1163,8 +1163,8 @@ def step(q, dt, joint_data, node_i, node_f, basis, link_frame, link_offset, task
     joint_tasks (m, 3): joint index, target, rate of the joint targets.
     params: drag_first, idle_posture, K_L, K_D, max_step, resolve_iterations,
         limit weight, n_drag, has_previous, the damping (k0, w0, floor) x 2,
-        the clamp's slack (ik.solver.CLAMP_SLACK), the collision margin and skin,
-        the drag's trust (ik.constraints.next_trust).
+        the clamp's slack (ik.constants.CLAMP_SLACK), the collision margin and skin,
+        the drag's trust (ik.trust.next_trust).
     active (nv,) int8: the limit rows' state, updated. locked (nv,) bool.
     contact_J (c, nv), contact_v (c,): rows put first at level 1 (ik.collision's
         ContactGuard, weighted); c = 0 for none.

@@ -1,11 +1,12 @@
 """Loading ik.kernel from numba's cache, and filling the cache on a first run.
 
-warm_up() loads the kernel in a background thread; kernel_ready() tells
-whether it is loaded. On a cache miss (a first run on a machine, or a changed
-kernel) fill_cache() compiles it in child processes (ik.compiler_process)
-first, so that numba's compile, Python that holds the GIL for tens of
-seconds, does not starve this process's threads. Until then solvers step with
-the numpy code.
+load() is ik.kernel_state's loader (ik.warm_up runs it in a background thread):
+it exercises the kernel on a small solver, every kind of task (its warm-up
+fixtures), which loads each function from numba's cache. On a cache miss (a
+first run on a machine, or a changed kernel) fill_cache() compiles it in child
+processes (ik.compiler_process) first, so that numba's compile, Python that
+holds the GIL for tens of seconds, does not starve this process's threads.
+Until then solvers step with the numpy code.
 
 The children split the compile by parts (CORE_PARTS, GEOMETRY_PARTS), each
 compiled for the types its callers give it (part_signatures), so that each
@@ -15,61 +16,23 @@ function is compiled once, by one of them, and the other loads it.
 from __future__ import annotations
 
 import threading
-import time
 import warnings
 
 import numpy as np
 
-_WARM = threading.Event()  # set once ik.kernel is compiled (or loaded from its cache)
-_DONE = threading.Event()  # set once that has succeeded or failed
-_COMPILING = threading.Event()  # set once the cache missed: a compile is under way
+from . import compiler_process as child
+from . import kernel_state
+from .compiled import CompiledStep
+from .model import Model
+from .solver import PinDragSolver
+from .urdf import JointRecord, RobotRecord
+
 _FILLING = threading.Lock()  # one fill_cache at a time in a process
-_KERNEL: list = []  # ik.kernel, once _WARM is set (an import per call costs a microsecond)
-_WARMING: list[threading.Thread] = []
-_WARM_LOCK = threading.Lock()
-
-
-def warm_up() -> None:
-    """Load ik.kernel from numba's cache in a background thread; on a first run,
-    compile it into the cache in child processes first (fill_cache).
-
-    Until it is ready, compiled solvers step with ik.solver's numpy code, which
-    gives the same commands: a first run (a compile of 15-25 s on a quiet
-    machine) never waits, and a later start (under a second to load the cache)
-    does not either."""
-    with _WARM_LOCK:
-        if _WARMING:
-            return
-        thread = threading.Thread(target=_compile, name="ik-kernel-compile", daemon=True)
-        _WARMING.append(thread)
-        thread.start()
-
-
-def kernel_ready(timeout: float | None = 0.0, *, or_compiling: bool = False) -> bool:
-    """Whether the compiled step is ready; waits up to `timeout` s (None: until the
-    compile has succeeded or failed; a failure is reported as a thread exception).
-    or_compiling: wait only while the kernel may still come from numba's cache,
-    and stop as soon as the cache has missed (a first run: a compile that nobody
-    need wait for, as the numpy step serves meanwhile)."""
-    warm_up()
-    if not or_compiling:
-        _DONE.wait(timeout)
-        return _WARM.is_set()
-    deadline = None if timeout is None else time.monotonic() + timeout
-    while not (_DONE.is_set() or _COMPILING.is_set()):
-        left = None if deadline is None else deadline - time.monotonic()
-        if left is not None and left <= 0:
-            break
-        _DONE.wait(0.02 if left is None else min(0.02, left))
-    return _WARM.is_set()
 
 
 def _warm_model():
     """A two-joint arm, made without parsing a URDF (yourdfpy's import alone is most
     of a second of the warm start)."""
-    from .model import Model
-    from .urdf import JointRecord, RobotRecord
-
     up = np.eye(4)
     up[2, 3] = 0.1
     joints = (
@@ -81,23 +44,19 @@ def _warm_model():
     return Model(RobotRecord("warm-up", "(warm-up)", ("a", "b", "c"), joints, "a"))
 
 
-def _compile() -> None:
-    from . import compiler_process as child
-
+def load() -> None:
+    """Load ik.kernel from numba's cache into kernel_state.KERNEL; on a cache miss,
+    say so (kernel_state.COMPILING) and fill the cache in child processes first."""
     try:
-        try:
-            with child.cache_only():
-                exercise_kernel()
-        except child.CacheMiss:
-            _COMPILING.set()
-            error = fill_cache()
-            if error is not None:
-                message = f"ik: compiling in child processes failed ({error}); compiling here"
-                warnings.warn(message, stacklevel=1)
-            exercise_kernel(strict=False)  # loads what the children cached, compiles the rest
-        _WARM.set()
-    finally:
-        _DONE.set()  # ready or not: the numpy step serves on if not
+        with child.cache_only():
+            exercise_kernel()
+    except child.CacheMiss:
+        kernel_state.COMPILING.set()
+        error = fill_cache()
+        if error is not None:
+            message = f"ik: compiling in child processes failed ({error}); compiling here"
+            warnings.warn(message, stacklevel=1)
+        exercise_kernel(strict=False)  # loads what the children cached, compiles the rest
 
 
 # The functions ik calls from Python: only these get numba's module-level
@@ -152,8 +111,6 @@ def fill_cache() -> str | None:
       (announced), then ik.gjk.
 
     Returns None, or what went wrong."""
-    from . import compiler_process as child
-
     parts = ("ik.kernel_cache:compile_core_and_step", "ik.kernel_cache:compile_geometry")
     with _FILLING:  # a second caller waits, then finds the cache full
         return child.compile_in_children(parts)
@@ -234,8 +191,6 @@ def _compile_parts(names: tuple[str, ...]) -> None:
 def compile_core_and_step() -> None:
     """fill_cache's core child: CORE_PARTS, then kernel.step once the geometry
     child has announced GEOMETRY_PARTS and the collision rows."""
-    from . import compiler_process as child
-
     with child.optimizing_only(ENTRY_POINTS):
         _compile_parts(CORE_PARTS)
         child.wait_for(_STEP_PARTS)
@@ -245,7 +200,6 @@ def compile_core_and_step() -> None:
 def compile_geometry() -> None:
     """fill_cache's geometry child: GEOMETRY_PARTS and ik.collision's rows and broad
     phase (then announced), then ik.gjk."""
-    from . import compiler_process as child
     from . import gjk
 
     with child.optimizing_only(ENTRY_POINTS):
@@ -279,8 +233,8 @@ def exercise_kernel(strict: bool = True) -> None:
 def _exercise_step(step, strict: bool) -> None:
     from . import kernel
 
-    if not _KERNEL:
-        _KERNEL.append(kernel)
+    if not kernel_state.KERNEL:
+        kernel_state.KERNEL.append(kernel)
     step.step(step.solver.model.neutral() + 0.1, 0.01)  # every signature PinDragSolver uses
     _check_parts(strict)
 
@@ -288,12 +242,12 @@ def _exercise_step(step, strict: bool) -> None:
 def _warm_step():
     """(model, CompiledStep) of a two-joint arm with a pin, a drag and a joint target:
     every kind of task (building it compiles nothing)."""
-    from . import solver
-    from .compiled import CompiledStep
-
     m = _warm_model()
-    s = solver.PinDragSolver(m)
+    s = PinDragSolver(m)
     s.pin("b")
     s.drag("c", [0.05, 0.0, 0.1])
     s.move_joint("j1", 0.5)
     return m, CompiledStep(s)
+
+
+kernel_state.set_loader(load)

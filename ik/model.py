@@ -32,8 +32,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import so3
-from .collision import SelfCollision, Shape
+from .collision import SelfCollision
 from .errors import ModelError
+from .shapes import Shape
 from .urdf import RobotRecord, read_urdf
 
 BASE_COORDS = ("base_x", "base_y", "base_z", "base_rx", "base_ry", "base_rz")

@@ -32,7 +32,7 @@ State kept between steps (so step(q, dt) is a function of q, dt and this):
 - the drag's previous target, for its feed-forward (reset by a new drag);
 - the drag's trust, the share of its request it asks: a drag held past reach, or
   held back by pins or a contact, settles and stays instead of swinging between
-  two poses every tick (ik.constraints.next_trust; reset by a new drag);
+  two poses every tick (ik.trust.next_trust; reset by a new drag);
 - which joint-limit rows are on (the hysteresis);
 - pin targets captured at the first step after pin(link) without a target.
 """
@@ -49,6 +49,7 @@ import numpy as np
 from . import so3
 from .collision import ContactGuard, SelfCollision
 from .compiled import CompiledStep
+from .constants import CLAMP_SLACK
 from .constraints import (
     AXES,
     DiagonalRows,
@@ -59,21 +60,16 @@ from .constraints import (
     LinkTaskSet,
     Posture,
     Rows,
-    next_trust,
-    returned_trust,
 )
 from .errors import SolverError
 from .linalg import Damping, prioritized_solve, priority_scale
 from .model import Model
+from .trust import next_trust, returned_trust
 
 PRIORITIES = ("drag_first", "pins_first")
 ROTATION_TOLERANCE = 1e-6  # max |R R^T - I| of an accepted rotation matrix
 POSITION_BOUND = 1e4  # targets beyond this many model lengths from the origin are refused
 _FLOAT64 = np.dtype(np.float64)  # native-order float64 (_three_floats)
-# A joint that passes its bound by less than this (rad or m) is clipped, not locked and
-# re-solved: a joint resting on its bound would otherwise be locked or not as rounding
-# falls (1e-17 rad), and the re-solve would move the others by 1e-9 rad.
-CLAMP_SLACK = 1e-10
 POSITIVE_OPTIONS = ("max_step", "drag_speed", "drag_rate")  # 0 would freeze the solver
 
 
@@ -184,7 +180,7 @@ class StepReport:
     distances (m) at its input q.
     trust: the share of the drag's desired velocity that the next step asks (1: all
     of it; less after steps whose linear model overshot, as past reach; see
-    ik.constraints.next_trust).
+    ik.trust.next_trust).
     """
 
     drag_error: float = float("nan")

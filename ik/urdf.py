@@ -17,9 +17,10 @@ from pathlib import Path
 import numpy as np
 from lxml import etree
 
-from .collision import Shape
 from .errors import ModelError
+from .shapes import Shape
 
+log = logging.getLogger("ik")
 SUPPORTED = ("revolute", "continuous", "prismatic", "fixed")
 
 
@@ -83,6 +84,13 @@ def read_urdf(source: str | os.PathLike) -> RobotRecord:
     robot = urdf.robot
     links = tuple(link.name for link in robot.links)
     joints = tuple(_joint_record(j, where, lines.get(j.name)) for j in robot.joints)
+    unlimited = [j.name for j in robot.joints if _zero_velocity(j)]
+    if unlimited:
+        log.warning(
+            '%s: <limit velocity="0"> read as no velocity limit given (Pinocchio and '
+            "yourdfpy load such files too), for joint%s %s",
+            where, "s" * (len(unlimited) > 1), ", ".join(f"'{n}'" for n in unlimited),
+        )  # fmt: skip
     root = _check_tree(links, joints, where)
     shapes = collision_shapes(robot)
     return RobotRecord(robot.name or "robot", where, links, joints, root, shapes)
@@ -191,13 +199,14 @@ def _axis(j, at: str) -> np.ndarray:
 
 def _limits(j, at: str) -> tuple[float, float, float]:
     """(lower, upper, velocity) of a joint: rad or m, and rad/s or m/s (inf: none given
-    for a continuous joint). Every number given must be finite, velocity > 0."""
+    for a continuous joint, or velocity="0"). Every number given must be finite,
+    velocity > 0 or 0."""
     lower, upper, velocity = -np.inf, np.inf, np.inf
     if j.limit is None:
         if j.type in ("revolute", "prismatic"):
             raise ModelError(f"{at}: {j.type} joint '{j.name}' has no <limit>")
         return lower, upper, velocity
-    if j.limit.velocity is not None and j.type != "fixed":
+    if j.limit.velocity is not None and j.type != "fixed" and not _zero_velocity(j):
         velocity = float(j.limit.velocity)
         if not (np.isfinite(velocity) and velocity > 0):
             raise ModelError(
@@ -215,6 +224,13 @@ def _limits(j, at: str) -> tuple[float, float, float]:
     if lower > upper:
         raise ModelError(f"{at}: joint '{j.name}' has lower limit {lower} > upper {upper}")
     return lower, upper, velocity
+
+
+def _zero_velocity(j) -> bool:
+    """velocity="0", as vendor files write "no limit" (Romeo's hands, Kinova's fingers)."""
+    limit = j.limit
+    return j.type != "fixed" and limit is not None and limit.velocity is not None and (
+        float(limit.velocity) == 0.0)  # fmt: skip
 
 
 def _check_tree(links: tuple[str, ...], joints: tuple[JointRecord, ...], where: str) -> str:

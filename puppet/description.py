@@ -66,7 +66,7 @@ class CollisionConfig:
     enabled: bool = False
     margin: float = 0.01
     exclude: tuple[tuple[str, str], ...] = ()
-    shapes: tuple[ik.collision.Shape, ...] = ()  # [[collision.shape]]: replace a link's
+    shapes: tuple[ik.Shape, ...] = ()  # [[collision.shape]]: replace a link's
 
 
 @dataclass(frozen=True)
@@ -97,7 +97,7 @@ class Puppet:
         )
 
     @property
-    def collision_shapes(self) -> tuple[ik.collision.Shape, ...]:
+    def collision_shapes(self) -> tuple[ik.Shape, ...]:
         """The URDF's shapes, less those of the links this description gives shapes."""
         own = self.collision.shapes
         described = {shape.link for shape in own}
@@ -251,7 +251,7 @@ class _Loader:
         shapes = tuple(self._shape(entry, k, model) for k, entry in enumerate(entries, start=1))
         return CollisionConfig(enabled, margin, tuple(exclude), shapes)
 
-    def _shape(self, entry, k: int, model: ik.Model) -> ik.collision.Shape:
+    def _shape(self, entry, k: int, model: ik.Model) -> ik.Shape:
         """One [[collision.shape]]: link, kind (sphere: radius; capsule: radius and
         length along its z; box: size), and its pose in the link frame (xyz m, rpy
         rad as in URDF)."""
@@ -274,12 +274,12 @@ class _Loader:
         rpy = self._triple(entry, "rpy", where, positive=False)
         origin[:3, :3] = Rotation.from_euler("xyz", rpy).as_matrix()  # URDF's fixed axes
         if kind == "box":
-            return ik.collision.Shape.box(link, self._triple(entry, "size", where), origin)
+            return ik.Shape.box(link, self._triple(entry, "size", where), origin)
         radius = self._length(entry, "radius", where)
         if kind == "sphere":
-            return ik.collision.Shape.sphere(link, radius, origin)
+            return ik.Shape.sphere(link, radius, origin)
         half_length = self._length(entry, "length", where) / 2
-        return ik.collision.Shape.capsule(link, radius, half_length, origin)
+        return ik.Shape.capsule(link, radius, half_length, origin)
 
     def _length(self, entry: dict, key: str, where: str) -> float:
         value = float(self.get(entry, key, (int, float), where, required=True))

@@ -1,4 +1,4 @@
-"""A drag held past reach settles: the pose converges and stays (ik.constraints.next_trust).
+"""A drag held past reach settles: the pose converges and stays (ik.trust.next_trust).
 
 Each case drags a hand of the bundled marionette (both feet pinned, self-collision
 on, as `puppet teleop` sets it up) to a target 50-70 cm from where the hand starts,
@@ -113,7 +113,7 @@ def test_a_reachable_held_drag_keeps_its_trust_and_its_target():
 @pytest.mark.parametrize("compiled", [True, False], ids=["compiled", "numpy"])
 def test_a_settled_drag_whose_target_jumps_back_into_reach_gets_there(compiled):
     """One jump of the target (a mouse event, a keyboard step, a script), then held: the
-    trust comes back at once (ik.constraints.returned_trust), not a doubling a step
+    trust comes back at once (ik.trust.returned_trust), not a doubling a step
     that a held target stops after the first."""
     model = PUPPET.model
     _, solver = hold_far("drag_first", "r_hand", False, seed=2, compiled=compiled)

@@ -8,7 +8,7 @@ import pytest
 from numba.core.registry import CPUDispatcher
 
 import ik
-from ik import gjk, kernel, kernel_cache
+from ik import gjk, kernel, kernel_cache, kernel_state
 
 ROOT = Path(ik.__file__).resolve().parent.parent
 COMPILED = {"kernel.py", "gjk.py", "kernel_cache.py"}  # the numba code and its cache filler
@@ -16,7 +16,7 @@ COMPILED = {"kernel.py", "gjk.py", "kernel_cache.py"}  # the numba code and its 
 
 def _called_from_python() -> set[str]:
     """The ik.kernel and ik.gjk functions that ik's, puppet's and bench's Python code
-    reaches: as kernel.f, gjk.f, or _KERNEL[0].f (ik.compiled's handle on ik.kernel)."""
+    reaches: as kernel.f, gjk.f, or KERNEL[0].f (ik.compiled's handle on ik.kernel)."""
     sources = [*ROOT.glob("ik/*.py"), *ROOT.glob("puppet/**/*.py"), *ROOT.glob("bench/*.py")]
     names = set()
     for path in (p for p in sources if p.name not in COMPILED):
@@ -26,7 +26,7 @@ def _called_from_python() -> set[str]:
             base = node.value
             if isinstance(base, ast.Subscript):
                 base = base.value
-            if isinstance(base, ast.Name) and base.id in {"kernel", "gjk", "_KERNEL"}:
+            if isinstance(base, ast.Name) and base.id in {"kernel", "gjk", "KERNEL"}:
                 names.add(node.attr)
     compiled = {n: getattr(kernel, n, getattr(gjk, n, None)) for n in names}
     return {n for n, f in compiled.items() if isinstance(f, CPUDispatcher)}
@@ -46,36 +46,36 @@ def test_every_part_with_a_signature_is_compiled_by_one_child():
 
 @pytest.fixture
 def fresh_start(monkeypatch):
-    """kernel_cache's state as in a process that has asked for nothing yet, with no
-    thread to load or compile: the test plays that thread's part."""
-    for name in ("_WARM", "_DONE", "_COMPILING"):
-        monkeypatch.setattr(kernel_cache, name, threading.Event())
-    monkeypatch.setattr(kernel_cache, "_WARMING", [None])  # warm_up starts nothing
-    watchdog = threading.Timer(60.0, kernel_cache._DONE.set)  # a broken wait ends, and fails
+    """kernel_state as in a process that has asked for nothing yet, with no thread to
+    load or compile: the test plays that thread's part."""
+    for name in ("READY", "DONE", "COMPILING"):
+        monkeypatch.setattr(kernel_state, name, threading.Event())
+    monkeypatch.setattr(kernel_state, "_WARMING", [None])  # warm_up starts nothing
+    watchdog = threading.Timer(60.0, kernel_state.DONE.set)  # a broken wait ends, and fails
     watchdog.start()
     yield
     watchdog.cancel()
 
 
 def test_a_first_run_waits_for_the_cache_not_for_the_compile(fresh_start):
-    threading.Timer(0.2, kernel_cache._COMPILING.set).start()  # the cache missed
-    assert kernel_cache.kernel_ready(None, or_compiling=True) is False
-    assert kernel_cache._COMPILING.is_set() and not kernel_cache._DONE.is_set()
+    threading.Timer(0.2, kernel_state.COMPILING.set).start()  # the cache missed
+    assert kernel_state.kernel_ready(None, or_compiling=True) is False
+    assert kernel_state.COMPILING.is_set() and not kernel_state.DONE.is_set()
 
 
 def test_a_warm_start_waits_until_the_kernel_is_loaded(fresh_start):
     def loaded():
-        kernel_cache._WARM.set()
-        kernel_cache._DONE.set()
+        kernel_state.READY.set()
+        kernel_state.DONE.set()
 
     threading.Timer(0.2, loaded).start()
-    assert kernel_cache.kernel_ready(None, or_compiling=True) is True
+    assert kernel_state.kernel_ready(None, or_compiling=True) is True
 
 
 def test_without_or_compiling_the_wait_is_for_the_compile_too(fresh_start):
-    threading.Timer(0.1, kernel_cache._COMPILING.set).start()
-    threading.Timer(0.4, lambda: (kernel_cache._WARM.set(), kernel_cache._DONE.set())).start()
-    assert kernel_cache.kernel_ready(None) is True
+    threading.Timer(0.1, kernel_state.COMPILING.set).start()
+    threading.Timer(0.4, lambda: (kernel_state.READY.set(), kernel_state.DONE.set())).start()
+    assert kernel_state.kernel_ready(None) is True
 
 
 def test_a_cache_miss_is_told_before_the_compile_starts(fresh_start, monkeypatch):
@@ -89,10 +89,11 @@ def test_a_cache_miss_is_told_before_the_compile_starts(fresh_start, monkeypatch
             raise compiler_process.CacheMiss("step")
 
     def fill():
-        calls.append(("compiling told", kernel_cache._COMPILING.is_set()))
+        calls.append(("compiling told", kernel_state.COMPILING.is_set()))
 
     monkeypatch.setattr(kernel_cache, "exercise_kernel", exercise)
     monkeypatch.setattr(kernel_cache, "fill_cache", fill)
-    kernel_cache._compile()
+    kernel_state.set_loader(kernel_cache.load)
+    kernel_state._load()
     assert calls == [True, ("compiling told", True), False]
-    assert kernel_cache._WARM.is_set() and kernel_cache._DONE.is_set()
+    assert kernel_state.READY.is_set() and kernel_state.DONE.is_set()

@@ -1,6 +1,8 @@
 """Kinematic model: loading real URDF files, FK and Jacobians, bad input."""
 
 import re
+import sysconfig
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -11,6 +13,8 @@ from ik import so3
 
 from .conftest import URDF, random_q
 
+# example-robot-data (the test extra): published robot descriptions, as cmeel installs them
+ROBOTS = Path(sysconfig.get_paths()["purelib"]) / "cmeel.prefix/share/example-robot-data/robots"
 FILES = ["arm7.urdf", "humanoid.urdf"]
 
 
@@ -248,13 +252,31 @@ def test_non_finite_or_malformed_numbers_name_the_joint_attribute_and_value(xml,
         ik.load_urdf(xml)
 
 
-@pytest.mark.parametrize("velocity", ["nan", "0", "-5"])
+@pytest.mark.parametrize("velocity", ["nan", "-5", "inf"])
 def test_a_velocity_limit_that_is_not_positive_is_refused(tmp_path, velocity):
     path = tmp_path / "v.urdf"
     path.write_text(two_links().replace('velocity="1"', f'velocity="{velocity}"', 1))
     shown = re.escape(f'<limit velocity="{float(velocity)}">')
     with pytest.raises(ValueError, match=rf"v\.urdf:\d+: joint 'j0' {shown} must be a number > 0"):
         ik.load_urdf(path)
+
+
+@pytest.mark.parametrize("zero", ["0", "0.0"])
+def test_a_zero_velocity_limit_is_read_as_none_given_with_one_warning(tmp_path, caplog, zero):
+    """Vendor files write velocity="0" for "no limit" (Pinocchio and yourdfpy load them)."""
+    path = tmp_path / "v.urdf"
+    path.write_text(two_links().replace('velocity="1"', f'velocity="{zero}"'))
+    with caplog.at_level("WARNING", logger="ik"):
+        model = ik.load_urdf(path)
+    assert np.all(np.isinf(model.velocity_limit))
+    warned = [r.getMessage() for r in caplog.records if r.name == "ik"]
+    assert len(warned) == 1 and "v.urdf" in warned[0] and "'j0', 'j'" in warned[0]
+
+
+def test_romeo_whose_hands_say_velocity_0_loads():
+    model = ik.load_urdf(ROBOTS / "romeo_description/urdf/romeo.urdf")  # the test extra's
+    assert np.isinf(model.velocity_limit[model.joint_index("LHand")])
+    assert np.isfinite(model.velocity_limit[model.joint_index("LKneePitch")])
 
 
 def test_an_empty_source_is_named_as_such():
