@@ -14,6 +14,7 @@ classes that return Rows; PinDragSolver stacks Rows by level.
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -22,7 +23,34 @@ from . import so3
 from .errors import SolverError
 from .model import Kinematics
 
-AXES = {"position": (True, False), "orientation": (False, True), "pose": (True, True)}
+AXIS_NAMES = ("x", "y", "z", "rx", "ry", "rz")  # world frame: translation, then rotation
+AXES = {"position": "x y z", "orientation": "rx ry rz", "pose": "x y z rx ry rz"}
+_AXIS_TOKEN = re.compile(r"r[xyz]|[xyz]")
+
+
+def axis_mask(axes: str) -> tuple[bool, bool, bool, bool, bool, bool]:
+    """The world axes a link task holds, as six flags (x y z rx ry rz): `axes` is
+    "pose", "position", "orientation", or any of x y z rx ry rz, spaced or not
+    ("z", "xy", "xyz rz"). SolverError naming what is wrong."""
+    if not isinstance(axes, str):
+        raise SolverError(f"axes must be a string such as 'pose' or 'xy rz', not {axes!r}")
+    spelled = AXES.get(axes.strip(), axes)
+    held = [False] * 6
+    for token in spelled.split():
+        names = _AXIS_TOKEN.findall(token)
+        if "".join(names) != token:
+            raise SolverError(
+                f"axes {axes!r}: {token!r} is not made of {' '.join(AXIS_NAMES)} "
+                f"(or one of {', '.join(AXES)})"
+            )
+        for name in names:
+            k = AXIS_NAMES.index(name)
+            if held[k]:
+                raise SolverError(f"axes {axes!r} names {name!r} twice")
+            held[k] = True
+    if not any(held):
+        raise SolverError(f"axes {axes!r} holds no axis (say 'pose', 'position', 'z', ...)")
+    return tuple(held)  # type: ignore[return-value]
 
 
 @dataclass(frozen=True)
@@ -74,8 +102,7 @@ class LinkTask:
     max_rate: float = np.inf  # rad/s, cap on the desired angular velocity
 
     def __post_init__(self):
-        if self.axes not in AXES:
-            raise SolverError(f"axes must be one of {', '.join(AXES)}, not {self.axes!r}")
+        self.held = axis_mask(self.axes)  # six flags: x y z rx ry rz (world)
 
     def feedforward(self, dt: float) -> np.ndarray | None:
         return None
@@ -98,7 +125,7 @@ class Drag(LinkTask):
         if self.previous is not None:
             g = min(self.gain * dt, 1.0)
             ff[:3] = (self.target[:3, 3] - self.previous[:3, 3]) * ((1 - g) / dt)
-            if AXES[self.axes][1]:
+            if any(self.held[3:]):
                 rot = self.target[:3, :3] @ self.previous[:3, :3].T
                 ff[3:] = so3.log(rot) * ((1 - g) / dt)
         self.previous = self.target.copy()
@@ -133,9 +160,9 @@ class LinkTaskSet:
         self.tasks = tasks
         self.links = [t.link for t in tasks]
         self.points = [t.point for t in tasks] if any(t.point is not None for t in tasks) else None
-        self.held = np.array([AXES[t.axes] for t in tasks], dtype=bool).repeat(3, axis=1)
+        self.held = np.array([t.held for t in tasks], dtype=bool).reshape(len(tasks), 6)
         self.counts = [int(c) for c in self.held.sum(axis=1)]
-        self.oriented = [i for i, t in enumerate(tasks) if AXES[t.axes][1]]
+        self.oriented = [i for i, t in enumerate(tasks) if any(t.held[3:])]
         self.gains = np.array([t.gain for t in tasks], dtype=float)
         self.caps = np.array([(t.max_speed, t.max_rate) for t in tasks], dtype=float)
         self.capped = bool(np.isfinite(self.caps).any())

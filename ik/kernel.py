@@ -238,7 +238,8 @@ def task_rows(frames, tree, tasks, drag, dt, errors):
         for a in range(3):
             e[a] = (target[a, 3] - p[a]) * held[a]
             e[3 + a] = 0.0
-        if held[3]:
+        turns = held[3] or held[4] or held[5]
+        if turns:
             # np.bool_: for a literal True or False numba compiles _rot_log once each
             _rot_log(_r_rt(target, pose, R), np.bool_(False), rot)
             for a in range(3):
@@ -251,7 +252,7 @@ def task_rows(frames, tree, tasks, drag, dt, errors):
         if i < n_drag and has_previous:
             for a in range(3):
                 e[a] += (target[a, 3] - previous[a, 3]) * ((1 - g) / dt)
-            if held[3]:
+            if turns:
                 _rot_log(_r_rt(target, previous, R), np.bool_(True), rot)
                 for a in range(3):
                     e[3 + a] += rot[a] * ((1 - g) / dt)
@@ -1081,7 +1082,7 @@ def _drag_residual(frames, task_i, task_f, link_frame, link_offset, target, pose
         p = pose[a, 3] + pose[a, 0] * task_f[0, 0] + pose[a, 1] * task_f[0, 1]
         e[a] = target[a, 3] - (p + pose[a, 2] * task_f[0, 2])
         e[3 + a] = 0.0
-    if task_i[0, 4]:
+    if task_i[0, 4] or task_i[0, 5] or task_i[0, 6]:
         _rot_log(_r_rt(target, pose, R), np.bool_(False), e[3:])
     for a in range(6):
         e[a] *= task_f[0, 6 + a]

@@ -51,7 +51,6 @@ from .collision import ContactGuard, SelfCollision
 from .compiled import CompiledStep
 from .constants import CLAMP_SLACK
 from .constraints import (
-    AXES,
     DiagonalRows,
     Drag,
     JointLimits,
@@ -60,6 +59,7 @@ from .constraints import (
     LinkTaskSet,
     Posture,
     Rows,
+    axis_mask,
 )
 from .errors import SolverError
 from .linalg import Damping, prioritized_solve, priority_scale
@@ -358,12 +358,13 @@ class PinDragSolver:
         """Pin `link` at `target` (world frame), holding the chosen `axes`.
 
         target: None to hold the pose the link has at the next step; a (4, 4)
-        pose; a (3,) position (axes "position"); or a (3, 3) rotation (axes
-        "orientation"). axes: "position", "orientation" or "pose".
+        pose; a (3,) position (axes of translation only); or a (3, 3) rotation
+        (axes of rotation only). axes: "pose", "position", "orientation", or any of
+        x y z rx ry rz in the world frame ("z" holds a height and lets the link
+        slide; "xy rz" holds it in the plane and its heading).
         """
         index = self.model.link_index(link)
-        if axes not in AXES:
-            raise SolverError(f"axes must be one of {', '.join(AXES)}, not {axes!r}")
+        axis_mask(axes)
         w = self.options.weight_pin if weight is None else float(weight)
         if not np.isfinite(w) or w <= 0:
             raise SolverError(f"pin weight for '{link}' must be > 0, not {weight!r}")
@@ -797,20 +798,22 @@ def check_rotation(R, what: str = "orientation") -> np.ndarray:
 def _pin_target(target, axes: str) -> np.ndarray | None:
     if target is None:
         return None
+    held = axis_mask(axes)
+    moves, turns = any(held[:3]), any(held[3:])
     arr = np.asarray(target, dtype=float)
     T = np.eye(4)
     if arr.shape == (4, 4):
         T[:3, 3] = _finite(arr[:3, 3], (3,), "pin target")
         T[:3, :3] = check_rotation(arr[:3, :3], "pin target rotation")
-    elif arr.shape == (3,) and axes == "position":
+    elif arr.shape == (3,) and not turns:
         T[:3, 3] = _finite(arr, (3,), "pin target")
-    elif arr.shape == (3, 3) and axes == "orientation":
+    elif arr.shape == (3, 3) and not moves:
         T[:3, :3] = check_rotation(arr, "pin target")
     else:
         raise SolverError(
             f"a pin target for axes {axes!r} must be a (4, 4) pose"
-            f"{' or (3,) position' if axes == 'position' else ''}"
-            f"{' or (3, 3) rotation' if axes == 'orientation' else ''}, "
+            f"{' or (3,) position' if not turns else ''}"
+            f"{' or (3, 3) rotation' if not moves else ''}, "
             f"got shape {arr.shape}"
         )
     return T

@@ -53,7 +53,9 @@ def scenarios(draw):
     hi = np.where(np.isfinite(model.upper), model.upper, np.pi)
     q = lo + (hi - lo) * unit
     links = st.sampled_from(model.link_names)
-    axes = st.sampled_from(["position", "orientation", "pose"])
+    axes = st.sampled_from(
+        ["position", "orientation", "pose", "z", "xy", "xyz rz", "rx", "y rz", "x ry", "ry rz"]
+    )
     pins = draw(st.lists(st.tuples(links, axes), max_size=4, unique_by=lambda p: p[0]))
     joints = st.sampled_from(model.joint_names)
     return dict(

@@ -225,7 +225,7 @@ def test_pins_view_and_explicit_targets(arm):
         (lambda s: s.drag("tool", [0, np.nan, 0]), ValueError, "not finite"),
         (lambda s: s.drag("tool", [0, 0]), ValueError, "shape"),
         (lambda s: s.drag("tool", [0, 0, 0], np.ones((3, 3))), ValueError, "not a rotation"),
-        (lambda s: s.pin("tool", axes="xyz"), ValueError, "axes must be one of"),
+        (lambda s: s.pin("tool", axes="xyzw"), ValueError, "'xyzw' is not made of x y z"),
         (lambda s: s.pin("tool", target=[1, 2, 3], axes="pose"), ValueError, "(4, 4) pose"),
         (lambda s: s.pin("tool", weight=-1), ValueError, "weight"),
         (lambda s: setattr(s, "priority", "legs_first"), ValueError, "priority"),
@@ -278,3 +278,61 @@ def test_bad_options_are_refused(arm):
 def test_options_that_would_fail_or_freeze_later_are_refused_now(arm, option, value, message):
     with pytest.raises(ValueError, match=message):
         ik.PinDragSolver(arm, **{option: value})
+
+
+@pytest.mark.parametrize("compiled", [True, False])
+@pytest.mark.parametrize("priority", ["pins_first", "drag_first"])
+def test_a_pin_on_z_holds_the_height_and_lets_the_link_slide(humanoid, compiled, priority):
+    """solver.pin(link, axes="z"): the world height holds over a drag; the other axes
+    are free, so the pinned hand moves sideways with the body."""
+    q = humanoid_start(humanoid)
+    solver = ik.PinDragSolver(humanoid, priority=priority, compiled=compiled)
+    solver.pin("l_foot")
+    solver.pin("r_foot")
+    solver.pin("r_hand", axes="z")
+    start = humanoid.link_pose(q, "r_hand")[:3, 3]
+    hand = humanoid.link_pose(q, "l_hand")[:3, 3]
+    goal = hand + np.array([0.0, 0.04, -0.03])
+    path = [hand + (goal - hand) * min(k, 100) / 100 for k in range(151)]
+    q_start = q
+    for _, q in run_drag(solver, q_start, "l_hand", path):
+        here = humanoid.link_pose(q, "r_hand")[:3, 3]
+        assert abs(here[2] - start[2]) <= 1e-3
+    assert np.linalg.norm(here[:2] - start[:2]) > 5e-3  # it slid
+    assert np.linalg.norm(humanoid.link_pose(q, "l_hand")[:3, 3] - goal) < 5e-3
+
+
+@pytest.mark.parametrize(
+    ("axes", "held"),
+    [
+        ("pose", (1, 1, 1, 1, 1, 1)),
+        ("position", (1, 1, 1, 0, 0, 0)),
+        ("orientation", (0, 0, 0, 1, 1, 1)),
+        ("z", (0, 0, 1, 0, 0, 0)),
+        ("xy", (1, 1, 0, 0, 0, 0)),
+        ("xyz rz", (1, 1, 1, 0, 0, 1)),
+        (" rx ry ", (0, 0, 0, 1, 1, 0)),
+    ],
+)
+def test_pin_axes_are_any_world_axes(axes, held):
+    assert ik.constraints.axis_mask(axes) == tuple(bool(h) for h in held)
+
+
+@pytest.mark.parametrize(
+    ("axes", "message"),
+    [("w", "'w' is not made of x y z rx ry rz"), ("x x", "names 'x' twice"), ("", "holds no axis"),
+     ("r", "'r' is not made of"), (3, "must be a string")],
+)  # fmt: skip
+def test_bad_pin_axes_say_what_is_wrong(arm, axes, message):
+    solver = ik.PinDragSolver(arm)
+    with pytest.raises(ValueError, match=message):
+        solver.pin(arm.link_names[-1], axes=axes)
+
+
+def test_a_pin_target_matches_its_axes(arm):
+    solver = ik.PinDragSolver(arm)
+    tool = arm.link_names[-1]
+    solver.pin(tool, [0.1, 0.0, 0.3], axes="xz")  # a position for translation axes
+    solver.pin(tool, np.eye(3), axes="rz")  # a rotation for rotation axes
+    with pytest.raises(ValueError, match=r"axes 'z rz' must be a \(4, 4\) pose, got shape"):
+        solver.pin(tool, [0.1, 0.0, 0.3], axes="z rz")

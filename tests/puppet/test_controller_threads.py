@@ -77,7 +77,10 @@ def test_drags_pins_estops_and_resumes_from_several_threads():
         goals = np.array([goal for _, goal in received])
         times = np.array([t for t, _ in received])
         low, high = spec.tick_limits
-        assert low <= goals.min() and goals.max() <= high
+        # Within the limits, or between them and where a resume found the servo (the
+        # jaw may sag past its stop while torque-off: it comes back from there).
+        found = [w[spec.id] for _, w in stopped_at]
+        assert min(low, *found) <= goals.min() and goals.max() <= max(high, *found)
         # A resume starts again from where each servo stands, not from its last goal
         # (a weak servo, the jaw, may lag a tick or two behind it): the first goal after
         # an estop is judged from the position the servo held while torque-off.
