@@ -43,11 +43,13 @@ class Release:
 
 @dataclass(frozen=True)
 class Pin:
-    """Hold `link`'s pose: at `target` (4x4 world pose, m, as nested tuples), or where
-    it is at the next tick (None)."""
+    """Hold `link` on `axes` (ik.PinDragSolver.pin's: "pose", "position", "z", "xy rz",
+    ... world frame): at `target` (4x4 world pose, m, as nested tuples), or where it
+    is at the next tick (None). A pinned link pinned again takes the new axes."""
 
     link: str
     target: tuple[tuple[float, ...], ...] | None = None
+    axes: str = "pose"
 
     def __post_init__(self) -> None:
         if self.target is not None:  # JSON gives lists: a frozen command keeps tuples

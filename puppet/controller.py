@@ -178,8 +178,9 @@ class Controller:
     def release(self) -> None:
         self.post(cmd.Release())
 
-    def pin(self, link: str) -> None:
-        self.post(cmd.Pin(link))
+    def pin(self, link: str, axes: str = "pose") -> None:
+        """Pin `link` where it is, on `axes` (world frame; see commands.Pin)."""
+        self.post(cmd.Pin(link, axes=axes))
 
     def unpin(self, link: str) -> None:
         self.post(cmd.Unpin(link))
@@ -542,6 +543,7 @@ class Controller:
             drag_target=None if pose is None else frozen(pose[:3, 3]),
             drag_error=report.drag_error,
             pins=motion.pins,
+            pin_axes=motion.pin_axes,
             pin_errors={link: err[0] for link, err in report.pin_errors.items()},
             priority=solver.priority,
             servos=dict(self._servos),

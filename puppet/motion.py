@@ -106,12 +106,20 @@ class Motion:
         """Pinned links, including those set aside while homing."""
         return tuple(self.solver.pins) + tuple(self._set_aside)
 
+    @property
+    def pin_axes(self) -> dict[str, str]:
+        """The axes each pin holds (set-aside ones included): link -> axes."""
+        views = dict(self.solver.pins) | self._set_aside
+        return {link: view.axes for link, view in views.items()}
+
     def check(self, command: cmd.Command) -> None:
         """ValueError (ik.ModelError, ik.SolverError, DescriptionError) naming what is
         wrong with `command`; nothing that passes can fail later in the loop."""
         model = self.model
         if isinstance(command, cmd.Drag | cmd.Pin | cmd.Unpin):
             model.link_index(command.link)
+        if isinstance(command, cmd.Pin):
+            ik.constraints.axis_mask(command.axes)
         if isinstance(command, cmd.Pin) and command.target is not None:
             pose = np.asarray(command.target, dtype=float)
             if pose.shape != (4, 4):
@@ -177,9 +185,10 @@ class Motion:
                 self._set_aside.pop(command.link, None)
                 target = None if command.target is None else np.array(command.target)
                 if self.homing:
-                    self._set_aside[command.link] = ik.PinView(command.link, target, "pose", 1.0)
+                    view = ik.PinView(command.link, target, command.axes, 1.0)
+                    self._set_aside[command.link] = view
                 else:
-                    solver.pin(command.link, target)
+                    solver.pin(command.link, target, axes=command.axes)
             case cmd.Unpin():
                 self._set_aside.pop(command.link, None)
                 solver.unpin(command.link)

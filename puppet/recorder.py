@@ -54,7 +54,8 @@ def session_commands(controller) -> list[cmd.Command]:
     for link in state.pins:
         view = held.get(link)
         target = None if view is None or view.target is None else view.target
-        out.append(cmd.Pin(link, None if target is None else tuple(map(tuple, target.tolist()))))
+        pose = None if target is None else tuple(map(tuple, target.tolist()))
+        out.append(cmd.Pin(link, pose, "pose" if view is None else view.axes))
     if state.dragging is not None and state.drag_target is not None:
         out.append(cmd.Drag.of(state.dragging, state.drag_target))
     return out

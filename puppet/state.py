@@ -113,7 +113,8 @@ class State:
     servo is missing or not read this tick). direct_commanded / direct_measured: the
     servos outside the IK chain (`ik = false`), by joint. drag_error and
     pin_errors: m (the position error of the drag and of each pin, at this tick's
-    input). servos: the latest hw.ServoState per joint (read every few ticks).
+    input); pin_axes: the world axes each pin holds ("pose", "z", ...). servos:
+    the latest hw.ServoState per joint (read every few ticks).
     torque: the servos were last told torque on, and those that answer confirm it.
     jog: the latest set_joint (None once it has been reached, or after another
     command). error: the last exception of the motion step (the pose then holds),
@@ -133,6 +134,7 @@ class State:
     drag_target: np.ndarray | None = None
     drag_error: float = float("nan")
     pins: tuple[str, ...] = ()
+    pin_axes: Mapping[str, str] = field(default_factory=dict)
     pin_errors: Mapping[str, float] = field(default_factory=dict)
     priority: str = "drag_first"
     servos: Mapping[str, hw.ServoState] = field(default_factory=dict)

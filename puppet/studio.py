@@ -27,6 +27,15 @@ from .recorder import StateRecorder, servo_vector
 from .recording import RecordingError
 from .trajectory import Trajectory
 
+PIN_AXES = ("pose", "position", "z", "xy", "orientation")  # what the UIs offer, in turn
+
+
+def pin_text(state, link: str) -> str:
+    """A pin as the UIs list it: the link, its axes unless "pose", its error (mm)."""
+    axes = state.pin_axes.get(link, "pose")
+    on = "" if axes == "pose" else f" ({axes})"
+    return f"{link}{on} {1000 * state.pin_errors.get(link, 0.0):.1f} mm"
+
 
 class Studio:
     """controller: a running Controller. record_to: the first recording's file (None:
@@ -51,6 +60,20 @@ class Studio:
         self.recorder: StateRecorder | None = None
         self._first, self._force = (Path(record_to) if record_to else None), force
         self._takes = 0
+
+    # ---- pins -------------------------------------------------------------------------
+
+    def pin_on(self, link: str, axes: str) -> str:
+        """Pin `link` where it is on `axes` (a pinned link takes the new axes)."""
+        self.controller.pin(link, axes)
+        return f"pinned {link} on {axes}"
+
+    def next_pin_axes(self, link: str) -> str:
+        """Pin `link` on the axes after those it holds in PIN_AXES (unpinned: pose)."""
+        state = self.controller.state
+        now = state.pin_axes.get(link) if link in state.pins else None
+        turn = (PIN_AXES.index(now) + 1) % len(PIN_AXES) if now in PIN_AXES else 0
+        return self.pin_on(link, PIN_AXES[turn])
 
     # ---- recording --------------------------------------------------------------------
 

@@ -12,7 +12,9 @@ Key map (ROS teleop_twist_keyboard's grid; world axes, one step per press):
     m  ,  .       k       release the drag (the pose holds)
 
     Tab / Shift-Tab, 1-9, 0   select a link       + / -   double / halve the step
-    p   pin or unpin it       x   switch priority        h   home
+    p   pin or unpin it       a   pin it on the next axes (pose, position, z, xy,
+                                  orientation: world)
+    x   switch priority       h   home
     space   EMERGENCY STOP    r   resume                 q   quit
     R   record on / off       f   save a keyframe        g   go to the next keyframe
     y   by hand on / off (the --by-hand joints, else the joint nearest the link)
@@ -35,7 +37,7 @@ from prompt_toolkit.keys import Keys
 
 from ..controller import Controller
 from ..state import State, contact_text
-from ..studio import Studio
+from ..studio import Studio, pin_text
 
 MOVES = {
     "i": (1, 0, 0),
@@ -54,7 +56,7 @@ BLOCKED = "\x1b[1;35mBLOCKED by contact\x1b[0m"  # bold magenta: the selected li
 REDRAW_S = 0.1
 HELP = (
     "i/, +-x  j/l +-y  t/b +-z  uom. diagonals  k release  Tab/S-Tab/1-9 link  "
-    "+/- step  p pin  x priority  h home  SPACE estop  r resume  q quit  "
+    "+/- step  p pin  a pin axes  x priority  h home  SPACE estop  r resume  q quit  "
     "R record  f keyframe  g go to next  y by hand"
 )
 WIDTH = 100  # columns, where the terminal does not say
@@ -177,6 +179,8 @@ class KeyboardTeleop:
             pinned = link in controller.state.pins
             (controller.unpin if pinned else controller.pin)(link)
             self.message = f"{'unpinned' if pinned else 'pinned'} {link}"
+        elif name == "a":
+            self.message = self.studio.next_pin_axes(self.selected)
         elif name == "x":
             modes = ("drag_first", "pins_first")
             now = controller.state.priority
@@ -237,7 +241,7 @@ class KeyboardTeleop:
         here = model.link_pose(state.commanded, link)[:3, 3]
         target = self.target if state.dragging == link and self.target is not None else None
         error = "" if target is None else f"  error {1000 * np.linalg.norm(target - here):.1f} mm"
-        pins = ", ".join(f"{p} {1000 * state.pin_errors.get(p, 0.0):.1f} mm" for p in state.pins)
+        pins = ", ".join(pin_text(state, p) for p in state.pins)
         faults = "; ".join(f"{f.joint}: {f.what}" for f in state.faults) or "none"
         touching = {name for c in state.contacts for name in (c.link_a, c.link_b)}
         torque = "on" if state.torque else "OFF"

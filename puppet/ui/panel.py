@@ -25,6 +25,7 @@ import ik
 
 from .. import commands as cmd
 from ..state import State, contact_text
+from ..studio import PIN_AXES, pin_text
 
 if TYPE_CHECKING:
     from .web import WebTeleop
@@ -44,6 +45,8 @@ class Panel:
         links = list(model.link_names)
         self._link = gui.add_dropdown("Link", links, initial_value=ui.selected)
         self._link.on_update(lambda e: e.client and ui.select(self._link.value))
+        self._pin_axes = gui.add_dropdown("Pin axes", PIN_AXES, initial_value=PIN_AXES[0])
+        self._pin_axes.on_update(lambda e: e.client and ui.repin(self._pin_axes.value))
         pin = gui.add_button("Pin / unpin  (P)")
         pin.on_click(lambda _: ui.toggle_pin())
         gui.add_command("Pin or unpin the selected link", hotkey="P").on_trigger(
@@ -146,9 +149,17 @@ class Panel:
     def orientation(self) -> bool:
         return bool(self._orientation.value)
 
+    @property
+    def pin_axes(self) -> str:
+        """The axes the Pin button pins on (world frame)."""
+        return str(self._pin_axes.value)
+
     def selected(self, link: str) -> None:
         if self._link.value != link:
             self._link.value = link
+        held = self.ui.controller.state.pin_axes.get(link)  # a pinned link shows its axes
+        if held in PIN_AXES and self._pin_axes.value != held:
+            self._pin_axes.value = held
 
     def say(self, message: str, until=None, then: str = "") -> None:
         """Show `message`; with `until` (a test of a State), until a shown state passes it,
@@ -225,7 +236,7 @@ def telemetry(ui: WebTeleop, state: State) -> str:
             f"error {1000 * error:.1f} mm" + (" (stopped)" if state.estopped else "")
         )
     if state.pins:
-        errors = ", ".join(f"{p} {1000 * state.pin_errors.get(p, 0.0):.1f} mm" for p in state.pins)
+        errors = ", ".join(pin_text(state, p) for p in state.pins)
         lines.append(f"pins: {errors}")
     if state.contacts:
         lines.append(f"**contact:** {contact_text(state.contacts)}")

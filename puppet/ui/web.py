@@ -120,9 +120,16 @@ class WebTeleop:
             self.panel.selected(link)
 
     def toggle_pin(self) -> None:
+        """Unpin the selected link, or pin it on the panel's axes."""
         link = self.selected
         pinned = link in self.controller.state.pins
-        self.post(cmd.Unpin(link) if pinned else cmd.Pin(link))
+        self.post(cmd.Unpin(link) if pinned else cmd.Pin(link, axes=self.panel.pin_axes))
+
+    def repin(self, axes: str) -> None:
+        """The panel's pin axes changed: a pinned selected link takes them."""
+        if self.selected in self.controller.state.pins:
+            self.post(cmd.Pin(self.selected, axes=axes))
+            self.panel.say(f"pinned {self.selected} on {axes}")
 
     def _bind_links(self) -> None:
         """Drags on the batches (never clicks: see ui.scene); clicks by the scene's ray."""

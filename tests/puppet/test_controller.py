@@ -342,3 +342,23 @@ def test_tick_timing_is_numpys_mean_period_and_99th_percentile_jitter():
         assert timing.ticks == len(periods) + 1
 
     check()
+
+
+def test_a_pin_on_z_is_posted_reported_recorded_and_bad_axes_refused():
+    from puppet import commands as cmd
+
+    controller, bus = virtual_controller()
+    run(controller, bus, 2)
+    controller.pin("r_hand", "z")
+    state = run(controller, bus, 2)
+    assert state.pin_axes["r_hand"] == "z" and "r_hand" in state.pins
+    assert controller.solver.pins["r_hand"].axes == "z"
+    with pytest.raises(ValueError, match="'w' is not made of"):
+        controller.pin("r_hand", "w")
+    text = cmd.to_json(cmd.Pin("r_hand", axes="xy rz"))
+    assert cmd.from_json(text) == cmd.Pin("r_hand", None, "xy rz")
+    assert cmd.from_json('{"command":"Pin","link":"r_hand","target":null}').axes == "pose"
+    from puppet.recorder import session_commands
+
+    pins = {c.link: c for c in session_commands(controller) if isinstance(c, cmd.Pin)}
+    assert pins["r_hand"].axes == "z"

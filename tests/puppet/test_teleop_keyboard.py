@@ -121,6 +121,22 @@ def test_p_toggles_a_pin_and_space_cuts_torque(keyboard):
     wait_for(lambda: controller.state.torque, what="resumed")
 
 
+def test_a_pins_the_link_on_the_next_axes_and_the_status_says_which(keyboard):
+    ui, controller, _, master, _ = keyboard
+    link = ui.selected
+    for axes in ("pose", "position", "z", "xy", "orientation", "pose"):
+        os.write(master, b"a")
+        wait_for(lambda a=axes: controller.state.pin_axes.get(link) == a, what=f"on {axes}")
+        assert link in controller.state.pins
+    for axes in ("position", "z"):  # one press at a time, as a hand presses them
+        os.write(master, b"a")
+        wait_for(lambda a=axes: controller.state.pin_axes.get(link) == a, what=f"on {axes}")
+    shown, screen, deadline = f"{link} (z)", "", time.monotonic() + 10
+    while shown not in screen and time.monotonic() < deadline:
+        screen = last_status(read_screen(master, 0.5))
+    assert shown in screen.split("pins:")[1], screen
+
+
 def test_a_hand_driven_into_its_shin_shows_the_contact_and_blocked(keyboard):
     """Keys drive the left hand 40 mm back, 60 mm right and 80 mm down, into its
     shin: the guard holds it off, and the status area says which pair and that the

@@ -144,6 +144,33 @@ def test_a_link_pinned_with_the_button_holds_while_another_is_dragged(web):
     assert session.web.selected == "l_hand"
 
 
+def choose(page, label: str, option: str) -> None:
+    """Pick `option` in the panel's dropdown `label`, as a hand with a mouse would."""
+    page.get_by_label(label, exact=True).click()
+    page.get_by_role("option", name=option, exact=True).click()
+
+
+def test_the_pin_axes_dropdown_pins_on_z_and_repins_a_pinned_link(web):
+    session, page, client, _ = web
+    controller = session.controller
+    state = settle(session, 0.5)
+    camera = Camera(client)
+    page.mouse.click(*camera.pixel(visual_centre(session, state.commanded, "r_hand")))
+    wait_for(lambda: session.web.selected == "r_hand", what="r_hand selected by a click")
+    if "r_hand" in controller.state.pins:  # an earlier test's pin
+        page.get_by_role("button", name="Pin / unpin (P)").click()
+        wait_for(lambda: "r_hand" not in controller.state.pins, what="r_hand unpinned")
+    choose(page, "Pin axes", "z")
+    page.get_by_role("button", name="Pin / unpin (P)").click()
+    wait_for(lambda: controller.state.pin_axes.get("r_hand") == "z", what="r_hand pinned on z")
+    page.get_by_text("r_hand (z)").first.wait_for(timeout=10_000)  # the panel lists it so
+    choose(page, "Pin axes", "xy")  # a pinned link takes the new axes at once
+    wait_for(lambda: controller.state.pin_axes.get("r_hand") == "xy", what="re-pinned on xy")
+    page.get_by_role("button", name="Pin / unpin (P)").click()
+    wait_for(lambda: "r_hand" not in controller.state.pins, what="unpinned")
+    choose(page, "Pin axes", "pose")
+
+
 def test_e_stop_button_cuts_torque_and_resume_brings_it_back(web):
     session, page, _, _ = web
     controller = session.controller
