@@ -1216,6 +1216,8 @@ def step(q, dt, joint_data, node_i, node_f, basis, link_frame, link_offset, task
             for row in range(split_of(task_i, n_drag)):
                 v[row] *= info[6]
     moving = n_drag > 0 or params[1] > 0
+    for i in range(contact_v.shape[0]):  # rows above every task asking for motion
+        moving |= contact_v[i] != 0.0
     for i in range(m):
         out[2 * k + i] = abs(joint_tasks[i, 1] - x[int(joint_tasks[i, 0])])
         moving |= out[2 * k + i] > 0

@@ -243,6 +243,7 @@ class PinDragSolver:
         self._compiled = CompiledStep(self) if compiled else None
         self._guard: ContactGuard | None = None
         self._contact_rows: tuple[np.ndarray, np.ndarray] | None = None  # this step's
+        self._couplings: dict[str, tuple[int, int, float, float]] = {}  # see couple()
         if o.self_collision:
             self.collision = model.self_collision()
 
@@ -401,6 +402,61 @@ class PinDragSolver:
         else:
             self._joint_targets.pop(joint, None)
 
+    def couple(self, joint: str, master: str, ratio: float, offset: float = 0.0) -> None:
+        """Hold q[joint] = ratio * q[master] + offset (rad or m): a gear, a linkage, two
+        servos on one joint, a head that counter-turns the torso. One equality row
+
+            qdot_joint - ratio qdot_master = g (ratio q_master + offset - q_joint) / dt,
+
+        g = min(gain_pin dt, 1), put above every task at level 1 (as the contact rows
+        are), so that neither the drag nor a pin bends it. Coupling `joint` again
+        replaces its coupling."""
+        i, m = self.model.joint_index(joint), self.model.joint_index(master)
+        if i == m:
+            raise SolverError(f"joint {joint!r} cannot be coupled to itself")
+        for name, value in (("ratio", ratio), ("offset", offset)):
+            if isinstance(value, bool) or not np.isfinite(value):
+                raise SolverError(f"coupling {name} for {joint!r} must be finite, not {value!r}")
+        if master in self._couplings and self._couplings[master][1] == i:
+            raise SolverError(f"{joint!r} and {master!r} would each be coupled to the other")
+        self._couplings[joint] = (i, m, float(ratio), float(offset))
+
+    def uncouple(self, joint: str | None = None) -> None:
+        """Drop the coupling of `joint` (or every coupling)."""
+        if joint is None:
+            self._couplings.clear()
+        else:
+            self.model.joint_index(joint)
+            self._couplings.pop(joint, None)
+
+    @property
+    def couplings(self) -> MappingProxyType:
+        """Read-only view: joint -> (master, ratio, offset)."""
+        names = self.model.joint_names
+        return MappingProxyType(
+            {j: (names[m], r, o) for j, (_, m, r, o) in self._couplings.items()}
+        )
+
+    def _coupling_rows(self, q: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray] | None:
+        """The couplings' rows (J (c, nv), v (c,)) at q (clipped into range)."""
+        if not self._couplings:
+            return None
+        model = self.model
+        x = np.minimum(np.maximum(q, model.lower), model.upper)
+        g = min(self.options.gain_pin * dt, 1.0) / dt
+        J, v = np.zeros((len(self._couplings), model.nv)), np.empty(len(self._couplings))
+        for row, (i, m, ratio, offset) in enumerate(self._couplings.values()):
+            J[row, i], J[row, m] = 1.0, -ratio
+            v[row] = g * (ratio * x[m] + offset - x[i])
+        return J, v
+
+    def _top_rows(self, q, dt: float, contact=None) -> tuple[np.ndarray, np.ndarray] | None:
+        """The rows above every task: the couplings', then `contact`'s (J, v)."""
+        coupling = self._coupling_rows(np.asarray(q, dtype=float), dt)
+        if coupling is None or contact is None:
+            return coupling if contact is None else contact
+        return np.vstack((coupling[0], contact[0])), np.concatenate((coupling[1], contact[1]))
+
     def lock_joint(self, joint: str) -> None:
         """Keep `joint` where step()'s q has it: it does not move, and every task is
         solved with the other coordinates (a joint set from outside, by hand)."""
@@ -453,7 +509,8 @@ class PinDragSolver:
         self._held = ()
         compiled = self._compiled  # _free_step's fast path, without the call
         if compiled is not None and compiled.warm and not self._uncaptured:
-            q_new, self._raw = compiled.step(q, dt)
+            top = self._top_rows(q, dt) if self._couplings else None
+            q_new, self._raw = compiled.step(q, dt, top)
             self._report = None
         else:
             q_new = self._free_step(q, dt)
@@ -486,7 +543,7 @@ class PinDragSolver:
             held += fresh
             if self._drag is not None:
                 self._drag.previous = previous
-            q_new = self._held_step(q, dt, guard.rows(held, dt), compiled)
+            q_new = self._held_step(q, dt, self._top_rows(q, dt, guard.rows(held, dt)), compiled)
         if held:  # into the report when it is read: a compiled step's is made only then
             self._held = tuple((c.link_a, c.link_b, c.distance) for c in held)
             if self._report is not None:
@@ -510,7 +567,8 @@ class PinDragSolver:
         compiled = self._compiled
         fast = compiled is not None and (compiled.warm or compiled.ready)
         if fast and not self._uncaptured:
-            q_new, self._raw = self._compiled.step(q, dt)  # it checks q
+            top = self._top_rows(model.check_q(q), dt) if self._couplings else None
+            q_new, self._raw = self._compiled.step(q, dt, top)  # it checks q
             self._report = None
             return q_new
         q = np.minimum(np.maximum(model.check_q(q), model.lower), model.upper)
@@ -523,7 +581,11 @@ class PinDragSolver:
             self._compiled.captured()
         if fast:
             return self._free_step(q, dt)
-        return self._numpy_step(q, kin, dt)
+        self._contact_rows = self._top_rows(q, dt)
+        try:
+            return self._numpy_step(q, kin, dt)
+        finally:
+            self._contact_rows = None
 
     def _numpy_step(self, q: np.ndarray, kin, dt: float) -> np.ndarray:
         """ik.solver's own step from an in-range q whose pins have their targets."""
@@ -607,6 +669,8 @@ class PinDragSolver:
             active_limits=tuple(model.joint_names[i] for i in np.flatnonzero(self._limits.active)),
         )
         moving = self._drag or o.idle_posture or np.any(joint_err > 0)
+        if self._contact_rows is not None:  # a coupling off its ratio moves the puppet too
+            moving = moving or np.any(self._contact_rows[1] != 0)
         if not (moving or np.any(pin_err > 1e-12)):
             return None, report  # an untouched puppet holds still
         diagonal = [self._limits.rows(q, dt, o.gain_limit)]

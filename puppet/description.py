@@ -26,7 +26,11 @@ from scipy.spatial.transform import Rotation
 import hw
 import ik
 
-TOP_KEYS = {"name", "urdf", "bus", "servo", "pins", "passive", "reference", "home", "collision"}
+TOP_KEYS = {
+    "name", "urdf", "bus", "servo", "pins", "passive", "reference", "home", "collision",
+    "coupling",
+}  # fmt: skip
+COUPLING_KEYS = {"joint", "master", "ratio", "offset"}
 COLLISION_KEYS = {"enabled", "margin", "exclude", "shape"}
 SHAPE_KEYS = {"link", "kind", "radius", "length", "size", "xyz", "rpy"}
 SERVO_KEYS = {
@@ -70,6 +74,17 @@ class CollisionConfig:
 
 
 @dataclass(frozen=True)
+class Coupling:
+    """A [[coupling]] entry: q[joint] = ratio * q[master] + offset (rad or m), held by
+    the solver above every task (ik.PinDragSolver.couple)."""
+
+    joint: str
+    master: str
+    ratio: float = 1.0
+    offset: float = 0.0
+
+
+@dataclass(frozen=True)
 class Puppet:
     """A loaded puppet. home and reference are q (rad, model.joint_names order);
     `direct` names the servos outside the IK chain (driven directly by joint name),
@@ -87,6 +102,7 @@ class Puppet:
     direct: tuple[str, ...] = ()
     direct_home: dict[str, float] = field(default_factory=dict)
     collision: CollisionConfig = field(default_factory=CollisionConfig)
+    couplings: tuple[Coupling, ...] = ()
 
     def self_collision(self) -> ik.collision.SelfCollision:
         """The model's watched pairs as this description refines them: its home pose,
@@ -227,6 +243,7 @@ class _Loader:
             tuple(direct),
             direct_home,
             self._collision(model),
+            self._couplings(model),
         )
 
     def _collision(self, model: ik.Model) -> CollisionConfig:
@@ -458,6 +475,37 @@ class _Loader:
             speed = float(model.velocity_limit[i])
             narrowed.append(dataclasses.replace(spec, velocity_limit=speed))
         return narrowed
+
+    def _couplings(self, model: ik.Model) -> tuple[Coupling, ...]:
+        entries = self.get(self.data, "coupling", (list,), "top level", default=[])
+        out, coupled = [], set()
+        for k, entry in enumerate(entries, start=1):
+            where = f"[[coupling]] #{k}"
+            if not isinstance(entry, dict):
+                raise self.fail(where, f"must be a table, not {_kind(entry)}")
+            self.unknown(entry, COUPLING_KEYS, where)
+            names = [
+                self.get(entry, key, (str,), where, required=True) for key in ("joint", "master")
+            ]
+            for key, name in zip(("joint", "master"), names, strict=True):
+                if name not in model.joint_names:
+                    raise self.fail(
+                        where, f"{key} {name!r} is not a joint of the URDF {model.name!r}"
+                    )
+            joint, master = names
+            if joint == master or joint in coupled:
+                why = "is coupled to itself" if joint == master else "is coupled twice"
+                raise self.fail(where, f"joint {joint!r} {why}")
+            ratio, offset = (
+                float(self.get(entry, key, (int, float), where, default=value))
+                for key, value in (("ratio", 1.0), ("offset", 0.0))
+            )
+            for key, value in (("ratio", ratio), ("offset", offset)):
+                if not np.isfinite(value):
+                    raise self.fail(where, f"'{key}' must be a finite number, not {value!r}")
+            coupled.add(joint)
+            out.append(Coupling(joint, master, ratio, offset))
+        return tuple(out)
 
     def _pins(self, model: ik.Model) -> list[str]:
         pins = self.get(self.data, "pins", (list,), "top level", default=[])

@@ -87,6 +87,8 @@ class Motion:
         self.solver.reference = puppet.reference
         for link in puppet.default_pins:
             self.solver.pin(link)
+        for c in puppet.couplings:
+            self.solver.couple(c.joint, c.master, c.ratio, c.offset)
         self.homing = False
         self.jog: Jog | None = None
         self.playback: Playback | None = None  # the last Follower's status

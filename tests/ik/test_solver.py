@@ -336,3 +336,81 @@ def test_a_pin_target_matches_its_axes(arm):
     solver.pin(tool, np.eye(3), axes="rz")  # a rotation for rotation axes
     with pytest.raises(ValueError, match=r"axes 'z rz' must be a \(4, 4\) pose, got shape"):
         solver.pin(tool, [0.1, 0.0, 0.3], axes="z rz")
+
+
+def coupling_error(model, q, joint, master, ratio, offset=0.0) -> float:
+    return abs(q[model.joint_index(joint)] - ratio * q[model.joint_index(master)] - offset)
+
+
+@pytest.mark.parametrize("compiled", [True, False])
+@pytest.mark.parametrize("priority", ["pins_first", "drag_first"])
+def test_couplings_hold_over_a_drag(humanoid, compiled, priority):
+    """solver.couple(joint, master, ratio, offset): held above the drag and the pins."""
+    q = humanoid_start(humanoid)  # both couplings hold here
+    solver = ik.PinDragSolver(humanoid, priority=priority, compiled=compiled)
+    for link in ("l_foot", "r_foot"):
+        solver.pin(link)
+    solver.couple("l_elbow", "l_shoulder_pitch", 2.0)
+    solver.couple("head_yaw", "waist_yaw", -1.0, 0.0)
+    hand = humanoid.link_pose(q, "l_hand")[:3, 3]
+    goal = hand + np.array([0.05, 0.08, 0.06])
+    path = [hand + (goal - hand) * min(k, 100) / 100 for k in range(151)]
+    q_start = q
+    moved = 0.0
+    for q_prev, q in run_drag(solver, q_start, "l_hand", path):
+        assert_safe_step(humanoid, q_prev, q, 0.01)
+        assert coupling_error(humanoid, q, "l_elbow", "l_shoulder_pitch", 2.0) <= 1e-4
+        assert coupling_error(humanoid, q, "head_yaw", "waist_yaw", -1.0) <= 1e-4
+        moved = max(moved, abs(q[humanoid.joint_index("l_elbow")] - q_start[7]))
+    assert moved > 0.05  # the coupled joints took part in the drag
+    assert solver.couplings["l_elbow"] == ("l_shoulder_pitch", 2.0, 0.0)
+
+
+@pytest.mark.parametrize("compiled", [True, False])
+def test_a_coupling_off_its_ratio_is_brought_to_it_with_nothing_dragged(humanoid, compiled):
+    q = humanoid_start(humanoid)
+    solver = ik.PinDragSolver(humanoid, compiled=compiled)
+    solver.couple("r_elbow", "r_shoulder_pitch", 1.0, 0.2)  # at start: 0.7 rad off
+    for _ in range(300):
+        q_next = solver.step(q, 0.01)
+        assert_safe_step(humanoid, q, q_next, 0.01)
+        q = q_next
+    assert coupling_error(humanoid, q, "r_elbow", "r_shoulder_pitch", 1.0, 0.2) <= 1e-4
+
+
+def test_compiled_and_numpy_agree_with_couplings(humanoid):
+    q = humanoid_start(humanoid)
+    solvers = [ik.PinDragSolver(humanoid, compiled=c) for c in (True, False)]
+    hand = humanoid.link_pose(q, "r_hand")[:3, 3]
+    for s in solvers:
+        s.pin("l_foot")
+        s.couple("r_elbow", "r_shoulder_pitch", 1.5, -0.25)
+        s.couple("waist_pitch", "head_pitch", 0.5)
+    qs = [q, q]
+    for k in range(60):
+        for s in solvers:
+            s.drag("r_hand", hand + np.array([0.0, -0.001, 0.001]) * k)
+        qs = [s.step(x, 0.01) for s, x in zip(solvers, qs, strict=True)]
+        assert np.max(np.abs(qs[0] - qs[1])) <= 1e-9
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [(("l_elbow", "l_elbow", 1.0), "to itself"), (("l_elbow", "nope", 1.0), "nope"),
+     (("l_elbow", "l_shoulder_pitch", float("nan")), "ratio .* must be finite"),
+     (("l_elbow", "l_shoulder_pitch", 1.0, float("inf")), "offset .* must be finite")],
+)  # fmt: skip
+def test_bad_couplings_say_what_is_wrong(humanoid, args, message):
+    solver = ik.PinDragSolver(humanoid)
+    with pytest.raises(ValueError, match=message):
+        solver.couple(*args)
+
+
+def test_two_joints_cannot_each_be_coupled_to_the_other(humanoid):
+    solver = ik.PinDragSolver(humanoid)
+    solver.couple("l_elbow", "l_shoulder_pitch", 2.0)
+    with pytest.raises(ValueError, match="each be coupled to the other"):
+        solver.couple("l_shoulder_pitch", "l_elbow", 0.5)
+    solver.uncouple("l_elbow")
+    solver.couple("l_shoulder_pitch", "l_elbow", 0.5)
+    assert set(solver.couplings) == {"l_shoulder_pitch"}

@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
 import ik
 import puppet
 
-from .conftest import marionette_text, write_description
+from .conftest import marionette_text, run, write_description
 
 
 @pytest.mark.parametrize("name", ["marionette", "arm7"])
@@ -189,3 +191,44 @@ def test_a_described_shape_replaces_the_urdfs_and_keeps_its_link_apart(tmp_path)
     sphere, shin = (checker.shapes.index(s) for s in own)
     gap = checker.distance(kin, sphere, shin)
     assert -1e-3 < gap < 0.025  # the sphere came to the shin and stayed out
+
+
+COUPLING = '\n[[coupling]]\njoint = "head_pan"\nmaster = "torso_yaw"\nratio = -1.0\n'
+
+
+def test_a_coupling_entry_holds_while_the_puppet_is_dragged(tmp_path):
+    """[[coupling]]: the head counter-turns the torso through a whole drag."""
+    description = puppet.load(write_description(tmp_path, marionette_text() + COUPLING))
+    assert description.couplings == (puppet.description.Coupling("head_pan", "torso_yaw", -1.0),)
+    bus = puppet.sim_bus(description, clock="virtual")
+    chain, _ = puppet.open_chain(description, "sim", bus=bus, clock=bus.now)
+    controller = puppet.Controller(description, chain, clock=bus.now)
+    model = description.model
+    head, torso = model.joint_index("head_pan"), model.joint_index("torso_yaw")
+    state = run(controller, bus, 5)
+    hand = model.link_pose(state.commanded, "l_hand")[:3, 3]
+    turned = 0.0
+    for k in range(150):
+        controller.drag("l_hand", hand + np.array([0.0, 0.0006, 0.0]) * min(k, 100))
+        state = run(controller, bus, 1)
+        q = state.commanded
+        assert abs(q[head] + q[torso]) <= 1e-4
+        turned = max(turned, abs(q[torso]))
+    assert turned > 0.01  # the torso took part
+
+
+@pytest.mark.parametrize(
+    ("entry", "message"),
+    [
+        ('joint = "head_pan"\nmaster = "tail"', "[[coupling]] #1: master 'tail' is not a joint"),
+        ('joint = "head_pan"\nmaster = "head_pan"', "joint 'head_pan' is coupled to itself"),
+        ('joint = "head_pan"\nmaster = "torso_yaw"\nratio = "2"', "'ratio' must be"),
+        ('joint = "head_pan"\nmaster = "torso_yaw"\ngain = 2', "unknown key 'gain'"),
+        ('master = "torso_yaw"', "[[coupling]] #1: 'joint' is missing"),
+        ('joint = "head_pan"\nmaster = "torso_yaw"\noffset = inf', "'offset' must be a finite"),
+    ],
+)
+def test_bad_coupling_entries_name_the_entry_and_the_key(tmp_path, entry, message):
+    path = write_description(tmp_path, marionette_text() + f"\n[[coupling]]\n{entry}\n")
+    with pytest.raises(puppet.DescriptionError, match=re.escape(message)):
+        puppet.load(path)
