@@ -15,6 +15,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from . import kernel_layout as L
 from .constants import CLAMP_SLACK, VERLET_SKIN_M
 from .constraints import LinkTaskSet
 from .kernel_state import KERNEL, READY, warm_up
@@ -110,24 +111,29 @@ class CompiledStep:
         lim, posture = solver._limits, solver._posture
         weights = np.zeros(model.nv)
         weights[posture.joints] = posture.weight
-        rows = (model.lower, model.upper, solver._vmax, lim._hi, lim._lo, lim._hi_off,
-                lim._lo_off, weights, model.continuous, posture.reference)  # fmt: skip
-        self.joint_data = np.array(rows, dtype=float)
+        self.joint_data = np.zeros((L.JOINT_ROWS, model.nv))
+        data = self.joint_data
+        data[L.LOWER], data[L.UPPER], data[L.SPEED] = model.lower, model.upper, solver._vmax
+        data[L.SOFT_UPPER], data[L.SOFT_LOWER] = lim._hi, lim._lo
+        data[L.UPPER_OFF], data[L.LOWER_OFF] = lim._hi_off, lim._lo_off
+        data[L.POSTURE_WEIGHT], data[L.CONTINUOUS] = weights, model.continuous
+        data[L.REFERENCE] = posture.reference
         self.reference = posture.reference
         d1, d2 = solver._damping
-        self.params = np.array(
-            [0, o.idle_posture, o.gain_limit, o.gain_posture, o.max_step,
-             o.resolve_iterations, lim.weight, 0, 0,
-             d1.k0, d1.w0, d1.floor, d2.k0, d2.w0, d2.floor, CLAMP_SLACK, 0.0,
-             VERLET_SKIN_M, 1.0], dtype=float
-        )  # fmt: skip
+        self.params = params = np.zeros(L.PARAMS)
+        params[L.IDLE_POSTURE], params[L.MAX_STEP] = o.idle_posture, o.max_step
+        params[L.GAIN_LIMIT], params[L.GAIN_POSTURE] = o.gain_limit, o.gain_posture
+        params[L.RESOLVE_ITERATIONS], params[L.LIMIT_WEIGHT] = o.resolve_iterations, lim.weight
+        params[L.DAMP1_K0 : L.DAMPING_END] = (d1.k0, d1.w0, d1.floor, d2.k0, d2.w0, d2.floor)
+        params[L.CLAMP_SLACK], params[L.VERLET_SKIN] = CLAMP_SLACK, VERLET_SKIN_M
+        params[L.TRUST] = 1.0
         self._no_drag = np.eye(4)  # the target and previous passed when no drag has them
         self.frames = np.zeros((len(tree.parent_frame) + 1, 4, 4))  # the last step's, world
         self._no_rows = (np.zeros((0, model.nv)), np.zeros(0))
         self._shape = (model.nq,)
         self.watch(None, 0.0)
-        self._flags = (False, False, False)  # params[0], [7], [8] as last written
-        self._trust = 1.0  # params[18], the drag's trust, as last written
+        self._flags = (False, False, False)  # DRAG_FIRST, N_DRAG, HAS_PREVIOUS as written
+        self._trust = 1.0  # params[TRUST], the drag's trust, as last written
         self.warm = False  # the kernel was ready at a step (it stays so)
         self._entry = None  # the kernel's compiled entry point for these argument types
         self._entry_for: tuple = (None, None)  # the task arrays it was found for
@@ -146,7 +152,7 @@ class CompiledStep:
         else:
             self.shape_arrays = collision.packed()
             self.found = np.zeros(len(collision.pairs) + 1, np.int64)
-        self.params[16] = margin
+        self.params[L.COLLISION_MARGIN] = margin
 
     @property
     def ready(self) -> bool:
@@ -182,17 +188,17 @@ class CompiledStep:
         flags = (s._priority == "drag_first", drag is not None)
         flags += (flags[1] and drag.previous is not None,)
         if flags != self._flags:  # a numpy item write costs more than this compare
-            params[0], params[7], params[8] = self._flags = flags
+            params[L.DRAG_FIRST], params[L.N_DRAG], params[L.HAS_PREVIOUS] = self._flags = flags
         trust = 1.0 if drag is None else drag.trust
         if trust != self._trust:
-            params[18] = self._trust = trust
+            params[L.TRUST] = self._trust = trust
         # The drag's own arrays, not copies: drag() makes each target a fresh (4, 4)
         # float array and never writes into it, and only this step's end makes it previous.
         target = self._no_drag if drag is None else drag.target
         previous = drag.previous if flags[2] else self._no_drag
         if s._posture.reference is not self.reference:
             self.reference = s._posture.reference
-            self.joint_data[9] = self.reference
+            self.joint_data[L.REFERENCE] = self.reference
         joint_tasks = self._joint_tasks() if s._joint_targets else _NO_JOINTS
         out = np.empty(tasks.out_size + len(joint_tasks))
         C, c = self._no_rows if rows is None else (np.ascontiguousarray(r, float) for r in rows)

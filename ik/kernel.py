@@ -36,9 +36,13 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from . import kernel_layout as L
 from .trust import next_trust, returned_trust
 
 CACHE = True  # compiled once per machine into __pycache__; later starts load it
+LAYOUT_VERSION = 1  # ik.kernel_layout's: numba's cache sees a change here, not there
+if L.VERSION != LAYOUT_VERSION:
+    raise ImportError(f"ik.kernel_layout is version {L.VERSION}: set kernel.LAYOUT_VERSION too")
 # Sums may be reassociated (vectorised) and multiply-adds fused: rounding-level
 # differences only. Not the full fastmath: limits and caps are often infinite.
 LOOPS = {"reassoc", "contract"}
@@ -276,12 +280,21 @@ def diagonal_rows(q, dt, active, joint_data, params, use_posture):
     (constraints.JointLimits, Posture; PinDragSolver's _combine). Updates
     `active` (+1 upper, -1 lower) with the hysteresis. joint_data, params: see step."""
     n = q.shape[0]
-    hi, lo, hi_off, lo_off = joint_data[3], joint_data[4], joint_data[5], joint_data[6]
-    post_w, continuous, reference = joint_data[7], joint_data[8], joint_data[9]
-    weight = params[6]
+    hi, lo, hi_off, lo_off = (
+        joint_data[L.SOFT_UPPER],
+        joint_data[L.SOFT_LOWER],
+        joint_data[L.UPPER_OFF],
+        joint_data[L.LOWER_OFF],
+    )
+    post_w, continuous, reference = (
+        joint_data[L.POSTURE_WEIGHT],
+        joint_data[L.CONTINUOUS],
+        joint_data[L.REFERENCE],
+    )
+    weight = params[L.LIMIT_WEIGHT]
     d, r = np.zeros(n), np.zeros(n)
-    g_lim = min(params[2] * dt, 1.0) / dt
-    g_post = min(params[3] * dt, 1.0) / dt
+    g_lim = min(params[L.GAIN_LIMIT] * dt, 1.0) / dt
+    g_post = min(params[L.GAIN_POSTURE] * dt, 1.0) / dt
     for i in range(n):
         was = active[i]
         up = q[i] > (hi_off[i] if was == 1 else hi[i])
@@ -1156,47 +1169,53 @@ def step(q, dt, joint_data, node_i, node_f, basis, link_frame, link_offset, task
     out. A q that is not finite leaves info[7] = 2 and q_new unwritten (the
     caller's check names the joints). Arrays as ik.compiled.CompiledStep packs them:
 
-    joint_data (10, nv): lower, upper, speed limit, soft upper, soft lower, their
-        switch-off points, posture weight, continuous (0/1), reference.
+    joint_data (JOINT_ROWS, nv), params (PARAMS,): by ik.kernel_layout's names (the
+        joint ranges, speeds, soft limits, posture weights and reference; the
+        flags, gains, damping, slack, collision margin and skin, the drag's trust).
     node_i (n, 3), node_f (n, 5), basis: the tree (frames_of); link_frame (L,),
         link_offset (L, 4, 4): where each link sits.
     task_i, task_f, targets, drag_target, previous: the link tasks (task_rows).
     joint_tasks (m, 3): joint index, target, rate of the joint targets.
-    params: drag_first, idle_posture, K_L, K_D, max_step, resolve_iterations,
-        limit weight, n_drag, has_previous, the damping (k0, w0, floor) x 2,
-        the clamp's slack (ik.constants.CLAMP_SLACK), the collision margin and skin,
-        the drag's trust (ik.trust.next_trust).
     active (nv,) int8: the limit rows' state, updated. locked (nv,) bool.
     contact_J (c, nv), contact_v (c,): rows put first at level 1 (ik.collision's
         ContactGuard, weighted); c = 0 for none.
     frames_out (n + 1, 4, 4): the world frames at the clipped q, written (the
         self-collision rows are built on them: no second forward kinematics).
     shape_i, shape_f, pairs, memory, found: self-collision's broad phase at the
-        clipped q (shapes_near; P = 0 for none), within params[16] m, skin
-        params[17] m.
+        clipped q (shapes_near; P = 0 for none), within the collision margin (m),
+        with its skin (m).
     out: errors (k, 2), joint errors (m,), clamped (nv,), the limit rows' state
         after this step's update (nv,), info (8,), flat."""
     nv, k, m = q.shape[0], task_i.shape[0], joint_tasks.shape[0]
-    lower, upper = joint_data[0], joint_data[1]
+    lower, upper = joint_data[L.LOWER], joint_data[L.UPPER]
     out[:] = 0.0
     errors = out[: 2 * k].reshape((k, 2))
     info = out[2 * k + m + 2 * nv :]
     info[0], info[1], info[2], info[3], info[4], info[5] = 0, 0, np.inf, np.inf, 1, 0
-    info[6], info[7] = params[18], 0  # the drag's trust: this step's, until the next one's
+    info[6], info[7] = params[L.TRUST], 0  # the drag's trust: this step's, until the next one's
     x = q_new
     for i in range(nv):
         if not np.isfinite(q[i]):
             info[7] = 2
             return
         x[i] = min(max(q[i], lower[i]), upper[i])
-    n_drag = int(params[7])
+    n_drag = int(params[L.N_DRAG])
     frames = frames_out
     frames_of(x, node_i, node_f, basis, frames)
     found[0] = 0
     if pairs.shape[0] > 0:
-        shapes_near(frames, shape_i, shape_f, pairs, memory, found, params[16], params[17])
+        shapes_near(
+            frames,
+            shape_i,
+            shape_f,
+            pairs,
+            memory,
+            found,
+            params[L.COLLISION_MARGIN],
+            params[L.VERLET_SKIN],
+        )
     tree = (node_i, node_f, link_frame, link_offset, nv)
-    drag = (n_drag, drag_target, previous, params[8] > 0)
+    drag = (n_drag, drag_target, previous, params[L.HAS_PREVIOUS] > 0)
     J, v = task_rows(frames, tree, (task_i, task_f, targets), drag, dt, errors)
     scratch = np.empty(37)  # the drag's error rows at q (against its target, and the old)
     held = False
@@ -1204,24 +1223,24 @@ def step(q, dt, joint_data, node_i, node_f, basis, link_frame, link_offset, task
         pose, R = scratch[12:28].reshape((4, 4)), scratch[28:37].reshape((3, 3))
         _drag_residual(frames, task_i, task_f, link_frame, link_offset, drag_target, pose, R,
                        scratch[:6])  # fmt: skip
-        held = params[8] > 0
+        held = params[L.HAS_PREVIOUS] > 0
         for i in range(4):
             for j in range(4):
                 held &= drag_target[i, j] == previous[i, j]
-        if params[8] > 0 and not held and info[6] != 1.0:
+        if params[L.HAS_PREVIOUS] > 0 and not held and info[6] != 1.0:
             _drag_residual(frames, task_i, task_f, link_frame, link_offset, previous, pose, R,
                            scratch[6:12])  # fmt: skip
             info[6] = _returned_trust(info[6], _squares(scratch[:6]), _squares(scratch[6:12]))
-        if params[0] > 0:  # the trust scales the drag's rows at level 1 (at 2, velocity)
+        if params[L.DRAG_FIRST] > 0:  # the trust scales the drag's rows at level 1 (at 2, velocity)
             for row in range(split_of(task_i, n_drag)):
                 v[row] *= info[6]
-    moving = n_drag > 0 or params[1] > 0
+    moving = n_drag > 0 or params[L.IDLE_POSTURE] > 0
     for i in range(contact_v.shape[0]):  # rows above every task asking for motion
         moving |= contact_v[i] != 0.0
     for i in range(m):
         out[2 * k + i] = abs(joint_tasks[i, 1] - x[int(joint_tasks[i, 0])])
         moving |= out[2 * k + i] > 0
-    use_posture = n_drag > 0 or params[1] > 0
+    use_posture = n_drag > 0 or params[L.IDLE_POSTURE] > 0
     d, r = diagonal_rows(x, dt, active, joint_data, params, use_posture)
     for i in range(nv):  # the report's copy: active is updated again next step
         out[2 * k + m + nv + i] = active[i]
@@ -1230,15 +1249,17 @@ def step(q, dt, joint_data, node_i, node_f, basis, link_frame, link_offset, task
         still &= errors[i, 0] <= 1e-12 and errors[i, 1] <= 1e-12
     if still:
         return
-    levels = _levels(x, dt, J, v, task_i, joint_tasks, n_drag, params[0] > 0)
+    levels = _levels(x, dt, J, v, task_i, joint_tasks, n_drag, params[L.DRAG_FIRST] > 0)
     if contact_J.shape[0] > 0:
         levels = _above(contact_J, contact_v, levels)
     cap = np.empty(nv)
     for i in range(nv):
-        cap[i] = min(params[4], joint_data[2, i] * dt) / dt
-    bounds = (lower, upper, params[15])
-    damp = params[9:15]
-    qdot, now, ok = velocity(x, dt, levels, d, r, bounds, cap, locked, damp, int(params[5]), info)
+        cap[i] = min(params[L.MAX_STEP], joint_data[L.SPEED, i] * dt) / dt
+    bounds = (lower, upper, params[L.CLAMP_SLACK])
+    damp = params[L.DAMP1_K0 : L.DAMPING_END]
+    qdot, now, ok = velocity(
+        x, dt, levels, d, r, bounds, cap, locked, damp, int(params[L.RESOLVE_ITERATIONS]), info
+    )
     info[7] = not ok
     for i in range(nv):
         out[2 * k + m + i] = now[i] and not locked[i]
