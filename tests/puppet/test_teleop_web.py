@@ -126,13 +126,17 @@ def test_dragging_the_hand_with_the_mouse_moves_the_servos_and_the_feet_hold(web
     assert model.link_names  # the model is the puppet's
 
 
+def click_link(session, page, client, link: str) -> None:
+    """Select `link` by a click on its mesh."""
+    state = settle(session, 0.5)
+    page.mouse.click(*Camera(client).pixel(visual_centre(session, state.commanded, link)))
+    wait_for(lambda: session.web.selected == link, what=f"{link} selected by a click")
+
+
 def test_a_link_pinned_with_the_button_holds_while_another_is_dragged(web):
     session, page, client, _ = web
     controller = session.controller
-    state = settle(session, 0.5)
-    camera = Camera(client)
-    page.mouse.click(*camera.pixel(visual_centre(session, state.commanded, "r_hand")))
-    wait_for(lambda: session.web.selected == "r_hand", what="r_hand selected by a click")
+    click_link(session, page, client, "r_hand")
     page.get_by_role("button", name="Pin / unpin (P)").click()
     wait_for(lambda: "r_hand" in controller.state.pins, what="r_hand pinned")
     held = links_at(session, settle(session, 0.5).measured, "r_hand")["r_hand"]
@@ -153,10 +157,7 @@ def choose(page, label: str, option: str) -> None:
 def test_the_pin_axes_dropdown_pins_on_z_and_repins_a_pinned_link(web):
     session, page, client, _ = web
     controller = session.controller
-    state = settle(session, 0.5)
-    camera = Camera(client)
-    page.mouse.click(*camera.pixel(visual_centre(session, state.commanded, "r_hand")))
-    wait_for(lambda: session.web.selected == "r_hand", what="r_hand selected by a click")
+    click_link(session, page, client, "r_hand")
     if "r_hand" in controller.state.pins:  # an earlier test's pin
         page.get_by_role("button", name="Pin / unpin (P)").click()
         wait_for(lambda: "r_hand" not in controller.state.pins, what="r_hand unpinned")
