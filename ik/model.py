@@ -205,6 +205,12 @@ class Model:
         self._tree = _build_tree(robot, self)
         self.characteristic_length = self._measure_length()
         self.shapes: tuple[Shape, ...] = robot.shapes  # collision geometry, link frames
+        n_links = len(robot.links)
+        self.masses = np.array(robot.masses or (0.0,) * n_links, dtype=float)  # kg, per link
+        self.centres = np.array(robot.centres or ((0.0,) * 3,) * n_links, dtype=float).reshape(
+            n_links, 3
+        )  # each link's centre of mass, link frame (m)
+        self.mass = float(self.masses.sum())  # kg
 
     def self_collision(
         self, exclude=(), home=None, shapes: tuple[Shape, ...] | None = None
@@ -299,6 +305,33 @@ class Model:
         if self.floating_base:
             J[:, 3:6] = J[:, 3:6] @ so3.left_jacobian(q[3:6])
         return J
+
+    def com(self, q) -> np.ndarray:
+        """(3,) the centre of mass (world, m): sum m_i p_i / sum m_i, p_i each link's
+        centre of mass posed at q (the URDF's <inertial>s, floating base included)."""
+        poses = self.kinematics(q).poses()
+        return self._com_of(poses)
+
+    def com_jacobian(self, q) -> np.ndarray:
+        """(3, nq) d com / d q (columns as Model.jacobian's: for a floating base its
+        rotation columns take the rotation-vector rate, so finite differences match):
+        sum m_i J_i / sum m_i, J_i the linear rows at each link's centre of mass."""
+        q = self.check_q(q)
+        heavy = np.flatnonzero(self.masses > 0)
+        if not len(heavy):
+            raise ModelError(f"model '{self.name}' has no mass: its URDF gives no <inertial>")
+        kin = Kinematics(self, q)
+        _, J = kin.point_jacobians(list(heavy), list(self.centres[heavy]))
+        Jc = np.tensordot(self.masses[heavy], J[:, :3, :], axes=1) / self.mass
+        if self.floating_base:
+            Jc[:, 3:6] = Jc[:, 3:6] @ so3.left_jacobian(q[3:6])
+        return Jc
+
+    def _com_of(self, poses: np.ndarray) -> np.ndarray:
+        if not self.mass > 0:
+            raise ModelError(f"model '{self.name}' has no mass: its URDF gives no <inertial>")
+        points = poses[:, :3, 3] + np.einsum("kij,kj->ki", poses[:, :3, :3], self.centres)
+        return self.masses @ points / self.mass
 
     def _base_transform(self, q: np.ndarray) -> np.ndarray:
         T = np.eye(4)

@@ -51,6 +51,10 @@ class RobotRecord:
     joints: tuple[JointRecord, ...]
     root: str
     shapes: tuple[Shape, ...] = ()  # collision geometry (see collision_shapes)
+    # Per link, in `links` order: mass (kg) and centre of mass (link frame, m); a link
+    # without an <inertial> has mass 0.
+    masses: tuple[float, ...] = ()
+    centres: tuple[tuple[float, float, float], ...] = ()
 
 
 def read_urdf(source: str | os.PathLike) -> RobotRecord:
@@ -93,7 +97,31 @@ def read_urdf(source: str | os.PathLike) -> RobotRecord:
         )  # fmt: skip
     root = _check_tree(links, joints, where)
     shapes = collision_shapes(robot)
-    return RobotRecord(robot.name or "robot", where, links, joints, root, shapes)
+    masses, centres = _inertials(robot, where, lines)
+    return RobotRecord(robot.name or "robot", where, links, joints, root, shapes, masses, centres)
+
+
+def _inertials(robot, where: str, lines: dict) -> tuple[tuple, tuple]:
+    """Each link's mass (kg) and centre of mass in its frame (m); ModelError naming the
+    link for a mass that is negative or not finite, or a centre that is not finite."""
+    masses, centres = [], []
+    for link in robot.links:
+        inertial = link.inertial
+        mass, centre = 0.0, (0.0, 0.0, 0.0)
+        if inertial is not None and inertial.mass is not None:
+            mass = float(inertial.mass)
+            origin = np.eye(4) if inertial.origin is None else np.asarray(inertial.origin, float)
+            centre = tuple(float(v) for v in origin[:3, 3])
+            at = f"{where}:{lines[link.name]}" if lines.get(link.name) else where
+            if not (np.isfinite(mass) and mass >= 0):
+                raise ModelError(
+                    f"{at}: link '{link.name}' <mass value=\"{mass}\"> must be >= 0 kg"
+                )
+            if not np.all(np.isfinite(centre)):
+                raise ModelError(f"{at}: link '{link.name}' has a non-finite <inertial> origin")
+        masses.append(mass)
+        centres.append(centre)
+    return tuple(masses), tuple(centres)
 
 
 def collision_shapes(robot) -> tuple[Shape, ...]:

@@ -293,3 +293,78 @@ def test_the_demo_runs_from_any_folder_on_the_bundled_humanoid(tmp_path):
     )
     assert done.returncode == 0, done.stderr
     assert (ik.EXAMPLES / "humanoid.urdf").is_file()
+
+
+PUPPETS = Path(__file__).resolve().parents[2] / "puppet" / "models"
+COM_FILES = [
+    URDF / "humanoid.urdf",
+    URDF / "arm7.urdf",
+    PUPPETS / "marionette.urdf",
+    ROBOTS / "g1_description/urdf/g1_29dof_rev_1_0.urdf",
+    ROBOTS / "talos_data/robots/talos_reduced.urdf",
+    ROBOTS / "romeo_description/urdf/romeo.urdf",
+]
+
+
+def free_flyer_config(pm, model, q):
+    """Pinocchio's free-flyer q for our floating q: base position, its rotation vector
+    as a quaternion (x, y, z, w), then the joints."""
+    pq = pinocchio_config(pm, model, q)
+    pq[:3] = q[:3]
+    pq[3:7] = pin.Quaternion(so3.exp(q[3:6])).coeffs()
+    return pq
+
+
+@pytest.mark.parametrize("path", COM_FILES, ids=lambda p: p.stem)
+def test_centre_of_mass_matches_pinocchio(path):
+    """Pinocchio with a free flyer counts the root link's mass too: our fixed-base
+    model at a given q is its free flyer at the identity, and our floating base any."""
+    fixed, floating = ik.load_urdf(path), ik.load_urdf(path, floating_base=True)
+    pm = pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
+    data = pm.createData()
+    assert fixed.mass == pytest.approx(pin.computeTotalMass(pm), abs=1e-12)
+    rng = np.random.default_rng(7)
+    for _ in range(4):
+        q = random_q(floating, rng)
+        q[:3] = rng.uniform(-1, 1, 3)
+        q[3:6] = rng.uniform(-1.5, 1.5, 3)
+        expected = pin.centerOfMass(pm, data, free_flyer_config(pm, floating, q))
+        assert np.allclose(floating.com(q), expected, atol=1e-9)
+        q[:6] = 0.0
+        expected = pin.centerOfMass(pm, data, free_flyer_config(pm, floating, q))
+        assert np.allclose(fixed.com(q[6:]), expected, atol=1e-9)
+
+
+@pytest.mark.parametrize("floating", [False, True])
+@pytest.mark.parametrize("file", FILES)
+def test_com_jacobian_matches_finite_differences(file, floating):
+    model = ik.load_urdf(URDF / file, floating_base=floating)
+    rng = np.random.default_rng(3)
+    for _ in range(3):
+        q = random_q(model, rng)
+        if floating:
+            q[3:6] = rng.uniform(-1.0, 1.0, 3)
+        h = 1e-6
+        numeric = np.column_stack(
+            [(model.com(q + h * e) - model.com(q - h * e)) / (2 * h) for e in np.eye(model.nq)]
+        )
+        assert np.allclose(model.com_jacobian(q), numeric, atol=1e-7)
+
+
+def test_a_model_without_inertials_says_so_when_asked_for_its_com():
+    model = ik.load_urdf(two_links())
+    assert model.mass == 0.0
+    with pytest.raises(ValueError, match="has no mass: its URDF gives no <inertial>"):
+        model.com(model.neutral())
+
+
+def test_a_negative_mass_names_the_link(tmp_path):
+    text = two_links().replace(
+        '<link name="b"/>', '<link name="b"><inertial><mass value="-1"/></inertial></link>'
+    )
+    path = tmp_path / "m.urdf"
+    path.write_text(text)
+    with pytest.raises(
+        ValueError, match=r"m\.urdf:\d+: link 'b' <mass value=\"-1.0\"> must be >= 0 kg"
+    ):
+        ik.load_urdf(path)
