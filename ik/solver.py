@@ -47,6 +47,7 @@ from types import MappingProxyType
 import numpy as np
 
 from . import so3
+from .balance import Balance
 from .collision import ContactGuard, SelfCollision
 from .compiled import CompiledStep
 from .constants import CLAMP_SLACK
@@ -244,6 +245,8 @@ class PinDragSolver:
         self._guard: ContactGuard | None = None
         self._contact_rows: tuple[np.ndarray, np.ndarray] | None = None  # this step's
         self._couplings: dict[str, tuple[int, int, float, float]] = {}  # see couple()
+        self._balance: Balance | None = None  # see balance()
+        self._held_rows: tuple[np.ndarray, np.ndarray] | None = None  # the contacts' rows
         if o.self_collision:
             self.collision = model.self_collision()
 
@@ -455,7 +458,32 @@ class PinDragSolver:
         coupling = self._coupling_rows(np.asarray(q, dtype=float), dt)
         if coupling is None or contact is None:
             return coupling if contact is None else contact
-        return np.vstack((coupling[0], contact[0])), np.concatenate((coupling[1], contact[1]))
+        return _stacked(coupling, contact)
+
+    def balance(self, support=("l_foot", "r_foot"), margin: float = 0.01) -> None:
+        """Keep the centre of mass's ground projection inside the convex hull of the
+        `support` links' footprints (their shapes), shrunk by `margin` (m), as rows
+        above every task where a step would cross it (ik.balance); None: off."""
+        if support is None:
+            self._balance = None
+            return
+        if isinstance(support, str):
+            support = (support,)
+        o = self.options
+        self._balance = Balance(
+            self.model, tuple(support), margin, o.gain_collision, o.weight_collision
+        )
+
+    @property
+    def support(self) -> tuple[tuple[str, ...], float] | None:
+        """(support links, margin m) while balance is on, else None."""
+        b = self._balance
+        return None if b is None else (b.support, b.margin)
+
+    def balance_slack(self, q) -> float:
+        """How far inside its shrunk support polygon the CoM's ground projection is at q
+        (m; negative outside); NaN while balance is off."""
+        return math.nan if self._balance is None else self._balance.slack(q)
 
     def lock_joint(self, joint: str) -> None:
         """Keep `joint` where step()'s q has it: it does not move, and every task is
@@ -514,9 +542,12 @@ class PinDragSolver:
             self._report = None
         else:
             q_new = self._free_step(q, dt)
+        self._held_rows = None
         if self._guard is not None and (self._report is not None or compiled.found[0]):
             # (a compiled step's broad phase found no pair near: no contact can hold it)
             q_new = self._guarded_step(q, q_new, dt, previous)
+        if self._balance is not None:
+            q_new = self._balanced_step(q, q_new, dt, previous)
         if self._drag is not None:  # the last solve's, once a step: re-solves start alike
             report = self._report
             self._drag.trust = self._raw.out.item(-2) if report is None else report.trust
@@ -543,11 +574,32 @@ class PinDragSolver:
             held += fresh
             if self._drag is not None:
                 self._drag.previous = previous
-            q_new = self._held_step(q, dt, self._top_rows(q, dt, guard.rows(held, dt)), compiled)
+            self._held_rows = guard.rows(held, dt)
+            q_new = self._held_step(q, dt, self._top_rows(q, dt, self._held_rows), compiled)
         if held:  # into the report when it is read: a compiled step's is made only then
             self._held = tuple((c.link_a, c.link_b, c.distance) for c in held)
             if self._report is not None:
                 self._report = dataclasses.replace(self._report, contacts=self._held)
+        return q_new
+
+    def _balanced_step(self, q, q_new: np.ndarray, dt: float, previous) -> np.ndarray:
+        """The step again, with rows for the support polygon's edges that it would bring
+        the CoM across (ik.balance), and the contacts' rows it held, until none is
+        left or resolve_iterations runs out."""
+        model, balance = self.model, self._balance
+        compiled = self._report is None
+        q = np.minimum(np.maximum(model.check_q(q), model.lower), model.upper)
+        kin = model.kinematics(q)
+        held: tuple[np.ndarray, np.ndarray] | None = None
+        for _ in range(self.options.resolve_iterations + 1):
+            J, v = balance.rows(kin, q_new - q, dt)
+            if not len(v):
+                break
+            held = (J, v) if held is None else (np.vstack((held[0], J)), np.append(held[1], v))
+            rows = held if self._held_rows is None else _stacked(self._held_rows, held)
+            if self._drag is not None:
+                self._drag.previous = previous
+            q_new = self._held_step(q, dt, self._top_rows(q, dt, rows), compiled)
         return q_new
 
     def _held_step(self, q: np.ndarray, dt: float, rows, compiled: bool) -> np.ndarray:
@@ -735,6 +787,11 @@ class PinDragSolver:
             R = so3.exp(qdot[3:6] * dt) @ so3.exp(q[3:6])
             q_new[3:6] = so3.log(R)
         return np.minimum(np.maximum(q_new, self.model.lower), self.model.upper)
+
+
+def _stacked(a: tuple, b: tuple) -> tuple[np.ndarray, np.ndarray]:
+    """Two (J, v) row blocks as one, a's first."""
+    return np.vstack((a[0], b[0])), np.concatenate((a[1], b[1]))
 
 
 def _report_of(raw, model: Model, contacts: tuple = ()) -> StepReport:

@@ -1,0 +1,108 @@
+"""Balance: the centre of mass kept over the support polygon, as the solver's constraint.
+
+The support polygon is the convex hull of the ground (xy) footprints of the
+support links' shapes at the step's q, its edges n_k . x <= b_k (n_k unit,
+world frame). With the CoM's ground projection c, each edge's slack is
+
+    s_k = b_k - margin - n_k . c        (m; >= 0 inside the shrunk polygon)
+
+and a step that would shrink it faster than s_k' = -g (s_k - STOP_M), g = min(gain
+dt, 1) / dt (toward the edge, or back in to it), gets the row
+
+    n_k^T J_c qdot = g (s_k - STOP_M),     J_c the CoM's linear velocity rows (x, y),
+
+above every task, weighted and divided by the model's length like the contact
+rows (ik.collision.ContactGuard): the step is solved again with it, so a drag
+that would tip the puppet stops where balance allows, and the pins still hold.
+Rows come and go with the motion, as the contact rows do.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial import ConvexHull, QhullError
+
+from .errors import SolverError
+from .model import Kinematics, Model
+from .shapes import Shape
+
+STOP_M = 1e-3  # the rows aim this far inside the margin: they are linear, the CoM's path is not
+
+
+def footprint(shape: Shape, pose: np.ndarray) -> np.ndarray:
+    """(k, 2) ground points whose hull holds the shape's footprint (world, m): its
+    core's corners, each ringed by the sweep radius (16 points a ring)."""
+    corners = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)])
+    core = pose[:3, 3] + (corners * shape.half) @ pose[:3, :3].T
+    if shape.radius <= 0:
+        return core[:, :2]
+    angles = np.arange(16) * (np.pi / 8)
+    ring = shape.radius * np.column_stack((np.cos(angles), np.sin(angles)))
+    return (core[:, None, :2] + ring[None, :, :]).reshape(-1, 2)
+
+
+class Balance:
+    """The CoM over the support links' footprints, shrunk by `margin` (m); gain (1/s)
+    and weight as the contact rows'; length: the model's (m)."""
+
+    def __init__(self, model: Model, support: tuple[str, ...], margin: float,
+                 gain: float, weight: float) -> None:  # fmt: skip
+        if not support:
+            raise SolverError("balance needs at least one support link (or None: off)")
+        if not (np.isfinite(margin) and margin >= 0):
+            raise SolverError(f"balance margin must be >= 0 m, not {margin!r}")
+        for link in support:
+            model.link_index(link)
+        if not model.mass > 0:
+            raise SolverError(f"balance needs mass: the URDF of '{model.name}' has no <inertial>")
+        self.shapes = [s for s in model.shapes if s.link in support]
+        bare = sorted(set(support) - {s.link for s in self.shapes})
+        if bare:
+            raise SolverError(f"support link {bare[0]!r} has no collision or visual shape")
+        self.model, self.support, self.margin = model, tuple(support), float(margin)
+        self.gain, self.weight = gain, weight
+        self._links = [model.link_index(s.link) for s in self.shapes]
+
+    def edges(self, kin: Kinematics) -> tuple[np.ndarray, np.ndarray]:
+        """(normals (k, 2), offsets (k,)): the support polygon n . x <= b at kin (m)."""
+        poses = kin.poses()
+        points = np.vstack(
+            [
+                footprint(s, poses[i] @ s.origin)
+                for s, i in zip(self.shapes, self._links, strict=True)
+            ]
+        )
+        try:
+            hull = ConvexHull(points)
+        except QhullError as error:  # a degenerate footprint: a line or a point
+            raise SolverError(f"the support {self.support} has no area on the ground") from error
+        return hull.equations[:, :2], -hull.equations[:, 2]
+
+    def com(self, kin: Kinematics) -> tuple[np.ndarray, np.ndarray]:
+        """(the CoM (3,), world m; its linear velocity rows (3, nv), the solver's columns)."""
+        model = self.model
+        heavy = np.flatnonzero(model.masses > 0)
+        poses, J = kin.point_jacobians(list(heavy), list(model.centres[heavy]))
+        weights = model.masses[heavy] / model.mass
+        return weights @ poses[:, :3, 3], np.tensordot(weights, J[:, :3, :], axes=1)
+
+    def slack(self, q) -> float:
+        """The least slack s_k at q (m): how far inside the shrunk polygon the CoM's
+        ground projection is (negative: outside)."""
+        kin = self.model.kinematics(q)
+        normals, offsets = self.edges(kin)
+        c = self.com(kin)[0][:2]
+        return float(np.min(offsets - self.margin - normals @ c))
+
+    def rows(self, kin: Kinematics, dq: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
+        """(J, v) of the edges that dq (one step's move) would shrink too fast, in the
+        task rows' units; empty when none is."""
+        normals, offsets = self.edges(kin)
+        c, Jc = self.com(kin)
+        s = offsets - self.margin - STOP_M - normals @ c[:2]
+        g = min(self.gain * dt, 1.0) / dt
+        rows = normals @ Jc[:2]  # (k, nv): d(n . c)/dt per unit qdot
+        tolerance = 1e-9 * self.model.characteristic_length
+        hit = rows @ dq > g * s * dt + tolerance
+        scale = np.sqrt(self.weight) / self.model.characteristic_length
+        return rows[hit] * scale, g * s[hit] * scale
