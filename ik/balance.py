@@ -86,6 +86,13 @@ class Balance:
         weights = model.masses[heavy] / model.mass
         return weights @ poses[:, :3, 3], np.tensordot(weights, J[:, :3, :], axes=1)
 
+    def polygon(self, kin: Kinematics) -> np.ndarray:
+        """(k, 2) the support polygon's corners, counter-clockwise (world, m), not shrunk."""
+        poses = kin.poses()
+        pairs = zip(self.shapes, self._links, strict=True)
+        points = np.vstack([footprint(s, poses[i] @ s.origin) for s, i in pairs])
+        return points[ConvexHull(points).vertices]
+
     def slack(self, q) -> float:
         """The least slack s_k at q (m): how far inside the shrunk polygon the CoM's
         ground projection is (negative: outside)."""

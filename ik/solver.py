@@ -480,6 +480,15 @@ class PinDragSolver:
         b = self._balance
         return None if b is None else (b.support, b.margin)
 
+    def balance_view(self, q) -> tuple[np.ndarray, np.ndarray, float] | None:
+        """At q, while balance is on: (the support polygon's corners (k, 2), the CoM
+        (3,), the slack (m)), all world frame; None while it is off."""
+        b = self._balance
+        if b is None:
+            return None
+        kin = self.model.kinematics(q)
+        return b.polygon(kin), b.com(kin)[0], b.slack(q)
+
     def balance_slack(self, q) -> float:
         """How far inside its shrunk support polygon the CoM's ground projection is at q
         (m; negative outside); NaN while balance is off."""

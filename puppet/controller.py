@@ -48,7 +48,7 @@ from . import commands as cmd
 from .description import Puppet
 from .faults import FaultTracker
 from .motion import Motion
-from .state import ContactTracker, Fault, State, TickClock, frozen
+from .state import Balance, ContactTracker, Fault, State, TickClock, frozen
 
 log = logging.getLogger("puppet")
 Subscriber = Callable[[State], None]
@@ -512,6 +512,13 @@ class Controller:
         q[self.layout.ik_coords] = self._measured[self.layout.ik_slots]
         return q
 
+    def _balance_view(self) -> Balance | None:
+        """Balance at the commanded pose, while the solver keeps it."""
+        if self.solver.support is None:
+            return None
+        polygon, com, margin = self.solver.balance_view(self.layout.to_model(self._commanded))
+        return Balance(frozen(polygon), frozen(com), margin)
+
     def _snapshot(self, now: float) -> State:
         motion, solver, layout = self.motion, self.solver, self.layout
         report = solver.report
@@ -544,6 +551,7 @@ class Controller:
             drag_error=report.drag_error,
             pins=motion.pins,
             pin_axes=motion.pin_axes,
+            balance=self._balance_view(),
             pin_errors={link: err[0] for link, err in report.pin_errors.items()},
             priority=solver.priority,
             servos=dict(self._servos),

@@ -28,8 +28,9 @@ import ik
 
 TOP_KEYS = {
     "name", "urdf", "bus", "servo", "pins", "passive", "reference", "home", "collision",
-    "coupling",
+    "coupling", "balance",
 }  # fmt: skip
+BALANCE_KEYS = {"enabled", "support", "margin"}
 COUPLING_KEYS = {"joint", "master", "ratio", "offset"}
 COLLISION_KEYS = {"enabled", "margin", "exclude", "shape"}
 SHAPE_KEYS = {"link", "kind", "radius", "length", "size", "xyz", "rpy"}
@@ -74,6 +75,16 @@ class CollisionConfig:
 
 
 @dataclass(frozen=True)
+class BalanceConfig:
+    """The [balance] table: the CoM kept over the `support` links' footprints, `margin`
+    (m) inside their hull, for the UIs and every command (ik.PinDragSolver.balance)."""
+
+    enabled: bool = False
+    support: tuple[str, ...] = ()
+    margin: float = 0.01
+
+
+@dataclass(frozen=True)
 class Coupling:
     """A [[coupling]] entry: q[joint] = ratio * q[master] + offset (rad or m), held by
     the solver above every task (ik.PinDragSolver.couple)."""
@@ -103,6 +114,7 @@ class Puppet:
     direct_home: dict[str, float] = field(default_factory=dict)
     collision: CollisionConfig = field(default_factory=CollisionConfig)
     couplings: tuple[Coupling, ...] = ()
+    balance: BalanceConfig = field(default_factory=BalanceConfig)
 
     def self_collision(self) -> ik.collision.SelfCollision:
         """The model's watched pairs as this description refines them: its home pose,
@@ -244,6 +256,7 @@ class _Loader:
             direct_home,
             self._collision(model),
             self._couplings(model),
+            self._balance(model),
         )
 
     def _collision(self, model: ik.Model) -> CollisionConfig:
@@ -506,6 +519,27 @@ class _Loader:
             coupled.add(joint)
             out.append(Coupling(joint, master, ratio, offset))
         return tuple(out)
+
+    def _balance(self, model: ik.Model) -> BalanceConfig:
+        table = self.get(self.data, "balance", (dict,), "top level", default={})
+        self.unknown(table, BALANCE_KEYS, "[balance]")
+        enabled = self.get(table, "enabled", (bool,), "[balance]", default=False)
+        support = self.get(table, "support", (list,), "[balance]", default=[])
+        margin = float(self.get(table, "margin", (int, float), "[balance]", default=0.01))
+        for link in support:
+            if not isinstance(link, str) or link not in model.link_names:
+                raise self.fail("[balance]", f"support {link!r} is not a link of the URDF")
+        if enabled and not support:
+            raise self.fail("[balance]", "'support' must name the links it stands on")
+        if not (np.isfinite(margin) and 0 <= margin <= 0.1):
+            raise self.fail("[balance]", f"'margin' must be in [0, 0.1] m, not {margin!r}")
+        config = BalanceConfig(enabled, tuple(support), margin)
+        if enabled:  # a support without shapes, a model without mass: said now
+            try:
+                ik.PinDragSolver(model, compiled=False).balance(config.support, margin)
+            except ValueError as error:
+                raise self.fail("[balance]", str(error)) from None
+        return config
 
     def _pins(self, model: ik.Model) -> list[str]:
         pins = self.get(self.data, "pins", (list,), "top level", default=[])

@@ -89,6 +89,8 @@ class Motion:
             self.solver.pin(link)
         for c in puppet.couplings:
             self.solver.couple(c.joint, c.master, c.ratio, c.offset)
+        if puppet.balance.enabled:
+            self.solver.balance(puppet.balance.support, puppet.balance.margin)
         self.homing = False
         self.jog: Jog | None = None
         self.playback: Playback | None = None  # the last Follower's status

@@ -106,6 +106,17 @@ def frozen(array: np.ndarray) -> np.ndarray:
 
 
 @dataclass(frozen=True)
+class Balance:
+    """Balance at the commanded pose: the support polygon's corners (k, 2) and the
+    CoM (3,), world m; margin: how far inside its shrunk polygon the CoM's ground
+    projection is (m; negative outside)."""
+
+    support: np.ndarray
+    com: np.ndarray
+    margin: float
+
+
+@dataclass(frozen=True)
 class State:
     """One tick of the controller.
 
@@ -135,6 +146,7 @@ class State:
     drag_error: float = float("nan")
     pins: tuple[str, ...] = ()
     pin_axes: Mapping[str, str] = field(default_factory=dict)
+    balance: Balance | None = None  # while the solver keeps balance
     pin_errors: Mapping[str, float] = field(default_factory=dict)
     priority: str = "drag_first"
     servos: Mapping[str, hw.ServoState] = field(default_factory=dict)

@@ -255,7 +255,12 @@ class KeyboardTeleop:
             f"step {1000 * self.step:.1f} mm   priority {state.priority}   torque {torque}"
             + ("   E-STOP" if state.estopped else "")
             + ("   homing" if state.homing else ""),
-            f"pins: {pins or 'none'}",
+            f"pins: {pins or 'none'}"
+            + (
+                ""
+                if state.balance is None
+                else f"   CoM margin {1000 * state.balance.margin:.1f} mm"
+            ),
             f"contacts: {contact_text(state.contacts) if state.contacts else 'none'}",
             f"faults: {faults}",
             _studio_line(self.studio, state),

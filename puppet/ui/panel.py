@@ -238,6 +238,8 @@ def telemetry(ui: WebTeleop, state: State) -> str:
     if state.pins:
         errors = ", ".join(pin_text(state, p) for p in state.pins)
         lines.append(f"pins: {errors}")
+    if state.balance is not None:
+        lines.append(f"CoM margin {1000 * state.balance.margin:.1f} mm")
     if state.contacts:
         lines.append(f"**contact:** {contact_text(state.contacts)}")
     if ui.studio.recording is not None:

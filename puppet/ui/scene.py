@@ -39,6 +39,8 @@ from ..state import State
 LIMIT_NEAR = 0.05  # rad from a range end: the link is drawn orange
 NEAR, FAULT, PIN, TARGET = (255, 150, 30), (220, 40, 40), (230, 30, 30), (250, 210, 40)
 CONTACT = (150, 60, 255)
+BALANCED, TIPPING = (40, 180, 70), (220, 40, 40)  # the CoM's ground point: inside, at the edge
+EDGE_M = 0.002  # m of balance margin left below which the CoM's point turns red
 GHOST_OPACITY = 0.3
 MOVED_M, MOVED_RAD = 1e-4, 1e-3
 INSET_M = 2e-4  # m; the step between insets, many times the depth buffer's at a metre
@@ -306,6 +308,10 @@ class PuppetScene:
             "/drag/line", np.zeros((2, 3)), color=TARGET, thickness=0.01 * size, visible=False
         )
         self._sent: dict[str, np.ndarray] = {}
+        self.support: viser.LineSegmentsHandle | None = None  # drawn while balance is on
+        self.com = scene.add_icosphere(
+            "/balance/com", radius=0.02 * size, color=BALANCED, visible=False, cast_shadow=False
+        )
 
     def pick(self, q: np.ndarray, origin, direction) -> str | None:
         """The link a click's ray (origin, direction; world) meets first on the solid
@@ -334,6 +340,7 @@ class PuppetScene:
             self._color(state, faulted)
             self._show_pins(state, commanded)
             self._show_target(state, commanded)
+            self._show_balance(state)
 
     def _place(self, node, key: str, T: np.ndarray) -> None:
         last = self._sent.get(key)
@@ -370,6 +377,30 @@ class PuppetScene:
                 )
             where = poses[self.model.link_index(link)][:3, 3]
             self._place(self.pins[link], f"p/{link}", _at(where))
+
+    def _show_balance(self, state: State) -> None:
+        """The support polygon on the ground and the CoM's ground point, green inside
+        and red at the edge (less than EDGE_M of its margin left)."""
+        balance = state.balance
+        if balance is None:
+            self.com.visible = False
+            if self.support is not None:
+                self.support.visible = False
+            return
+        corners = np.column_stack((balance.support, np.zeros(len(balance.support))))
+        segments = np.stack((corners, np.roll(corners, -1, axis=0)), axis=1)
+        if self.support is not None and self.support.points.shape == segments.shape:
+            self.support.points = segments
+        else:
+            if self.support is not None:
+                self.support.remove()
+            self.support = self.server.scene.add_line_segments(
+                "/balance/support", segments, BALANCED, thickness=3.0, thickness_units="screen"
+            )
+        self.support.visible = True
+        self.com.visible = True
+        self.com.color = BALANCED if balance.margin >= EDGE_M else TIPPING
+        self._place(self.com, "com", _at(np.array([*balance.com[:2], 0.0])))
 
     def _show_target(self, state: State, poses: np.ndarray) -> None:
         if state.dragging is None or state.drag_target is None:

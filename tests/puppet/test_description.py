@@ -232,3 +232,45 @@ def test_bad_coupling_entries_name_the_entry_and_the_key(tmp_path, entry, messag
     path = write_description(tmp_path, marionette_text() + f"\n[[coupling]]\n{entry}\n")
     with pytest.raises(puppet.DescriptionError, match=re.escape(message)):
         puppet.load(path)
+
+
+BALANCE = '\n[balance]\nenabled = true\nsupport = ["l_foot", "r_foot"]\nmargin = 0.01\n'
+
+
+def test_a_balanced_puppet_keeps_its_com_over_its_feet_through_a_lean(tmp_path):
+    """[balance]: every command keeps it (here a drag of the head 40 cm forward), and
+    the state says where the CoM is and how much margin is left."""
+    description = puppet.load(write_description(tmp_path, marionette_text() + BALANCE))
+    assert description.balance == puppet.description.BalanceConfig(True, ("l_foot", "r_foot"), 0.01)
+    bus = puppet.sim_bus(description, clock="virtual")
+    chain, _ = puppet.open_chain(description, "sim", bus=bus, clock=bus.now)
+    controller = puppet.Controller(description, chain, clock=bus.now)
+    model = description.model
+    state = run(controller, bus, 5)
+    assert state.balance is not None and state.balance.margin > 0
+    head = model.link_pose(state.commanded, "head")[:3, 3]
+    least = np.inf
+    for k in range(250):
+        controller.drag("head", head + np.array([0.4, 0.0, 0.0]) * min(k, 200) / 200)
+        state = run(controller, bus, 1)
+        least = min(least, state.balance.margin)
+        assert state.balance.margin >= 0.0
+        assert state.balance.support.shape[1] == 2 and state.balance.com.shape == (3,)
+    assert least < 0.003  # it leant to the edge of what balance allows
+    assert not puppet.load("marionette").balance.enabled  # the bundled one: off
+
+
+@pytest.mark.parametrize(
+    ("table", "message"),
+    [
+        ("enabled = true", "[balance]: 'support' must name the links it stands on"),
+        ('support = ["l_fot"]', "[balance]: support 'l_fot' is not a link"),
+        ('enabled = true\nsupport = ["l_foot"]\nmargin = 0.5', "'margin' must be in [0, 0.1] m"),
+        ('enabled = true\nsupport = ["l_foot"]\nkeep = 1', "[balance]: unknown key 'keep'"),
+        ('enabled = "yes"', "'enabled' must be"),
+    ],
+)
+def test_bad_balance_tables_name_the_key(tmp_path, table, message):
+    path = write_description(tmp_path, marionette_text() + f"\n[balance]\n{table}\n")
+    with pytest.raises(puppet.DescriptionError, match=re.escape(message)):
+        puppet.load(path)

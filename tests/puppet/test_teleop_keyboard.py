@@ -270,3 +270,18 @@ def test_the_help_fits_the_terminal_and_breaks_between_keys(keyboard, columns):
     assert len(shown) > 1
     assert all(len(line) <= columns for line in shown)
     assert "  ".join(shown) == HELP  # every group whole, in order
+
+
+def test_the_status_shows_the_com_margin_while_balance_is_on(keyboard):
+    import dataclasses
+
+    import numpy as np
+
+    from puppet.state import Balance
+
+    ui, controller, _, _, _ = keyboard
+    state = controller.state
+    assert not any("CoM margin" in line for line in ui.lines(state))
+    square = np.array([[0.1, 0.1], [-0.1, 0.1], [-0.1, -0.1], [0.1, -0.1]])
+    balanced = dataclasses.replace(state, balance=Balance(square, np.zeros(3), 0.0123))
+    assert any("CoM margin 12.3 mm" in line for line in ui.lines(balanced))

@@ -110,3 +110,23 @@ def test_a_pick_follows_the_pose(scene):
     origin = centre + np.array([0.0, 2.0, 0.0])
     assert puppet_scene.pick(moved, origin, centre - origin) == "l_hand"
     assert puppet_scene.pick(q, origin, centre - origin) != "l_hand"
+
+
+def test_the_support_polygon_and_the_com_are_drawn_green_inside_red_at_the_edge(scene):
+    from puppet.state import Balance, State
+
+    description, drawn = scene
+    q = description.home
+    square = np.array([[0.1, 0.1], [-0.1, 0.1], [-0.1, -0.1], [0.1, -0.1]])
+    state = State(0.0, 0, q, q, balance=Balance(square, np.array([0.02, 0.01, 0.3]), 0.05))
+    drawn.show(state, set())
+    assert drawn.support.visible and drawn.com.visible
+    assert drawn.support.points.shape == (4, 2, 3)
+    assert np.allclose(drawn.support.points[:, 1], np.roll(drawn.support.points[:, 0], -1, 0))
+    assert np.allclose(drawn.com.position, [0.02, 0.01, 0.0])  # on the ground
+    assert tuple(drawn.com.color) == (40, 180, 70)
+    edge = State(0.0, 1, q, q, balance=Balance(square, np.array([0.099, 0.0, 0.3]), 0.0005))
+    drawn.show(edge, set())
+    assert tuple(drawn.com.color) == (220, 40, 40)
+    drawn.show(State(0.0, 2, q, q), set())
+    assert not drawn.support.visible and not drawn.com.visible
