@@ -92,6 +92,7 @@ def main() -> None:
     began = time.perf_counter()
     rows = ik_step.peer_rows(300 if args.quick else 1500)
     rows += ik_step.collision_rows(300 if args.quick else 1500)
+    rows += ik_step.balance_rows(300 if args.quick else 1500)
     sizes = (10, 100, 1000) if args.quick else (10, 100, 1000, 5000)
     scale = ik_step.scale_rows(sizes, steps=20 if args.quick else 60)
     rows += scale

@@ -15,7 +15,8 @@ the tip, a pose pin in the middle), which should grow about linearly.
 
 It also times the marionette's step with self_collision on against off
 (issue 14): with no pair near (target: within 10 % of off), and with its
-hand pressed on its shin (two pairs active: printed).
+hand pressed on its shin (two pairs active: printed); and with balance on
+against off, swaying well inside its feet and leaning at the edge.
 """
 
 from __future__ import annotations
@@ -199,11 +200,54 @@ def collision_rows(steps: int) -> list[Row]:
     for into, case in cases:
         runners = {"on": Marionette(True, into), "off": Marionette(False, into)}
         active = len(runners["on"].solver.report.contacts)
-        t = interleaved(runners, steps)
         what = f"marionette (17), {case} ({active} pairs active)"
-        ref = float(np.median(t["off"]))
-        rows.append(Row("IK self-collision", f"{what}: on", t["on"], "off", ref))
-        rows.append(Row("IK self-collision", f"{what}: off", t["off"], "", None))
+        rows += on_and_off("IK self-collision", what, runners, steps)
+    return rows
+
+
+def on_and_off(benchmark: str, what: str, runners: dict, steps: int) -> list[Row]:
+    """Rows for runners "on" and "off", interleaved, "on" as a ratio to "off"."""
+    t = interleaved(runners, steps)
+    ref = float(np.median(t["off"]))
+    return [Row(benchmark, f"{what}: on", t["on"], "off", ref),
+            Row(benchmark, f"{what}: off", t["off"], "", None)]  # fmt: skip
+
+
+class Leaning:
+    """The marionette, feet pinned, its head dragged back and forth in x (m), with
+    balance on or off: `at_edge` leans far enough to keep the CoM at its edge."""
+
+    def __init__(self, balanced: bool, at_edge: bool) -> None:
+        import puppet
+
+        description = puppet.load("marionette")
+        model, self.q = description.model, description.home.copy()
+        self.solver = ik.PinDragSolver(model, priority="pins_first")
+        for foot in ("l_foot", "r_foot"):
+            self.solver.pin(foot)
+        if balanced:
+            self.solver.balance(("l_foot", "r_foot"), margin=0.01)
+        self.head = model.link_pose(self.q, "head")[:3, 3]
+        self.lean = 0.4 if at_edge else 0.0  # m forward, past where balance allows
+        for k in range(300):  # into the lean (or the sway)
+            self.tick(0.01 * path(k))
+
+    def tick(self, offset: np.ndarray) -> float:
+        t0 = time.perf_counter()
+        sway = np.array([self.lean + 0.2 * offset[0], 0.0, 0.0])  # offset: a few cm
+        self.solver.drag("head", self.head + sway)
+        self.q = self.solver.step(self.q, 0.01)
+        return time.perf_counter() - t0
+
+
+def balance_rows(steps: int) -> list[Row]:
+    """The step with balance on against the same step without it."""
+    ik.kernel_ready(timeout=None)
+    rows = []
+    cases = ((False, "a small sway at home, 10 mm inside"), (True, "a lean held at the edge"))
+    for at_edge, case in cases:
+        runners = {"on": Leaning(True, at_edge), "off": Leaning(False, at_edge)}
+        rows += on_and_off("IK balance", f"marionette (17), {case}", runners, steps)
     return rows
 
 
@@ -231,7 +275,7 @@ def main() -> None:
         print(markdown(scale_rows(steps=20 if args.quick else 60)))
         return
     steps = 300 if args.quick else args.steps
-    print(markdown(peer_rows(steps) + collision_rows(steps)))
+    print(markdown(peer_rows(steps) + collision_rows(steps) + balance_rows(steps)))
 
 
 if __name__ == "__main__":

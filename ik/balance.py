@@ -27,6 +27,9 @@ from .model import Kinematics, Model
 from .shapes import Shape
 
 STOP_M = 1e-3  # the rows aim this far inside the margin: they are linear, the CoM's path is not
+# Edges are watched only while the CoM is nearer than this (m): no step at a joint's
+# speed moves a CoM that far, and a puppet well inside its feet pays one FK a step.
+WATCH_M = 0.02
 
 
 def footprint(shape: Shape, pose: np.ndarray) -> np.ndarray:
@@ -62,29 +65,23 @@ class Balance:
         self.model, self.support, self.margin = model, tuple(support), float(margin)
         self.gain, self.weight = gain, weight
         self._links = [model.link_index(s.link) for s in self.shapes]
+        self._hull: tuple[bytes, tuple[np.ndarray, np.ndarray]] | None = None  # by poses
 
     def edges(self, kin: Kinematics) -> tuple[np.ndarray, np.ndarray]:
         """(normals (k, 2), offsets (k,)): the support polygon n . x <= b at kin (m)."""
-        poses = kin.poses()
-        points = np.vstack(
-            [
-                footprint(s, poses[i] @ s.origin)
-                for s, i in zip(self.shapes, self._links, strict=True)
-            ]
-        )
+        poses = kin.poses()[self._links]
+        key = np.round(poses, 12).tobytes()  # pinned feet: the same hull, step after step
+        if self._hull is not None and self._hull[0] == key:
+            return self._hull[1]
+        pairs = zip(self.shapes, poses, strict=True)
+        points = np.vstack([footprint(shape, T @ shape.origin) for shape, T in pairs])
         try:
             hull = ConvexHull(points)
         except QhullError as error:  # a degenerate footprint: a line or a point
             raise SolverError(f"the support {self.support} has no area on the ground") from error
-        return hull.equations[:, :2], -hull.equations[:, 2]
-
-    def com(self, kin: Kinematics) -> tuple[np.ndarray, np.ndarray]:
-        """(the CoM (3,), world m; its linear velocity rows (3, nv), the solver's columns)."""
-        model = self.model
-        heavy = np.flatnonzero(model.masses > 0)
-        poses, J = kin.point_jacobians(list(heavy), list(model.centres[heavy]))
-        weights = model.masses[heavy] / model.mass
-        return weights @ poses[:, :3, 3], np.tensordot(weights, J[:, :3, :], axes=1)
+        edges = (hull.equations[:, :2], -hull.equations[:, 2])
+        self._hull = (key, edges)
+        return edges
 
     def polygon(self, kin: Kinematics) -> np.ndarray:
         """(k, 2) the support polygon's corners, counter-clockwise (world, m), not shrunk."""
@@ -98,15 +95,20 @@ class Balance:
         ground projection is (negative: outside)."""
         kin = self.model.kinematics(q)
         normals, offsets = self.edges(kin)
-        c = self.com(kin)[0][:2]
+        c = kin.com()[0][:2]
         return float(np.min(offsets - self.margin - normals @ c))
 
     def rows(self, kin: Kinematics, dq: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
         """(J, v) of the edges that dq (one step's move) would shrink too fast, in the
         task rows' units; empty when none is."""
         normals, offsets = self.edges(kin)
-        c, Jc = self.com(kin)
-        s = offsets - self.margin - STOP_M - normals @ c[:2]
+        model = self.model
+        poses = kin.poses()
+        points = poses[:, :3, 3] + np.einsum("kij,kj->ki", poses[:, :3, :3], model.centres)
+        s = offsets - self.margin - STOP_M - normals @ (model.masses @ points[:, :2] / model.mass)
+        if np.min(s) > WATCH_M:
+            return np.zeros((0, model.nv)), np.zeros(0)
+        Jc = kin.com()[1]
         g = min(self.gain * dt, 1.0) / dt
         rows = normals @ Jc[:2]  # (k, nv): d(n . c)/dt per unit qdot
         tolerance = 1e-9 * self.model.characteristic_length

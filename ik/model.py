@@ -86,22 +86,14 @@ class Kinematics:
     Frames are world frames; positions in m. Built by Model.kinematics(q).
     """
 
-    def __init__(self, model: Model, q: np.ndarray):
+    def __init__(self, model: Model, q: np.ndarray, frames: np.ndarray | None = None):
+        """frames: the world frames at q as a compiled step left them (n + 2, 4, 4), to
+        be used instead of computed again."""
         self.model = model
         self.q = q
         tree = model._tree
-        n = len(tree.parent_frame)
-        theta = tree.mult * q[tree.master] + tree.offset
-        coef = np.zeros((n + 2, 1, 4))
-        coef[:, 0, 0] = 1.0  # root and sentinel rows: the identity
-        coef[1:-1, 0, 1] = np.sin(theta) * tree.rev_mask
-        coef[1:-1, 0, 2] = (1.0 - np.cos(theta)) * tree.rev_mask
-        coef[1:-1, 0, 3] = theta * tree.pris_mask
-        frames = (coef @ tree.basis).reshape(n + 2, 4, 4)
-        if model.floating_base:
-            frames[0] = model._base_transform(q)
-        for pointers in tree.jumps:  # frames[i] <- frames[ptr_k[i]] @ frames[i]
-            frames = frames.take(pointers, axis=0) @ frames
+        if frames is None:
+            frames = self._frames(model, q)
         self.frames = frames
         z = (frames[1:-1, :3, :3] @ tree.axis[:, :, None])[:, :, 0]
         o = frames[1:-1, :3, 3]
@@ -117,6 +109,24 @@ class Kinematics:
             )
         )
         self._ang = z.T * rev  # (3, n)
+
+    @staticmethod
+    def _frames(model: Model, q: np.ndarray) -> np.ndarray:
+        """The world frames at q: (n + 2, 4, 4), the root's first."""
+        tree = model._tree
+        n = len(tree.parent_frame)
+        theta = tree.mult * q[tree.master] + tree.offset
+        coef = np.zeros((n + 2, 1, 4))
+        coef[:, 0, 0] = 1.0  # root and sentinel rows: the identity
+        coef[1:-1, 0, 1] = np.sin(theta) * tree.rev_mask
+        coef[1:-1, 0, 2] = (1.0 - np.cos(theta)) * tree.rev_mask
+        coef[1:-1, 0, 3] = theta * tree.pris_mask
+        frames = (coef @ tree.basis).reshape(n + 2, 4, 4)
+        if model.floating_base:
+            frames[0] = model._base_transform(q)
+        for pointers in tree.jumps:  # frames[i] <- frames[ptr_k[i]] @ frames[i]
+            frames = frames.take(pointers, axis=0) @ frames
+        return frames
 
     def pose(self, link: str | int) -> np.ndarray:
         """(4, 4) pose of `link` in the world frame."""
@@ -170,6 +180,30 @@ class Kinematics:
             J[:, :3, 3:6] = so3.hat(self.frames[0, :3, 3]) - skew  # -[p - p_base]x
             J[:, 3, 3] = J[:, 4, 4] = J[:, 5, 5] = 1.0
         return poses, J
+
+    def com(self) -> tuple[np.ndarray, np.ndarray]:
+        """(the centre of mass (3,), world m; its linear velocity rows (3, n_v), columns
+        as jacobian's): with each link's mass m_i at its posed centre p_i, a node's
+        column is M_j lin0_j - P_j x ang_j, M_j and P_j the sums of m_i and m_i p_i
+        over the links it moves, so that no link's own Jacobian is made."""
+        tree, model = self.model._tree, self.model
+        if not model.mass > 0:
+            raise ModelError(f"model '{model.name}' has no mass: its URDF gives no <inertial>")
+        poses = self.frames[tree.link_frame] @ tree.link_offset
+        points = poses[:, :3, 3] + np.einsum("kij,kj->ki", poses[:, :3, :3], model.centres)
+        weighted = model.masses[:, None] * points
+        c = weighted.sum(axis=0) / model.mass
+        moved = model.masses @ tree.ancestors  # (n,) M_j
+        P = weighted.T @ tree.ancestors  # (3, n) P_j
+        a = self._ang  # P_j x ang_j, column by column (np.cross costs more at this size)
+        cross = np.stack((P[1] * a[2] - P[2] * a[1], P[2] * a[0] - P[0] * a[2],
+                          P[0] * a[1] - P[1] * a[0]))  # fmt: skip
+        nodes = (moved * self._lin0 - cross) / model.mass
+        J = nodes @ tree.to_q
+        if model.floating_base:
+            J[:, :3] = np.eye(3)
+            J[:, 3:6] = so3.hat(self.frames[0, :3, 3]) - so3.hat(c)  # -[c - p_base]x
+        return c, J
 
 
 class Model:
@@ -317,15 +351,10 @@ class Model:
         rotation columns take the rotation-vector rate, so finite differences match):
         sum m_i J_i / sum m_i, J_i the linear rows at each link's centre of mass."""
         q = self.check_q(q)
-        heavy = np.flatnonzero(self.masses > 0)
-        if not len(heavy):
-            raise ModelError(f"model '{self.name}' has no mass: its URDF gives no <inertial>")
-        kin = Kinematics(self, q)
-        _, J = kin.point_jacobians(list(heavy), list(self.centres[heavy]))
-        Jc = np.tensordot(self.masses[heavy], J[:, :3, :], axes=1) / self.mass
+        J = Kinematics(self, q).com()[1]
         if self.floating_base:
-            Jc[:, 3:6] = Jc[:, 3:6] @ so3.left_jacobian(q[3:6])
-        return Jc
+            J[:, 3:6] = J[:, 3:6] @ so3.left_jacobian(q[3:6])
+        return J
 
     def _com_of(self, poses: np.ndarray) -> np.ndarray:
         if not self.mass > 0:

@@ -64,7 +64,7 @@ from .constraints import (
 )
 from .errors import SolverError
 from .linalg import Damping, prioritized_solve, priority_scale
-from .model import Model
+from .model import Kinematics, Model
 from .trust import next_trust, returned_trust
 
 PRIORITIES = ("drag_first", "pins_first")
@@ -598,7 +598,11 @@ class PinDragSolver:
         model, balance = self.model, self._balance
         compiled = self._report is None
         q = np.minimum(np.maximum(model.check_q(q), model.lower), model.upper)
-        kin = model.kinematics(q)
+        if compiled:  # it left the frames at the clipped q: no forward kinematics again
+            frames = np.concatenate((self._compiled.frames, np.eye(4)[None]))  # + the sentinel
+            kin = Kinematics(model, q, frames)
+        else:
+            kin = model.kinematics(q)
         held: tuple[np.ndarray, np.ndarray] | None = None
         for _ in range(self.options.resolve_iterations + 1):
             J, v = balance.rows(kin, q_new - q, dt)

@@ -33,16 +33,22 @@ def finite_difference_jacobian(model, q, link, point, h=1e-6):
     return J
 
 
+def any_q(model, rng) -> np.ndarray:
+    """A random q in range, and for a floating base a random base pose."""
+    q = random_q(model, rng)
+    if model.floating_base:
+        q[:3] = rng.uniform(-1, 1, 3)
+        q[3:6] = so3.log(so3.exp(rng.normal(size=3)))
+    return q
+
+
 @pytest.mark.parametrize("floating", [False, True])
 @pytest.mark.parametrize("file", FILES)
 def test_jacobian_matches_finite_differences(file, floating):
     model = ik.load_urdf(URDF / file, floating_base=floating)
     rng = np.random.default_rng(3)
     for _ in range(4):
-        q = random_q(model, rng)
-        if floating:
-            q[:3] = rng.uniform(-1, 1, 3)
-            q[3:6] = so3.log(so3.exp(rng.normal(size=3)))
+        q = any_q(model, rng)
         for link in rng.choice(model.link_names, 5, replace=False):
             point = rng.uniform(-0.05, 0.05, 3)
             J = model.jacobian(q, link, point=point)
@@ -341,9 +347,7 @@ def test_com_jacobian_matches_finite_differences(file, floating):
     model = ik.load_urdf(URDF / file, floating_base=floating)
     rng = np.random.default_rng(3)
     for _ in range(3):
-        q = random_q(model, rng)
-        if floating:
-            q[3:6] = rng.uniform(-1.0, 1.0, 3)
+        q = any_q(model, rng)
         h = 1e-6
         numeric = np.column_stack(
             [(model.com(q + h * e) - model.com(q - h * e)) / (2 * h) for e in np.eye(model.nq)]
