@@ -378,6 +378,15 @@ def cmd_check(args: argparse.Namespace) -> int:
         f"{len(collision.shapes)} shapes, {len(collision.pairs)} shape pairs watched; "
         f"left out, touching at home: {touching or 'none'}"
     )
+    balance = puppet.balance
+    out.print(
+        f"balance {'on' if balance.enabled else 'off'}"
+        + (f": the CoM {1000 * balance.margin:.0f} mm inside {', '.join(balance.support)}"
+           if balance.enabled else "")
+        + f"; mass {model.mass:.3f} kg"
+    )  # fmt: skip
+    for c in puppet.couplings:
+        out.print(f"coupling: {c.joint} = {c.ratio:g} x {c.master} {c.offset:+g} rad")
     out.print(
         f"ok: {len(puppet.servos)} servos, {model.nq} IK joints, {len(model.link_names)} links"
     )

@@ -44,6 +44,17 @@ def test_check_prints_the_table(capsys):
     assert "r_shoulder_pitch" in said and "ok: 18 servos, 17 IK joints" in said
     # the right foot stands on the table plate at home: reported, and not watched
     assert "touching at home: r_foot-base (0.0 mm)" in said
+    assert "balance off; mass 0.552 kg" in said
+
+
+def test_check_says_what_balance_and_couplings_hold(tmp_path, capsys):
+    extra = '\n[balance]\nenabled = true\nsupport = ["l_foot", "r_foot"]\nmargin = 0.015\n'
+    extra += '\n[[coupling]]\njoint = "head_pan"\nmaster = "torso_yaw"\nratio = -1.0\n'
+    path = write_description(tmp_path, marionette_text() + extra)
+    assert main(["check", str(path)]) == 0
+    said = capsys.readouterr().out
+    assert "balance on: the CoM 15 mm inside l_foot, r_foot; mass 0.552 kg" in said
+    assert "coupling: head_pan = -1 x torso_yaw +0 rad" in said
 
 
 def test_bad_input_is_one_line_exit_2_and_debug_shows_the_traceback(tmp_path, capsys):
