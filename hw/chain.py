@@ -239,6 +239,8 @@ class ServoChain:
             # A shut-down servo refuses torque until rebooted: it is back, but in error
             # (read_state names the flags), not missing.
             log.warning("%s is in a hardware error: torque stays off until reboot()", who(spec))
+            self._waiting.discard(joint)
+            self._torque[joint] = True  # wanted: reboot() turns it on
             return
         write_item(self.bus, spec, "torque_enable", 1)
         self._torque[joint] = True
@@ -545,7 +547,12 @@ class ServoChain:
             try:
                 self._cover(spec, int(ticks[k]))
                 write_item(self.bus, spec, "torque_enable", 1)
-            except (BusError, ServoError) as error:  # still waiting: tried at the next read
+            except ServoError as error:  # refused (a shut-down servo): off until reboot()
+                log.warning("%s: torque stays off: %s", who(spec), error)
+                self._waiting.discard(spec.joint)
+                self._torque[spec.joint] = True  # wanted: reboot() turns it on
+                continue
+            except BusError as error:  # a lost packet: still waiting, tried at the next read
                 log.warning("%s: torque on failed: %s", who(spec), error)
                 continue
             self._waiting.discard(spec.joint)

@@ -322,3 +322,25 @@ def test_a_servo_that_missed_the_estop_is_turned_off_as_soon_as_it_hears_again()
     run(controller, bus, 2)
     assert "l_knee" in controller.chain.missing  # not probed yet
     assert servo.control_table["torque_enable"].value == 0
+
+
+def test_a_shut_down_servo_read_late_after_a_resume_stays_off_and_is_said_once(caplog):
+    controller, bus = virtual_controller()
+    run(controller, bus, 5)
+    controller.estop()
+    run(controller, bus, 2)
+    spec = controller.puppet.servo("l_elbow")
+    servo = bus.servo(spec.id)
+    servo.inject("electrical_shock", 0.05)  # latched: it refuses torque until rebooted
+    servo.inject("silent", 0.3)  # not read at the resume: missing, then back
+    controller.resume()
+    with caplog.at_level("WARNING", logger="hw"):
+        state = run(controller, bus, 60)
+    assert servo.control_table["torque_enable"].value == 0
+    assert ("l_elbow", "electrical_shock") in {(f.joint, f.what) for f in state.faults}
+    said = [r for r in caplog.records if "l_elbow" in r.getMessage() and "torque" in r.getMessage()]
+    assert len(said) <= 2, [r.getMessage() for r in said]
+    controller.chain.reboot(["l_elbow"])  # the error cleared: torque comes back
+    state = run(controller, bus, 10)
+    assert servo.control_table["torque_enable"].value == 1
+    assert "l_elbow" not in {f.joint for f in state.faults}
