@@ -487,7 +487,7 @@ class PinDragSolver:
         if b is None:
             return None
         kin = self.model.kinematics(q)
-        return b.polygon(kin), b.com(kin)[0], b.slack(q)
+        return b.polygon(kin), kin.com()[0], b.slack(q)
 
     def balance_slack(self, q) -> float:
         """How far inside its shrunk support polygon the CoM's ground projection is at q
