@@ -126,13 +126,19 @@ def test_a_resume_on_a_lossy_bus_never_snaps_a_joint_back_to_its_pre_stop_pose(s
     assert torque_values(bus) == [1] * len(bus.servos)
 
 
-def test_a_servo_that_is_not_read_at_resume_stays_off_until_it_is():
+def stopped(joint: str):
+    """A controller after a few ticks and an e-stop: (controller, bus, spec, servo) of
+    `joint`."""
     controller, bus = virtual_controller()
     run(controller, bus, 5)
     controller.estop()
     run(controller, bus, 2)
-    spec = controller.puppet.servo("l_elbow")
-    servo = bus.servo(spec.id)
+    spec = controller.puppet.servo(joint)
+    return controller, bus, spec, bus.servo(spec.id)
+
+
+def test_a_servo_that_is_not_read_at_resume_stays_off_until_it_is():
+    controller, bus, spec, servo = stopped("l_elbow")
     servo.move_by_hand(ticks_of(spec, -1.7))
     servo.inject("silent", 0.3)  # through the resume: it comes back, missing or not
     since = len(servo.received)
@@ -325,12 +331,7 @@ def test_a_servo_that_missed_the_estop_is_turned_off_as_soon_as_it_hears_again()
 
 
 def test_a_shut_down_servo_read_late_after_a_resume_stays_off_and_is_said_once(caplog):
-    controller, bus = virtual_controller()
-    run(controller, bus, 5)
-    controller.estop()
-    run(controller, bus, 2)
-    spec = controller.puppet.servo("l_elbow")
-    servo = bus.servo(spec.id)
+    controller, bus, spec, servo = stopped("l_elbow")
     servo.inject("electrical_shock", 0.05)  # latched: it refuses torque until rebooted
     servo.inject("silent", 0.3)  # not read at the resume: missing, then back
     controller.resume()
