@@ -7,10 +7,8 @@ methods fixed or made lean (the bytes on the wire are the SDK's, bit for bit).
   (every control-loop packet but a rare one) is left alone without the SDK's
   1,024-item scratch list and byte-by-byte scan.
 - `updateCRC`: the SDK's builds its 256-entry table as a list on every call,
-  three times a control cycle, and steps byte by byte in Python (18 us for a
-  152-byte fast read reply); here fastcrc's CRC-16/UMTS, which is Protocol
-  2.0's, computes it in compiled code (about 1 us with the list's conversion to
-  bytes; a Python table of two-byte steps, the ninth session's, took 9 us).
+  three times a control cycle, and steps byte by byte in Python; here fastcrc's
+  CRC-16/UMTS, which is Protocol 2.0's, computes it in compiled code.
 
 CRC-16 of Protocol 2.0: polynomial 0x8005, initial value 0, not reflected, no
 final XOR, over every byte from the header to the last parameter.
