@@ -90,22 +90,18 @@ class Balance:
         points = np.vstack([footprint(s, poses[i] @ s.origin) for s, i in pairs])
         return points[ConvexHull(points).vertices]
 
-    def slack(self, q) -> float:
-        """The least slack s_k at q (m): how far inside the shrunk polygon the CoM's
+    def slack(self, kin: Kinematics) -> float:
+        """The least slack s_k at kin (m): how far inside the shrunk polygon the CoM's
         ground projection is (negative: outside)."""
-        kin = self.model.kinematics(q)
         normals, offsets = self.edges(kin)
-        c = kin.com()[0][:2]
-        return float(np.min(offsets - self.margin - normals @ c))
+        return float(np.min(offsets - self.margin - normals @ kin.com_point()[:2]))
 
     def rows(self, kin: Kinematics, dq: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
         """(J, v) of the edges that dq (one step's move) would shrink too fast, in the
         task rows' units; empty when none is."""
         normals, offsets = self.edges(kin)
         model = self.model
-        poses = kin.poses()
-        points = poses[:, :3, 3] + np.einsum("kij,kj->ki", poses[:, :3, :3], model.centres)
-        s = offsets - self.margin - STOP_M - normals @ (model.masses @ points[:, :2] / model.mass)
+        s = offsets - self.margin - STOP_M - normals @ kin.com_point()[:2]
         if np.min(s) > WATCH_M:
             return np.zeros((0, model.nv)), np.zeros(0)
         Jc = kin.com()[1]

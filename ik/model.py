@@ -181,17 +181,26 @@ class Kinematics:
             J[:, 3, 3] = J[:, 4, 4] = J[:, 5, 5] = 1.0
         return poses, J
 
+    def com_point(self) -> np.ndarray:
+        """(3,) the centre of mass (world, m), without its Jacobian."""
+        return self._weighted_centres().sum(axis=0) / self.model.mass
+
+    def _weighted_centres(self) -> np.ndarray:
+        """(links, 3) each link's mass times its posed centre of mass (kg m, world)."""
+        model = self.model
+        if not model.mass > 0:
+            raise ModelError(f"model '{model.name}' has no mass: its URDF gives no <inertial>")
+        poses = self.poses()
+        points = poses[:, :3, 3] + np.einsum("kij,kj->ki", poses[:, :3, :3], model.centres)
+        return model.masses[:, None] * points
+
     def com(self) -> tuple[np.ndarray, np.ndarray]:
         """(the centre of mass (3,), world m; its linear velocity rows (3, n_v), columns
         as jacobian's): with each link's mass m_i at its posed centre p_i, a node's
         column is M_j lin0_j - P_j x ang_j, M_j and P_j the sums of m_i and m_i p_i
         over the links it moves, so that no link's own Jacobian is made."""
         tree, model = self.model._tree, self.model
-        if not model.mass > 0:
-            raise ModelError(f"model '{model.name}' has no mass: its URDF gives no <inertial>")
-        poses = self.frames[tree.link_frame] @ tree.link_offset
-        points = poses[:, :3, 3] + np.einsum("kij,kj->ki", poses[:, :3, :3], model.centres)
-        weighted = model.masses[:, None] * points
+        weighted = self._weighted_centres()
         c = weighted.sum(axis=0) / model.mass
         moved = model.masses @ tree.ancestors  # (n,) M_j
         P = weighted.T @ tree.ancestors  # (3, n) P_j
@@ -343,8 +352,7 @@ class Model:
     def com(self, q) -> np.ndarray:
         """(3,) the centre of mass (world, m): sum m_i p_i / sum m_i, p_i each link's
         centre of mass posed at q (the URDF's <inertial>s, floating base included)."""
-        poses = self.kinematics(q).poses()
-        return self._com_of(poses)
+        return self.kinematics(q).com_point()
 
     def com_jacobian(self, q) -> np.ndarray:
         """(3, nq) d com / d q (columns as Model.jacobian's: for a floating base its
@@ -355,12 +363,6 @@ class Model:
         if self.floating_base:
             J[:, 3:6] = J[:, 3:6] @ so3.left_jacobian(q[3:6])
         return J
-
-    def _com_of(self, poses: np.ndarray) -> np.ndarray:
-        if not self.mass > 0:
-            raise ModelError(f"model '{self.name}' has no mass: its URDF gives no <inertial>")
-        points = poses[:, :3, 3] + np.einsum("kij,kj->ki", poses[:, :3, :3], self.centres)
-        return self.masses @ points / self.mass
 
     def _base_transform(self, q: np.ndarray) -> np.ndarray:
         T = np.eye(4)

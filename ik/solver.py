@@ -486,13 +486,15 @@ class PinDragSolver:
         b = self._balance
         if b is None:
             return None
-        kin = self.model.kinematics(q)
-        return b.polygon(kin), kin.com()[0], b.slack(q)
+        kin = self.model.kinematics(q)  # one forward kinematics for all three
+        return b.polygon(kin), kin.com_point(), b.slack(kin)
 
     def balance_slack(self, q) -> float:
         """How far inside its shrunk support polygon the CoM's ground projection is at q
         (m; negative outside); NaN while balance is off."""
-        return math.nan if self._balance is None else self._balance.slack(q)
+        if self._balance is None:
+            return math.nan
+        return self._balance.slack(self.model.kinematics(q))
 
     def lock_joint(self, joint: str) -> None:
         """Keep `joint` where step()'s q has it: it does not move, and every task is
