@@ -91,6 +91,7 @@ def main() -> None:
     single_blas_thread()
     began = time.perf_counter()
     rows = ik_step.peer_rows(300 if args.quick else 1500)
+    rows += ik_step.floating_rows(300 if args.quick else 1500)
     rows += ik_step.collision_rows(300 if args.quick else 1500)
     rows += ik_step.balance_rows(300 if args.quick else 1500)
     sizes = (10, 100, 1000) if args.quick else (10, 100, 1000, 5000)

@@ -16,7 +16,8 @@ the tip, a pose pin in the middle), which should grow about linearly.
 It also times the marionette's step with self_collision on against off
 (issue 14): with no pair near (target: within 10 % of off), and with its
 hand pressed on its shin (two pairs active: printed); and with balance on
-against off, swaying well inside its feet and leaning at the edge.
+against off, swaying well inside its feet and leaning at the edge; and g1's and
+talos's compiled step on a floating base against a fixed one (target: <= 1.3x).
 """
 
 from __future__ import annotations
@@ -251,6 +252,29 @@ def balance_rows(steps: int) -> list[Row]:
     return rows
 
 
+def floating_rows(steps: int) -> list[Row]:
+    """The compiled step of g1 and talos on a floating base (their root free, the
+    feet pinned) against the same robot bolted to the world, interleaved."""
+    ik.kernel_ready(timeout=None)
+    rows = []
+    for case in [c for c in robots.peer_cases() if c.name in ("g1", "talos")]:
+        fixed = ik.load_urdf(case.urdf)
+        floating = ik.load_urdf(case.urdf, floating_base=True)
+        for priority in PRIORITIES:
+            runners = {
+                "on": Ours(case, floating, priority, True),
+                "off": Ours(case, fixed, priority, True),
+            }
+            start = robots.start_pose(fixed.lower, fixed.upper)
+            runners["on"].q = np.concatenate((np.zeros(6), start))
+            what = f"{case.name} ({fixed.nv} + 6), {priority}, compiled"
+            t = interleaved(runners, steps)
+            ref = float(np.median(t["off"]))
+            rows += [Row("IK floating base", f"{what}: floating", t["on"], "fixed base", ref),
+                     Row("IK floating base", f"{what}: fixed", t["off"], "", None)]  # fmt: skip
+    return rows
+
+
 def _count(text: str) -> int:
     """A whole number of steps, at least 10 (a median of nothing is NaN)."""
     try:
@@ -275,7 +299,8 @@ def main() -> None:
         print(markdown(scale_rows(steps=20 if args.quick else 60)))
         return
     steps = 300 if args.quick else args.steps
-    print(markdown(peer_rows(steps) + collision_rows(steps) + balance_rows(steps)))
+    rows = peer_rows(steps) + floating_rows(steps) + collision_rows(steps) + balance_rows(steps)
+    print(markdown(rows))
 
 
 if __name__ == "__main__":

@@ -115,7 +115,8 @@ def chain(links: int) -> Case:
 def start_pose(lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
     """A bent pose away from singularities and limits: 20 % of the way from the
     range's middle toward alternating ends (0.3 rad where a range is unbounded)."""
-    mid = np.where(np.isfinite(lower + upper), 0.5 * (lower + upper), 0.0)
+    with np.errstate(invalid="ignore"):  # a floating base's ranges: -inf + inf
+        mid = np.where(np.isfinite(lower + upper), 0.5 * (lower + upper), 0.0)
     half = np.where(np.isfinite(upper - lower), 0.5 * (upper - lower), 1.5)
     sign = np.where(np.arange(len(lower)) % 2 == 0, 1.0, -1.0)
     return mid + 0.2 * half * sign

@@ -19,7 +19,7 @@ from .constraints import (
 from .errors import ModelError, SolverError
 from .kernel_state import kernel_ready, warm_up
 from .model import BASE_COORDS, Kinematics, Model, load_urdf
-from .shapes import Shape
+from .shapes import Obstacle, Shape
 from .solver import (
     PinDragSolver,
     PinView,
@@ -42,6 +42,7 @@ __all__ = [
     "Kinematics",
     "LinkTask",
     "Model",
+    "Obstacle",
     "ModelError",
     "PinDragSolver",
     "PinView",

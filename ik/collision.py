@@ -32,7 +32,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import kernel_state
-from .shapes import Shape
+from .errors import ModelError
+from .shapes import Obstacle, Shape
 
 # As ik.gjk's, which numba compiles in: its cache would not see them change elsewhere.
 GJK_ITERATIONS = 64
@@ -251,35 +252,49 @@ class Contact:
 
 
 class SelfCollision:
-    """The pairs of a model's shapes that may meet, and their distances.
+    """The pairs of a model's shapes that may meet, and their distances: pairs of link
+    shapes (self-collision) and pairs of a link shape and an obstacle (ik.Obstacle,
+    a shape fixed in the world frame).
 
     Pairs on one rigid body or on two bodies joined by a joint never count, nor
-    pairs of links named in `exclude`, nor pairs that already overlap or touch
-    (within HOME_CONTACT_M) at `home` (rad or m; default the model's neutral
-    pose), which `overlapping_at_home` reports: their contact is part of the
-    design (a bracket inside a horn, a foot on its plate).
+    pairs of links (or obstacles) named in `exclude`, nor pairs that already
+    overlap or touch (within HOME_CONTACT_M) at `home` (rad or m; default the
+    model's neutral pose), which `overlapping_at_home` reports: their contact is
+    part of the design (a bracket inside a horn, a foot on the floor).
+    self_pairs=False keeps only the obstacle pairs.
     """
 
-    def __init__(self, model, shapes, exclude=(), home: np.ndarray | None = None) -> None:
+    def __init__(
+        self, model, shapes, exclude=(), home: np.ndarray | None = None, obstacles=(),
+        self_pairs: bool = True,
+    ) -> None:  # fmt: skip
         self.model = model
-        self.shapes: tuple[Shape, ...] = tuple(shapes)
+        self.obstacles: tuple[Obstacle, ...] = _checked_obstacles(model, obstacles)
+        on_links = tuple(shapes)
+        self.shapes: tuple[Shape, ...] = on_links + tuple(o.shape for o in self.obstacles)
         tree = model._tree
-        links = [model.link_index(s.link) for s in self.shapes]
-        self._links = np.array(links, dtype=int)
-        self._frames = tree.link_frame[self._links].astype(np.int64)
-        self._link_offsets = tree.link_offset[self._links]
-        self._offsets = tree.link_offset[self._links] @ np.array([s.origin for s in self.shapes])
+        links = [model.link_index(s.link) for s in on_links]
+        # Obstacles sit on the frames' last, the identity sentinel: the world, moved by nothing.
+        world = len(tree.parent_frame) + 1
+        self._links = np.array(links + [-1] * len(self.obstacles), dtype=int)
+        self._frames = np.array(
+            list(tree.link_frame[links]) + [world] * len(self.obstacles), dtype=np.int64
+        )
+        self._link_offsets = np.concatenate(
+            (
+                tree.link_offset[links].reshape(-1, 4, 4),
+                np.tile(np.eye(4), (len(self.obstacles), 1, 1)),
+            )
+        )
+        self._offsets = self._link_offsets @ np.array([s.origin for s in self.shapes]).reshape(
+            -1, 4, 4
+        )
         self._bounds = np.array([s.bound for s in self.shapes])
         self._half = np.array([s.half for s in self.shapes]).reshape(-1, 3)
         self._radius = np.array([s.radius for s in self.shapes])
         skip = {frozenset(pair) for pair in exclude}
-        pairs = [
-            (i, j)
-            for i in range(len(links))
-            for j in range(i)
-            if not self._adjacent(self._frames[i], self._frames[j])
-            and frozenset((self.shapes[i].link, self.shapes[j].link)) not in skip
-        ]
+        pairs = self._candidates(len(on_links), self_pairs)
+        pairs = [p for p in pairs if frozenset(self.shapes[i].link for i in p) not in skip]
         kin = model.kinematics(model.neutral() if home is None else home)
         poses = self._posed(kin)
         at_home = {pair: self._gap(poses, *pair) for pair in pairs}
@@ -297,6 +312,20 @@ class SelfCollision:
         self._shape_f = np.column_stack(
             (self._offsets.reshape(-1, 16), self._half, self._radius, self._bounds)
         ).reshape(-1, 21)
+
+    def _candidates(self, n_links: int, self_pairs: bool) -> list[tuple[int, int]]:
+        """(i, j), i > j: link shapes on bodies not joined by a joint, then each obstacle
+        with each link shape that can move (a fixed base's root shapes cannot)."""
+        pairs = []
+        if self_pairs:
+            pairs = [
+                (i, j)
+                for i in range(n_links)
+                for j in range(i)
+                if not self._adjacent(self._frames[i], self._frames[j])
+            ]
+        moving = [j for j in range(n_links) if self._frames[j] != 0 or self.model.floating_base]
+        return pairs + [(i, j) for i in range(n_links, len(self.shapes)) for j in moving]
 
     @property
     def pairs(self) -> tuple[tuple[str, str], ...]:
@@ -370,9 +399,8 @@ class SelfCollision:
         i, j = self._a[maybe[kept]], self._b[maybe[kept]]
         frames = step.frames
         fa, fb = self._frames[i], self._frames[j]
-        rows = kernel.distance_rows(
-            frames, step.node_i, step.node_f, self.model.nv, fa, fb, witness[:c], normal[:c]
-        )
+        tree = (frames, step.node_i, step.node_f, self.model.nv, step.floating)
+        rows = kernel.distance_rows(*tree, fa, fb, witness[:c], normal[:c])
         links = frames[np.concatenate((fa, fb))] @ self._link_offsets[np.concatenate((i, j))]
         world = np.concatenate((witness[:c, 0], witness[:c, 1]))
         local = np.einsum("kxy,kx->ky", links[:, :3, :3], world - links[:, :3, 3])
@@ -416,15 +444,15 @@ class SelfCollision:
     def _contacts(self, kin, found) -> list[Contact]:
         if not found:
             return []
-        links = [int(self._links[x]) for i, j, *_ in found for x in (i, j)]
-        poses = [kin.pose(link) for link in links]
-        points = []
-        for k, (_, _, _, closest, _) in enumerate(found):
-            points += [
-                _in_link(poses[2 * k], closest.on_a),
-                _in_link(poses[2 * k + 1], closest.on_b),
-            ]
-        _, J = kin.point_jacobians(links, points)
+        sides = [x for i, j, *_ in found for x in (i, j)]
+        poses = kin.frames[self._frames[sides]] @ self._link_offsets[sides]
+        closest = [p for *_, c, _ in found for p in (c.on_a, c.on_b)]
+        points = [_in_link(pose, p) for pose, p in zip(poses, closest, strict=True)]
+        on_link = [k for k, x in enumerate(sides) if self._links[x] >= 0]
+        J = np.zeros((len(sides), 6, self.model.nv))  # an obstacle's points: fixed
+        if on_link:
+            links = [int(self._links[sides[k]]) for k in on_link]
+            J[on_link] = kin.point_jacobians(links, [points[k] for k in on_link])[1]
         return [
             Contact(
                 self.shapes[i].link,
@@ -438,6 +466,21 @@ class SelfCollision:
             )  # fmt: skip
             for k, (i, j, distance, _, normal) in enumerate(found)
         ]
+
+
+def _checked_obstacles(model, obstacles) -> tuple[Obstacle, ...]:
+    """obstacles as a tuple; ModelError for one that is not an ik.Obstacle, or whose
+    name is a link's or another obstacle's."""
+    out = tuple(obstacles)
+    seen = set(model.link_names)
+    for k, o in enumerate(out, start=1):
+        if not isinstance(o, Obstacle):
+            raise ModelError(f"obstacle #{k} must be an ik.Obstacle, not {type(o).__name__}")
+        if o.name in seen:
+            what = "a link" if o.name in model.link_names else "another obstacle"
+            raise ModelError(f"obstacle #{k}: the name {o.name!r} is {what}'s")
+        seen.add(o.name)
+    return out
 
 
 def _measure(Ta, ea, Tb, eb) -> tuple[Closest, np.ndarray]:

@@ -96,7 +96,7 @@ class _Tasks:
 
 
 class CompiledStep:
-    """PinDragSolver.step through ik.kernel.step, for fixed-base models."""
+    """PinDragSolver.step through ik.kernel.step."""
 
     def __init__(self, solver):
         self.solver = solver
@@ -126,9 +126,12 @@ class CompiledStep:
         params[L.RESOLVE_ITERATIONS], params[L.LIMIT_WEIGHT] = o.resolve_iterations, lim.weight
         params[L.DAMP1_K0 : L.DAMPING_END] = (d1.k0, d1.w0, d1.floor, d2.k0, d2.w0, d2.floor)
         params[L.CLAMP_SLACK], params[L.VERLET_SKIN] = CLAMP_SLACK, VERLET_SKIN_M
-        params[L.TRUST] = 1.0
+        params[L.TRUST], params[L.FLOATING] = 1.0, model.floating_base
+        self.floating = model.floating_base
         self._no_drag = np.eye(4)  # the target and previous passed when no drag has them
-        self.frames = np.zeros((len(tree.parent_frame) + 1, 4, 4))  # the last step's, world
+        # the last step's world frames, and the world's own (the identity: obstacles')
+        self.frames = np.zeros((len(tree.parent_frame) + 2, 4, 4))
+        self.frames[-1] = np.eye(4)
         self._no_rows = (np.zeros((0, model.nv)), np.zeros(0))
         self._shape = (model.nq,)
         self.watch(None, 0.0)

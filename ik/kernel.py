@@ -19,8 +19,8 @@ microseconds and grows linearly with the tree:
   (Woodbury): one m x m solve, m = 2 r1 + r2 rows, and O(nv m^2) work.
 - The eigendecompositions are LAPACK's dsyevd, as in ik.linalg.
 
-tests/ik/test_kernel.py holds both to the same commands within 1e-9 rad.
-Floating-base models take ik.solver's numpy path.
+tests/ik/test_kernel.py holds both to the same commands within 1e-9 rad, for fixed
+and floating bases.
 
 Every array is float64 or int64 and C-contiguous; ik.compiled.CompiledStep
 packs them. `info` out: [k1, k2, sigma1, sigma2, scale, moved, trust, failed].
@@ -40,7 +40,7 @@ from . import kernel_layout as L
 from .trust import next_trust, returned_trust
 
 CACHE = True  # compiled once per machine into __pycache__; later starts load it
-LAYOUT_VERSION = 1  # ik.kernel_layout's: numba's cache sees a change here, not there
+LAYOUT_VERSION = 2  # ik.kernel_layout's: numba's cache sees a change here, not there
 if L.VERSION != LAYOUT_VERSION:
     raise ImportError(f"ik.kernel_layout is version {L.VERSION}: set kernel.LAYOUT_VERSION too")
 # Sums may be reassociated (vectorised) and multiply-adds fused: rounding-level
@@ -80,9 +80,11 @@ def _copy_frames(source, out):
 
 
 @njit(cache=CACHE, error_model="numpy")
-def frames_of(q, node_i, node_f, basis, frames):
-    """World frames (n + 1, 4, 4) of a fixed-base tree into `frames`: the root, then
-    each node's child frame, parent first. A node's local transform is b0 + s b1 + c b2 + t b3
+def frames_of(q, node_i, node_f, basis, frames, floating):
+    """World frames of a tree into `frames` (n + 1 or more, 4, 4): the root, then each
+    node's child frame, parent first (any frame after those is left as it is). The
+    root is the identity, or with `floating` the base pose of q[:6] (position m,
+    rotation vector rad: ik.model). A node's local transform is b0 + s b1 + c b2 + t b3
     of its basis (ik.model), (s, c, t) = (sin, 1 - cos, 0) of its angle when
     revolute, (0, 0, offset) when prismatic. node_i: (parent frame, master,
     revolute); node_f: (multiplier, offset, axis)."""
@@ -91,6 +93,9 @@ def frames_of(q, node_i, node_f, basis, frames):
     for a in range(4):
         for b in range(4):
             frames[0, a, b] = 1.0 if a == b else 0.0
+    if floating:
+        _rot_exp(q[3], q[4], q[5], frames[0])
+        frames[0, 0, 3], frames[0, 1, 3], frames[0, 2, 3] = q[0], q[1], q[2]
     for i in range(n):
         theta = node_f[i, 0] * q[node_i[i, 1]] + node_f[i, 1]
         s, c, t = 0.0, 0.0, theta
@@ -106,6 +111,28 @@ def frames_of(q, node_i, node_f, basis, frames):
                 + t * basis[i + 1, 3, e]
             )
         _compose_in(frames, node_i[i, 0], local, i + 1)
+
+
+@njit(cache=CACHE, error_model="numpy")
+def _rot_exp(r0, r1, r2, out):
+    """out[:3, :3] = so3.exp((r0, r1, r2)) (rad), by Rodrigues' formula as so3.exp."""
+    theta2 = r0 * r0 + r1 * r1 + r2 * r2
+    theta = np.sqrt(theta2)
+    if theta < 1e-8:
+        a, b = 1.0, 0.5
+    else:
+        a, b = np.sin(theta) / theta, (1.0 - np.cos(theta)) / theta2
+    # K = [r]x; K^2 = r r^T - theta^2 I
+    r = (r0, r1, r2)
+    for i in range(3):
+        for j in range(3):
+            out[i, j] = (1.0 if i == j else 0.0) + b * (r[i] * r[j] - (theta2 if i == j else 0.0))
+    out[0, 1] -= a * r2
+    out[1, 0] += a * r2
+    out[0, 2] += a * r1
+    out[2, 0] -= a * r1
+    out[1, 2] -= a * r0
+    out[2, 1] += a * r0
 
 
 @njit(cache=CACHE, error_model="numpy")
@@ -132,10 +159,19 @@ def _compose(A, B, out):
 
 
 @njit(cache=CACHE, error_model="numpy")
-def _point_jacobian(frames, frame, p, node_i, node_f, J):
+def _point_jacobian(frames, frame, p, node_i, node_f, J, floating):
     """J (6, nv) = the world Jacobian of world point p, moved by `frame`: each
-    ancestor node adds m (z x (p - o), z) (revolute) or m (z, 0) to its master's column."""
+    ancestor node adds m (z x (p - o), z) (revolute) or m (z, 0) to its master's column;
+    a floating base's twist (v, w) (world) adds (I, -[p - p_base]x; 0, I) in columns
+    0-5. A frame past the tree's (the world: obstacles) is moved by nothing."""
     J[:] = 0.0
+    if frame > node_i.shape[0]:
+        return
+    if floating:
+        d0, d1, d2 = p[0] - frames[0, 0, 3], p[1] - frames[0, 1, 3], p[2] - frames[0, 2, 3]
+        J[0, 0], J[1, 1], J[2, 2], J[3, 3], J[4, 4], J[5, 5] = 1.0, 1.0, 1.0, 1.0, 1.0, 1.0
+        J[0, 4], J[0, 5], J[1, 3] = d2, -d1, -d2
+        J[1, 5], J[2, 3], J[2, 4] = d0, d1, -d0
     while frame != 0:
         j = frame - 1
         # frames[frame] by index: no view per ancestor (frames_of); z as scalars: no array
@@ -211,14 +247,14 @@ def _r_rt(A, B, out):
 def task_rows(frames, tree, tasks, drag, dt, errors):
     """Rows of the link tasks in task order, as constraints.LinkTaskSet.rows.
 
-    tree: (node_i, node_f, link_frame, link_offset, nv); tasks: (task_i: link, six
+    tree: (node_i, node_f, link_frame, link_offset, nv, floating); tasks: (task_i: link, six
     held flags; task_f: point (link frame, m), gain, caps, six row scales;
     targets (k, 4, 4), the pins'); drag: (n_drag, target, previous target,
     has_previous), the drag being task 0 when n_drag is 1 (its target there is
     not read: the drag's own arrays come as they are, no copy a tick). Writes
     the position and orientation error norms into errors (k, 2). Returns (J, v),
     held rows only, pre-weighted."""
-    node_i, node_f, link_frame, link_offset, nv = tree
+    node_i, node_f, link_frame, link_offset, nv, floating = tree
     task_i, task_f, targets = tasks
     n_drag, drag_target, previous, has_previous = drag
     k = task_i.shape[0]
@@ -238,7 +274,7 @@ def task_rows(frames, tree, tasks, drag, dt, errors):
         for a in range(3):
             p[a] = pose[a, 3] + pose[a, 0] * task_f[i, 0] + pose[a, 1] * task_f[i, 1]
             p[a] += pose[a, 2] * task_f[i, 2]
-        _point_jacobian(frames, frame, p, node_i, node_f, Ji)
+        _point_jacobian(frames, frame, p, node_i, node_f, Ji, floating)
         for a in range(3):
             e[a] = (target[a, 3] - p[a]) * held[a]
             e[3 + a] = 0.0
@@ -1179,8 +1215,9 @@ def step(q, dt, joint_data, node_i, node_f, basis, link_frame, link_offset, task
     active (nv,) int8: the limit rows' state, updated. locked (nv,) bool.
     contact_J (c, nv), contact_v (c,): rows put first at level 1 (ik.collision's
         ContactGuard, weighted); c = 0 for none.
-    frames_out (n + 1, 4, 4): the world frames at the clipped q, written (the
-        self-collision rows are built on them: no second forward kinematics).
+    frames_out (n + 2, 4, 4): the world frames at the clipped q, written (the
+        self-collision rows are built on them: no second forward kinematics), then
+        the world's, the identity (obstacles sit on it), left as it is.
     shape_i, shape_f, pairs, memory, found: self-collision's broad phase at the
         clipped q (shapes_near; P = 0 for none), within the collision margin (m),
         with its skin (m).
@@ -1199,9 +1236,9 @@ def step(q, dt, joint_data, node_i, node_f, basis, link_frame, link_offset, task
             info[7] = 2
             return
         x[i] = min(max(q[i], lower[i]), upper[i])
-    n_drag = int(params[L.N_DRAG])
+    n_drag, floating = int(params[L.N_DRAG]), params[L.FLOATING] > 0
     frames = frames_out
-    frames_of(x, node_i, node_f, basis, frames)
+    frames_of(x, node_i, node_f, basis, frames, floating)
     found[0] = 0
     if pairs.shape[0] > 0:
         shapes_near(
@@ -1214,7 +1251,7 @@ def step(q, dt, joint_data, node_i, node_f, basis, link_frame, link_offset, task
             params[L.COLLISION_MARGIN],
             params[L.VERLET_SKIN],
         )
-    tree = (node_i, node_f, link_frame, link_offset, nv)
+    tree = (node_i, node_f, link_frame, link_offset, nv, floating)
     drag = (n_drag, drag_target, previous, params[L.HAS_PREVIOUS] > 0)
     J, v = task_rows(frames, tree, (task_i, task_f, targets), drag, dt, errors)
     scratch = np.empty(37)  # the drag's error rows at q (against its target, and the old)
@@ -1261,12 +1298,25 @@ def step(q, dt, joint_data, node_i, node_f, basis, link_frame, link_offset, task
         x, dt, levels, d, r, bounds, cap, locked, damp, int(params[L.RESOLVE_ITERATIONS]), info
     )
     info[7] = not ok
+    turn = np.empty((3, 3, 3))
+    if floating:  # the base turns by exp(w dt) in the world frame, as ik.solver integrates
+        _rot_exp(qdot[3] * dt, qdot[4] * dt, qdot[5] * dt, turn[0])
+        _rot_exp(x[3], x[4], x[5], turn[1])
+        for i in range(3):
+            for j in range(3):
+                turn[2, i, j] = (turn[0, i, 0] * turn[1, 0, j] + turn[0, i, 1] * turn[1, 1, j]
+                                 + turn[0, i, 2] * turn[1, 2, j])  # fmt: skip
     for i in range(nv):
         out[2 * k + m + i] = now[i] and not locked[i]
         x[i] = min(max(x[i] + qdot[i] * dt, lower[i]), upper[i])
+    if floating:
+        rotation = np.empty(3)
+        _rot_log(turn[2], np.bool_(True), rotation)
+        for a in range(3):
+            x[3 + a] = min(max(rotation[a], lower[3 + a]), upper[3 + a])
     info[5] = ok
     if n_drag and ok:
-        tree = (node_i, node_f, basis, link_frame, link_offset)
+        tree = (node_i, node_f, basis, link_frame, link_offset, floating)
         info[6] = _trust_after(x, qdot * dt, tree, task_i, task_f, J, drag_target, held,
                                info[6], scratch)  # fmt: skip
 
@@ -1276,10 +1326,10 @@ def _trust_after(x, dq, tree, task_i, task_f, J, target, held, trust, scratch):
     """The drag's trust after a step of dq to x (PinDragSolver._next_trust), from its
     error rows at the step's input (scratch[:6]) and rows of J (the first of J), and
     its error at x."""
-    node_i, node_f, basis, link_frame, link_offset = tree
+    node_i, node_f, basis, link_frame, link_offset, floating = tree
     e0, pose, R = scratch[:6], scratch[12:28].reshape((4, 4)), scratch[28:37].reshape((3, 3))
     frames = np.empty((node_i.shape[0] + 1, 4, 4))
-    frames_of(x, node_i, node_f, basis, frames)
+    frames_of(x, node_i, node_f, basis, frames, floating)
     e1 = np.empty(6)
     _drag_residual(frames, task_i, task_f, link_frame, link_offset, target, pose, R, e1)
     before, predicted, after, row = 0.0, 0.0, 0.0, 0
@@ -1343,11 +1393,12 @@ def _above(C, c, levels):
 
 
 @njit(cache=CACHE, error_model="numpy")
-def distance_rows(frames, node_i, node_f, nv, frame_a, frame_b, witness, normal):
+def distance_rows(frames, node_i, node_f, nv, floating, frame_a, frame_b, witness, normal):
     """(c, nv) gradients of c distances in the velocity coordinates (m per rad or m):
     row k = n_k^T (J_a - J_b), J_a the translational Jacobian of the world point
     witness[k, 0] moved by frame frame_a[k], J_b of witness[k, 1] by frame_b[k],
-    n_k = normal[k] (world). frames: the tree's world frames (frames_of)."""
+    n_k = normal[k] (world). frames: the tree's world frames (frames_of), the world
+    sentinel after them; floating: whether the root is a floating base."""
     c = frame_a.shape[0]
     rows = np.zeros((c, nv))
     J = np.empty((6, nv))
@@ -1355,7 +1406,7 @@ def distance_rows(frames, node_i, node_f, nv, frame_a, frame_b, witness, normal)
         for side in range(2):
             frame = frame_a[k] if side == 0 else frame_b[k]
             sign = 1.0 if side == 0 else -1.0
-            _point_jacobian(frames, frame, witness[k, side], node_i, node_f, J)
+            _point_jacobian(frames, frame, witness[k, side], node_i, node_f, J, floating)
             for col in range(nv):
                 rows[k, col] += sign * (
                     normal[k, 0] * J[0, col] + normal[k, 1] * J[1, col] + normal[k, 2] * J[2, col]

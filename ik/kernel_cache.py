@@ -132,9 +132,12 @@ def _calls() -> dict[str, tuple[tuple[str, ...], tuple]]:
     step, solve = ("step",), ("two_level",)
     calls = {
         "velocity": (step, (f1, 0.0, levels, f1, f1, (f1, f1, 0.0), f1, flags, f1, 0, f1)),
-        "frames_of": (step, (f1, i2, f2, f3, f3)),
+        "frames_of": (step, (f1, i2, f2, f3, f3, False)),
         "shapes_near": (step, (f3, i1, f2, i2, f3, i1, 0.0, 0.0)),
-        "task_rows": (step, (f3, (i2, f2, i1, f3, 0), (i2, f2, f3), (0, f2, f2, False), 0.0, f2)),
+        "task_rows": (
+            step,
+            (f3, (i2, f2, i1, f3, 0, False), (i2, f2, f3), (0, f2, f2, False), 0.0, f2),
+        ),
         "diagonal_rows": (step, (f1, 0.0, np.zeros(1, np.int8), f2, f1, False)),
         "_levels": (step, (f1, 0.0, f2, f1, i2, f2, 0, False)),
         "_above": (step, (f2, f1, levels)),
@@ -214,7 +217,7 @@ def _exercise_collision(step, with_gjk: bool = True) -> None:
     from . import gjk, kernel
 
     pairs, points, normal = np.array([2]), np.zeros((1, 2, 3)), np.zeros((1, 3))
-    tree = (step.frames, step.node_i, step.node_f, step.solver.model.nv)
+    tree = (step.frames, step.node_i, step.node_f, step.solver.model.nv, step.floating)
     kernel.distance_rows(*tree, pairs, pairs - 1, points, normal)
     kernel.maybe_near(step.frames, np.zeros((3, 21)), np.zeros((1, 2), np.int64), 0.01)
     if with_gjk:

@@ -256,13 +256,17 @@ class Model:
         self.mass = float(self.masses.sum())  # kg
 
     def self_collision(
-        self, exclude=(), home=None, shapes: tuple[Shape, ...] | None = None
-    ) -> SelfCollision:
+        self, exclude=(), home=None, shapes: tuple[Shape, ...] | None = None, obstacles=(),
+        self_pairs: bool = True,
+    ) -> SelfCollision:  # fmt: skip
         """The pairs of links that may collide and their distances (ik.collision):
         `shapes` (default the URDF's, see ik.urdf.collision_shapes), less pairs on
         one body or joined by a joint, the link pairs in `exclude`, and the pairs
-        that overlap at `home` (rad or m; default neutral()), which it reports."""
-        return SelfCollision(self, self.shapes if shapes is None else shapes, exclude, home)
+        that overlap at `home` (rad or m; default neutral()), which it reports; and
+        each link shape with each of `obstacles` (ik.Obstacle, world frame).
+        self_pairs=False: the obstacle pairs only."""
+        shapes = self.shapes if shapes is None else shapes
+        return SelfCollision(self, shapes, exclude, home, obstacles, self_pairs)
 
     # -- sizes and names ------------------------------------------------------
     @property

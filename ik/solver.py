@@ -65,6 +65,7 @@ from .constraints import (
 from .errors import SolverError
 from .linalg import Damping, prioritized_solve, priority_scale
 from .model import Kinematics, Model
+from .shapes import Obstacle
 from .trust import next_trust, returned_trust
 
 PRIORITIES = ("drag_first", "pins_first")
@@ -95,8 +96,7 @@ class SolverOptions:
     compiled: run the step in ik.kernel (numba; the same commands within 1e-9
         rad, several times faster) once it is compiled, which happens in the
         background (ik.warm_up, ik.kernel_ready); until then, and with False,
-        this module's numpy code runs, the readable reference. Floating-base
-        models always take the numpy code.
+        this module's numpy code runs, the readable reference.
     self_collision: keep the model's links apart (ik.collision.ContactGuard, with
         the pairs of Model.self_collision(); PinDragSolver.collision replaces them).
     collision_margin (m): pairs closer than this are watched; collision_stop (m):
@@ -203,10 +203,14 @@ class PinDragSolver:
 
     model: an ik.Model. priority: "drag_first" (the paper: the drag wins and
     pins give way when they conflict) or "pins_first" (pins never slip; the
-    dragged link stops at the edge of what they allow). options: SolverOptions.
+    dragged link stops at the edge of what they allow). obstacles: ik.Obstacle
+    shapes (world frame) every link is kept off, with self-collision's rows and
+    margins (on even when self_collision is off). options: SolverOptions.
     """
 
-    def __init__(self, model: Model, *, priority: str = "drag_first", **options):
+    def __init__(
+        self, model: Model, *, priority: str = "drag_first", obstacles=(), **options
+    ) -> None:
         unknown = set(options) - {f.name for f in dataclasses.fields(SolverOptions)}
         if unknown:
             raise SolverError(f"unknown solver option(s): {', '.join(sorted(unknown))}")
@@ -240,20 +244,24 @@ class PinDragSolver:
         self._drag_rows: tuple = ()  # the drag's (J, residual, held) at the last solve's q
         self._trust = 1.0  # the last solve's drag trust (_starting_trust)
         self._uncaptured = False  # a pin waits for its first step to take its target
-        compiled = o.compiled and not model.floating_base
-        self._compiled = CompiledStep(self) if compiled else None
+        self._compiled = CompiledStep(self) if o.compiled else None
         self._guard: ContactGuard | None = None
         self._contact_rows: tuple[np.ndarray, np.ndarray] | None = None  # this step's
         self._couplings: dict[str, tuple[int, int, float, float]] = {}  # see couple()
         self._balance: Balance | None = None  # see balance()
         self._held_rows: tuple[np.ndarray, np.ndarray] | None = None  # the contacts' rows
-        if o.self_collision:
-            self.collision = model.self_collision()
+        if o.self_collision or len(obstacles):
+            self.collision = model.self_collision(obstacles=obstacles, self_pairs=o.self_collision)
 
     @property
     def collision(self) -> SelfCollision | None:
-        """The pairs kept apart (None: self_collision is off)."""
+        """The pairs kept apart (None: self_collision is off and no obstacle given)."""
         return None if self._guard is None else self._guard.collision
+
+    @property
+    def obstacles(self) -> tuple[Obstacle, ...]:
+        """The fixed shapes (world frame) every link is kept off."""
+        return () if self._guard is None else self._guard.collision.obstacles
 
     @collision.setter
     def collision(self, pairs: SelfCollision) -> None:
@@ -601,8 +609,7 @@ class PinDragSolver:
         compiled = self._report is None
         q = np.minimum(np.maximum(model.check_q(q), model.lower), model.upper)
         if compiled:  # it left the frames at the clipped q: no forward kinematics again
-            frames = np.concatenate((self._compiled.frames, np.eye(4)[None]))  # + the sentinel
-            kin = Kinematics(model, q, frames)
+            kin = Kinematics(model, q, self._compiled.frames.copy())
         else:
             kin = model.kinematics(q)
         held: tuple[np.ndarray, np.ndarray] | None = None

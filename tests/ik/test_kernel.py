@@ -31,6 +31,8 @@ MODELS = {
     "arm7": ik.load_urdf(URDF / "arm7.urdf"),
     "humanoid": ik.load_urdf(URDF / "humanoid.urdf"),  # mimic joints
     "marionette": ik.load_urdf(MARIONETTE),
+    "humanoid, floating": ik.load_urdf(URDF / "humanoid.urdf", floating_base=True),
+    "marionette, floating": ik.load_urdf(MARIONETTE, floating_base=True),
 }
 TOLERANCE = 1e-9  # rad
 
@@ -57,7 +59,7 @@ def scenarios(draw):
         ["position", "orientation", "pose", "z", "xy", "xyz rz", "rx", "y rz", "x ry", "ry rz"]
     )
     pins = draw(st.lists(st.tuples(links, axes), max_size=4, unique_by=lambda p: p[0]))
-    joints = st.sampled_from(model.joint_names)
+    joints = st.sampled_from([j for j in model.joint_names if j not in ik.BASE_COORDS])
     return dict(
         model=model,
         q=q,
@@ -253,9 +255,13 @@ def test_compiled_and_numpy_agree_on_a_tree_wider_than_the_explicit_form(name, p
         q = steps[1]
 
 
-def test_floating_base_takes_the_numpy_step():
+def test_a_floating_base_takes_the_compiled_step():
     model = ik.load_urdf(URDF / "humanoid.urdf", floating_base=True)
-    assert ik.PinDragSolver(model)._compiled is None
+    solver = ik.PinDragSolver(model)
+    solver.pin("l_foot")
+    solver.drag("head", model.link_pose(model.neutral(), "head")[:3, 3] + [0.05, 0, 0])
+    solver.step(model.neutral(), 0.01)
+    assert solver._compiled.warm and solver.report.moved
 
 
 def test_a_point_change_on_the_same_drag_moves_the_point(arm):
