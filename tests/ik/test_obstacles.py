@@ -47,7 +47,9 @@ def test_a_hand_dragged_into_an_obstacle_stops_short_of_it(marionette, kind, pri
     if compiled:
         assert ik.kernel_ready(timeout=None)
     obstacle = walls()[kind]
-    solver = ik.PinDragSolver(marionette, priority=priority, obstacles=[obstacle], compiled=compiled)
+    solver = ik.PinDragSolver(
+        marionette, priority=priority, obstacles=[obstacle], compiled=compiled
+    )
     assert solver.obstacles == (obstacle,) and solver.options.self_collision is False
     for foot in ("l_foot", "r_foot"):
         solver.pin(foot)
@@ -110,7 +112,9 @@ def test_a_floating_base_is_kept_off_an_obstacle():
     above = (head[0], head[1], head[2] + 0.1)  # 4 cm over the head's top
     ceiling = ik.Obstacle.box("ceiling", (0.4, 0.4, 0.02), xyz=above)
     for compiled in (True, False):
-        solver = ik.PinDragSolver(model, obstacles=[ceiling], compiled=compiled)
+        solver = ik.PinDragSolver(
+            model, priority="pins_first", obstacles=[ceiling], compiled=compiled
+        )
         assert "base" in {p[1] for p in solver.collision.pairs}
         for foot in ("l_foot", "r_foot"):  # standing: the legs, not the root, hold it
             solver.pin(foot)
