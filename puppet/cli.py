@@ -387,6 +387,9 @@ def cmd_check(args: argparse.Namespace) -> int:
     )  # fmt: skip
     for c in puppet.couplings:
         out.print(f"coupling: {c.joint} = {c.ratio:g} x {c.master} {c.offset:+g} rad")
+    for o in puppet.obstacles:
+        x, y, z = o.pose[:3, 3]
+        out.print(f"obstacle: {o.name}, a {o.shape.kind} at ({x:g}, {y:g}, {z:g}) m")
     out.print(
         f"ok: {len(puppet.servos)} servos, {model.nq} IK joints, {len(model.link_names)} links"
     )

@@ -28,12 +28,13 @@ import ik
 
 TOP_KEYS = {
     "name", "urdf", "bus", "servo", "pins", "passive", "reference", "home", "collision",
-    "coupling", "balance",
+    "coupling", "balance", "obstacle",
 }  # fmt: skip
 BALANCE_KEYS = {"enabled", "support", "margin"}
 COUPLING_KEYS = {"joint", "master", "ratio", "offset"}
 COLLISION_KEYS = {"enabled", "margin", "exclude", "shape"}
 SHAPE_KEYS = {"link", "kind", "radius", "length", "size", "xyz", "rpy"}
+OBSTACLE_KEYS = SHAPE_KEYS - {"link"} | {"name"}
 SERVO_KEYS = {
     "joint",
     "id",
@@ -115,14 +116,17 @@ class Puppet:
     collision: CollisionConfig = field(default_factory=CollisionConfig)
     couplings: tuple[Coupling, ...] = ()
     balance: BalanceConfig = field(default_factory=BalanceConfig)
+    obstacles: tuple[ik.Obstacle, ...] = ()  # [[obstacle]]: fixed shapes, world frame
 
-    def self_collision(self) -> ik.collision.SelfCollision:
+    def self_collision(self, self_pairs: bool = True) -> ik.collision.SelfCollision:
         """The model's watched pairs as this description refines them: its home pose,
         its exclusions, and its shapes ([[collision.shape]]), which replace the
-        URDF's shapes of the links they name."""
+        URDF's shapes of the links they name; and every link shape with each of its
+        obstacles. self_pairs=False: the obstacle pairs only."""
         return self.model.self_collision(
-            exclude=self.collision.exclude, home=self.home, shapes=self.collision_shapes
-        )
+            exclude=self.collision.exclude, home=self.home, shapes=self.collision_shapes,
+            obstacles=self.obstacles, self_pairs=self_pairs,
+        )  # fmt: skip
 
     @property
     def collision_shapes(self) -> tuple[ik.Shape, ...]:
@@ -257,6 +261,7 @@ class _Loader:
             self._collision(model),
             self._couplings(model),
             self._balance(model),
+            self._obstacles(model),
         )
 
     def _collision(self, model: ik.Model) -> CollisionConfig:
@@ -292,6 +297,30 @@ class _Loader:
         link = self.get(entry, "link", (str,), where, required=True)
         if link not in model.link_names:
             raise self.fail(where, f"{link!r} is not a link of {model.name!r}")
+        return self._geometry(entry, link, where)
+
+    def _obstacles(self, model: ik.Model) -> tuple[ik.Obstacle, ...]:
+        """The [[obstacle]] entries: name, then as [[collision.shape]] (kind, size,
+        radius, length), its pose xyz (m) and rpy (rad) in the world frame."""
+        entries = self.get(self.data, "obstacle", (list,), "top level", default=[])
+        out, names = [], set(model.link_names)
+        for k, entry in enumerate(entries, start=1):
+            where = f"[[obstacle]] #{k}"
+            if not isinstance(entry, dict):
+                raise self.fail(where, f"must be a table, not {_kind(entry)} {entry!r}")
+            self.unknown(entry, OBSTACLE_KEYS, where)
+            name = self.get(entry, "name", (str,), where, required=True)
+            if not name.strip():
+                raise self.fail(where, "'name' must not be empty")
+            if name in names:
+                whose = "a link's" if name in model.link_names else "another obstacle's"
+                raise self.fail(where, f"'name' {name!r} is {whose}")
+            names.add(name)
+            out.append(ik.Obstacle(self._geometry(entry, name, where)))
+        return tuple(out)
+
+    def _geometry(self, entry: dict, owner: str, where: str) -> ik.Shape:
+        """The shape an entry gives (kind, size, radius, length, xyz, rpy), on `owner`."""
         kind = self.get(entry, "kind", (str,), where, required=True)
         if kind not in ("sphere", "capsule", "box"):
             raise self.fail(where, f"kind must be sphere, capsule or box, not {kind!r}")
@@ -304,12 +333,12 @@ class _Loader:
         rpy = self._triple(entry, "rpy", where, positive=False)
         origin[:3, :3] = Rotation.from_euler("xyz", rpy).as_matrix()  # URDF's fixed axes
         if kind == "box":
-            return ik.Shape.box(link, self._triple(entry, "size", where), origin)
+            return ik.Shape.box(owner, self._triple(entry, "size", where), origin)
         radius = self._length(entry, "radius", where)
         if kind == "sphere":
-            return ik.Shape.sphere(link, radius, origin)
+            return ik.Shape.sphere(owner, radius, origin)
         half_length = self._length(entry, "length", where) / 2
-        return ik.Shape.capsule(link, radius, half_length, origin)
+        return ik.Shape.capsule(owner, radius, half_length, origin)
 
     def _length(self, entry: dict, key: str, where: str) -> float:
         value = float(self.get(entry, key, (int, float), where, required=True))

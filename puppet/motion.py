@@ -81,9 +81,10 @@ class Motion:
         if puppet.collision.enabled:
             options.setdefault("self_collision", True)
             options.setdefault("collision_margin", puppet.collision.margin)
-        self.solver = ik.PinDragSolver(self.model, **options)
+        self.solver = ik.PinDragSolver(self.model, obstacles=puppet.obstacles, **options)
         if self.solver.collision is not None:
-            self.solver.collision = puppet.self_collision()
+            self_pairs = self.solver.options.self_collision
+            self.solver.collision = puppet.self_collision(self_pairs=self_pairs)
         self.solver.reference = puppet.reference
         for link in puppet.default_pins:
             self.solver.pin(link)

@@ -7,7 +7,8 @@ the drag target a yellow sphere with a line from the link when they are apart.
 Colours of a link: grey as the URDF says; orange when one of its joints is
 within LIMIT_NEAR of a range end; violet when the self-collision guard holds it
 off another link (State.contacts: both links of the pair); red when its servo
-reports a fault. A fault outranks a contact, and a contact a limit.
+reports a fault. A fault outranks a contact, and a contact a limit. The
+description's obstacles are drawn translucent, violet while a link touches one.
 
 Each kind of primitive is one instanced mesh (viser's batched meshes), so a
 frame sends one message per kind and copy, not one per link; and only when
@@ -39,6 +40,7 @@ from ..state import State
 LIMIT_NEAR = 0.05  # rad from a range end: the link is drawn orange
 NEAR, FAULT, PIN, TARGET = (255, 150, 30), (220, 40, 40), (230, 30, 30), (250, 210, 40)
 CONTACT = (150, 60, 255)
+OBSTACLE, OBSTACLE_OPACITY = (120, 130, 150), 0.6
 BALANCED, TIPPING = (40, 180, 70), (220, 40, 40)  # the CoM's ground point: inside, at the edge
 EDGE_M = 0.002  # m of balance margin left below which the CoM's point turns red
 GHOST_OPACITY = 0.3
@@ -279,9 +281,12 @@ class PuppetScene:
     """
 
     def __init__(
-        self, server: viser.ViserServer, model: ik.Model, geometry: Geometry, q: np.ndarray
-    ) -> None:
+        self, server: viser.ViserServer, model: ik.Model, geometry: Geometry, q: np.ndarray,
+        obstacles: tuple[ik.Obstacle, ...] = (),
+    ) -> None:  # fmt: skip
         self.server, self.model = server, model
+        self.obstacles = {o.name: add_obstacle(server.scene, o) for o in obstacles}
+        self._sent_colors: dict[str, tuple[int, int, int]] = {}
         self.joint_links = [geometry.joint_child.get(j, "") for j in model.joint_names]
         self.handle = geometry.handle
         links = list(model.link_names)
@@ -355,6 +360,10 @@ class PuppetScene:
         near = (q - model.lower < LIMIT_NEAR) | (model.upper - q < LIMIT_NEAR)
         near_links = {self.joint_links[j] for j in np.flatnonzero(near)}
         touching = {link for c in state.contacts for link in (c.link_a, c.link_b)}
+        for name, node in self.obstacles.items():
+            color = CONTACT if name in touching else OBSTACLE
+            if self._sent_colors.get(name) != color:  # a message only on a change
+                node.color = self._sent_colors[name] = color
         for batch in self.batches:
             colors = batch.colors.copy()
             for i, part in enumerate(batch.parts):
@@ -414,6 +423,24 @@ class PuppetScene:
         self.line.visible = bool(apart)
         if apart:
             self.line.points = np.stack([link, target])
+
+
+def add_obstacle(scene, obstacle: ik.Obstacle):
+    """Draw an obstacle (world frame) at /obstacles/NAME, translucent; its handle."""
+    shape, name = obstacle.shape, f"/obstacles/{obstacle.name}"
+    pose = dict(
+        wxyz=_wxyz(shape.origin[None, :3, :3])[0], position=shape.origin[:3, 3],
+        opacity=OBSTACLE_OPACITY, cast_shadow=False,
+    )  # fmt: skip
+    if shape.kind == "box":
+        return scene.add_box(name, OBSTACLE, tuple(2 * shape.half), **pose)
+    if shape.kind == "sphere":
+        return scene.add_icosphere(name, shape.radius, OBSTACLE, **pose)
+    import trimesh  # comes with yourdfpy
+
+    mesh = trimesh.creation.capsule(height=2 * shape.half[2], radius=shape.radius, count=(12, 24))
+    vertices, faces = np.asarray(mesh.vertices, np.float32), np.asarray(mesh.faces, np.uint32)
+    return scene.add_mesh_simple(name, vertices, faces, color=OBSTACLE, **pose)
 
 
 def _at(position: np.ndarray) -> np.ndarray:

@@ -75,7 +75,9 @@ class WebTeleop:
         scene.configure_environment_map(None)  # light for software rendering: no HDRI
         scene.add_light_hemisphere("/fill", ground_color=(90, 90, 100), intensity=2.0)
         geometry = load_geometry(model.source)
-        self.scene = PuppetScene(self.server, model, geometry, controller.state.commanded)
+        self.scene = PuppetScene(
+            self.server, model, geometry, controller.state.commanded, controller.puppet.obstacles
+        )
         self.selected = _first_link(controller)
         self._grab: dict | None = None  # the drag in progress: link, grab point, origin
         self._gizmo_held = False

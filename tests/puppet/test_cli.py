@@ -57,6 +57,15 @@ def test_check_says_what_balance_and_couplings_hold(tmp_path, capsys):
     assert "coupling: head_pan = -1 x torso_yaw +0 rad" in said
 
 
+def test_check_lists_the_obstacles(tmp_path, capsys):
+    extra = '\n[[obstacle]]\nname = "table"\nkind = "box"\nsize = [0.3, 0.3, 0.02]\n'
+    extra += "xyz = [0.25, 0, 0.1]\n"
+    path = write_description(tmp_path, marionette_text() + extra)
+    assert main(["check", str(path)]) == 0
+    said = capsys.readouterr().out
+    assert "obstacle: table, a box at (0.25, 0, 0.1) m" in said
+
+
 def test_bad_input_is_one_line_exit_2_and_debug_shows_the_traceback(tmp_path, capsys):
     path = write_description(tmp_path, marionette_text(**{"id = 2\n": "id = 1\n"}))
     assert main(["check", str(path)]) == 2

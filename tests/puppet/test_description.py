@@ -274,3 +274,67 @@ def test_bad_balance_tables_name_the_key(tmp_path, table, message):
     path = write_description(tmp_path, marionette_text() + f"\n[balance]\n{table}\n")
     with pytest.raises(puppet.DescriptionError, match=re.escape(message)):
         puppet.load(path)
+
+
+WALL = (
+    '\n[[obstacle]]\nname = "wall"\nkind = "box"\nsize = [0.04, 0.2, 0.3]\n'
+    "xyz = [0.07, 0.04, 0.15]\n"
+)
+
+
+def test_an_obstacle_entry_stops_a_hand_dragged_into_it(tmp_path):
+    """[[obstacle]]: the left hand is dragged through a wall; what the servos report
+    keeps every link off it (1 mm), the pins hold, and the state names the pair."""
+    description = puppet.load(write_description(tmp_path, marionette_text() + WALL))
+    (wall,) = description.obstacles
+    assert wall.name == "wall" and np.allclose(wall.pose[:3, 3], [0.07, 0.04, 0.15])
+    bus = puppet.sim_bus(description, clock="virtual")
+    chain, _ = puppet.open_chain(description, "sim", bus=bus, clock=bus.now)
+    controller = puppet.Controller(description, chain, clock=bus.now)
+    model = description.model
+    collision = model.self_collision(obstacles=description.obstacles, self_pairs=False)
+    state = run(controller, bus, 5)
+    hand = model.link_pose(state.commanded, "l_hand")[:3, 3]
+    touched = set()
+    for k in range(200):
+        controller.drag("l_hand", hand + np.array([0.2, 0.0, 0.0]) * min(k, 100) / 100)
+        state = run(controller, bus, 1)
+        kin = model.kinematics(state.measured[controller.layout.ik_coords])
+        wall_index = len(collision.shapes) - 1
+        for i, _ in enumerate(collision.shapes[:-1]):
+            if (wall_index, i) in zip(collision._a, collision._b, strict=True):
+                assert collision.distance(kin, wall_index, i) > -1e-3
+        touched |= {c.link_a + c.link_b for c in state.contacts if "wall" in (c.link_a, c.link_b)}
+    assert touched == {"l_palmwall"}  # held off the wall, and the state said so
+    reached = model.link_pose(state.commanded, "l_hand")[:3, 3]
+    assert reached[0] < 0.05  # short of the wall's face (x = 0.05 m)
+    assert not state.faults
+
+
+@pytest.mark.parametrize(
+    ("entry", "message"),
+    [
+        ('kind = "box"\nsize = [1, 1, 1]', "[[obstacle]] #1: 'name' is missing"),
+        ('name = "head"\nkind = "sphere"\nradius = 0.1', "[[obstacle]] #1: 'name' 'head' is a link's"),
+        ('name = "w"\nkind = "cone"', "[[obstacle]] #1: kind must be sphere, capsule or box"),
+        ('name = "w"\nkind = "box"\nradius = 0.1', "[[obstacle]] #1: a box takes size, not 'radius'"),
+        ('name = "w"\nkind = "box"\nsize = [1, -1, 1]', "[[obstacle]] #1: 'size' must be each > 0"),
+        ('name = "w"\nkind = "sphere"\nradius = 0.1\nlink = "head"', "[[obstacle]] #1: unknown key 'link'"),
+        ('name = "w"\nkind = "sphere"\nradius = 0.1\nxyz = [0, 0]', "[[obstacle]] #1: 'xyz' must be three numbers"),
+        ('name = "w"\nkind = "capsule"\nradius = 0.1', "[[obstacle]] #1: 'length' is missing"),
+    ],
+)  # fmt: skip
+def test_bad_obstacle_entries_name_the_entry_and_the_key(tmp_path, entry, message):
+    path = write_description(tmp_path, marionette_text() + f"\n[[obstacle]]\n{entry}\n")
+    with pytest.raises(puppet.DescriptionError, match=re.escape(message)):
+        puppet.load(path)
+
+
+def test_a_second_obstacle_of_the_same_name_is_refused(tmp_path):
+    twice = WALL + WALL.replace("xyz = [0.07", "xyz = [0.5")
+    path = write_description(tmp_path, marionette_text() + twice)
+    with pytest.raises(
+        puppet.DescriptionError,
+        match=re.escape("[[obstacle]] #2: 'name' 'wall' is another obstacle's"),
+    ):
+        puppet.load(path)
