@@ -315,15 +315,27 @@ def test_an_obstacle_entry_stops_a_hand_dragged_into_it(tmp_path):
     ("entry", "message"),
     [
         ('kind = "box"\nsize = [1, 1, 1]', "[[obstacle]] #1: 'name' is missing"),
-        ('name = "head"\nkind = "sphere"\nradius = 0.1', "[[obstacle]] #1: 'name' 'head' is a link's"),
+        (
+            'name = "head"\nkind = "sphere"\nradius = 0.1',
+            "[[obstacle]] #1: 'name' 'head' is a link's",
+        ),
         ('name = "w"\nkind = "cone"', "[[obstacle]] #1: kind must be sphere, capsule or box"),
-        ('name = "w"\nkind = "box"\nradius = 0.1', "[[obstacle]] #1: a box takes size, not 'radius'"),
+        (
+            'name = "w"\nkind = "box"\nradius = 0.1',
+            "[[obstacle]] #1: a box takes size, not 'radius'",
+        ),
         ('name = "w"\nkind = "box"\nsize = [1, -1, 1]', "[[obstacle]] #1: 'size' must be each > 0"),
-        ('name = "w"\nkind = "sphere"\nradius = 0.1\nlink = "head"', "[[obstacle]] #1: unknown key 'link'"),
-        ('name = "w"\nkind = "sphere"\nradius = 0.1\nxyz = [0, 0]', "[[obstacle]] #1: 'xyz' must be three numbers"),
+        (
+            'name = "w"\nkind = "sphere"\nradius = 0.1\nlink = "head"',
+            "[[obstacle]] #1: unknown key 'link'",
+        ),
+        (
+            'name = "w"\nkind = "sphere"\nradius = 0.1\nxyz = [0, 0]',
+            "[[obstacle]] #1: 'xyz' must be three numbers",
+        ),
         ('name = "w"\nkind = "capsule"\nradius = 0.1', "[[obstacle]] #1: 'length' is missing"),
     ],
-)  # fmt: skip
+)
 def test_bad_obstacle_entries_name_the_entry_and_the_key(tmp_path, entry, message):
     path = write_description(tmp_path, marionette_text() + f"\n[[obstacle]]\n{entry}\n")
     with pytest.raises(puppet.DescriptionError, match=re.escape(message)):
