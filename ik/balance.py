@@ -44,6 +44,34 @@ def footprint(shape: Shape, pose: np.ndarray) -> np.ndarray:
     return (core[:, None, :2] + ring[None, :, :]).reshape(-1, 2)
 
 
+TURN_RAD = 1e-3  # corners turning less than this are dropped (see _corners)
+
+
+def _corners(hull: np.ndarray) -> np.ndarray:
+    """A counter-clockwise hull's corners less those where it turns by under TURN_RAD:
+    two feet side by side, a servo tick apart, have toes almost in one line, and an
+    edge for each would give two almost equal rows and a singular level 1. Dropping
+    such a corner shrinks the polygon by at most TURN_RAD times an edge's length."""
+    corners = list(hull)
+    k = 0
+    while len(corners) > 3 and k < len(corners):
+        a, b, c = corners[k - 1], corners[k], corners[(k + 1) % len(corners)]
+        u, w = b - a, c - b
+        turn = np.arctan2(u[0] * w[1] - u[1] * w[0], u @ w)
+        if abs(turn) < TURN_RAD:
+            corners.pop(k)
+        else:
+            k += 1
+    return np.array(corners)
+
+
+def _edges(corners: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(outward unit normals (k, 2), offsets (k,)) of a counter-clockwise polygon's edges."""
+    d = np.roll(corners, -1, axis=0) - corners
+    normals = np.column_stack((d[:, 1], -d[:, 0])) / np.linalg.norm(d, axis=1)[:, None]
+    return normals, np.einsum("kx,kx->k", normals, corners)
+
+
 class Balance:
     """The CoM over the support links' footprints, shrunk by `margin` (m); gain (1/s)
     and weight as the contact rows'; length: the model's (m)."""
@@ -79,7 +107,7 @@ class Balance:
             hull = ConvexHull(points)
         except QhullError as error:  # a degenerate footprint: a line or a point
             raise SolverError(f"the support {self.support} has no area on the ground") from error
-        edges = (hull.equations[:, :2], -hull.equations[:, 2])
+        edges = _edges(_corners(points[hull.vertices]))
         self._hull = (key, edges)
         return edges
 
@@ -88,7 +116,7 @@ class Balance:
         poses = kin.poses()
         pairs = zip(self.shapes, self._links, strict=True)
         points = np.vstack([footprint(s, poses[i] @ s.origin) for s, i in pairs])
-        return points[ConvexHull(points).vertices]
+        return _corners(points[ConvexHull(points).vertices])
 
     def slack(self, kin: Kinematics) -> float:
         """The least slack s_k at kin (m): how far inside the shrunk polygon the CoM's
@@ -96,18 +124,31 @@ class Balance:
         normals, offsets = self.edges(kin)
         return float(np.min(offsets - self.margin - normals @ kin.com_point()[:2]))
 
-    def rows(self, kin: Kinematics, dq: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
-        """(J, v) of the edges that dq (one step's move) would shrink too fast, in the
-        task rows' units; empty when none is."""
+    def rows(
+        self, kin: Kinematics, dq: np.ndarray, dt: float, held: frozenset = frozenset(),
+        every: bool = False,
+    ) -> tuple[np.ndarray, np.ndarray, tuple[int, ...]]:  # fmt: skip
+        """(J, v, edges) of the edge that dq (one step's move) would shrink the most too
+        fast, in the task rows' units, not one of `held` (edge indices given rows
+        already); empty when none is. One edge a call: its row is an equality, so an
+        edge with room left would pull the CoM toward it (beside a nearly parallel one
+        that has none: two toes nearly in line, rows fighting); the step solved with
+        the worst edge's row mostly keeps off the others, and the next call sees.
+        every: all such edges at once (the last re-solve's: none may be left over)."""
         normals, offsets = self.edges(kin)
         model = self.model
         s = offsets - self.margin - STOP_M - normals @ kin.com_point()[:2]
         if np.min(s) > WATCH_M:
-            return np.zeros((0, model.nv)), np.zeros(0)
+            return np.zeros((0, model.nv)), np.zeros(0), ()
         Jc = kin.com()[1]
         g = min(self.gain * dt, 1.0) / dt
         rows = normals @ Jc[:2]  # (k, nv): d(n . c)/dt per unit qdot
         tolerance = 1e-9 * self.model.characteristic_length
-        hit = rows @ dq > g * s * dt + tolerance
+        over = rows @ dq - g * s * dt
+        over[list(held)] = -np.inf
+        chosen = np.flatnonzero(over > tolerance) if every else [int(np.argmax(over))]
+        chosen = [k for k in chosen if over[k] > tolerance]
+        if not chosen:
+            return np.zeros((0, model.nv)), np.zeros(0), ()
         scale = np.sqrt(self.weight) / self.model.characteristic_length
-        return rows[hit] * scale, g * s[hit] * scale
+        return rows[chosen] * scale, g * s[chosen] * scale, tuple(int(k) for k in chosen)

@@ -102,6 +102,9 @@ class SolverOptions:
     collision_margin (m): pairs closer than this are watched; collision_stop (m):
         the distance a watched pair is held at; gain_collision (1/s) and
         weight_collision: its row's gain and weight (level 1, above the drag).
+    weight_balance: the balance rows' weight (level 1, above the drag; their gain is
+        gain_collision's): the drag that presses the CoM against an edge is weighed
+        against it in drag_first, so it is heavier than a contact's.
     """
 
     gain_drag: float = 20.0
@@ -132,6 +135,7 @@ class SolverOptions:
     collision_stop: float = 0.002
     gain_collision: float = 20.0
     weight_collision: float = 100.0
+    weight_balance: float = 1e4
 
     def __post_init__(self):
         for f in dataclasses.fields(self):
@@ -479,7 +483,7 @@ class PinDragSolver:
             support = (support,)
         o = self.options
         self._balance = Balance(
-            self.model, tuple(support), margin, o.gain_collision, o.weight_collision
+            self.model, tuple(support), margin, o.gain_collision, o.weight_balance
         )
 
     @property
@@ -613,10 +617,13 @@ class PinDragSolver:
         else:
             kin = model.kinematics(q)
         held: tuple[np.ndarray, np.ndarray] | None = None
-        for _ in range(self.options.resolve_iterations + 1):
-            J, v = balance.rows(kin, q_new - q, dt)
+        edges: frozenset = frozenset()
+        last = self.options.resolve_iterations
+        for attempt in range(last + 1):
+            J, v, more = balance.rows(kin, q_new - q, dt, edges, every=attempt == last)
             if not len(v):
                 break
+            edges |= set(more)
             held = (J, v) if held is None else (np.vstack((held[0], J)), np.append(held[1], v))
             rows = held if self._held_rows is None else _stacked(self._held_rows, held)
             if self._drag is not None:

@@ -28,7 +28,7 @@ import ik
 
 TOP_KEYS = {
     "name", "urdf", "bus", "servo", "pins", "passive", "reference", "home", "collision",
-    "coupling", "balance", "obstacle",
+    "coupling", "balance", "obstacle", "floating_base", "priority",
 }  # fmt: skip
 BALANCE_KEYS = {"enabled", "support", "margin"}
 COUPLING_KEYS = {"joint", "master", "ratio", "offset"}
@@ -117,6 +117,7 @@ class Puppet:
     couplings: tuple[Coupling, ...] = ()
     balance: BalanceConfig = field(default_factory=BalanceConfig)
     obstacles: tuple[ik.Obstacle, ...] = ()  # [[obstacle]]: fixed shapes, world frame
+    priority: str = "drag_first"  # the solver's priority mode to start with
 
     def self_collision(self, self_pairs: bool = True) -> ik.collision.SelfCollision:
         """The model's watched pairs as this description refines them: its home pose,
@@ -242,6 +243,10 @@ class _Loader:
         servos = self._narrow(model, servos)
         reference, _ = self._pose("reference", model, servos, direct)
         home, direct_home = self._pose("home", model, servos, direct)
+        if model.floating_base:  # it starts standing where home puts it
+            if "base_z" not in self.get(data, "home", (dict,), "top level", default={}):
+                home[2] -= _lowest_point(model, home)
+            reference[:6] = home[:6]
         for joint in passive:
             i = model.joint_index(joint)
             model.lower[i] = model.upper[i] = reference[i]
@@ -262,7 +267,15 @@ class _Loader:
             self._couplings(model),
             self._balance(model),
             self._obstacles(model),
+            self._priority(),
         )
+
+    def _priority(self) -> str:
+        mode = self.get(self.data, "priority", (str,), "top level", default="drag_first")
+        if mode not in ik.solver.PRIORITIES:
+            allowed = " or ".join(ik.solver.PRIORITIES)
+            raise self.fail("priority", f"must be {allowed}, not {mode!r}")
+        return mode
 
     def _collision(self, model: ik.Model) -> CollisionConfig:
         table = self.get(self.data, "collision", (dict,), "top level", default={})
@@ -363,8 +376,9 @@ class _Loader:
         source = (self.path.parent / urdf).resolve()
         if not source.is_file():
             raise self.fail("urdf", f"{urdf!r} does not exist (looked for {source})")
+        floating = self.get(self.data, "floating_base", (bool,), "top level", default=False)
         try:
-            return ik.load_urdf(source)
+            return ik.load_urdf(source, floating_base=floating)
         except ik.ModelError as error:
             raise self.fail("urdf", str(error)) from None
 
@@ -456,7 +470,7 @@ class _Loader:
             if joint in driven:
                 raise self.fail("passive", f"joint {joint!r} has a servo, so it is not passive")
         for joint in model.joint_names:
-            if joint not in driven and joint not in passive:
+            if joint not in driven and joint not in passive and joint not in ik.BASE_COORDS:
                 raise self.fail(
                     "servo",
                     f"actuated joint {joint!r} has no servo "
@@ -576,6 +590,18 @@ class _Loader:
             if not isinstance(link, str) or link not in model.link_names:
                 raise self.fail("pins", f"{link!r} is not a link of the URDF {model.name!r}")
         return pins
+
+
+def _lowest_point(model: ik.Model, q: np.ndarray) -> float:
+    """The lowest z (world, m) of the model's shapes at q: a box's lowest corner, a
+    sphere's or capsule's core less its radius (0 with no shapes)."""
+    kin = model.kinematics(q)
+    lowest = np.inf
+    for shape in model.shapes:
+        pose = kin.pose(model.link_index(shape.link)) @ shape.origin
+        reach = np.abs(pose[2, :3]) @ shape.half  # the core's half height along world z
+        lowest = min(lowest, pose[2, 3] - reach - shape.radius)
+    return float(lowest) if np.isfinite(lowest) else 0.0
 
 
 def _float(value: int | float | None) -> float | None:

@@ -29,7 +29,9 @@ class JointLayout:
     positions of the IK joints and their model coordinates. direct_slots: positions
     of the direct joints. lower / upper (rad) and speed (rad/s): per servo joint, the
     IK model's (already narrowed to the servo) or the direct servo's own.
-    reference: model q (rad) that fills the passive joints.
+    reference: model q that fills the coordinates no servo drives: the passive
+    joints (rad, at their reference) and a floating base's (m and rad, where the
+    solver last put it: `carry`). base: how many of those lead q (6 or 0).
     """
 
     joints: tuple[str, ...]
@@ -41,6 +43,7 @@ class JointLayout:
     speed: np.ndarray
     reference: np.ndarray
     acceleration: np.ndarray
+    base: int = 0
 
     @classmethod
     def of(cls, puppet: Puppet) -> JointLayout:
@@ -65,6 +68,7 @@ class JointLayout:
             speed,
             puppet.reference.copy(),
             np.array([spec.acceleration for spec in puppet.servos]),
+            6 if model.floating_base else 0,
         )
 
     def slot(self, joint: str) -> int:
@@ -78,10 +82,15 @@ class JointLayout:
 
     def to_model(self, vector: np.ndarray) -> np.ndarray:
         """Model q (rad, model.joint_names order) of a servo vector; passive joints at
-        their reference. NaN where the vector is NaN."""
+        their reference, a floating base where it was carried. NaN where the vector is NaN."""
         q = self.reference.copy()
         q[self.ik_coords] = vector[self.ik_slots]
         return q
+
+    def carry(self, q: np.ndarray) -> None:
+        """Keep q's floating-base coordinates (m, rad) for to_model: no servo drives them,
+        so a free-standing puppet's base stays where the solver moved it."""
+        self.reference[: self.base] = q[: self.base]
 
     def from_model(self, vector: np.ndarray, q: np.ndarray) -> np.ndarray:
         """A copy of `vector` with its IK joints taken from model q."""

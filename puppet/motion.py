@@ -86,6 +86,7 @@ class Motion:
             self_pairs = self.solver.options.self_collision
             self.solver.collision = puppet.self_collision(self_pairs=self_pairs)
         self.solver.reference = puppet.reference
+        self.solver.priority = puppet.priority
         for link in puppet.default_pins:
             self.solver.pin(link)
         for c in puppet.couplings:
@@ -253,6 +254,9 @@ class Motion:
                 self.solver.unpin(link)
         for k in self.layout.ik_slots:
             self.solver.move_joint(self.layout.joints[k], self._home[k], self.home_speed)
+        for i in range(self.layout.base):  # a free-standing puppet's base goes home too
+            home = self.puppet.home[i]
+            self.solver.move_joint(self.model.joint_names[i], home, self.home_speed)
         for k in self.layout.direct_slots:
             self._direct_targets[k] = self._home[k]
         self.homing = True
@@ -319,6 +323,7 @@ class Motion:
         if self._follower is not None:
             return self._follow_step(vector, dt)
         q = self.hand.solve(layout.to_model(vector), dt, self.steps)
+        layout.carry(q)
         wanted = layout.from_model(vector, q)
         for k, target in self._direct_targets.items():
             speed = min(self.home_speed, layout.speed[k]) if self.homing else layout.speed[k]
@@ -343,12 +348,17 @@ class Motion:
     def _finish_home(self, previous: np.ndarray, vector: np.ndarray, dt: float) -> np.ndarray:
         """Home ends exactly at home: the last micro-radians are taken at once, when
         that step is within the home speed too."""
+        layout, base = self.layout, self.layout.base
         if np.max(np.abs(vector - self._home), initial=0.0) > REACHED:
             return vector
-        speed = np.minimum(self.home_speed, self.layout.speed)
+        speed = np.minimum(self.home_speed, layout.speed)
         if np.any(np.abs(self._home - previous) > speed * dt):
             return vector
+        away = layout.reference[:base] - self.puppet.home[:base]
+        if np.max(np.abs(away), initial=0.0) > self.home_speed * dt:
+            return vector
         self._end_home()
+        layout.carry(self.puppet.home)
         return self._home.copy()
 
     def _follow_jogs(self, vector: np.ndarray, dt: float) -> None:

@@ -306,6 +306,7 @@ COM_FILES = [
     URDF / "humanoid.urdf",
     URDF / "arm7.urdf",
     PUPPETS / "marionette.urdf",
+    PUPPETS / "op3.urdf",
     ROBOTS / "g1_description/urdf/g1_29dof_rev_1_0.urdf",
     ROBOTS / "talos_data/robots/talos_reduced.urdf",
     ROBOTS / "romeo_description/urdf/romeo.urdf",

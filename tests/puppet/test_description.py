@@ -13,12 +13,12 @@ import puppet
 from .conftest import marionette_text, run, write_description
 
 
-@pytest.mark.parametrize("name", ["marionette", "arm7"])
+@pytest.mark.parametrize("name", ["marionette", "arm7", "op3"])
 def test_bundled_puppets_load(name):
     description = puppet.load(name)
     model = description.model
     assert description.name == name
-    assert {s.joint for s in description.servos} >= set(model.joint_names)
+    assert {s.joint for s in description.servos} >= set(model.joint_names) - set(ik.BASE_COORDS)
     assert np.all(model.lower <= description.home) and np.all(description.home <= model.upper)
     assert np.all(model.lower <= description.reference)
     for spec in description.servos:  # ranges narrowed to what the servos allow

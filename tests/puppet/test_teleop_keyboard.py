@@ -171,10 +171,13 @@ def test_q_quits_and_restores_the_terminal(keyboard):
     assert not thread.is_alive()  # the fixture compares termios before and after
 
 
-@pytest.mark.parametrize("ui", ["keyboard", "both"])
-def test_puppet_teleop_in_a_terminal_quits_on_q_with_exit_0(ui):
+@pytest.mark.parametrize(
+    ("name", "ui", "first"),
+    [("marionette", "keyboard", "l_hand"), ("marionette", "both", "l_hand"), ("op3", "both", "")],
+)
+def test_puppet_teleop_in_a_terminal_quits_on_q_with_exit_0(name, ui, first):
     port = str(free_port())
-    argv = ["-m", "puppet.cli", "teleop", "--ui", ui, "--port", "sim", "--http-port", port]
+    argv = ["-m", "puppet.cli", "teleop", name, "--ui", ui, "--port", "sim", "--http-port", port]
     pid, master = pty.fork()
     if pid == 0:  # the child: the CLI in the pty
         os.execv(sys.executable, [sys.executable, *argv])
@@ -190,7 +193,9 @@ def test_puppet_teleop_in_a_terminal_quits_on_q_with_exit_0(ui):
         _, status = os.waitpid(pid, 0)
         assert os.WEXITSTATUS(status) == 0
         assert termios.tcgetattr(master)[3] & termios.ICANON  # restored
-        assert re.search(r"link \[\d+/\d+\] l_hand", screen)
+        assert re.search(r"link \[\d+/\d+\] " + (first or r"\w+"), screen)
+        if name == "op3":  # a free-standing puppet: its balance is on
+            assert re.search(r"CoM margin \d+\.\d mm", screen), screen
         if ui == "both":  # the web UI ran beside it, on the same controller
             assert f"http://127.0.0.1:{port}" in screen
     finally:

@@ -50,7 +50,7 @@ def coincident_faces(description, q, insets) -> list[tuple[str, str]]:
     return found
 
 
-@pytest.mark.parametrize("name", ["marionette", "arm7"])
+@pytest.mark.parametrize("name", ["marionette", "arm7", "op3"])
 def test_no_two_boxes_are_drawn_with_faces_in_one_plane(name):
     """The marionette is built of boxes face to face (66 pairs of faces in one plane
     at home, drawn as they are): each is drawn a step inside the others."""
