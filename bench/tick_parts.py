@@ -51,7 +51,7 @@ def timed(call, kind: str, k: int, other: Ours, junk) -> float:
 def kernel_call(ours: Ours):
     """The kernel's entry point and the arguments of the tick's call (captured by
     wrapping CompiledStep's entry point for one tick)."""
-    compiled = ours.solver._compiled
+    compiled = ours.solver.compiled_step
     entry, seen = compiled._entry, []
     compiled._entry = lambda *args: (seen.append(args), entry(*args))
     ours.tick(path(0))

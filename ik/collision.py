@@ -399,7 +399,7 @@ class SelfCollision:
         i, j = self._a[maybe[kept]], self._b[maybe[kept]]
         frames = step.frames
         fa, fb = self._frames[i], self._frames[j]
-        tree = (frames, step.node_i, step.node_f, self.model.nv, step.floating)
+        tree = (frames, step.tree.node_i, step.tree.node_f, self.model.nv, step.floating)
         rows = kernel.distance_rows(*tree, fa, fb, witness[:c], normal[:c])
         links = frames[np.concatenate((fa, fb))] @ self._link_offsets[np.concatenate((i, j))]
         world = np.concatenate((witness[:c, 0], witness[:c, 1]))

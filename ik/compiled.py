@@ -1,12 +1,12 @@
 """CompiledStep: PinDragSolver's state packed as arrays for ik.kernel.step.
 
-The model's constants are packed once; a task set's arrays when the solver
-rebuilds it (a drag, pin or unpin); per step only the drag target, dt and the
-priority are written. A call hands the kernel 27 flat arrays, because numba
-types every argument on every call (about 0.3 microseconds each) and a tuple
-costs that for each of its items; once the types are known, the compiled entry
-point is called directly. What the kernel reports stays one flat array
-until someone reads PinDragSolver.report.
+The model's constants are packed once (kernel_layout.Tree); a task set's arrays
+when the solver rebuilds it (a drag, pin or unpin); per step only the drag
+target, dt and the priority are written. The kernel takes kernel_layout's named
+tuples; numba's dispatcher types every item of them on every call, so once the
+types are known the compiled entry point is called directly. It reads the
+solver's TaskState, never the solver. What the kernel reports stays one flat
+array until someone reads PinDragSolver.report.
 """
 
 from __future__ import annotations
@@ -19,6 +19,7 @@ from . import kernel_layout as L
 from .constants import CLAMP_SLACK, VERLET_SKIN_M
 from .constraints import LinkTaskSet
 from .kernel_state import KERNEL, READY, warm_up
+from .task_state import TaskState
 
 _FLOAT64 = np.dtype(np.float64)  # native-order float64; any other q goes through check_q
 
@@ -98,28 +99,29 @@ class _Tasks:
 class CompiledStep:
     """PinDragSolver.step through ik.kernel.step."""
 
-    def __init__(self, solver):
-        self.solver = solver
-        model, tree, o = solver.model, solver.model._tree, solver.options
-        self.node_i = np.column_stack((tree.parent_frame, tree.master, tree.rev_mask > 0)).astype(
-            np.int64
-        )
-        self.node_f = np.column_stack((tree.mult, tree.offset, tree.axis)).astype(float)
-        self.basis = np.ascontiguousarray(tree.basis)
-        self.link_frame = tree.link_frame.astype(np.int64)
-        self.link_offset = np.ascontiguousarray(tree.link_offset)
-        lim, posture = solver._limits, solver._posture
+    def __init__(self, model, state: TaskState, limits, posture, vmax, damping, options):
+        """model: an ik.Model; state: its solver's TaskState (read every step);
+        limits, posture: its JointLimits and Posture; vmax (nv,) rad/s or m/s; damping:
+        the two levels' ik.linalg.Damping; options: its SolverOptions."""
+        self.model, self.state, self.limits, self.posture = model, state, limits, posture
+        tree, o = model._tree, options
+        node_i = np.column_stack((tree.parent_frame, tree.master, tree.rev_mask > 0))
+        node_f = np.column_stack((tree.mult, tree.offset, tree.axis)).astype(float)
+        lim = limits
         weights = np.zeros(model.nv)
         weights[posture.joints] = posture.weight
-        self.joint_data = np.zeros((L.JOINT_ROWS, model.nv))
-        data = self.joint_data
-        data[L.LOWER], data[L.UPPER], data[L.SPEED] = model.lower, model.upper, solver._vmax
-        data[L.SOFT_UPPER], data[L.SOFT_LOWER] = lim._hi, lim._lo
-        data[L.UPPER_OFF], data[L.LOWER_OFF] = lim._hi_off, lim._lo_off
+        data = np.zeros((L.JOINT_ROWS, model.nv))
+        data[L.LOWER], data[L.UPPER], data[L.SPEED] = model.lower, model.upper, vmax
+        data[L.SOFT_UPPER], data[L.SOFT_LOWER] = lim.soft_upper, lim.soft_lower
+        data[L.UPPER_OFF], data[L.LOWER_OFF] = lim.upper_off, lim.lower_off
         data[L.POSTURE_WEIGHT], data[L.CONTINUOUS] = weights, model.continuous
         data[L.REFERENCE] = posture.reference
         self.reference = posture.reference
-        d1, d2 = solver._damping
+        self.tree = L.Tree(
+            data, node_i.astype(np.int64), node_f, np.ascontiguousarray(tree.basis),
+            tree.link_frame.astype(np.int64), np.ascontiguousarray(tree.link_offset),
+        )  # fmt: skip
+        d1, d2 = damping
         self.params = params = np.zeros(L.PARAMS)
         params[L.IDLE_POSTURE], params[L.MAX_STEP] = o.idle_posture, o.max_step
         params[L.GAIN_LIMIT], params[L.GAIN_POSTURE] = o.gain_limit, o.gain_posture
@@ -132,7 +134,8 @@ class CompiledStep:
         # the last step's world frames, and the world's own (the identity: obstacles')
         self.frames = np.zeros((len(tree.parent_frame) + 2, 4, 4))
         self.frames[-1] = np.eye(4)
-        self._no_rows = (np.zeros((0, model.nv)), np.zeros(0))
+        self.kernel_state = L.State(limits.active, state.locked, self.frames)
+        self.no_rows = L.Rows(np.zeros((0, model.nv)), np.zeros(0), np.zeros(0, np.int64))
         self._shape = (model.nq,)
         self.watch(None, 0.0)
         self._flags = (False, False, False)  # DRAG_FIRST, N_DRAG, HAS_PREVIOUS as written
@@ -150,11 +153,12 @@ class CompiledStep:
         and the pairs' indices, and the collision's memory the shapes' poses."""
         if collision is None:
             none = np.zeros(0, np.int64), np.zeros((0, 2), np.int64)
-            self.shape_arrays = (none[0], np.zeros((0, 21)), none[1], np.zeros((0, 4, 4)))
+            arrays = (none[0], np.zeros((0, 21)), none[1], np.zeros((0, 4, 4)))
             self.found = np.zeros(1, np.int64)
         else:
-            self.shape_arrays = collision.packed()
+            arrays = collision.packed()
             self.found = np.zeros(len(collision.pairs) + 1, np.int64)
+        self.shapes = L.Shapes(*arrays, self.found)
         self.params[L.COLLISION_MARGIN] = margin
 
     @property
@@ -169,26 +173,27 @@ class CompiledStep:
         return False
 
     def step(
-        self, q: np.ndarray, dt: float, rows: tuple[np.ndarray, np.ndarray] | None = None
+        self, q: np.ndarray, dt: float, rows: L.Rows | None = None
     ) -> tuple[np.ndarray, RawReport]:
         """One step from an in-range or not q (the kernel clips it); only once ready.
         q: anything Model.check_q takes; a float array of the right shape goes to
         the kernel unchecked, which checks it is finite (check_q then names the
         joints), and one that is read-only or strided as a copy: numba would
         compile the whole step again for its type, a minute inside the caller's
-        tick. rows: (J (c, nv), v (c,)) put first at level 1 (the contact rows).
-        The frames at the clipped q are left in `frames`."""
-        s = self.solver
+        tick. rows: kernel_layout.Rows made outside (couplings, contacts, balance,
+        a CoM pin), each at its group's place. The frames at the clipped q are left
+        in `frames`."""
+        s = self.state
         if type(q) is not np.ndarray or q.dtype is not _FLOAT64 or q.shape != self._shape:
-            q = s.model.check_q(q)
+            q = self.model.check_q(q)
         layout = q.flags
         if not (layout.c_contiguous and layout.writeable):
             q = np.array(q, dtype=np.float64)
         tasks = self.tasks  # as _tasks() would find them, checked without the call:
-        if tasks is None or tasks.set is not s._task_set or tasks.set is None or not tasks.filled:
+        if tasks is None or tasks.set is not s.task_set or tasks.set is None or not tasks.filled:
             tasks = self._tasks()
-        drag, params = s._drag, self.params
-        flags = (s._priority == "drag_first", drag is not None)
+        drag, params = s.drag, self.params
+        flags = (s.priority == "drag_first", drag is not None)
         flags += (flags[1] and drag.previous is not None,)
         if flags != self._flags:  # a numpy item write costs more than this compare
             params[L.DRAG_FIRST], params[L.N_DRAG], params[L.HAS_PREVIOUS] = self._flags = flags
@@ -199,17 +204,17 @@ class CompiledStep:
         # float array and never writes into it, and only this step's end makes it previous.
         target = self._no_drag if drag is None else drag.target
         previous = drag.previous if flags[2] else self._no_drag
-        if s._posture.reference is not self.reference:
-            self.reference = s._posture.reference
-            self.joint_data[L.REFERENCE] = self.reference
-        joint_tasks = self._joint_tasks() if s._joint_targets else _NO_JOINTS
+        if self.posture.reference is not self.reference:
+            self.reference = self.posture.reference
+            self.tree.joint_data[L.REFERENCE] = self.reference
+        joint_tasks = self._joint_tasks() if s.joint_targets else _NO_JOINTS
         out = np.empty(tasks.out_size + len(joint_tasks))
-        C, c = self._no_rows if rows is None else (np.ascontiguousarray(r, float) for r in rows)
+        # tuple.__new__: a NamedTuple's own __new__ is a Python call, every tick.
+        inputs = (tasks.task_i, tasks.task_f, tasks.targets, target, previous, joint_tasks)
         args = (
-            q, dt, self.joint_data, self.node_i, self.node_f, self.basis, self.link_frame,
-            self.link_offset, tasks.task_i, tasks.task_f, tasks.targets, target, previous,
-            joint_tasks, params, s._limits.active, s._locked, C, c, self.frames, *self.shape_arrays,
-            self.found, out, np.empty(self._shape),
+            q, dt, params, self.tree, tuple.__new__(L.Tasks, inputs),
+            self.no_rows if rows is None else rows, self.shapes, self.kernel_state, out,
+            np.empty(self._shape),
         )  # fmt: skip
         known = self._entry_for  # _call's fast path, without the call
         if self._entry is not None and known[0] is tasks and known[1] is joint_tasks:
@@ -219,23 +224,21 @@ class CompiledStep:
             q_new = self._call(args, tasks, joint_tasks)
         failed = out.item(-1)
         if failed == 2:
-            s.model.check_q(q)  # raises: q is not finite
+            self.model.check_q(q)  # raises: q is not finite
         if drag is not None:
             drag.previous = drag.target  # drag() replaces the target, never writes into it
         if failed:  # ik.linalg raises the same
             raise np.linalg.LinAlgError("eigendecomposition of a task block failed")
-        joints = tuple(s._joint_targets) if s._joint_targets else ()
-        # tuple.__new__: a NamedTuple's own __new__ is a Python call, every tick.
+        joints = tuple(s.joint_targets) if s.joint_targets else ()
         raw = (tasks.pins, joints, drag is not None, out)
         return q_new, tuple.__new__(RawReport, raw)
 
     def _call(self, args: tuple, tasks: _Tasks, joint_tasks: np.ndarray) -> np.ndarray:
         """The kernel on `args` through numba's dispatcher, and the compiled entry
         point for their types, which step calls directly from then on: the
-        dispatcher works out the type of each of the 27 arguments on every call
-        (12 us of a 40 us panda step); they change only with the task arrays
-        (made here), as q is always a plain contiguous writable float array (step
-        makes it one)."""
+        dispatcher works out the type of every argument on every call (12 us of a
+        40 us panda step); they change only with the task arrays (made here), as q
+        is always a plain contiguous writable float array (step makes it one)."""
         kernel = KERNEL[0].step
         kernel(*args)
         compiled = kernel.overloads.get(tuple(kernel.typeof_pyval(a) for a in args))
@@ -244,12 +247,10 @@ class CompiledStep:
         return args[-1]
 
     def _tasks(self) -> _Tasks:
-        s = self.solver
-        if s._task_set is None and (s._drag or s._pins):
-            tasks = ([s._drag] if s._drag else []) + list(s._pins.values())
-            s._task_set = LinkTaskSet(tasks, s.model.characteristic_length)
-        if self.tasks is None or self.tasks.set is not s._task_set:
-            self.tasks = _Tasks(s._task_set, tuple(s._pins), s._drag is not None, s.model.nv)
+        s = self.state
+        task_set = s.link_tasks(self.model.characteristic_length)
+        if self.tasks is None or self.tasks.set is not task_set:
+            self.tasks = _Tasks(task_set, tuple(s.pins), s.drag is not None, self.model.nv)
         if not self.tasks.filled:
             self.tasks.fill()
         return self.tasks
@@ -261,7 +262,7 @@ class CompiledStep:
 
     def _joint_tasks(self) -> np.ndarray:
         """The joint targets as (m, 3) rows; step calls it only when there are some."""
-        key = tuple(self.solver._joint_targets.values())
+        key = tuple(self.state.joint_targets.values())
         if key != self.joints_key:
             self.joints_key = key
             self.joint_tasks = np.array(key, dtype=float).reshape(-1, 3)

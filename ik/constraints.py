@@ -271,6 +271,8 @@ class JointLimits:
     toward the soft limit when past it, and no further approach inside the
     hysteresis band. Margins shrink on short ranges (at most 10 % of the range).
     The hard range itself is enforced after integration by the solver's clamp.
+    soft_upper, soft_lower (rad or m): where a row switches on; upper_off,
+    lower_off: where it switches off again.
     """
 
     lower: np.ndarray
@@ -285,22 +287,23 @@ class JointLimits:
         finite = np.isfinite(span)
         self._margin = np.where(finite, np.minimum(self.margin, 0.1 * span), 0.0)
         self._hyst = np.where(finite, np.minimum(self.hysteresis, 0.05 * span), 0.0)
-        self._hi = np.where(np.isfinite(self.upper), self.upper - self._margin, np.inf)
-        self._lo = np.where(np.isfinite(self.lower), self.lower + self._margin, -np.inf)
-        self._hi_off, self._lo_off = self._hi - self._hyst, self._lo + self._hyst
+        self.soft_upper = np.where(np.isfinite(self.upper), self.upper - self._margin, np.inf)
+        self.soft_lower = np.where(np.isfinite(self.lower), self.lower + self._margin, -np.inf)
+        self.upper_off, self.lower_off = self.soft_upper - self._hyst, self.soft_lower + self._hyst
         self.active = np.zeros(len(self.lower), dtype=np.int8)  # +1 upper, -1 lower
 
     def update(self, q: np.ndarray) -> None:
         """Switch rows on past the soft limits and off past the hysteresis band."""
         was_hi, was_lo = self.active == 1, self.active == -1
-        hi = q > np.where(was_hi, self._hi_off, self._hi)
-        lo = q < np.where(was_lo, self._lo_off, self._lo)
-        self.active = hi.astype(np.int8) - lo.astype(np.int8)
+        hi = q > np.where(was_hi, self.upper_off, self.soft_upper)
+        lo = q < np.where(was_lo, self.lower_off, self.soft_lower)
+        # in place: the compiled step holds this array (kernel_layout.State)
+        np.subtract(hi, lo, out=self.active, dtype=np.int8, casting="unsafe")
 
     def rows(self, q: np.ndarray, dt: float, gain: float) -> DiagonalRows:
         g = min(gain * dt, 1.0) / dt
         target = (
-            np.minimum(0.0, self._hi - q) * (self.active == 1)
-            + np.maximum(0.0, self._lo - q) * (self.active == -1)
+            np.minimum(0.0, self.soft_upper - q) * (self.active == 1)
+            + np.maximum(0.0, self.soft_lower - q) * (self.active == -1)
         ) * g
         return DiagonalRows(np.abs(self.active) * self.weight, target)

@@ -40,7 +40,7 @@ from . import kernel_layout as L
 from .trust import next_trust, returned_trust
 
 CACHE = True  # compiled once per machine into __pycache__; later starts load it
-LAYOUT_VERSION = 2  # ik.kernel_layout's: numba's cache sees a change here, not there
+LAYOUT_VERSION = 3  # ik.kernel_layout's: numba's cache sees a change here, not there
 if L.VERSION != LAYOUT_VERSION:
     raise ImportError(f"ik.kernel_layout is version {L.VERSION}: set kernel.LAYOUT_VERSION too")
 # Sums may be reassociated (vectorised) and multiply-adds fused: rounding-level
@@ -1197,32 +1197,32 @@ def velocity(q, dt, levels, d, r, bounds, cap, locked, damp, iterations, info):
 
 
 @njit(cache=CACHE, error_model="numpy")
-def step(q, dt, joint_data, node_i, node_f, basis, link_frame, link_offset, task_i, task_f,
-         targets, drag_target, previous, joint_tasks, params, active, locked, contact_J,
-         contact_v, frames_out, shape_i, shape_f, pairs, memory, found, out, q_new):  # fmt: skip
+def step(q, dt, params, tree, tasks, rows, shapes, state, out, q_new):
     """One PinDragSolver step (see ik.solver) from q (clipped into range); the new q
     (rad or m) is written into q_new (nv,), so that no array is boxed on the way
     out. A q that is not finite leaves info[7] = 2 and q_new unwritten (the
-    caller's check names the joints). Arrays as ik.compiled.CompiledStep packs them:
+    caller's check names the joints). The inputs are ik.kernel_layout's named
+    tuples, as ik.compiled.CompiledStep packs them:
 
-    joint_data (JOINT_ROWS, nv), params (PARAMS,): by ik.kernel_layout's names (the
-        joint ranges, speeds, soft limits, posture weights and reference; the
-        flags, gains, damping, slack, collision margin and skin, the drag's trust).
-    node_i (n, 3), node_f (n, 5), basis: the tree (frames_of); link_frame (L,),
-        link_offset (L, 4, 4): where each link sits.
-    task_i, task_f, targets, drag_target, previous: the link tasks (task_rows).
-    joint_tasks (m, 3): joint index, target, rate of the joint targets.
-    active (nv,) int8: the limit rows' state, updated. locked (nv,) bool.
-    contact_J (c, nv), contact_v (c,): rows put first at level 1 (ik.collision's
-        ContactGuard, weighted); c = 0 for none.
-    frames_out (n + 2, 4, 4): the world frames at the clipped q, written (the
-        self-collision rows are built on them: no second forward kinematics), then
-        the world's, the identity (obstacles sit on it), left as it is.
-    shape_i, shape_f, pairs, memory, found: self-collision's broad phase at the
-        clipped q (shapes_near; P = 0 for none), within the collision margin (m),
-        with its skin (m).
+    params (PARAMS,): by kernel_layout's names (the flags, gains, damping, slack,
+        collision margin and skin, the drag's trust, the floating base).
+    tree (Tree): the model, its joint data (ranges, speeds, soft limits, posture
+        weights and reference) and where each link sits.
+    tasks (Tasks): the link tasks (task_rows) and the joint targets.
+    rows (Rows): rows made outside (couplings, contacts, balance, a CoM pin), each
+        put with its group: TOP first at level 1, HELD beside the pins, DRIVEN
+        beside the drag; none for r = 0.
+    shapes (Shapes): self-collision's broad phase at the clipped q (shapes_near;
+        P = 0 for none), within the collision margin (m), with its skin (m).
+    state (State): the limit rows' state, updated; the locked joints; the frames
+        at the clipped q, written (the self-collision rows are built on them).
     out: errors (k, 2), joint errors (m,), clamped (nv,), the limit rows' state
         after this step's update (nv,), info (8,), flat."""
+    joint_data, node_i, node_f, basis = tree.joint_data, tree.node_i, tree.node_f, tree.basis
+    link_frame, link_offset = tree.link_frame, tree.link_offset
+    task_i, task_f, targets = tasks.task_i, tasks.task_f, tasks.targets
+    drag_target, previous, joint_tasks = tasks.drag_target, tasks.previous, tasks.joint_tasks
+    active, locked, frames_out = state.active, state.locked, state.frames
     nv, k, m = q.shape[0], task_i.shape[0], joint_tasks.shape[0]
     lower, upper = joint_data[L.LOWER], joint_data[L.UPPER]
     out[:] = 0.0
@@ -1239,15 +1239,15 @@ def step(q, dt, joint_data, node_i, node_f, basis, link_frame, link_offset, task
     n_drag, floating = int(params[L.N_DRAG]), params[L.FLOATING] > 0
     frames = frames_out
     frames_of(x, node_i, node_f, basis, frames, floating)
-    found[0] = 0
-    if pairs.shape[0] > 0:
+    shapes.found[0] = 0
+    if shapes.pairs.shape[0] > 0:
         shapes_near(
             frames,
-            shape_i,
-            shape_f,
-            pairs,
-            memory,
-            found,
+            shapes.shape_i,
+            shapes.shape_f,
+            shapes.pairs,
+            shapes.memory,
+            shapes.found,
             params[L.COLLISION_MARGIN],
             params[L.VERLET_SKIN],
         )
@@ -1272,8 +1272,8 @@ def step(q, dt, joint_data, node_i, node_f, basis, link_frame, link_offset, task
             for row in range(split_of(task_i, n_drag)):
                 v[row] *= info[6]
     moving = n_drag > 0 or params[L.IDLE_POSTURE] > 0
-    for i in range(contact_v.shape[0]):  # rows above every task asking for motion
-        moving |= contact_v[i] != 0.0
+    for i in range(rows.v.shape[0]):  # rows from outside asking for motion
+        moving |= rows.v[i] != 0.0
     for i in range(m):
         out[2 * k + i] = abs(joint_tasks[i, 1] - x[int(joint_tasks[i, 0])])
         moving |= out[2 * k + i] > 0
@@ -1286,9 +1286,8 @@ def step(q, dt, joint_data, node_i, node_f, basis, link_frame, link_offset, task
         still &= errors[i, 0] <= 1e-12 and errors[i, 1] <= 1e-12
     if still:
         return
-    levels = _levels(x, dt, J, v, task_i, joint_tasks, n_drag, params[L.DRAG_FIRST] > 0)
-    if contact_J.shape[0] > 0:
-        levels = _above(contact_J, contact_v, levels)
+    drag_first = params[L.DRAG_FIRST] > 0
+    levels = _levels(x, dt, (J, v), task_i, joint_tasks, n_drag, drag_first, rows)
     cap = np.empty(nv)
     for i in range(nv):
         cap[i] = min(params[L.MAX_STEP], joint_data[L.SPEED, i] * dt) / dt
@@ -1355,41 +1354,54 @@ def split_of(task_i, n_drag):
 
 
 @njit(cache=CACHE, error_model="numpy")
-def _levels(q, dt, J, v, task_i, joint_tasks, n_drag, drag_first):
-    """(J1, v1, J2, v2): the drag's and joint targets' rows, and the pins' rows, in
-    the order the priority mode gives them."""
-    nv, m = q.shape[0], joint_tasks.shape[0]
+def _levels(q, dt, task_rows, task_i, joint_tasks, n_drag, drag_first, rows):
+    """(J1, v1, J2, v2). The driven rows: the drag's, the joint targets', then the
+    DRIVEN `rows`; the held: the pins', then the HELD rows; in the priority mode's
+    order, the TOP rows first at level 1. task_rows: (J, v) of task_rows."""
+    J, v = task_rows
+    nv, m, e = q.shape[0], joint_tasks.shape[0], rows.v.shape[0]
     split = split_of(task_i, n_drag)
-    # Views of J where they can be (no row is written after task_rows made it).
-    driven, vd = J[:split], v[:split]
-    if m:
-        driven, vd = np.zeros((split + m, nv)), np.empty(split + m)
-        for i in range(split):
-            vd[i] = v[i]
-            for c in range(nv):
-                driven[i, c] = J[i, c]
+    if m == 0 and e == 0:  # views of J: no row is written after task_rows made it
+        if drag_first:
+            return J[:split], v[:split], J[split:], v[split:]
+        return J[split:], v[split:], J[:split], v[:split]
+    count = np.zeros(3, np.int64)
+    for i in range(e):
+        count[rows.group[i]] += 1
+    n_driven, n_held = split + m + count[L.DRIVEN], J.shape[0] - split + count[L.HELD]
+    first = n_driven if drag_first else n_held
+    J1, v1 = np.zeros((count[L.TOP] + first, nv)), np.empty(count[L.TOP] + first)
+    J2, v2 = np.zeros((n_driven + n_held - first, nv)), np.empty(n_driven + n_held - first)
+    Jd, vd, d = (J1, v1, count[L.TOP]) if drag_first else (J2, v2, 0)
+    Jh, vh, h = (J2, v2, 0) if drag_first else (J1, v1, count[L.TOP])
+    for i in range(split):
+        _copy_row(J, v, i, Jd, vd, d + i)
     for i in range(m):
         j, target, rate = int(joint_tasks[i, 0]), joint_tasks[i, 1], joint_tasks[i, 2]
-        driven[split + i, j] = 1.0
-        vd[split + i] = min(max((target - q[j]) / dt, -rate), rate)
-    pins, vp = J[split:], v[split:]
-    if drag_first:
-        return driven, vd, pins, vp
-    return pins, vp, driven, vd
+        Jd[d + split + i, j] = 1.0
+        vd[d + split + i] = min(max((target - q[j]) / dt, -rate), rate)
+    for i in range(J.shape[0] - split):
+        _copy_row(J, v, split + i, Jh, vh, h + i)
+    top, d, h = 0, d + split + m, h + J.shape[0] - split
+    for i in range(e):
+        if rows.group[i] == L.TOP:
+            _copy_row(rows.J, rows.v, i, J1, v1, top)
+            top += 1
+        elif rows.group[i] == L.DRIVEN:
+            _copy_row(rows.J, rows.v, i, Jd, vd, d)
+            d += 1
+        else:
+            _copy_row(rows.J, rows.v, i, Jh, vh, h)
+            h += 1
+    return J1, v1, J2, v2
 
 
 @njit(cache=CACHE, error_model="numpy")
-def _above(C, c, levels):
-    """levels with the rows (C, c) put first at level 1."""
-    J1, v1, J2, v2 = levels
-    r, nv = C.shape[0], C.shape[1]
-    J = np.empty((r + J1.shape[0], nv))
-    v = np.empty(r + J1.shape[0])
-    for i in range(r + J1.shape[0]):  # rows by loop: see _copy_frames
-        v[i] = c[i] if i < r else v1[i - r]
-        for col in range(nv):
-            J[i, col] = C[i, col] if i < r else J1[i - r, col]
-    return J, v, J2, v2
+def _copy_row(J, v, i, J_out, v_out, row):
+    """Row i of (J, v) into row `row` of (J_out, v_out), by loop (see _copy_frames)."""
+    v_out[row] = v[i]
+    for c in range(J.shape[1]):
+        J_out[row, c] = J[i, c]
 
 
 @njit(cache=CACHE, error_model="numpy")

@@ -21,8 +21,8 @@ import warnings
 import numpy as np
 
 from . import compiler_process as child
+from . import kernel_layout as L
 from . import kernel_state
-from .compiled import CompiledStep
 from .model import Model
 from .solver import PinDragSolver
 from .urdf import JointRecord, RobotRecord
@@ -83,7 +83,6 @@ GEOMETRY_PARTS = (
     "shapes_near",
     "task_rows",
     "_levels",
-    "_above",
 )
 CORE_PARTS = (
     "_woodbury",
@@ -139,8 +138,7 @@ def _calls() -> dict[str, tuple[tuple[str, ...], tuple]]:
             (f3, (i2, f2, i1, f3, 0, False), (i2, f2, f3), (0, f2, f2, False), 0.0, f2),
         ),
         "diagonal_rows": (step, (f1, 0.0, np.zeros(1, np.int8), f2, f1, False)),
-        "_levels": (step, (f1, 0.0, f2, f1, i2, f2, 0, False)),
-        "_above": (step, (f2, f1, levels)),
+        "_levels": (step, (f1, 0.0, (f2, f1), i2, f2, 0, False, L.Rows(f2, f1, i1))),
         "_eigh": (("_block_inverses", "_smallest_eigenvalue"), (f2,)),
         "_cholesky": (("_block_inverses", "_dense_solve", "_level_two_damping"), (f2, 0.0)),
         "_dot_t": (
@@ -217,7 +215,7 @@ def _exercise_collision(step, with_gjk: bool = True) -> None:
     from . import gjk, kernel
 
     pairs, points, normal = np.array([2]), np.zeros((1, 2, 3)), np.zeros((1, 3))
-    tree = (step.frames, step.node_i, step.node_f, step.solver.model.nv, step.floating)
+    tree = (step.frames, step.tree.node_i, step.tree.node_f, step.model.nv, step.floating)
     kernel.distance_rows(*tree, pairs, pairs - 1, points, normal)
     kernel.maybe_near(step.frames, np.zeros((3, 21)), np.zeros((1, 2), np.int64), 0.01)
     if with_gjk:
@@ -238,7 +236,7 @@ def _exercise_step(step, strict: bool) -> None:
 
     if not kernel_state.KERNEL:
         kernel_state.KERNEL.append(kernel)
-    step.step(step.solver.model.neutral() + 0.1, 0.01)  # every signature PinDragSolver uses
+    step.step(step.model.neutral() + 0.1, 0.01)  # every signature PinDragSolver uses
     _check_parts(strict)
 
 
@@ -250,7 +248,7 @@ def _warm_step():
     s.pin("b")
     s.drag("c", [0.05, 0.0, 0.1])
     s.move_joint("j1", 0.5)
-    return m, CompiledStep(s)
+    return m, s.compiled_step
 
 
 kernel_state.set_loader(load)

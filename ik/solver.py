@@ -46,6 +46,7 @@ from types import MappingProxyType
 
 import numpy as np
 
+from . import kernel_layout as L
 from . import so3
 from .balance import Balance
 from .collision import ContactGuard, SelfCollision
@@ -57,7 +58,6 @@ from .constraints import (
     JointLimits,
     JointTargets,
     LinkTask,
-    LinkTaskSet,
     Posture,
     Rows,
     axis_mask,
@@ -66,9 +66,12 @@ from .errors import SolverError
 from .linalg import Damping, prioritized_solve, priority_scale
 from .model import Kinematics, Model
 from .shapes import Obstacle
+from .task_state import TaskState
+from .tasks import DRIVEN, HELD, TOP, CoMPin, Coupling, RowTask, stack
 from .trust import next_trust, returned_trust
 
 PRIORITIES = ("drag_first", "pins_first")
+COM = "com"  # pin("com", ...) pins the centre of mass (unless a link has that name)
 ROTATION_TOLERANCE = 1e-6  # max |R R^T - I| of an accepted rotation matrix
 POSITION_BOUND = 1e4  # targets beyond this many model lengths from the origin are refused
 _FLOAT64 = np.dtype(np.float64)  # native-order float64 (_three_floats)
@@ -220,12 +223,8 @@ class PinDragSolver:
             raise SolverError(f"unknown solver option(s): {', '.join(sorted(unknown))}")
         self.model = model
         self.options = SolverOptions(**options)
+        self._state = TaskState(np.zeros(model.nv, dtype=bool))  # drag, pins, targets, locks
         self.priority = priority
-        self._drag: Drag | None = None
-        self._pins: dict[str, LinkTask] = {}
-        self._joint_targets: dict[str, tuple[int, float, float]] = {}  # joint -> (i, rad, rad/s)
-        self._task_set: LinkTaskSet | None = None  # built from drag and pins, see _levels
-        self._locked = np.zeros(model.nv, dtype=bool)  # see lock_joint
         self._reference = model.neutral()
         o = self.options
         self._limits = JointLimits(
@@ -247,11 +246,15 @@ class PinDragSolver:
         self._held: tuple = ()  # the last step's held pairs, for its report
         self._drag_rows: tuple = ()  # the drag's (J, residual, held) at the last solve's q
         self._trust = 1.0  # the last solve's drag trust (_starting_trust)
-        self._uncaptured = False  # a pin waits for its first step to take its target
-        self._compiled = CompiledStep(self) if o.compiled else None
+        self._compiled = (
+            CompiledStep(model, self._state, self._limits, self._posture, self._vmax,
+                         self._damping, o)
+            if o.compiled else None
+        )  # fmt: skip
         self._guard: ContactGuard | None = None
-        self._contact_rows: tuple[np.ndarray, np.ndarray] | None = None  # this step's
-        self._couplings: dict[str, tuple[int, int, float, float]] = {}  # see couple()
+        self._outside: L.Rows | None = None  # this step's rows from outside (_levels)
+        self._row_tasks: dict[str, RowTask] = {}  # see add_task
+        self._row_errors: dict[str, float] = {}  # their errors at the last step's q (m, rad)
         self._balance: Balance | None = None  # see balance()
         self._held_rows: tuple[np.ndarray, np.ndarray] | None = None  # the contacts' rows
         if o.self_collision or len(obstacles):
@@ -261,6 +264,12 @@ class PinDragSolver:
     def collision(self) -> SelfCollision | None:
         """The pairs kept apart (None: self_collision is off and no obstacle given)."""
         return None if self._guard is None else self._guard.collision
+
+    @property
+    def compiled_step(self) -> CompiledStep | None:
+        """The compiled step this solver runs once the kernel is ready (None when
+        the option `compiled` is off)."""
+        return self._compiled
 
     @property
     def obstacles(self) -> tuple[Obstacle, ...]:
@@ -280,13 +289,13 @@ class PinDragSolver:
     # -- commands -------------------------------------------------------------
     @property
     def priority(self) -> str:
-        return self._priority
+        return self._state.priority
 
     @priority.setter
     def priority(self, mode: str) -> None:
         if mode not in PRIORITIES:
             raise SolverError(f"priority must be one of {', '.join(PRIORITIES)}, not {mode!r}")
-        self._priority = mode
+        self._state.priority = mode
 
     @property
     def reference(self) -> np.ndarray:
@@ -301,12 +310,12 @@ class PinDragSolver:
     @property
     def dragging(self) -> str | None:
         """Name of the dragged link, or None."""
-        return None if self._drag is None else self._drag.name
+        return None if self._state.drag is None else self._state.drag.name
 
     @property
     def drag_target(self) -> np.ndarray | None:
         """The dragged link's target pose (4x4, world frame), or None; a copy."""
-        return None if self._drag is None else self._drag.target.copy()
+        return None if self._state.drag is None else self._state.drag.target.copy()
 
     def drag(self, link: str, position, orientation=None, point=None) -> None:
         """Drag `point` (link frame, m; default the origin) of `link` to a world target.
@@ -314,7 +323,7 @@ class PinDragSolver:
         position: (3,) m. orientation: (3, 3) rotation, or None to leave the
         orientation free. Call again as the target moves.
         """
-        drag = self._drag
+        drag = self._state.drag
         if (  # every tick's call: the same position drag to a new float (3,) array
             drag is not None
             and orientation is None
@@ -355,18 +364,18 @@ class PinDragSolver:
         if same:
             # A new point on the same drag: new rows, the same feed-forward memory.
             drag.target, drag.point = target, pt
-            self._task_set = None
+            self._state.task_set = None
             return
         o = self.options
-        self._drag = Drag(
+        self._state.drag = Drag(
             index, link, target, axes, pt, o.weight_drag, o.gain_drag, o.drag_speed, o.drag_rate
         )
-        self._task_set = None
+        self._state.task_set = None
 
     def release(self) -> None:
         """Stop dragging. The pose then holds where it is."""
-        self._drag = None
-        self._task_set = None
+        self._state.drag = None
+        self._state.task_set = None
 
     def pin(
         self, link: str, target=None, axes: str = "pose", weight: float | None = None, point=None
@@ -378,7 +387,14 @@ class PinDragSolver:
         (axes of rotation only). axes: "pose", "position", "orientation", or any of
         x y z rx ry rz in the world frame ("z" holds a height and lets the link
         slide; "xy rz" holds it in the plane and its heading).
+
+        link "com" (when no link has that name): the centre of mass itself, on any
+        of x y z ("pose" and "position": all three), target a (3,) position or None
+        (ik.tasks.CoMPin).
         """
+        if link == COM and COM not in self.model.link_names:
+            self._pin_com(target, axes, weight)
+            return
         index = self.model.link_index(link)
         axis_mask(axes)
         w = self.options.weight_pin if weight is None else float(weight)
@@ -386,15 +402,28 @@ class PinDragSolver:
             raise SolverError(f"pin weight for '{link}' must be > 0, not {weight!r}")
         pt = None if point is None else _finite(point, (3,), "pin point")
         target = _pin_target(target, axes)
-        self._pins[link] = LinkTask(index, link, target, axes, pt, w, self.options.gain_pin)
-        self._task_set = None
-        self._uncaptured |= target is None
+        self._state.pins[link] = LinkTask(index, link, target, axes, pt, w, self.options.gain_pin)
+        self._state.task_set = None
+        self._state.uncaptured |= target is None
+
+    def _pin_com(self, target, axes: str, weight: float | None) -> None:
+        w = self.options.weight_pin if weight is None else float(weight)
+        if not np.isfinite(w) or w <= 0:
+            raise SolverError(f"pin weight for 'com' must be > 0, not {weight!r}")
+        if target is not None:
+            target = _finite(target, (3,), "com pin target")
+        o, length = self.options, self.model.characteristic_length
+        self.add_task(COM, CoMPin(target, axes, w, o.gain_pin, length))
+        self._state.uncaptured |= target is None
 
     def unpin(self, link: str) -> None:
         """Remove the pin on `link`; ModelError if the link is unknown, no-op if unpinned."""
+        if link == COM and COM not in self.model.link_names:
+            self.remove_task(COM)
+            return
         self.model.link_index(link)
-        if self._pins.pop(link, None) is not None:
-            self._task_set = None
+        if self._state.pins.pop(link, None) is not None:
+            self._state.task_set = None
 
     def move_joint(self, joint: str, angle: float, speed: float | None = None) -> float:
         """Drive `joint` to `angle` (rad or m; clipped into its range) at up to `speed`
@@ -407,15 +436,15 @@ class PinDragSolver:
         if not (np.isfinite(rate) and rate > 0):
             raise SolverError(f"joint speed for '{joint}' must be > 0 rad/s, not {speed!r}")
         target = float(np.clip(angle, self.model.lower[i], self.model.upper[i]))
-        self._joint_targets[joint] = (i, target, min(rate, self._vmax[i]))
+        self._state.joint_targets[joint] = (i, target, min(rate, self._vmax[i]))
         return target
 
     def stop_joint(self, joint: str | None = None) -> None:
         """Drop the target of `joint` (or of every joint); the joint then holds."""
         if joint is None:
-            self._joint_targets.clear()
+            self._state.joint_targets.clear()
         else:
-            self._joint_targets.pop(joint, None)
+            self._state.joint_targets.pop(joint, None)
 
     def couple(self, joint: str, master: str, ratio: float, offset: float = 0.0) -> None:
         """Hold q[joint] = ratio * q[master] + offset (rad or m): a gear, a linkage, two
@@ -432,45 +461,60 @@ class PinDragSolver:
         for name, value in (("ratio", ratio), ("offset", offset)):
             if isinstance(value, bool) or not np.isfinite(value):
                 raise SolverError(f"coupling {name} for {joint!r} must be finite, not {value!r}")
-        if master in self._couplings and self._couplings[master][1] == i:
+        other = self._row_tasks.get(f"coupling {master}")
+        if isinstance(other, Coupling) and other.master == i:
             raise SolverError(f"{joint!r} and {master!r} would each be coupled to the other")
-        self._couplings[joint] = (i, m, float(ratio), float(offset))
+        gain = self.options.gain_pin
+        self.add_task(f"coupling {joint}", Coupling(i, m, float(ratio), float(offset), gain))
 
     def uncouple(self, joint: str | None = None) -> None:
         """Drop the coupling of `joint` (or every coupling)."""
         if joint is None:
-            self._couplings.clear()
+            for key in [k for k, t in self._row_tasks.items() if isinstance(t, Coupling)]:
+                self.remove_task(key)
         else:
             self.model.joint_index(joint)
-            self._couplings.pop(joint, None)
+            self.remove_task(f"coupling {joint}")
 
     @property
     def couplings(self) -> MappingProxyType:
         """Read-only view: joint -> (master, ratio, offset)."""
         names = self.model.joint_names
         return MappingProxyType(
-            {j: (names[m], r, o) for j, (_, m, r, o) in self._couplings.items()}
+            {
+                names[t.joint]: (names[t.master], t.ratio, t.offset)
+                for t in self._row_tasks.values()
+                if isinstance(t, Coupling)
+            }
         )
 
-    def _coupling_rows(self, q: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray] | None:
-        """The couplings' rows (J (c, nv), v (c,)) at q (clipped into range)."""
-        if not self._couplings:
+    def add_task(self, key: str, task: RowTask) -> None:
+        """Add (or replace) the row task `key` (ik.tasks): its rows go with its group at
+        every step, in both the numpy and the compiled step."""
+        self._row_tasks[key] = task
+
+    def remove_task(self, key: str) -> None:
+        """Drop the row task `key`; no-op if there is none."""
+        self._row_tasks.pop(key, None)
+        self._row_errors.pop(key, None)
+
+    def _outside_rows(self, q, dt: float, contact=None) -> L.Rows | None:
+        """The rows made outside the kernel at q (clipped into range): the row tasks',
+        then `contact`'s (J, v) (the contacts and balance rows, above every task)."""
+        if not self._row_tasks and contact is None:
             return None
         model = self.model
-        x = np.minimum(np.maximum(q, model.lower), model.upper)
-        g = min(self.options.gain_pin * dt, 1.0) / dt
-        J, v = np.zeros((len(self._couplings), model.nv)), np.empty(len(self._couplings))
-        for row, (i, m, ratio, offset) in enumerate(self._couplings.values()):
-            J[row, i], J[row, m] = 1.0, -ratio
-            v[row] = g * (ratio * x[m] + offset - x[i])
-        return J, v
-
-    def _top_rows(self, q, dt: float, contact=None) -> tuple[np.ndarray, np.ndarray] | None:
-        """The rows above every task: the couplings', then `contact`'s (J, v)."""
-        coupling = self._coupling_rows(np.asarray(q, dtype=float), dt)
-        if coupling is None or contact is None:
-            return coupling if contact is None else contact
-        return _stacked(coupling, contact)
+        parts = []
+        if self._row_tasks:
+            x = np.minimum(np.maximum(np.asarray(q, dtype=float), model.lower), model.upper)
+            needed = any(t.kinematic for t in self._row_tasks.values())
+            kin = model.kinematics(x) if needed else None
+            for key, task in self._row_tasks.items():
+                rows, self._row_errors[key] = task.rows(model, x, dt, kin)
+                parts.append((task.group, rows))
+        if contact is not None:
+            parts.append((TOP, Rows(*contact)))
+        return L.Rows(*stack(parts, model.nv))
 
     def balance(self, support=("l_foot", "r_foot"), margin: float = 0.01) -> None:
         """Keep the centre of mass's ground projection inside the convex hull of the
@@ -511,39 +555,46 @@ class PinDragSolver:
     def lock_joint(self, joint: str) -> None:
         """Keep `joint` where step()'s q has it: it does not move, and every task is
         solved with the other coordinates (a joint set from outside, by hand)."""
-        self._locked[self.model.joint_index(joint)] = True
+        self._state.locked[self.model.joint_index(joint)] = True
 
     def unlock_joint(self, joint: str | None = None) -> None:
         """Let `joint` (or every locked joint) move again."""
         if joint is None:
-            self._locked[:] = False
+            self._state.locked[:] = False
         else:
-            self._locked[self.model.joint_index(joint)] = False
+            self._state.locked[self.model.joint_index(joint)] = False
 
     @property
     def locked_joints(self) -> tuple[str, ...]:
-        return tuple(self.model.joint_names[i] for i in np.flatnonzero(self._locked))
+        return tuple(self.model.joint_names[i] for i in np.flatnonzero(self._state.locked))
 
     @property
     def joint_targets(self) -> MappingProxyType:
         """Read-only view: joint -> target (rad or m)."""
-        return MappingProxyType({j: t for j, (_, t, _) in self._joint_targets.items()})
+        return MappingProxyType({j: t for j, (_, t, _) in self._state.joint_targets.items()})
 
     @property
     def pins(self) -> MappingProxyType:
-        """Read-only view: link -> PinView."""
-        return MappingProxyType(
-            {
-                name: PinView(name, None if p.target is None else p.target.copy(), p.axes, p.weight)
-                for name, p in self._pins.items()
-            }
-        )
+        """Read-only view: link -> PinView (a CoM pin as "com", its target (3,) m)."""
+        pins = {
+            name: PinView(name, None if p.target is None else p.target.copy(), p.axes, p.weight)
+            for name, p in self._state.pins.items()
+        }
+        com = self._row_tasks.get(COM)
+        if com is not None:
+            target = None if com.target is None else com.target.copy()
+            pins[COM] = PinView(COM, target, com.axes, com.weight)
+        return MappingProxyType(pins)
 
     @property
     def report(self) -> StepReport:
         """What the last step did (see StepReport)."""
         if self._report is None:
             self._report = _report_of(self._raw, self.model, self._held)
+        com = self._row_errors.get(COM)
+        if com is not None and COM not in self._report.pin_errors:  # a CoM pin's, as a pin's
+            errors = {**self._report.pin_errors, COM: (com, 0.0)}
+            self._report = dataclasses.replace(self._report, pin_errors=errors)
         return self._report
 
     # -- stepping -------------------------------------------------------------
@@ -556,11 +607,11 @@ class PinDragSolver:
         """
         if type(dt) is not float or not 0.0 < dt < math.inf:  # the tick's: no call
             dt = _check_dt(dt)
-        previous = None if self._drag is None else self._drag.previous
+        previous = None if self._state.drag is None else self._state.drag.previous
         self._held = ()
         compiled = self._compiled  # _free_step's fast path, without the call
-        if compiled is not None and compiled.warm and not self._uncaptured:
-            top = self._top_rows(q, dt) if self._couplings else None
+        if compiled is not None and compiled.warm and not self._state.uncaptured:
+            top = self._outside_rows(q, dt) if self._row_tasks else None
             q_new, self._raw = compiled.step(q, dt, top)
             self._report = None
         else:
@@ -571,9 +622,9 @@ class PinDragSolver:
             q_new = self._guarded_step(q, q_new, dt, previous)
         if self._balance is not None:
             q_new = self._balanced_step(q, q_new, dt, previous)
-        if self._drag is not None:  # the last solve's, once a step: re-solves start alike
+        if self._state.drag is not None:  # the last solve's, once a step: re-solves start alike
             report = self._report
-            self._drag.trust = self._raw.out.item(-2) if report is None else report.trust
+            self._state.drag.trust = self._raw.out.item(-2) if report is None else report.trust
         return q_new
 
     def _guarded_step(self, q, q_new: np.ndarray, dt: float, previous) -> np.ndarray:
@@ -595,10 +646,10 @@ class PinDragSolver:
             if not fresh:
                 break
             held += fresh
-            if self._drag is not None:
-                self._drag.previous = previous
+            if self._state.drag is not None:
+                self._state.drag.previous = previous
             self._held_rows = guard.rows(held, dt)
-            q_new = self._held_step(q, dt, self._top_rows(q, dt, self._held_rows), compiled)
+            q_new = self._held_step(q, dt, self._outside_rows(q, dt, self._held_rows), compiled)
         if held:  # into the report when it is read: a compiled step's is made only then
             self._held = tuple((c.link_a, c.link_b, c.distance) for c in held)
             if self._report is not None:
@@ -626,9 +677,9 @@ class PinDragSolver:
             edges |= set(more)
             held = (J, v) if held is None else (np.vstack((held[0], J)), np.append(held[1], v))
             rows = held if self._held_rows is None else _stacked(self._held_rows, held)
-            if self._drag is not None:
-                self._drag.previous = previous
-            q_new = self._held_step(q, dt, self._top_rows(q, dt, rows), compiled)
+            if self._state.drag is not None:
+                self._state.drag.previous = previous
+            q_new = self._held_step(q, dt, self._outside_rows(q, dt, rows), compiled)
         return q_new
 
     def _held_step(self, q: np.ndarray, dt: float, rows, compiled: bool) -> np.ndarray:
@@ -637,36 +688,39 @@ class PinDragSolver:
             q_new, self._raw = self._compiled.step(q, dt, rows)
             self._report = None
             return q_new
-        self._contact_rows = rows
+        self._outside = rows
         try:
             return self._numpy_step(q, self.model.kinematics(q), dt)
         finally:
-            self._contact_rows = None
+            self._outside = None
 
     def _free_step(self, q, dt: float) -> np.ndarray:
         model = self.model
         compiled = self._compiled
         fast = compiled is not None and (compiled.warm or compiled.ready)
-        if fast and not self._uncaptured:
-            top = self._top_rows(model.check_q(q), dt) if self._couplings else None
+        if fast and not self._state.uncaptured:
+            top = self._outside_rows(model.check_q(q), dt) if self._row_tasks else None
             q_new, self._raw = self._compiled.step(q, dt, top)  # it checks q
             self._report = None
             return q_new
         q = np.minimum(np.maximum(model.check_q(q), model.lower), model.upper)
         kin = model.kinematics(q)
-        for pin in self._pins.values():
+        for pin in self._state.pins.values():
             if pin.target is None:
                 pin.target = _point_pose(kin, pin)
-        self._uncaptured = False
+        com = self._row_tasks.get(COM)
+        if com is not None and com.target is None:
+            self.add_task(COM, dataclasses.replace(com, target=kin.com_point()))
+        self._state.uncaptured = False
         if self._compiled is not None:
             self._compiled.captured()
         if fast:
             return self._free_step(q, dt)
-        self._contact_rows = self._top_rows(q, dt)
+        self._outside = self._outside_rows(q, dt)
         try:
             return self._numpy_step(q, kin, dt)
         finally:
-            self._contact_rows = None
+            self._outside = None
 
     def _numpy_step(self, q: np.ndarray, kin, dt: float) -> np.ndarray:
         """ik.solver's own step from an in-range q whose pins have their targets."""
@@ -679,7 +733,9 @@ class PinDragSolver:
         q_new = self._integrate(q, qdot, dt)
         self._report = StepReport(
             **report,
-            clamped=tuple(model.joint_names[i] for i in np.flatnonzero(clamped & ~self._locked)),
+            clamped=tuple(
+                model.joint_names[i] for i in np.flatnonzero(clamped & ~self._state.locked)
+            ),
             damping=sol.damping,
             sigma=sol.sigma,
             scale=scale,
@@ -691,11 +747,11 @@ class PinDragSolver:
     def _next_trust(self, dq: np.ndarray, q_new: np.ndarray) -> float:
         """The drag's trust after a step of dq (tangent coordinates) to q_new, from its
         rows at the step's input (_levels kept them) and its error at q_new."""
-        drag = self._drag
+        drag = self._state.drag
         if drag is None:
             return 1.0
         J, e, held = self._drag_rows
-        after = self._task_set.residual(0, self.model.kinematics(q_new))
+        after = self._state.task_set.residual(0, self.model.kinematics(q_new))
         predicted = e - J @ dq
         f = (float(e @ e), float(predicted @ predicted), float(after @ after))
         return next_trust(self._trust, *f, held)
@@ -703,12 +759,12 @@ class PinDragSolver:
     def _starting_trust(self, kin, held: bool) -> float:
         """The trust this step asks with: the drag's, or more if its target came nearer
         (returned_trust); 1 without a drag."""
-        drag = self._drag
+        drag = self._state.drag
         if drag is None:
             return 1.0
         if held or drag.previous is None or drag.trust == 1.0:
             return drag.trust
-        e, old = (self._task_set.residual(0, kin, t) for t in (drag.target, drag.previous))
+        e, old = (self._state.task_set.residual(0, kin, t) for t in (drag.target, drag.previous))
         return returned_trust(drag.trust, float(e @ e), float(old @ old))
 
     def solve(self, q, tol: float = 1e-5, max_iter: int = 100) -> np.ndarray:
@@ -728,50 +784,56 @@ class PinDragSolver:
         empty = Rows(np.zeros((0, model.nv)), np.zeros(0))
         drag, pins, errors = empty, empty, np.zeros((0, 2))
         joints = self._joint_task()
-        if self._drag or self._pins:
-            if self._task_set is None:
-                tasks = ([self._drag] if self._drag else []) + list(self._pins.values())
-                self._task_set = LinkTaskSet(tasks, model.characteristic_length)
-            held = self._drag is not None and _target_held(self._drag)  # before rows() moves it on
+        if self._state.drag or self._state.pins:
+            self._state.link_tasks(model.characteristic_length)
+            drag_task = self._state.drag
+            held = drag_task is not None and _target_held(drag_task)  # before rows() moves it
             self._trust = self._starting_trust(kin, held)
-            rows = self._task_set.rows(kin, dt)
-            drag, pins = rows.split(1 if self._drag else 0)
+            rows = self._state.task_set.rows(kin, dt)
+            drag, pins = rows.split(1 if self._state.drag else 0)
             errors = rows.errors
             self._drag_rows = (drag.J, rows.residuals[: len(drag.v)], held)  # _next_trust's
         self._limits.update(q)
-        names = list(self._pins)
-        pin_err = errors[1:] if self._drag else errors
+        names = list(self._state.pins)
+        pin_err = errors[1:] if self._state.drag else errors
         joint_err = joints.errors(q) if joints else np.zeros(0)
         report = dict(
-            drag_error=float(errors[0, 0]) if self._drag else np.nan,
-            drag_orientation_error=float(errors[0, 1]) if self._drag else np.nan,
+            drag_error=float(errors[0, 0]) if self._state.drag else np.nan,
+            drag_orientation_error=float(errors[0, 1]) if self._state.drag else np.nan,
             pin_errors=dict(zip(names, map(tuple, pin_err.tolist()), strict=True)),
-            joint_errors=dict(zip(self._joint_targets, joint_err.tolist(), strict=True)),
+            joint_errors=dict(zip(self._state.joint_targets, joint_err.tolist(), strict=True)),
             active_limits=tuple(model.joint_names[i] for i in np.flatnonzero(self._limits.active)),
         )
-        moving = self._drag or o.idle_posture or np.any(joint_err > 0)
-        if self._contact_rows is not None:  # a coupling off its ratio moves the puppet too
-            moving = moving or np.any(self._contact_rows[1] != 0)
+        moving = self._state.drag or o.idle_posture or np.any(joint_err > 0)
+        if self._outside is not None:  # a coupling off its ratio moves the puppet too
+            moving = moving or np.any(self._outside.v != 0)
         if not (moving or np.any(pin_err > 1e-12)):
             return None, report  # an untouched puppet holds still
         diagonal = [self._limits.rows(q, dt, o.gain_limit)]
-        if self._drag or o.idle_posture:
+        if self._state.drag or o.idle_posture:
             diagonal.append(self._posture.rows(q, dt, o.gain_posture))
-        if self._drag and self._trust != 1.0 and self.priority == "drag_first":
+        if self._state.drag and self._trust != 1.0 and self.priority == "drag_first":
             drag = Rows(drag.J, drag.v * self._trust)  # (pins_first: _velocity scales level 2)
         driven = [drag, joints.rows(q, dt)] if joints else [drag]
+        held_rows, top = [pins], []
+        outside = self._outside
+        if outside is not None:  # by group, in ik.kernel._levels' order
+            for group, into in ((TOP, top), (HELD, held_rows), (DRIVEN, driven)):
+                chosen = outside.group == group
+                if chosen.any():
+                    into.append(Rows(outside.J[chosen], outside.v[chosen]))
         if self.priority == "drag_first":
-            levels = (driven, [pins], diagonal)
+            levels = (top + driven, held_rows, diagonal)
         else:
-            levels = ([pins], driven, diagonal)
-        if self._contact_rows is not None:  # above everything (see ContactGuard)
-            levels = ([Rows(*self._contact_rows), *levels[0]], *levels[1:])
+            levels = (top + held_rows, driven, diagonal)
         return levels, report
 
     def _joint_task(self) -> JointTargets | None:
-        if not self._joint_targets:
+        if not self._state.joint_targets:
             return None
-        i, target, rate = (np.array(c) for c in zip(*self._joint_targets.values(), strict=True))
+        i, target, rate = (
+            np.array(c) for c in zip(*self._state.joint_targets.values(), strict=True)
+        )
         return JointTargets(i.astype(int), target.astype(float), rate.astype(float))
 
     def _velocity(self, q, levels, dt):
@@ -780,9 +842,9 @@ class PinDragSolver:
         (J1, v1), (J2, v2) = _stack(levels[0]), _stack(levels[1])
         d, r = _combine(levels[2], model.nv)
         cap = np.minimum(o.max_step, self._vmax * dt)
-        locked = self._locked.copy()
+        locked = self._state.locked.copy()
         qdot = np.zeros(model.nv)
-        below = 1.0 if self._drag is None else self._trust  # level 2's share
+        below = 1.0 if self._state.drag is None else self._trust  # level 2's share
         for attempt in range(o.resolve_iterations + 1):
             if not locked.any():
                 sol = prioritized_solve(J1, v1, J2, v2, d, r, *self._damping)

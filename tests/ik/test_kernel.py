@@ -73,6 +73,8 @@ def scenarios(draw):
         dt=draw(st.floats(0.002, 0.05)),
         priority=draw(st.sampled_from(["drag_first", "pins_first"])),
         idle_posture=draw(st.booleans()),
+        coupling=draw(st.none() | st.tuples(joints, joints, st.floats(-1.5, 1.5))),
+        com=draw(st.none() | st.sampled_from(["xy", "z", "position"])),
     )
 
 
@@ -103,6 +105,10 @@ def pair(case):
             s.move_joint(joint, angle)
         for joint in case["locked"]:
             s.lock_joint(joint)
+        if case["coupling"] and case["coupling"][0] != case["coupling"][1]:
+            s.couple(*case["coupling"])  # a row task at TOP
+        if case["com"]:
+            s.pin("com", axes=case["com"])  # a row task beside the pins
         solvers.append(s)
     return solvers
 
@@ -177,22 +183,22 @@ def test_compiled_and_numpy_steps_agree_with_contact_rows(hand, priority, offset
             s.drag(hand, start + min(1.0, (k + 1) / 40) * (goal - start))
         # The state a step starts from: its steps' contacts may differ (see above), and
         # with them the drag's trust after it.
-        previous, trust = solvers[1]._drag.previous, solvers[1]._drag.trust
-        solvers[0]._drag.trust = trust
+        previous, trust = solvers[1]._state.drag.previous, solvers[1]._state.drag.trust
+        solvers[0]._state.drag.trust = trust
         q_next = [s.step(q, dt) for s in solvers][1]
         contacts = solvers[1]._guard.near(q)
         if contacts:
             rows = solvers[1]._guard.rows(contacts, dt)
             before = copy.deepcopy(solvers[1], {id(model): model})
-            before._drag.trust = trust
+            before._state.drag.trust = trust
             results = []
             for s, compiled in zip(solvers, (True, False), strict=True):
-                s._drag.previous, s._drag.trust = previous, trust
-                results.append(s._held_step(q, dt, rows, compiled))
+                s._state.drag.previous, s._state.drag.trust = previous, trust
+                results.append(s._held_step(q, dt, s._outside_rows(q, dt, rows), compiled))
 
             def held(s, x, previous=previous, rows=rows, trust=trust):
-                s._drag.previous, s._drag.trust = previous, trust
-                return s._held_step(x, dt, rows, False)
+                s._state.drag.previous, s._state.drag.trust = previous, trust
+                return s._held_step(x, dt, s._outside_rows(x, dt, rows), False)
 
             noise = sensitivity(before, q, results[1], held)
             assert np.max(np.abs(results[0] - results[1])) <= max(TOLERANCE, 10 * noise)
@@ -320,14 +326,14 @@ def test_a_q_that_is_not_finite_is_refused_by_the_compiled_step_as_by_numpy(arm,
         s.drag("tool", tip)
         q = s.step(q0, 0.01)
         s.drag("tool", tip + [0.0, 0.01, 0.0])
-        previous = s._drag.previous
+        previous = s._state.drag.previous
         for make in (np.array, list):
             broken = q.copy()
             broken[2] = bad
             with pytest.raises(ValueError, match=f"not finite at {arm.joint_names[2]}") as e:
                 s.step(make(broken), 0.01)
             messages.append(str(e.value))
-        assert s._drag.previous is previous
+        assert s._state.drag.previous is previous
         assert np.all(np.isfinite(s.step(q, 0.01)))
     assert len(set(messages)) == 1
 
