@@ -340,10 +340,32 @@ class Motion:
         for joint in self.by_hand:  # a hand-held joint is not played
             wanted[self.layout.slot(joint)] = vector[self.layout.slot(joint)]
         out = self.layout.limit_step(vector, wanted, dt)
+        self._stand(out)
         self.playback = follower.status()
         if follower.done and np.max(np.abs(out - wanted), initial=0.0) <= REACHED:
             self._end_follow()
         return out
+
+    def _stand(self, vector: np.ndarray) -> None:
+        """Move a free-standing puppet's base so that its first pinned default pin stays
+        where it is pinned while a playback moves the joints alone (no solver step
+        moves the base then): the feet stay on the floor and the body moves."""
+        layout = self.layout
+        if not layout.base:
+            return
+        views = dict(self.solver.pins) | self._set_aside
+        links = [
+            p for p in self.puppet.default_pins
+            if p in views and views[p].target is not None and views[p].axes == "pose"
+        ]  # fmt: skip
+        if not links:
+            return
+        target = views[links[0]].target
+        q = layout.to_model(vector)
+        kin = self.model.kinematics(q)
+        base = target @ np.linalg.inv(kin.pose(links[0])) @ kin.frames[0]
+        q[:3], q[3:6] = base[:3, 3], ik.so3.log(base[:3, :3])
+        layout.carry(q)
 
     def _finish_home(self, previous: np.ndarray, vector: np.ndarray, dt: float) -> np.ndarray:
         """Home ends exactly at home: the last micro-radians are taken at once, when

@@ -248,3 +248,37 @@ def test_op3_in_the_browser_shows_its_balance_and_its_hand_stops_at_the_table(we
     for foot, before in zip(FEET, feet, strict=True):
         assert np.linalg.norm(model.link_pose(state.commanded, foot)[:3, 3] - before) < 2e-3
     controller.post(cmd.Home())
+
+
+def test_a_playback_moves_op3s_joints_with_its_feet_on_the_floor():
+    """A take played back moves the joints alone; the base follows so that the feet
+    stay where they are pinned (the body, not the feet, moves), and home goes back."""
+    from puppet.trajectory import Trajectory
+
+    description = puppet.load("op3")
+    bus = puppet.sim_bus(description, clock="virtual")
+    chain, _ = puppet.open_chain(description, "sim", bus=bus, clock=bus.now)
+    controller = puppet.Controller(description, chain, clock=bus.now)
+    model, layout = description.model, controller.layout
+    state = run(controller, bus, 5)
+    feet = [model.link_pose(state.commanded, f) for f in FEET]
+    start = layout.from_model(np.zeros(len(layout.joints)), state.commanded)
+    squat = start.copy()
+    for joint, delta in (
+        ("l_knee", 0.4),
+        ("r_knee", -0.4),
+        ("l_hip_pitch", -0.2),
+        ("r_hip_pitch", 0.2),
+        ("l_ank_pitch", 0.2),
+        ("r_ank_pitch", -0.2),
+    ):
+        squat[layout.slot(joint)] += delta  # fmt: skip
+    controller.post(cmd.Play(Trajectory(np.array([0.0, 1.0]), np.stack([start, squat]))))
+    lowest = np.inf
+    for _ in range(250):
+        state = run(controller, bus, 1)
+        lowest = min(lowest, model.link_pose(state.commanded, "head")[2, 3])
+        for foot, before in zip(FEET, feet, strict=True):
+            assert np.allclose(model.link_pose(state.commanded, foot), before, atol=1e-3)
+    assert not state.playback.active
+    assert lowest < model.link_pose(description.home, "head")[2, 3] - 0.01  # it squatted
