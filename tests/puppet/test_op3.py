@@ -15,11 +15,10 @@ import pytest
 import ik
 import puppet
 from puppet import commands as cmd
-from puppet.ui.keyboard import KeyboardTeleop
 
 from .browser import VIEWPORT, Camera, free_port, launch_chromium, require_chromium, wait_for
 from .conftest import MODELS, run
-from .test_teleop_keyboard import last_status, read_screen
+from .test_teleop_keyboard import keyboard_session, last_status, read_screen
 from .test_teleop_web import violet_pixels
 
 ROBOTIS_IDS = {
@@ -113,33 +112,8 @@ def test_op3_dragged_by_the_head_keeps_its_com_over_its_feet_and_leaves_them_wit
 
 @pytest.fixture
 def keyboard_op3(tmp_path):
-    import pty
-    import termios
-    import threading
-
-    description = puppet.load("op3")
-    chain, bus = puppet.open_chain(description, "sim")
-    controller = puppet.Controller(description, chain)
-    controller.start()
-    master, slave = pty.openpty()
-    before = termios.tcgetattr(slave)
-    out = os.fdopen(os.dup(slave), "w")
-    ui = KeyboardTeleop(controller, slave, out)
-    thread = threading.Thread(target=ui.run)
-    thread.start()
-    read_screen(master)
-    try:
+    with keyboard_session("op3", tmp_path) as (ui, controller, _, master, _):
         yield ui, controller, master
-    finally:
-        if thread.is_alive():
-            os.write(master, b"q")
-            thread.join(5)
-        assert termios.tcgetattr(slave) == before
-        controller.stop()
-        chain.close()
-        out.close()
-        os.close(master)
-        os.close(slave)
 
 
 def test_the_keyboard_moves_op3s_head_on_its_feet_and_shows_the_com_margin(keyboard_op3):

@@ -44,9 +44,11 @@ def last_status(screen: str) -> str:
     return screen.rsplit("\x1b[H", 1)[-1]
 
 
-@pytest.fixture
-def keyboard(tmp_path):
-    description = puppet.load("marionette")
+@contextlib.contextmanager
+def keyboard_session(name: str, tmp_path):
+    """A KeyboardTeleop on puppet `name` over the simulated bus, in a real pty:
+    (ui, controller, bus, master, thread); the terminal is checked restored after."""
+    description = puppet.load(name)
     chain, bus = puppet.open_chain(description, "sim")
     controller = puppet.Controller(description, chain)
     controller.start()
@@ -70,6 +72,12 @@ def keyboard(tmp_path):
         out.close()
         os.close(master)
         os.close(slave)
+
+
+@pytest.fixture
+def keyboard(tmp_path):
+    with keyboard_session("marionette", tmp_path) as session:
+        yield session
 
 
 def test_tab_selects_the_next_link_and_digits_pick_one(keyboard):
