@@ -315,13 +315,8 @@ class _Loader:
     def _obstacles(self, model: ik.Model) -> tuple[ik.Obstacle, ...]:
         """The [[obstacle]] entries: name, then as [[collision.shape]] (kind, size,
         radius, length), its pose xyz (m) and rpy (rad) in the world frame."""
-        entries = self.get(self.data, "obstacle", (list,), "top level", default=[])
         out, names = [], set(model.link_names)
-        for k, entry in enumerate(entries, start=1):
-            where = f"[[obstacle]] #{k}"
-            if not isinstance(entry, dict):
-                raise self.fail(where, f"must be a table, not {_kind(entry)} {entry!r}")
-            self.unknown(entry, OBSTACLE_KEYS, where)
+        for where, entry in self._tables("obstacle", OBSTACLE_KEYS):
             name = self.get(entry, "name", (str,), where, required=True)
             if not name.strip():
                 raise self.fail(where, "'name' must not be empty")
@@ -331,6 +326,17 @@ class _Loader:
             names.add(name)
             out.append(ik.Obstacle(self._geometry(entry, name, where)))
         return tuple(out)
+
+    def _tables(self, key: str, allowed: set[str]):
+        """("[[key]] #k", entry) of each top-level [[key]] entry, each a table with
+        no keys but `allowed`."""
+        entries = self.get(self.data, key, (list,), "top level", default=[])
+        for k, entry in enumerate(entries, start=1):
+            where = f"[[{key}]] #{k}"
+            if not isinstance(entry, dict):
+                raise self.fail(where, f"must be a table, not {_kind(entry)} {entry!r}")
+            self.unknown(entry, allowed, where)
+            yield where, entry
 
     def _geometry(self, entry: dict, owner: str, where: str) -> ik.Shape:
         """The shape an entry gives (kind, size, radius, length, xyz, rpy), on `owner`."""
@@ -533,13 +539,8 @@ class _Loader:
         return narrowed
 
     def _couplings(self, model: ik.Model) -> tuple[Coupling, ...]:
-        entries = self.get(self.data, "coupling", (list,), "top level", default=[])
         out, coupled = [], set()
-        for k, entry in enumerate(entries, start=1):
-            where = f"[[coupling]] #{k}"
-            if not isinstance(entry, dict):
-                raise self.fail(where, f"must be a table, not {_kind(entry)}")
-            self.unknown(entry, COUPLING_KEYS, where)
+        for where, entry in self._tables("coupling", COUPLING_KEYS):
             names = [
                 self.get(entry, key, (str,), where, required=True) for key in ("joint", "master")
             ]

@@ -47,22 +47,16 @@ def test_check_prints_the_table(capsys):
     assert "balance off; mass 0.552 kg" in said
 
 
-def test_check_says_what_balance_and_couplings_hold(tmp_path, capsys):
+def test_check_says_what_balance_couplings_and_obstacles_hold(tmp_path, capsys):
     extra = '\n[balance]\nenabled = true\nsupport = ["l_foot", "r_foot"]\nmargin = 0.015\n'
     extra += '\n[[coupling]]\njoint = "head_pan"\nmaster = "torso_yaw"\nratio = -1.0\n'
+    extra += '\n[[obstacle]]\nname = "table"\nkind = "box"\nsize = [0.3, 0.3, 0.02]\n'
+    extra += "xyz = [0.25, 0, 0.1]\n"
     path = write_description(tmp_path, marionette_text() + extra)
     assert main(["check", str(path)]) == 0
     said = capsys.readouterr().out
     assert "balance on: the CoM 15 mm inside l_foot, r_foot; mass 0.552 kg" in said
     assert "coupling: head_pan = -1 x torso_yaw +0 rad" in said
-
-
-def test_check_lists_the_obstacles(tmp_path, capsys):
-    extra = '\n[[obstacle]]\nname = "table"\nkind = "box"\nsize = [0.3, 0.3, 0.02]\n'
-    extra += "xyz = [0.25, 0, 0.1]\n"
-    path = write_description(tmp_path, marionette_text() + extra)
-    assert main(["check", str(path)]) == 0
-    said = capsys.readouterr().out
     assert "obstacle: table, a box at (0.25, 0, 0.1) m" in said
 
 
