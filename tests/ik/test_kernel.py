@@ -105,9 +105,9 @@ def pair(case):
             s.move_joint(joint, angle)
         for joint in case["locked"]:
             s.lock_joint(joint)
-        if case["coupling"] and case["coupling"][0] != case["coupling"][1]:
+        if case.get("coupling") and case["coupling"][0] != case["coupling"][1]:
             s.couple(*case["coupling"])  # a row task at TOP
-        if case["com"]:
+        if case.get("com"):
             s.pin("com", axes=case["com"])  # a row task beside the pins
         solvers.append(s)
     return solvers
