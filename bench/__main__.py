@@ -94,6 +94,7 @@ def main() -> None:
     rows += ik_step.floating_rows(300 if args.quick else 1500)
     rows += ik_step.collision_rows(300 if args.quick else 1500)
     rows += ik_step.balance_rows(300 if args.quick else 1500)
+    rows += ik_step.style_rows(300 if args.quick else 1500)
     sizes = (10, 100, 1000) if args.quick else (10, 100, 1000, 5000)
     scale = ik_step.scale_rows(sizes, steps=20 if args.quick else 60)
     rows += scale

@@ -17,7 +17,8 @@ It also times the marionette's step with self_collision on against off
 (issue 14): with no pair near (target: within 10 % of off), and with its
 hand pressed on its shin (two pairs active: printed); and with balance on
 against off, swaying well inside its feet and leaning at the edge; and g1's and
-talos's compiled step on a floating base against a fixed one (target: <= 1.3x).
+talos's compiled step on a floating base against a fixed one (target: <= 1.3x);
+and the marionette's step with a style against the same step without (<= 2x).
 """
 
 from __future__ import annotations
@@ -252,6 +253,35 @@ def balance_rows(steps: int) -> list[Row]:
     return rows
 
 
+class Styled:
+    """The marionette, feet pinned, its right hand dragged along the path, with the
+    bundled wave style (puppet/models/marionette-wave.style) or without."""
+
+    def __init__(self, styled: bool) -> None:
+        import puppet
+
+        description = puppet.load("marionette")
+        model, self.q = description.model, description.home.copy()
+        style = ik.StyleModel.load(Path(puppet.__file__).parent / "models/marionette-wave.style")
+        self.solver = ik.PinDragSolver(model, style=style if styled else None)
+        for foot in ("l_foot", "r_foot"):
+            self.solver.pin(foot)
+        self.hand = model.link_pose(self.q, "r_hand")[:3, 3]
+
+    def tick(self, offset: np.ndarray) -> float:
+        t0 = time.perf_counter()
+        self.solver.drag("r_hand", self.hand + 0.5 * offset)
+        self.q = self.solver.step(self.q, 0.01)
+        return time.perf_counter() - t0
+
+
+def style_rows(steps: int) -> list[Row]:
+    """The step with a style against the same step without (target: <= 2x)."""
+    ik.kernel_ready(timeout=None)
+    runners = {"on": Styled(True), "off": Styled(False)}
+    return on_and_off("IK style", "marionette (17), feet pinned, a hand dragged", runners, steps)
+
+
 def floating_rows(steps: int) -> list[Row]:
     """The compiled step of g1 and talos on a floating base (their root free, the
     feet pinned) against the same robot bolted to the world, interleaved."""
@@ -300,6 +330,7 @@ def main() -> None:
         return
     steps = 300 if args.quick else args.steps
     rows = peer_rows(steps) + floating_rows(steps) + collision_rows(steps) + balance_rows(steps)
+    rows += style_rows(steps)
     print(markdown(rows))
 
 

@@ -28,6 +28,7 @@ from .solver import (
     check_position,
     check_rotation,
 )
+from .style import StyleError, StyleModel
 
 EXAMPLES = Path(__file__).parent / "models"
 """Bundled example URDFs: EXAMPLES / "humanoid.urdf" (30 joints, with mimic joints)."""
@@ -52,6 +53,8 @@ __all__ = [
     "SolverError",
     "SolverOptions",
     "StepReport",
+    "StyleError",
+    "StyleModel",
     "check_position",
     "check_rotation",
     "kernel_cache",

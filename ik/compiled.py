@@ -108,15 +108,14 @@ class CompiledStep:
         node_i = np.column_stack((tree.parent_frame, tree.master, tree.rev_mask > 0))
         node_f = np.column_stack((tree.mult, tree.offset, tree.axis)).astype(float)
         lim = limits
-        weights = np.zeros(model.nv)
-        weights[posture.joints] = posture.weight
+        weights = posture.weights
         data = np.zeros((L.JOINT_ROWS, model.nv))
         data[L.LOWER], data[L.UPPER], data[L.SPEED] = model.lower, model.upper, vmax
         data[L.SOFT_UPPER], data[L.SOFT_LOWER] = lim.soft_upper, lim.soft_lower
         data[L.UPPER_OFF], data[L.LOWER_OFF] = lim.upper_off, lim.lower_off
         data[L.POSTURE_WEIGHT], data[L.CONTINUOUS] = weights, model.continuous
         data[L.REFERENCE] = posture.reference
-        self.reference = posture.reference
+        self.reference, self.weights = posture.reference, posture.weights
         self.tree = L.Tree(
             data, node_i.astype(np.int64), node_f, np.ascontiguousarray(tree.basis),
             tree.link_frame.astype(np.int64), np.ascontiguousarray(tree.link_offset),
@@ -204,9 +203,11 @@ class CompiledStep:
         # float array and never writes into it, and only this step's end makes it previous.
         target = self._no_drag if drag is None else drag.target
         previous = drag.previous if flags[2] else self._no_drag
-        if self.posture.reference is not self.reference:
-            self.reference = self.posture.reference
+        posture = self.posture  # a style gives both anew each step
+        if posture.reference is not self.reference or posture.weights is not self.weights:
+            self.reference, self.weights = posture.reference, posture.weights
             self.tree.joint_data[L.REFERENCE] = self.reference
+            self.tree.joint_data[L.POSTURE_WEIGHT] = self.weights
         joint_tasks = self._joint_tasks() if s.joint_targets else _NO_JOINTS
         out = np.empty(tasks.out_size + len(joint_tasks))
         # tuple.__new__: a NamedTuple's own __new__ is a Python call, every tick.

@@ -239,25 +239,27 @@ class JointTargets:
 class Posture:
     """Joints pulled toward the reference posture: qdot_D = K_D (q_ref - q).
 
-    Rows are the identity on the joint coordinates (not on a floating base);
-    continuous joints take the short way round.
+    Rows are the identity on the joint coordinates (not on a floating base), each
+    weighted by `weights` (a style sets them joint by joint, ik.style); continuous
+    joints take the short way round.
     """
 
     reference: np.ndarray
     continuous: np.ndarray
     joints: np.ndarray  # indices of the coordinates it acts on
     weight: float = 1e-3
-    _weights: np.ndarray | None = field(default=None, init=False, repr=False)
+    weights: np.ndarray = field(init=False, repr=False)  # (nv,): `weight` on `joints`
+
+    def __post_init__(self):
+        self.weights = np.zeros(len(self.reference))
+        self.weights[self.joints] = self.weight
 
     def rows(self, q: np.ndarray, dt: float, gain: float) -> DiagonalRows:
         err = self.reference - q
         if self.continuous.any():
             wrap = self.continuous
             err[wrap] = (err[wrap] + np.pi) % (2 * np.pi) - np.pi
-        if self._weights is None:
-            self._weights = np.zeros(len(q))
-            self._weights[self.joints] = self.weight
-        return DiagonalRows(self._weights, err * (min(gain * dt, 1.0) / dt))
+        return DiagonalRows(self.weights, err * (min(gain * dt, 1.0) / dt))
 
 
 @dataclass

@@ -68,6 +68,7 @@ ENTRY_POINTS = (
     "measure_pairs",
     "posed_distance",
     "posed_penetration",
+    "track",
 )
 # What each of fill_cache's two children compiles, in this order, before the
 # step (the core) or ik.gjk (the geometry): about even in time, and each part
@@ -209,6 +210,7 @@ def compile_geometry() -> None:
         _check_parts(strict=True)
         child.announce(_STEP_PARTS)
         gjk.warm_up()
+        exercise_style()
 
 
 def _exercise_collision(step, with_gjk: bool = True) -> None:
@@ -229,6 +231,21 @@ def exercise_kernel(strict: bool = True) -> None:
     step = _warm_step()[1]
     _exercise_step(step, strict)
     _exercise_collision(step)  # (not compile_geometry: a warm start loads only what it uses)
+    exercise_style()
+
+
+def exercise_style() -> None:
+    """Call ik.style_kernel.track once, with the types StyleTerm uses."""
+    from . import style_kernel
+    from .style import StyleModel
+
+    latent, poses = np.array([[0.0, 0.0], [1.0, 1.0]]), np.array([[0.0], [1.0]])
+    kernel = np.array([1.0, 1.0, 0.1, 0.01])
+    tiny = StyleModel(("a",), latent, poses, np.zeros(1), np.ones(1), kernel, latent)
+    model, train = tiny.packed()
+    style_kernel.track(
+        np.zeros(2), np.zeros(1), model, train, np.array([4.0, 0.3, 8.0]), np.empty(5)
+    )
 
 
 def _exercise_step(step, strict: bool) -> None:

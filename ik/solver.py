@@ -66,6 +66,7 @@ from .errors import SolverError
 from .linalg import Damping, prioritized_solve, priority_scale
 from .model import Kinematics, Model
 from .shapes import Obstacle
+from .style import StyleModel, StyleTerm
 from .task_state import TaskState
 from .tasks import DRIVEN, HELD, TOP, CoMPin, Coupling, RowTask, stack
 from .trust import next_trust, returned_trust
@@ -105,6 +106,9 @@ class SolverOptions:
     collision_margin (m): pairs closer than this are watched; collision_stop (m):
         the distance a watched pair is held at; gain_collision (1/s) and
         weight_collision: its row's gain and weight (level 1, above the drag).
+    style_weight: a style's weight (PinDragSolver.style): its joints are held toward
+        the style's pose with about this weight where the examples are, less away
+        from them (ik.style.StyleTerm), in place of weight_posture.
     weight_balance: the balance rows' weight (level 1, above the drag; their gain is
         gain_collision's): the drag that presses the CoM against an edge is weighed
         against it in drag_first, so it is heavier than a contact's.
@@ -139,6 +143,7 @@ class SolverOptions:
     gain_collision: float = 20.0
     weight_collision: float = 100.0
     weight_balance: float = 1e4
+    style_weight: float = 1e-2
 
     def __post_init__(self):
         for f in dataclasses.fields(self):
@@ -216,8 +221,9 @@ class PinDragSolver:
     """
 
     def __init__(
-        self, model: Model, *, priority: str = "drag_first", obstacles=(), **options
-    ) -> None:
+        self, model: Model, *, priority: str = "drag_first", obstacles=(), style=None,
+        **options,
+    ) -> None:  # fmt: skip
         unknown = set(options) - {f.name for f in dataclasses.fields(SolverOptions)}
         if unknown:
             raise SolverError(f"unknown solver option(s): {', '.join(sorted(unknown))}")
@@ -237,6 +243,7 @@ class PinDragSolver:
         self._vmax = vmax
         joints = np.arange(6 if model.floating_base else 0, model.nq)
         self._posture = Posture(self._reference, model.continuous, joints, o.weight_posture)
+        self._weights = self._posture.weights  # the reference posture's (a style replaces them)
         self._damping = (
             Damping(o.damping_k0, o.damping_w0, o.damping_floor),
             Damping(o.damping2_k0, o.damping2_w0, o.damping2_floor),
@@ -257,6 +264,8 @@ class PinDragSolver:
         self._row_errors: dict[str, float] = {}  # their errors at the last step's q (m, rad)
         self._balance: Balance | None = None  # see balance()
         self._held_rows: tuple[np.ndarray, np.ndarray] | None = None  # the contacts' rows
+        self._style: StyleTerm | None = None
+        self.style = style
         if o.self_collision or len(obstacles):
             self.collision = model.self_collision(obstacles=obstacles, self_pairs=o.self_collision)
 
@@ -264,6 +273,28 @@ class PinDragSolver:
     def collision(self) -> SelfCollision | None:
         """The pairs kept apart (None: self_collision is off and no obstacle given)."""
         return None if self._guard is None else self._guard.collision
+
+    @property
+    def style(self) -> StyleModel | None:
+        """The style (ik.StyleModel) whose likely poses replace the reference posture at
+        level 2, or None; set it, or None to go back to the reference."""
+        return None if self._style is None else self._style.style
+
+    @style.setter
+    def style(self, style: StyleModel | None) -> None:
+        if style is None:
+            self._style = None
+            self._posture.reference, self._posture.weights = self._reference, self._weights
+            return
+        if not isinstance(style, StyleModel):
+            raise SolverError(f"style must be an ik.StyleModel or None, not {type(style).__name__}")
+        self._style = StyleTerm(style, self.model, self.options.style_weight)
+
+    @property
+    def style_point(self) -> tuple[np.ndarray, float] | None:
+        """(the style's latent point (d,), its log likelihood -L) at the last step, or None."""
+        term = self._style
+        return None if term is None or term.x is None else (term.x.copy(), term.likelihood)
 
     @property
     def compiled_step(self) -> CompiledStep | None:
@@ -305,7 +336,8 @@ class PinDragSolver:
     @reference.setter
     def reference(self, q) -> None:
         self._reference = np.clip(self.model.check_q(q), self.model.lower, self.model.upper)
-        self._posture.reference = self._reference
+        if self._style is None:
+            self._posture.reference = self._reference
 
     @property
     def dragging(self) -> str | None:
@@ -609,6 +641,11 @@ class PinDragSolver:
             dt = _check_dt(dt)
         previous = None if self._state.drag is None else self._state.drag.previous
         self._held = ()
+        if self._style is not None:  # the latent point follows the pose; its posture is used
+            x = np.minimum(np.maximum(self.model.check_q(q), self.model.lower), self.model.upper)
+            fast = self._compiled is not None and self._compiled.warm
+            posture = self._style.posture(x, self._reference, self._weights, compiled=fast)
+            self._posture.reference, self._posture.weights = posture
         compiled = self._compiled  # _free_step's fast path, without the call
         if compiled is not None and compiled.warm and not self._state.uncaptured:
             top = self._outside_rows(q, dt) if self._row_tasks else None

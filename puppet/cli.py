@@ -37,7 +37,7 @@ from sim.__main__ import parse_ids
 from sim.port import serve_until_signalled
 
 from . import calibrate as calibration
-from . import interrupts, perform
+from . import interrupts, perform, style_cli
 from .controller import Controller
 from .description import DescriptionError, Puppet, bundled, load
 from .recording import RecordingError
@@ -110,6 +110,7 @@ def _parser() -> argparse.ArgumentParser:
     _add_teleop(commands, puppets)
     _add_tools(commands, puppets)
     perform.add_commands(commands, puppets, number)
+    style_cli.add_commands(commands, puppets)
     return parser
 
 
@@ -258,6 +259,7 @@ def _main(argv: list[str] | None) -> int:
         "resolve": perform.cmd_resolve,
         "plot": perform.cmd_plot,
         "keyframe": perform.cmd_keyframe,
+        "style": style_cli.cmd_style,
     }[args.command]
     try:
         return run(args)
