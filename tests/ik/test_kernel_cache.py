@@ -8,15 +8,21 @@ import pytest
 from numba.core.registry import CPUDispatcher
 
 import ik
-from ik import gjk, kernel, kernel_cache, kernel_state
+from ik import gjk, kernel, kernel_cache, kernel_state, style_kernel
 
 ROOT = Path(ik.__file__).resolve().parent.parent
-COMPILED = {"kernel.py", "gjk.py", "kernel_cache.py"}  # the numba code and its cache filler
+COMPILED = {
+    "kernel.py",
+    "gjk.py",
+    "style_kernel.py",
+    "kernel_cache.py",
+}  # the numba code and its cache filler
 
 
 def _called_from_python() -> set[str]:
-    """The ik.kernel and ik.gjk functions that ik's, puppet's and bench's Python code
-    reaches: as kernel.f, gjk.f, or KERNEL[0].f (ik.compiled's handle on ik.kernel)."""
+    """The ik.kernel, ik.gjk and ik.style_kernel functions that ik's, puppet's and
+    bench's Python code reaches: as kernel.f, gjk.f, style_kernel.f, or KERNEL[0].f
+    (ik.compiled's handle on ik.kernel)."""
     sources = [*ROOT.glob("ik/*.py"), *ROOT.glob("puppet/**/*.py"), *ROOT.glob("bench/*.py")]
     names = set()
     for path in (p for p in sources if p.name not in COMPILED):
@@ -26,9 +32,15 @@ def _called_from_python() -> set[str]:
             base = node.value
             if isinstance(base, ast.Subscript):
                 base = base.value
-            if isinstance(base, ast.Name) and base.id in {"kernel", "gjk", "KERNEL"}:
+            if isinstance(base, ast.Name) and base.id in {
+                "kernel",
+                "gjk",
+                "style_kernel",
+                "KERNEL",
+            }:
                 names.add(node.attr)
-    compiled = {n: getattr(kernel, n, getattr(gjk, n, None)) for n in names}
+    modules = (kernel, gjk, style_kernel)
+    compiled = {n: next((getattr(m, n) for m in modules if hasattr(m, n)), None) for n in names}
     return {n for n, f in compiled.items() if isinstance(f, CPUDispatcher)}
 
 
