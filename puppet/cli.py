@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import dataclasses
 import logging
 import math
 import select
@@ -39,7 +40,7 @@ from sim.port import serve_until_signalled
 from . import calibrate as calibration
 from . import interrupts, perform, style_cli
 from .controller import Controller
-from .description import DescriptionError, Puppet, bundled, load
+from .description import DescriptionError, Puppet, bundled, load, style_path
 from .recording import RecordingError
 from .teleop import UIS, Teleop, TeleopOptions
 from .wiring import open_chain, sim_bus
@@ -141,6 +142,10 @@ def _add_teleop(commands, puppets: str) -> None:
         default=(),
         metavar="JOINTS",
         help="joints to release (torque off) and move by hand, e.g. l_elbow,l_wrist",
+    )
+    tele.add_argument(
+        "--style",
+        help="a style file (puppet style learn), or a bundled one by name (marionette-wave)",
     )
     tele.add_argument(
         "--keyframes",
@@ -320,6 +325,10 @@ def cmd_teleop(args: argparse.Namespace) -> int:
     if options.ui != "web" and not sys.stdin.isatty():
         raise DescriptionError(f"--ui {options.ui} needs a terminal on standard input")
     puppet = load_checked(args.puppet)
+    if args.style:
+        path = style_path(args.style)
+        style_cli.load_style(path, puppet)  # a bad file: one line, before anything starts
+        puppet = dataclasses.replace(puppet, style=path)
     with stop_on_signals() as stop, Teleop(puppet, args.port, options) as session:
         session.run(stop)
     controller = session.controller

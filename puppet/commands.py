@@ -78,6 +78,14 @@ class SetPriority:
 
 
 @dataclass(frozen=True)
+class SetStyle:
+    """Use the puppet's style (on: likely poses of its examples) or the reference
+    posture (off) for what the drag and pins leave free."""
+
+    on: bool
+
+
+@dataclass(frozen=True)
 class Home:
     """Release the drag and go to the home pose at the controller's safe speed."""
 
@@ -129,11 +137,22 @@ def _numbers(value, shape: tuple[int, ...], what: str) -> np.ndarray:
 
 
 Command = (
-    Drag | Release | Pin | Unpin | SetJoint | SetPriority | Home | Play | Hold | ByHand | Resume
+    Drag
+    | Release
+    | Pin
+    | Unpin
+    | SetJoint
+    | SetPriority
+    | SetStyle
+    | Home
+    | Play
+    | Hold
+    | ByHand
+    | Resume
 )
 
 
-KEPT = (Drag, Release, Pin, Unpin, SetJoint, SetPriority, Home, Hold, ByHand)
+KEPT = (Drag, Release, Pin, Unpin, SetJoint, SetPriority, SetStyle, Home, Hold, ByHand)
 """Commands a recording keeps beside the angles: those that say what the performer
 asked, so that the IK can solve them again on an edited puppet. (Play carries a
 whole trajectory, and Resume belongs to the session, not the performance.)"""

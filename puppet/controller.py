@@ -48,7 +48,7 @@ from . import commands as cmd
 from .description import Puppet
 from .faults import FaultTracker
 from .motion import Motion
-from .state import Balance, ContactTracker, Fault, State, TickClock, frozen
+from .state import Balance, ContactTracker, Fault, State, StyleView, TickClock, frozen
 
 log = logging.getLogger("puppet")
 Subscriber = Callable[[State], None]
@@ -189,6 +189,10 @@ class Controller:
         """Move one joint (IK or direct) to `angle` (rad) at its speed limit; state.jog
         tells whether it got there."""
         self.post(cmd.SetJoint(joint, float(angle)))
+
+    def set_style(self, on: bool) -> None:
+        """Use the puppet's style (on) or its reference posture (off) (puppet.SetStyle)."""
+        self.post(cmd.SetStyle(bool(on)))
 
     def set_priority(self, mode: str) -> None:
         self.post(cmd.SetPriority(mode))
@@ -552,6 +556,7 @@ class Controller:
             pins=motion.pins,
             pin_axes=motion.pin_axes,
             balance=self._balance_view(),
+            style=_style_view(solver.style_point),
             pin_errors={link: err[0] for link, err in report.pin_errors.items()},
             priority=solver.priority,
             servos=dict(self._servos),
@@ -566,6 +571,13 @@ class Controller:
             by_hand=tuple(j for j in motion.by_hand if j not in self._releasing),
             contacts=self._contacts.update(now, held),
         )
+
+
+def _style_view(point) -> StyleView | None:
+    """The state's view of the solver's style_point ((x, -L) or None)."""
+    if point is None:
+        return None
+    return StyleView(tuple(float(v) for v in point[0]), float(point[1]))
 
 
 def _ask_for_realtime(priority: int = 20) -> None:

@@ -28,7 +28,7 @@ import ik
 
 TOP_KEYS = {
     "name", "urdf", "bus", "servo", "pins", "passive", "reference", "home", "collision",
-    "coupling", "balance", "obstacle", "floating_base", "priority",
+    "coupling", "balance", "obstacle", "floating_base", "priority", "style",
 }  # fmt: skip
 BALANCE_KEYS = {"enabled", "support", "margin"}
 COUPLING_KEYS = {"joint", "master", "ratio", "offset"}
@@ -118,6 +118,7 @@ class Puppet:
     balance: BalanceConfig = field(default_factory=BalanceConfig)
     obstacles: tuple[ik.Obstacle, ...] = ()  # [[obstacle]]: fixed shapes, world frame
     priority: str = "drag_first"  # the solver's priority mode to start with
+    style: Path | None = None  # a style file (ik.StyleModel) for what drags leave free
 
     def self_collision(self, self_pairs: bool = True) -> ik.collision.SelfCollision:
         """The model's watched pairs as this description refines them: its home pose,
@@ -268,7 +269,22 @@ class _Loader:
             self._balance(model),
             self._obstacles(model),
             self._priority(),
+            self._style(model),
         )
+
+    def _style(self, model: ik.Model) -> Path | None:
+        name = self.get(self.data, "style", (str,), "top level", default=None)
+        if name is None:
+            return None
+        path = style_path(name, self.path.parent)
+        try:
+            style = ik.StyleModel.load(path)
+        except ik.StyleError as error:
+            raise self.fail("style", str(error)) from None
+        missing = [j for j in style.joint_names if j not in model.joint_names]
+        if missing:
+            raise self.fail("style", f"{path}: joint {missing[0]!r} is not in the URDF")
+        return path
 
     def _priority(self) -> str:
         mode = self.get(self.data, "priority", (str,), "top level", default="drag_first")
@@ -591,6 +607,19 @@ class _Loader:
             if not isinstance(link, str) or link not in model.link_names:
                 raise self.fail("pins", f"{link!r} is not a link of the URDF {model.name!r}")
         return pins
+
+
+def style_path(name: str | Path, folder: Path | None = None) -> Path:
+    """A style file by path (relative to `folder`, a description's), or a bundled one
+    by name ("marionette-wave": puppet/models/marionette-wave.style)."""
+    path = Path(name)
+    if folder is not None and not path.is_absolute():
+        path = folder / path
+    if not path.exists() and Path(name).parent == Path("."):
+        bundled = Path(str(resources.files("puppet") / "models")) / f"{Path(name).stem}.style"
+        if bundled.exists():
+            return bundled
+    return path
 
 
 def _lowest_point(model: ik.Model, q: np.ndarray) -> float:

@@ -87,6 +87,8 @@ class Motion:
             self.solver.collision = puppet.self_collision(self_pairs=self_pairs)
         self.solver.reference = puppet.reference
         self.solver.priority = puppet.priority
+        self.style = None if puppet.style is None else ik.StyleModel.load(puppet.style)
+        self.solver.style = self.style  # (the description checked that it fits)
         for link in puppet.default_pins:
             self.solver.pin(link)
         for c in puppet.couplings:
@@ -155,6 +157,10 @@ class Motion:
         if isinstance(command, cmd.ByHand):
             for joint in command.joints:
                 self.layout.slot(joint)
+        if isinstance(command, cmd.SetStyle) and command.on and self.style is None:
+            raise DescriptionError(
+                f"{self.puppet.name!r} has no style (give teleop --style or a description's style)"
+            )
         if isinstance(command, cmd.SetPriority) and command.mode not in ik.solver.PRIORITIES:
             raise DescriptionError(
                 f"priority must be one of {', '.join(ik.solver.PRIORITIES)}, not {command.mode!r}"
@@ -203,6 +209,8 @@ class Motion:
                 self._start_jog(command.joint, command.angle)
             case cmd.SetPriority():
                 solver.priority = command.mode
+            case cmd.SetStyle():
+                solver.style = self.style if command.on else None
             case cmd.Home():
                 self._start_home()
             case cmd.Play():

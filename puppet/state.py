@@ -106,6 +106,15 @@ def frozen(array: np.ndarray) -> np.ndarray:
 
 
 @dataclass(frozen=True)
+class StyleView:
+    """The puppet's style while it is on: the latent point (d,) and the pose's log
+    likelihood there (higher: more in the style's manner)."""
+
+    latent: tuple[float, ...]
+    likelihood: float
+
+
+@dataclass(frozen=True)
 class Balance:
     """Balance at the commanded pose: the support polygon's corners (k, 2) and the
     CoM (3,), world m; margin: how far inside its shrunk polygon the CoM's ground
@@ -147,6 +156,7 @@ class State:
     pins: tuple[str, ...] = ()
     pin_axes: Mapping[str, str] = field(default_factory=dict)
     balance: Balance | None = None  # while the solver keeps balance
+    style: StyleView | None = None  # while a style is on
     pin_errors: Mapping[str, float] = field(default_factory=dict)
     priority: str = "drag_first"
     servos: Mapping[str, hw.ServoState] = field(default_factory=dict)

@@ -18,6 +18,7 @@ Key map (ROS teleop_twist_keyboard's grid; world axes, one step per press):
     space   EMERGENCY STOP    r   resume                 q   quit
     R   record on / off       f   save a keyframe        g   go to the next keyframe
     y   by hand on / off (the --by-hand joints, else the joint nearest the link)
+    s   style on / off (teleop --style, or the description's)
 """
 
 from __future__ import annotations
@@ -57,7 +58,7 @@ REDRAW_S = 0.1
 HELP = (
     "i/, +-x  j/l +-y  t/b +-z  uom. diagonals  k release  Tab/S-Tab/1-9 link  "
     "+/- step  p pin  a pin axes  x priority  h home  SPACE estop  r resume  q quit  "
-    "R record  f keyframe  g go to next  y by hand"
+    "R record  f keyframe  g go to next  y by hand  s style"
 )
 WIDTH = 100  # columns, where the terminal does not say
 
@@ -108,6 +109,7 @@ class KeyboardTeleop:
         self.target: np.ndarray | None = None
         self._posted_at = -2  # the state's tick when the last drag was posted
         self.message = ""
+        self.style_on = controller.motion.style is not None  # the puppet's style, from the start
         self._keys: list[KeyPress] = []
         self._parser = Vt100Parser(self._keys.append)
 
@@ -189,8 +191,19 @@ class KeyboardTeleop:
             controller.home()
             self.target = None
             self.message = "home"
+        elif name == "s":
+            self._toggle_style()
         else:
             self._studio_key(name)
+
+    def _toggle_style(self) -> None:
+        motion = self.controller.motion
+        if motion.style is None:
+            self.message = "no style: give puppet teleop --style FILE"
+            return
+        self.style_on = not self.style_on
+        self.controller.set_style(self.style_on)
+        self.message = f"style {'on' if self.style_on else 'off'}"
 
     def _studio_key(self, name: str) -> None:
         studio = self.studio
@@ -262,11 +275,20 @@ class KeyboardTeleop:
                 else f"   CoM margin {1000 * state.balance.margin:.1f} mm"
             ),
             f"contacts: {contact_text(state.contacts) if state.contacts else 'none'}",
+            self._style_line(state),
             f"faults: {faults}",
             _studio_line(self.studio, state),
             f"{self.message}",
             *help_lines(self._columns()),
         ]
+
+    def _style_line(self, state: State) -> str:
+        if self.controller.motion.style is None:
+            return "style: none"
+        if not self.style_on or state.style is None:
+            return "style: off" if not self.style_on else "style: on"
+        latent = ", ".join(f"{v:+.2f}" for v in state.style.latent)
+        return f"style: on   latent ({latent})   log likelihood {state.style.likelihood:.1f}"
 
     def _columns(self) -> int:
         try:

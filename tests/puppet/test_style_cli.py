@@ -82,3 +82,66 @@ def test_the_bundled_wave_style_fits_the_marionette():
     assert len(style.latent_train) > 500
     pose, variance = style.predict(style.latent_train[100])
     assert np.all(np.isfinite(pose)) and variance > 0
+
+
+def test_teleop_with_a_style_toggles_it_with_s_in_a_real_terminal():
+    """`puppet teleop --style marionette-wave --ui keyboard` in a pty: the status shows
+    the style on, with its latent point once a drag moves the puppet; s turns it off
+    and on again; q quits with exit 0."""
+    import contextlib
+    import os
+    import pty
+    import re
+    import sys
+    import time
+
+    from .test_teleop_keyboard import read_screen
+
+    argv = ["-m", "puppet.cli", "teleop", "--style", "marionette-wave", "--ui", "keyboard",
+            "--port", "sim"]  # fmt: skip
+    pid, master = pty.fork()
+    if pid == 0:
+        os.execv(sys.executable, [sys.executable, *argv])
+    try:
+
+        def until(pattern: str, keys: bytes = b"", seconds: float = 60) -> str:
+            if keys:
+                os.write(master, keys)
+            screen, deadline = "", time.monotonic() + seconds
+            while not re.search(pattern, screen):
+                assert time.monotonic() < deadline, (pattern, screen[-2000:])
+                screen += read_screen(master, 0.2)
+            return screen
+
+        until("Hz")
+        until(r"style: on   latent \([+-]\d\.\d\d, [+-]\d\.\d\d\)   log likelihood", b"iiii")
+        until("style: off", b"s")
+        until(r"style: on   latent", b"s")
+        os.write(master, b"q")
+        _, status = os.waitpid(pid, 0)
+        assert os.WEXITSTATUS(status) == 0
+    finally:
+        with contextlib.suppress(OSError):
+            os.close(master)
+
+
+def test_a_bad_style_for_teleop_is_one_line_and_exit_2(tmp_path, capsys):
+    bad = tmp_path / "bad.style"
+    bad.write_text("no")
+    assert main(["teleop", "--style", str(bad), "--port", "sim"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "not a style file" in err[0]
+    assert main(["teleop", "arm7", "--style", "marionette-wave", "--port", "sim"]) == 2
+    assert "is not in 'arm7'" in capsys.readouterr().err
+
+
+def test_a_description_names_its_style(tmp_path):
+    import puppet
+
+    from .conftest import marionette_text, write_description
+
+    path = write_description(tmp_path, 'style = "marionette-wave"\n' + marionette_text())
+    assert puppet.load(path).style.name == "marionette-wave.style"
+    path = write_description(tmp_path, 'style = "nowhere.style"\n' + marionette_text())
+    with pytest.raises(puppet.DescriptionError, match="style: .*no such style file"):
+        puppet.load(path)
