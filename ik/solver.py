@@ -265,6 +265,7 @@ class PinDragSolver:
         self._balance: Balance | None = None  # see balance()
         self._held_rows: tuple[np.ndarray, np.ndarray] | None = None  # the contacts' rows
         self._style: StyleTerm | None = None
+        self._style_weight = self.options.style_weight
         self.style = style
         if o.self_collision or len(obstacles):
             self.collision = model.self_collision(obstacles=obstacles, self_pairs=o.self_collision)
@@ -288,7 +289,20 @@ class PinDragSolver:
             return
         if not isinstance(style, StyleModel):
             raise SolverError(f"style must be an ik.StyleModel or None, not {type(style).__name__}")
-        self._style = StyleTerm(style, self.model, self.options.style_weight)
+        self._style = StyleTerm(style, self.model, self._style_weight)
+
+    @property
+    def style_weight(self) -> float:
+        """The style's weight (SolverOptions.style_weight to start with)."""
+        return self._style_weight
+
+    @style_weight.setter
+    def style_weight(self, weight: float) -> None:
+        if isinstance(weight, bool) or not (np.isfinite(weight) and weight > 0):
+            raise SolverError(f"style weight must be a number > 0, not {weight!r}")
+        self._style_weight = float(weight)
+        if self._style is not None:
+            self._style.weight = self._style_weight
 
     @property
     def style_point(self) -> tuple[np.ndarray, float] | None:

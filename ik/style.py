@@ -260,14 +260,24 @@ class StyleTerm:
         missing = [j for j in style.joint_names if j not in model.joint_names]
         if missing:
             raise StyleError(f"the style's joint {missing[0]!r} is not in model {model.name!r}")
-        self.style, self.weight = style, float(weight)
+        self.style = style
         self.index = np.array([model.joint_index(j) for j in style.joint_names], dtype=int)
         self.lower, self.upper = model.lower[self.index], model.upper[self.index]
         # L's Hessian in the pose, w_k^2 / s2(x), relative: 1 on average at the examples
-        self._at_examples = self.weight * style.kernel[3] * style.scale**2 / np.mean(style.scale**2)
+        self._relative = style.kernel[3] * style.scale**2 / np.mean(style.scale**2)
+        self.weight = weight
         self.x: np.ndarray | None = None  # the latent point, found at the first step
         self._packed: tuple | None = None  # style_kernel's arrays, packed at its first use
         self.likelihood = np.nan  # -L at the last step's pose (higher: more in style)
+
+    @property
+    def weight(self) -> float:
+        return self._weight
+
+    @weight.setter
+    def weight(self, weight: float) -> None:
+        self._weight = float(weight)
+        self._at_examples = self._weight * self._relative
 
     def posture(self, q: np.ndarray, reference: np.ndarray, weights: np.ndarray,
                 compiled: bool = False):  # fmt: skip

@@ -80,9 +80,11 @@ class SetPriority:
 @dataclass(frozen=True)
 class SetStyle:
     """Use the puppet's style (on: likely poses of its examples) or the reference
-    posture (off) for what the drag and pins leave free."""
+    posture (off) for what the drag and pins leave free; weight: the style's weight
+    (ik.SolverOptions.style_weight), or None to keep it."""
 
     on: bool
+    weight: float | None = None
 
 
 @dataclass(frozen=True)

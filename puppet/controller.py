@@ -190,9 +190,10 @@ class Controller:
         tells whether it got there."""
         self.post(cmd.SetJoint(joint, float(angle)))
 
-    def set_style(self, on: bool) -> None:
-        """Use the puppet's style (on) or its reference posture (off) (puppet.SetStyle)."""
-        self.post(cmd.SetStyle(bool(on)))
+    def set_style(self, on: bool, weight: float | None = None) -> None:
+        """Use the puppet's style (on) or its reference posture (off), at `weight` if
+        given (puppet.SetStyle)."""
+        self.post(cmd.SetStyle(bool(on), weight))
 
     def set_priority(self, mode: str) -> None:
         self.post(cmd.SetPriority(mode))

@@ -157,6 +157,10 @@ class Motion:
         if isinstance(command, cmd.ByHand):
             for joint in command.joints:
                 self.layout.slot(joint)
+        if isinstance(command, cmd.SetStyle) and command.weight is not None:
+            weight = command.weight
+            if isinstance(weight, bool) or not (np.isfinite(weight) and weight > 0):
+                raise DescriptionError(f"style weight must be a number > 0, not {weight!r}")
         if isinstance(command, cmd.SetStyle) and command.on and self.style is None:
             raise DescriptionError(
                 f"{self.puppet.name!r} has no style (give teleop --style or a description's style)"
@@ -211,6 +215,8 @@ class Motion:
                 solver.priority = command.mode
             case cmd.SetStyle():
                 solver.style = self.style if command.on else None
+                if command.weight is not None:
+                    solver.style_weight = command.weight
             case cmd.Home():
                 self._start_home()
             case cmd.Play():

@@ -82,6 +82,8 @@ class Panel:
                 slider.on_update(lambda e, joint=joint: e.client and self._jog(joint))
                 self._sliders[joint] = slider
         self._studio_controls(gui)
+        if controller.motion.style is not None:
+            self._style_controls(gui)
         with gui.add_folder("Servos", expand_by_default=False):
             self._servos = gui.add_markdown("")
 
@@ -104,6 +106,24 @@ class Panel:
             self._by_hand_joints = gui.add_text(
                 "By-hand joints", initial_value=",".join(studio.by_hand_joints)
             )
+
+    def _style_controls(self, gui) -> None:
+        """Style on / off and its weight (log10), beside the latent map in the scene."""
+        controller = self.ui.controller
+        with gui.add_folder("Style-based IK", expand_by_default=True):
+            self.style_on = gui.add_checkbox("Style", True)
+            weight = math.log10(controller.solver.style_weight)
+            self.style_weight = gui.add_slider(
+                "Style weight (log10)", min=-5.0, max=0.0, step=0.1, initial_value=weight
+            )
+
+            def update(event) -> None:
+                if event.client:
+                    controller.set_style(self.style_on.value, 10.0**self.style_weight.value)
+
+            self.style_on.on_update(update)
+            self.style_weight.on_update(update)
+            gui.add_markdown("Click the square on the floor: the pose the style has there.")
 
     def _go_to(self) -> None:
         """Go to the chosen keyframe; the panel says so until the move has ended."""

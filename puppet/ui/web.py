@@ -43,6 +43,7 @@ from ..state import State
 from ..studio import Studio
 from .panel import Panel
 from .scene import PuppetScene, load_geometry
+from .style_map import StyleMap
 
 log = logging.getLogger("puppet.web")
 SCENE_HZ = 30.0
@@ -84,6 +85,7 @@ class WebTeleop:
         size = model.characteristic_length
         self.gizmo = scene.add_transform_controls("/gizmo", scale=0.35 * size, depth_test=False)
         self.gizmo.on_update(self._gizmo_moved)
+        self.style_map = self._style_map()
         self.panel = Panel(self)
         self._frame_camera()
         self._bind_links()
@@ -189,6 +191,17 @@ class WebTeleop:
 
     # ---- the view ---------------------------------------------------------------------
 
+    def _style_map(self) -> StyleMap | None:
+        """The style's latent map on the floor in front of the puppet, if it has a style."""
+        style = self.controller.motion.style
+        if style is None:
+            return None
+        poses = self.model.kinematics(self.controller.state.commanded).poses()
+        size = self.model.characteristic_length
+        front = poses[:, :3, 3].max(axis=0)[0] + 0.5 * size
+        centre = np.array([front, poses[:, 1, 3].mean(), poses[:, 2, 3].min()])
+        return StyleMap(self, style, centre, 0.8 * size)
+
     def _frame_camera(self) -> None:
         """The whole puppet in view, centred in the part the panel leaves free."""
         poses = self.model.kinematics(self.controller.state.commanded).poses()
@@ -231,6 +244,8 @@ class WebTeleop:
             if f.joint in self.model.joint_names
         }
         self.scene.show(state, faulted)
+        if self.style_map is not None:
+            self.style_map.show(state)
         if not self._gizmo_held:  # on the selected link, the one a press drags too
             pose = vtf.SE3.from_matrix(self.model.link_pose(state.commanded, self.selected))
             self.gizmo.position = pose.translation()
