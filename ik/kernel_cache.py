@@ -69,6 +69,7 @@ ENTRY_POINTS = (
     "posed_distance",
     "posed_penetration",
     "track",
+    "fill_posture",
 )
 # What each of fill_cache's two children compiles, in this order, before the
 # step (the core) or ik.gjk (the geometry): about even in time, and each part
@@ -235,7 +236,7 @@ def exercise_kernel(strict: bool = True) -> None:
 
 
 def exercise_style() -> None:
-    """Call ik.style_kernel.track once, with the types StyleTerm uses."""
+    """Call ik.style_kernel's functions once, with the types StyleTerm uses."""
     from . import style_kernel
     from .style import StyleModel
 
@@ -243,9 +244,10 @@ def exercise_style() -> None:
     kernel = np.array([1.0, 1.0, 0.1, 0.01])
     tiny = StyleModel(("a",), latent, poses, np.zeros(1), np.ones(1), kernel, latent)
     model, train = tiny.packed()
-    style_kernel.track(
-        np.zeros(2), np.zeros(1), model, train, np.array([4.0, 0.3, 8.0]), np.empty(5)
-    )
+    out = np.empty(5)
+    style_kernel.track(np.zeros(2), np.zeros(1), model, train, np.array([4.0, 0.3, 8.0]), out)
+    index, one = np.zeros(1, dtype=np.int64), np.ones(1)
+    style_kernel.fill_posture(out, 2, index, -one, one, one, one, one, np.empty(1), np.empty(1))
 
 
 def _exercise_step(step, strict: bool) -> None:

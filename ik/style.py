@@ -295,10 +295,13 @@ class StyleTerm:
                 d, D = style.latent_dim, len(style.joint_names)
                 self._out = np.empty(d + D + 2)
             model, train = self._packed
-            style_kernel.track(self.x, y, model, train, _SETTINGS, self._out)
-            d = style.latent_dim
-            self.x = self._out[:d].copy()
-            pose, s2, self.likelihood = self._out[d:-2], float(self._out[-2]), float(self._out[-1])
+            out, d = self._out, style.latent_dim
+            style_kernel.track(self.x, y, model, train, _SETTINGS, out)
+            new = np.empty_like(reference), np.empty_like(weights)
+            style_kernel.fill_posture(out, d, self.index, self.lower, self.upper,
+                                      self._at_examples, reference, weights, *new)  # fmt: skip
+            self.x, self.likelihood = out[:d].copy(), out.item(-1)
+            return new
         else:
             self.x = style.track(self.x, y)
             pose, s2 = style.predict(self.x)

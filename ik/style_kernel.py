@@ -128,3 +128,17 @@ def track(x, y, model, train, settings, out):
         out[d + c] = mean[c] + f / scale[c]
     out[d + D] = s2
     out[d + D + 1] = -value
+
+
+@njit(cache=CACHE, error_model="numpy")
+def fill_posture(out, d, index, lower, upper, at_examples, reference, weights, ref_out, w_out):
+    """StyleTerm.posture's arrays from track's `out`: ref_out = reference with the
+    style's joints at the predicted pose (clipped into [lower, upper]), w_out = weights
+    with theirs at at_examples / s2."""
+    for i in range(reference.shape[0]):
+        ref_out[i], w_out[i] = reference[i], weights[i]
+    D = index.shape[0]
+    s2 = max(out[d + D], 1e-12)
+    for k in range(D):
+        ref_out[index[k]] = min(max(out[d + k], lower[k]), upper[k])
+        w_out[index[k]] = at_examples[k] / s2
