@@ -1,7 +1,8 @@
 """The style's latent space in the web scene (Grochow et al.'s figures): a square on
-the floor in front of the puppet, shaded by the style's predicted variance (bright
+the floor beside the puppet, shaded by the style's predicted variance (bright
 where it is sure), the training poses as white dots, the current latent point as a
-red sphere that moves as the puppet is dragged. A click on the square moves the
+red sphere that moves as the puppet is dragged (on the square's edge when it is
+beyond it). A click on the square moves the
 puppet to the pose the style predicts there, as a planned move at the safe speed
 (a one-frame Play). Everything is placed by one map from latent to floor
 coordinates, so that what is drawn and what a click means agree.
@@ -45,7 +46,7 @@ class StyleMap:
         white = np.full((len(latent), 3), 255, np.uint8)
         points = self.to_world(latent[:, :2]) + [0.0, 0.0, 0.002]
         scene.add_point_cloud("/style/examples", points, white, point_size=0.4 * step)
-        self.now = scene.add_icosphere("/style/now", 0.03 * size, NOW, visible=False)
+        self.now = scene.add_icosphere("/style/now", 0.04 * size, NOW, visible=False)
         pad = scene.add_box(
             "/style/pad", (200, 200, 200), (self.size, self.size, 0.002),
             position=tuple(self.centre - [0.0, 0.0, 0.002]), opacity=0.0,
@@ -76,7 +77,10 @@ class StyleMap:
         if state.style is None:
             self.now.visible = False
             return
-        self.now.position = tuple(self.to_world(np.array(state.style.latent)[:2])[0] + [0, 0, 0.01])
+        inside = np.clip(np.array(state.style.latent)[:2], self.low, self.low + self.span)
+        self.now.position = tuple(
+            self.to_world(inside)[0] + [0.0, 0.0, 0.01]
+        )  # at the edge when off
         self.now.visible = True
 
     def _clicked(self, event: viser.SceneNodePointerEvent) -> None:

@@ -192,15 +192,16 @@ class WebTeleop:
     # ---- the view ---------------------------------------------------------------------
 
     def _style_map(self) -> StyleMap | None:
-        """The style's latent map on the floor in front of the puppet, if it has a style."""
+        """The style's latent map on the floor beside the puppet, if it has a style."""
         style = self.controller.motion.style
         if style is None:
             return None
-        poses = self.model.kinematics(self.controller.state.commanded).poses()
+        points = self.model.kinematics(self.controller.state.commanded).poses()[:, :3, 3]
         size = self.model.characteristic_length
-        front = poses[:, :3, 3].max(axis=0)[0] + 0.5 * size
-        centre = np.array([front, poses[:, 1, 3].mean(), poses[:, 2, 3].min()])
-        return StyleMap(self, style, centre, 0.8 * size)
+        # beside the puppet, on the side the initial camera shows left of it
+        left = np.array([-1.2, -1.0]) / np.hypot(1.2, 1.0)
+        xy = points[:, :2].mean(axis=0) + left * 0.9 * size
+        return StyleMap(self, style, np.array([*xy, points[:, 2].min()]), 0.6 * size)
 
     def _frame_camera(self) -> None:
         """The whole puppet in view, centred in the part the panel leaves free."""
