@@ -45,7 +45,7 @@ FORMAT = "puppet-style"
 VERSION = 1
 # track's gradient steps: per control step, the first step's length (times the latent
 # spread r^2), how often a step may be halved before the point is left where it is
-TRACK_ITERATIONS, TRACK_RATE, TRACK_HALVINGS = 2, 0.3, 8
+TRACK_ITERATIONS, TRACK_RATE, TRACK_HALVINGS = 1, 0.3, 8
 _SETTINGS = np.array([TRACK_ITERATIONS, TRACK_RATE, TRACK_HALVINGS], dtype=float)
 ARRAYS = ("latent_active", "poses_active", "mean", "scale", "kernel", "latent_train")
 
