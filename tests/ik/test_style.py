@@ -209,3 +209,27 @@ def test_the_compiled_tracking_is_the_numpy_tracking(style):
         assert np.allclose(out[:d], tracked, atol=1e-9)
         assert np.allclose(out[d : d + D], pose, atol=1e-9) and abs(out[-2] - s2) < 1e-9
         assert abs(out[-1] + style.objective(tracked, y)[0]) < 1e-6
+
+
+@pytest.mark.parametrize("priority", ["drag_first", "pins_first"])
+def test_a_style_moves_no_pinned_link_and_breaks_no_limit(model, style, priority):
+    """A hand dragged 10 cm with the feet and the other hand pinned: the pins hold as
+    without a style, and every joint stays in range."""
+    q = model.neutral()
+    worst = {}
+    for styled in (False, True):
+        solver = ik.PinDragSolver(model, priority=priority, style=style if styled else None)
+        pins = {link: model.link_pose(q, link)[:3, 3] for link in (*FEET, "l_hand")}
+        for link in pins:
+            solver.pin(link, axes="position")
+        x, hand = q.copy(), model.link_pose(q, "r_hand")[:3, 3]
+        errors = []
+        for k in range(150):
+            solver.drag("r_hand", hand + np.array([0.05, -0.05, 0.07]) * min(k, 100) / 100)
+            x = solver.step(x, 0.01)
+            assert np.all(x >= model.lower - 1e-12) and np.all(x <= model.upper + 1e-12)
+            errors.append(
+                max(np.linalg.norm(model.link_pose(x, p)[:3, 3] - t) for p, t in pins.items())
+            )
+        worst[styled] = max(errors)
+    assert worst[True] <= max(1e-3, 2 * worst[False])  # the pins hold as they do without
