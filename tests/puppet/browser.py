@@ -7,6 +7,8 @@ fail: CI must run them.
 
 from __future__ import annotations
 
+import contextlib
+import io
 import os
 import socket
 import time
@@ -51,3 +53,30 @@ def mouse_drag(page, start, end, steps: int = 25) -> None:
         time.sleep(0.04)
     time.sleep(0.2)
     page.mouse.up()
+
+
+@contextlib.contextmanager
+def browser_on(description, folder):
+    """`puppet teleop` (web) on `description` over its simulated bus, real clock, and a
+    headless Chromium on its page once the panel is live: (session, page, client)."""
+    from playwright.sync_api import sync_playwright
+
+    from puppet import sim_bus
+    from puppet.teleop import Teleop, TeleopOptions
+
+    require_chromium()
+    options = TeleopOptions(http_port=free_port(), keyframes=folder / "k.toml", record=None)
+    teleop = Teleop(description, "sim", options, bus=sim_bus(description), out=io.StringIO())
+    with teleop as session, sync_playwright() as pw:
+        browser = launch_chromium(pw)
+        page = browser.new_page(viewport=VIEWPORT)
+        page.goto(session.web.url)
+        server = session.web.server
+        client = wait_for(lambda: next(iter(server.get_clients().values()), None), what="a client")
+        wait_for(lambda: client.camera.image_width > 0, what="the client's camera")
+        page.get_by_text("Hz").first.wait_for(timeout=30_000)
+        time.sleep(1.0)  # the first frames under software rendering
+        try:
+            yield session, page, client
+        finally:
+            browser.close()

@@ -16,7 +16,7 @@ import ik
 import puppet
 from puppet import commands as cmd
 
-from .browser import VIEWPORT, Camera, free_port, launch_chromium, require_chromium, wait_for
+from .browser import Camera, browser_on, wait_for
 from .conftest import MODELS, run
 from .test_teleop_keyboard import keyboard_session, last_status, read_screen
 from .test_teleop_web import violet_pixels
@@ -153,31 +153,11 @@ def description_collision(description):
 
 @pytest.fixture(scope="module")
 def web_op3(tmp_path_factory):
-    require_chromium()
-    from playwright.sync_api import sync_playwright
-
-    from puppet.teleop import Teleop, TeleopOptions
-
     files = tmp_path_factory.mktemp("op3")
     path = files / "op3.toml"
     path.write_text(op3_text() + TABLE)
-    description = puppet.load(path)
-    bus = puppet.sim_bus(description)
-    options = TeleopOptions(http_port=free_port(), keyframes=files / "k.toml", record=None)
-    out = io.StringIO()
-    with Teleop(description, "sim", options, bus=bus, out=out) as session, sync_playwright() as pw:
-        browser = launch_chromium(pw)
-        page = browser.new_page(viewport=VIEWPORT)
-        page.goto(session.web.url)
-        server = session.web.server
-        client = wait_for(lambda: next(iter(server.get_clients().values()), None), what="a client")
-        wait_for(lambda: client.camera.image_width > 0, what="the client's camera")
-        page.get_by_text("Hz").first.wait_for(timeout=30_000)
-        time.sleep(1.0)
-        try:
-            yield session, page, client
-        finally:
-            browser.close()
+    with browser_on(puppet.load(path), files) as session:
+        yield session
 
 
 def green_pixels(page) -> np.ndarray:

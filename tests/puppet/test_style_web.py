@@ -12,36 +12,16 @@ import pytest
 
 import puppet
 from puppet.description import style_path
-from puppet.teleop import Teleop, TeleopOptions
 
-from .browser import VIEWPORT, Camera, free_port, launch_chromium, require_chromium, wait_for
+from .browser import Camera, browser_on, wait_for
 
 
 @pytest.fixture(scope="module")
 def web_style(tmp_path_factory):
-    require_chromium()
-    from playwright.sync_api import sync_playwright
-
-    description = dataclasses.replace(
-        puppet.load("marionette"), style=style_path("marionette-wave")
-    )
-    files = tmp_path_factory.mktemp("style")
-    options = TeleopOptions(http_port=free_port(), keyframes=files / "k.toml", record=None)
-    bus = puppet.sim_bus(description)
-    with Teleop(description, "sim", options, bus=bus, out=io.StringIO()) as session, \
-            sync_playwright() as pw:  # fmt: skip
-        browser = launch_chromium(pw)
-        page = browser.new_page(viewport=VIEWPORT)
-        page.goto(session.web.url)
-        server = session.web.server
-        client = wait_for(lambda: next(iter(server.get_clients().values()), None), what="a client")
-        wait_for(lambda: client.camera.image_width > 0, what="the client's camera")
-        page.get_by_text("Hz").first.wait_for(timeout=30_000)
-        time.sleep(1.0)
-        try:
-            yield session, page, client
-        finally:
-            browser.close()
+    marionette = puppet.load("marionette")
+    description = dataclasses.replace(marionette, style=style_path("marionette-wave"))
+    with browser_on(description, tmp_path_factory.mktemp("style")) as session:
+        yield session
 
 
 def screenshot(page) -> np.ndarray:
