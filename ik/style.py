@@ -127,7 +127,7 @@ class StyleModel:
         grad = d_e / (2 * s2) + (D / (2 * s2) - e / (2 * s2**2)) * d_s2 + offset / self._r2
         return value, grad
 
-    def _best_training_point(self, y: np.ndarray) -> tuple[np.ndarray, float]:
+    def _best_active_point(self, y: np.ndarray) -> tuple[np.ndarray, float]:
         """(the active set's latent point where L(., y) is least, that L)."""
         train, scaled_f, s2, prior = self._train
         r = (y - self.mean) * self.scale - scaled_f
@@ -141,7 +141,7 @@ class StyleModel:
         from scipy.optimize import minimize
 
         y = np.asarray(q, float)
-        best = self._best_training_point(y)[0]
+        best = self._best_active_point(y)[0]
         found = minimize(lambda x: self.objective(x, y), best, jac=True, method="L-BFGS-B")
         return found.x if found.fun <= self.objective(best, y)[0] else np.array(best, float)
 
@@ -150,7 +150,7 @@ class StyleModel:
         better, then by `iterations` gradient steps, each halved until it lowers L (the
         latent point follows the pose step by step; ik.style_kernel does the same)."""
         value, grad = self.objective(x, q)
-        best, at_best = self._best_training_point(q)
+        best, at_best = self._best_active_point(q)
         if at_best < value:
             x = np.array(best, float)
             value, grad = self.objective(x, q)

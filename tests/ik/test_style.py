@@ -119,7 +119,9 @@ def test_a_hostile_style_file_runs_no_code(style, tmp_path):
     with pytest.raises(ik.StyleError, match="not a style file"):
         ik.StyleModel.load(path)
     assert not Path(MARKER).exists()
-    pickle.dumps(_Payload())  # (the payload is a real one)
+    pickle.loads(pickle.dumps(_Payload()))  # the payload is a real one: unpickled, it runs
+    assert Path(MARKER).exists()
+    Path(MARKER).unlink()
 
 
 def held_out(model, style, priority: str, weight: float, target: np.ndarray):
