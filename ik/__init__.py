@@ -16,9 +16,10 @@ from .constraints import (
     Rows,
     pose_error,
 )
-from .errors import ModelError, SolverError
+from .errors import ModelError, PlanError, SolverError
 from .kernel_state import kernel_ready, warm_up
 from .model import BASE_COORDS, Kinematics, Model, load_urdf
+from .planner import Plan, PlanStats, plan
 from .shapes import Obstacle, Shape
 from .solver import (
     PinDragSolver,
@@ -47,6 +48,9 @@ __all__ = [
     "ModelError",
     "PinDragSolver",
     "PinView",
+    "Plan",
+    "PlanError",
+    "PlanStats",
     "Posture",
     "Rows",
     "Shape",
@@ -60,6 +64,7 @@ __all__ = [
     "kernel_cache",
     "kernel_ready",
     "load_urdf",
+    "plan",
     "pose_error",
     "warm_up",
 ]

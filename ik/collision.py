@@ -372,6 +372,35 @@ class SelfCollision:
                 maybe = maybe[self._axis_gaps(poses, self._a[maybe], self._b[maybe]) < within]
         return self.measure(kin, poses, maybe, within)
 
+    def overlapping(self, frames: np.ndarray, depth: float) -> list[tuple[str, str, float]]:
+        """The candidate pairs deeper than `depth` (m, >= 0) in each other with the
+        model's world frames at `frames` (Kinematics.frames), as (link or obstacle,
+        link, signed distance m): a pose's check, without near()'s gradients."""
+        if len(self._a) == 0:
+            return []
+        poses = frames[self._frames] @ self._offsets
+        within = -float(depth)
+        if _compiled_ready():
+            from . import gjk, kernel
+
+            maybe = kernel.maybe_near(poses, self._shape_f, self._pairs, within)
+            if len(maybe) == 0:
+                return []
+            P = len(maybe)
+            distance, witness, normal = np.empty(P), np.empty((P, 2, 3)), np.empty((P, 3))
+            args = (self._half, self._radius, self._a, self._b, maybe, within, witness, normal)
+            kept = gjk.measure_pairs(poses, *args, distance)
+            found = [(maybe[k], distance[n]) for n, k in enumerate(kept)]
+        else:
+            centres = poses[:, :3, 3]
+            gaps = np.linalg.norm(centres[self._a] - centres[self._b], axis=1)
+            gaps -= self._bounds[self._a] + self._bounds[self._b]
+            near = np.flatnonzero(gaps < within)
+            found = [(k, self._gap(poses, self._a[k], self._b[k])) for k in near]
+            found = [(k, d) for k, d in found if d < within]
+        names = [shape.link for shape in self.shapes]
+        return [(names[self._a[k]], names[self._b[k]], float(d)) for k, d in found]
+
     def packed(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """The arrays ik.kernel.shapes_near reads (shape frames, shape_f, pairs,
         memory), for ik.compiled.CompiledStep. The memory is this object's, so its

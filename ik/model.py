@@ -338,6 +338,11 @@ class Model:
         index = self.link_index(link)
         return self.kinematics(q).pose(index)
 
+    def pose_in(self, frames: np.ndarray, link: int) -> np.ndarray:
+        """(4, 4) world pose (m) of link number `link` on the world frames `frames`
+        (Kinematics.frames, or a compiled step's)."""
+        return frames[self._tree.link_frame[link]] @ self._tree.link_offset[link]
+
     def jacobian(self, q, link: str, point=None) -> np.ndarray:
         """(6, nq) Jacobian of `point` (link frame, m; default the link origin).
 

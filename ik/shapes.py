@@ -61,6 +61,15 @@ class Obstacle:
         """(4, 4) the obstacle's pose, world frame (m)."""
         return self.shape.origin
 
+    def holds(self, point) -> bool:
+        """Whether the world point (3,) m lies inside the obstacle."""
+        pose, shape = self.pose, self.shape
+        local = np.abs(pose[:3, :3].T @ (np.asarray(point, float) - pose[:3, 3]))
+        outside = np.maximum(local - shape.half, 0.0)
+        if shape.radius == 0.0:
+            return bool(np.all(local < shape.half))
+        return bool(np.linalg.norm(outside) < shape.radius)
+
     @staticmethod
     def box(name: str, size, xyz=(0.0, 0.0, 0.0), rpy=(0.0, 0.0, 0.0)) -> Obstacle:
         """A box of edge lengths `size` (3,) m centred at `xyz` (m), turned by `rpy`

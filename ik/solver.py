@@ -317,13 +317,25 @@ class PinDragSolver:
         return self._compiled
 
     @property
+    def velocity_limit(self) -> np.ndarray:
+        """(nv,) each coordinate's speed limit (rad/s or m/s) the steps keep to."""
+        return self._vmax.copy()
+
+    @property
     def obstacles(self) -> tuple[Obstacle, ...]:
         """The fixed shapes (world frame) every link is kept off."""
         return () if self._guard is None else self._guard.collision.obstacles
 
     @collision.setter
-    def collision(self, pairs: SelfCollision) -> None:
+    def collision(self, pairs: SelfCollision | None) -> None:
+        """Keep these pairs apart from the next step on; None: none (links may then
+        pass through each other and the obstacles)."""
         o = self.options
+        if pairs is None:
+            self._guard = None
+            if self._compiled is not None:
+                self._compiled.watch(None, o.collision_margin)
+            return
         self._guard = ContactGuard(
             pairs, o.collision_margin, o.collision_stop, o.gain_collision,
             o.weight_collision, self.model.characteristic_length,
@@ -538,6 +550,11 @@ class PinDragSolver:
         """Add (or replace) the row task `key` (ik.tasks): its rows go with its group at
         every step, in both the numpy and the compiled step."""
         self._row_tasks[key] = task
+
+    @property
+    def tasks(self) -> MappingProxyType:
+        """Read-only view: key -> the row tasks added (add_task; a CoM pin's is "com")."""
+        return MappingProxyType(self._row_tasks)
 
     def remove_task(self, key: str) -> None:
         """Drop the row task `key`; no-op if there is none."""
@@ -817,6 +834,18 @@ class PinDragSolver:
             return drag.trust
         e, old = (self._state.task_set.residual(0, kin, t) for t in (drag.target, drag.previous))
         return returned_trust(drag.trust, float(e @ e), float(old @ old))
+
+    def forget(self) -> None:
+        """Forget what past steps leave behind: the limits' hysteresis, the style's
+        latent point (found again from q) and the drag's feed-forward and trust.
+        The next step then depends on its q and the tasks alone, as when a search
+        (ik.plan) steps from poses in any order."""
+        self._limits.active[:] = 0
+        if self._style is not None:
+            self._style.x = None
+        drag = self._state.drag
+        if drag is not None:
+            drag.previous, drag.trust = None, 1.0
 
     def solve(self, q, tol: float = 1e-5, max_iter: int = 100) -> np.ndarray:
         """Iterate steps until no coordinate moves more than tol (offline use)."""

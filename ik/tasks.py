@@ -24,12 +24,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .constraints import Rows, axis_mask
+from .constraints import Rows, axis_mask, pose_error
 from .errors import SolverError
 from .kernel_layout import DRIVEN, HELD, TOP
 from .model import Kinematics
 
-__all__ = ["DRIVEN", "HELD", "TOP", "CoMPin", "Coupling", "RowTask", "stack"]
+__all__ = ["DRIVEN", "HELD", "TOP", "CoMPin", "Coupling", "RelativePin", "RowTask", "stack"]
 
 
 class RowTask:
@@ -96,6 +96,39 @@ class CoMPin(RowTask):
         g = min(self.gain * dt, 1.0) / dt
         scale = np.sqrt(self.weight) / self.length
         return Rows(Jc[self.held] * scale, e * (g * scale)), float(np.linalg.norm(e))
+
+
+@dataclass(frozen=True)
+class RelativePin(RowTask):
+    """Link b held at the pose `offset` (4, 4) in link a's frame, as a pin is held in the
+    world's: both hands on one carried box, a tool in a hand. With T_a, T_b their
+    world poses and T* = T_a offset the target,
+
+        (J_b - J_a*) qdot = g e / dt,     e = pose_error(T_b, T*),   g = min(gain dt, 1),
+
+    J_a* the Jacobian of the point of a at T*'s origin (a's frame moves the target),
+    J_b that of b's origin; position rows divided by `length` (m), all times
+    sqrt(weight). a, b: link indices. Its error is |e| (m, and rad times length)."""
+
+    a: int
+    b: int
+    offset: np.ndarray
+    weight: float
+    gain: float
+    length: float
+    group: int = HELD
+    kinematic: bool = True
+
+    def rows(self, model, q: np.ndarray, dt: float, kin: Kinematics) -> tuple[Rows, float]:
+        poses, J = kin.point_jacobians([self.a, self.b], [self.offset[:3, 3], None])
+        target = poses[0].copy()
+        target[:3, :3] = poses[0, :3, :3] @ self.offset[:3, :3]
+        position, rotation = pose_error(poses[1], target)
+        g = min(self.gain * dt, 1.0) / dt
+        scale = np.sqrt(self.weight) * np.array([1 / self.length] * 3 + [1.0] * 3)
+        e = np.concatenate((position, rotation))
+        error = max(float(np.linalg.norm(position)), float(np.linalg.norm(rotation)) * self.length)
+        return Rows((J[1] - J[0]) * scale[:, None], e * g * scale), error
 
 
 def stack(parts: list[tuple[int, Rows]], nv: int):

@@ -27,7 +27,7 @@ import hw
 import ik
 
 TOP_KEYS = {
-    "name", "urdf", "bus", "servo", "pins", "passive", "reference", "home", "collision",
+    "base", "name", "urdf", "bus", "servo", "pins", "passive", "reference", "home", "collision",
     "coupling", "balance", "obstacle", "floating_base", "priority", "style",
 }  # fmt: skip
 BALANCE_KEYS = {"enabled", "support", "margin"}
@@ -176,13 +176,37 @@ def locate(path_or_name: str | Path) -> Path:
 def load(path_or_name: str | Path = "marionette") -> Puppet:
     """Load and validate a puppet description (a path, or a bundled puppet's name)."""
     path = locate(path_or_name)
+    return _Loader(path, _read_based(path, ())).puppet()
+
+
+PATH_KEYS = ("urdf", "style")  # file names, relative to the description that gives them
+
+
+def _read_based(path: Path, seen: tuple[Path, ...]) -> dict[str, Any]:
+    """The description at `path`, on top of its `base` (another description, by path
+    relative to it or a bundled name): each top-level key it gives replaces the
+    base's whole (a table, or every entry of an array of tables). The base's file
+    names stay relative to the base."""
     try:
         data = tomllib.loads(path.read_text(encoding="utf-8"))
     except tomllib.TOMLDecodeError as error:
         raise DescriptionError(f"{path}: invalid TOML: {error}") from None
     except (OSError, UnicodeDecodeError) as error:
         raise DescriptionError(f"{path}: cannot read it: {error}") from None
-    return _Loader(path, data).puppet()
+    base = data.pop("base", None)
+    if base is None:
+        return data
+    if not isinstance(base, str):
+        raise DescriptionError(f"{path}: top level: 'base' must be a string, not {_kind(base)}")
+    relative = path.parent / base
+    base_path = locate(relative if relative.is_file() else base)
+    if base_path.resolve() in seen + (path.resolve(),):
+        raise DescriptionError(f"{path}: top level: 'base' {base!r} comes back to this file")
+    under = _read_based(base_path, seen + (path.resolve(),))
+    for key in PATH_KEYS:
+        if isinstance(under.get(key), str) and (base_path.parent / under[key]).exists():
+            under[key] = str((base_path.parent / under[key]).resolve())
+    return under | data
 
 
 def _kind(value: Any) -> str:
