@@ -30,7 +30,7 @@ class PoseCheck:
     """Checks poses against `solver`'s collision model, pins and balance, counting the
     checks and the time they take (`checks`, `seconds`). The pins' targets are read
     once, at construction: every pin must have one (ik.plan captures them). Row
-    tasks above the drag (couplings, a CoM pin, relative pins) are held as pins."""
+    tasks above the drag (couplings, a CoM pin) are held as pins."""
 
     def __init__(
         self, solver: PinDragSolver, depth: float = DEPTH, pin_slip: float = PIN_SLIP,
@@ -64,6 +64,24 @@ class PoseCheck:
         if np.any(q < model.lower - 1e-9) or np.any(q > model.upper + 1e-9):
             return "a joint leaves its range"
         frames = self.frames(q)
+        slips = self._slips(q, frames)
+        if slips is not None:
+            return slips
+        if self.collision is not None:
+            deep = self.collision.overlapping(frames, self.depth)
+            if deep:
+                a, b, d = min(deep, key=lambda x: x[2])
+                return f"{b} is {-d * 1e3:.1f} mm into {a}"
+        if self.balanced and self._slack(q) < BALANCE_SLACK:
+            return "the CoM leaves its support"
+        return None
+
+    def slips(self, q: np.ndarray) -> str | None:
+        """None if every pin (and held row task) is within pin_slip at q; else which is not."""
+        return self._slips(q, self.frames(q))
+
+    def _slips(self, q: np.ndarray, frames: np.ndarray) -> str | None:
+        model = self.model
         for link, target, axes in self._pins:
             slip = self._slip(frames, link, target, axes)
             if slip > self.pin_slip:
@@ -74,13 +92,6 @@ class PoseCheck:
                 _, error = task.rows(model, q, 1.0, kin)
                 if error > self.pin_slip:
                     return f"the task {key!r} slips by {error * 1e3:.1f} mm (or mrad)"
-        if self.collision is not None:
-            deep = self.collision.overlapping(frames, self.depth)
-            if deep:
-                a, b, d = min(deep, key=lambda x: x[2])
-                return f"{b} is {-d * 1e3:.1f} mm into {a}"
-        if self.balanced and self._slack(q) < BALANCE_SLACK:
-            return "the CoM leaves its support"
         return None
 
     def frames(self, q: np.ndarray) -> np.ndarray:

@@ -180,14 +180,21 @@ def _goal_pose(solver, tracker: LinkTracker, q_start, goal, rotation) -> np.ndar
             f"{tracker.link} cannot reach {_xyz(goal)}: its IK gets no nearer than "
             f"{miss * 1e3:.0f} mm",
         )
+    slips = tracker.check.slips(q_free)
+    if slips is not None:
+        raise PlanError("unreachable", f"{tracker.link} reaches {_xyz(goal)} only if {slips}")
+    found = []  # (miss m, pose, what is wrong with it or None)
     for q in (q_free, q_start):
         q_goal, miss = tracker.settle(q, goal, rotation, steps=200)
-        if miss <= REACH and tracker.check.why_not(q_goal) is None:
-            return q_goal
+        found.append((miss, q_goal, tracker.check.why_not(q_goal)))
+    clear = [(miss, q) for miss, q, why in found if why is None and miss <= REACH]
+    if clear:
+        return min(clear, key=lambda x: x[0])[1]
+    miss, _, why = found[0]
     raise PlanError(
         "blocked",
         f"no clear pose holds {tracker.link} at {_xyz(goal)}: "
-        f"{tracker.check.why_not(q_goal) or f'it stops {miss * 1e3:.0f} mm short'}",
+        f"{why or f'it stops {miss * 1e3:.0f} mm short'}",
     )
 
 
