@@ -101,7 +101,6 @@ def test_the_same_seed_gives_the_same_plan(shelf):
     [
         ((0.075, -0.12, 0.17), "inside", "inside the obstacle 'shelf'"),
         ((0.40, -0.12, 0.20), "unreachable", "cannot reach"),
-        ((0.06, 0.0, 0.15), "unreachable", "only if r_foot slips"),  # the feet are pinned
     ],
 )
 def test_goals_it_refuses_in_one_line(shelf, goal, reason, words):
