@@ -8,7 +8,8 @@ reference measured in the same run, interleaved:
 - sim cycle: the same sync write + read through the SDK's own PortHandler on a
   serial stand-in that replays the status packets from memory;
 - hw cycle: the bare SDK's GroupSyncWrite + GroupSyncRead on the same bus;
-- and both against the cycle's wire time at 1 and 4 Mbps.
+- and both against the cycle's wire time at 1 and 4 Mbps;
+- planning (bench/plan.py): its own table, seconds per plan and their split.
 Parts that need something absent (Pinocchio, example-robot-data) are skipped
 with a line saying so. About 8 minutes on 2 cores; --quick about 2.
 """
@@ -26,6 +27,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import bus_cycle  # noqa: E402
 import ik_step  # noqa: E402
+import plan  # noqa: E402
 import sim_cycle  # noqa: E402
 from cpu_timing import Row, interleaved_samples, markdown  # noqa: E402
 
@@ -101,7 +103,10 @@ def main() -> None:
     if args.plot:
         plot_growth(sizes, scale, args.plot)
     rows += bus_rows(args.quick)
+    planning = plan.run(10 if args.quick else 20)
     print(markdown(rows))
+    print()
+    print(plan.markdown(planning))
     command = "python -m bench" + (" --quick" if args.quick else "")
     machine = platform.processor() or platform.machine()
     took = time.perf_counter() - began
