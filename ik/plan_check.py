@@ -30,11 +30,12 @@ class PoseCheck:
     """Checks poses against `solver`'s collision model, pins and balance, counting the
     checks and the time they take (`checks`, `seconds`). The pins' targets are read
     once, at construction: every pin must have one (ik.plan captures them). Row
-    tasks above the drag (couplings, a CoM pin) are held as pins."""
+    tasks above the drag (couplings, a CoM pin) are held as pins. pins=False: neither
+    is checked (a move that need not keep them, as a keyframe's)."""
 
     def __init__(
         self, solver: PinDragSolver, depth: float = DEPTH, pin_slip: float = PIN_SLIP,
-        resolution: float = RESOLUTION,
+        resolution: float = RESOLUTION, pins: bool = True,
     ) -> None:  # fmt: skip
         self.model, self.collision = solver.model, solver.collision
         self._frames: np.ndarray | None = None  # the compiled frames' buffer
@@ -44,10 +45,11 @@ class PoseCheck:
         self._slack = solver.balance_slack
         self._pins = [  # (link index, target, held axes (6,) 0 or 1)
             (self.model.link_index(name), view.target, np.asarray(axis_mask(view.axes), float))
-            for name, view in solver.pins.items()
+            for name, view in (solver.pins.items() if pins else ())
             if name not in solver.tasks  # a CoM pin is a row task
         ]
-        self._held = [(key, t) for key, t in solver.tasks.items() if t.group in (TOP, HELD)]
+        held = solver.tasks.items() if pins else ()
+        self._held = [(key, t) for key, t in held if t.group in (TOP, HELD)]
         self.checks, self.seconds = 0, 0.0
 
     def why_not(self, q: np.ndarray) -> str | None:
@@ -67,14 +69,24 @@ class PoseCheck:
         slips = self._slips(q, frames)
         if slips is not None:
             return slips
-        if self.collision is not None:
-            deep = self.collision.overlapping(frames, self.depth)
-            if deep:
-                a, b, d = min(deep, key=lambda x: x[2])
-                return f"{b} is {-d * 1e3:.1f} mm into {a}"
+        hit = self._deepest(frames)
+        if hit is not None:
+            a, b, d = hit
+            return f"{b} is {-d * 1e3:.1f} mm into {a}"
         if self.balanced and self._slack(q) < BALANCE_SLACK:
             return "the CoM leaves its support"
         return None
+
+    def deepest(self, q: np.ndarray) -> tuple[str, str, float] | None:
+        """The pair deepest in each other at q, beyond `depth`, as (link or obstacle,
+        link, signed distance m); None if there is none."""
+        return self._deepest(self.frames(q))
+
+    def _deepest(self, frames: np.ndarray) -> tuple[str, str, float] | None:
+        if self.collision is None:
+            return None
+        deep = self.collision.overlapping(frames, self.depth)
+        return min(deep, key=lambda x: x[2]) if deep else None
 
     def slips(self, q: np.ndarray) -> str | None:
         """None if every pin (and held row task) is within pin_slip at q; else which is not."""

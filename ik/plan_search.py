@@ -17,9 +17,6 @@ import time
 from collections.abc import Callable
 
 import numpy as np
-from ompl import base as ob
-from ompl import geometric as og
-from ompl import util as ou
 
 from .errors import PlanError
 from .plan_track import LinkTracker
@@ -28,7 +25,14 @@ RANGE = 0.03  # m: the longest edge the trees grow by
 MARGIN = 0.06  # m: the search box reaches this far (or half the distance) past start and goal
 PROGRESS_EVERY = 0.25  # s between progress calls
 
-ou.setLogLevel(ou.LogLevel.LOG_NONE)  # its messages go to stderr, past the caller
+
+def _ompl():
+    """OMPL's base, geometric and util modules, imported at the first search: a process
+    that never plans never loads them (nor has nanobind's exit report to make)."""
+    from ompl import base, geometric, util
+
+    util.setLogLevel(util.LogLevel.LOG_NONE)  # its messages go to stderr, past the caller
+    return base, geometric, util
 
 
 class Search:
@@ -52,10 +56,12 @@ class Search:
     def samples(self) -> int:
         return len(self.start_poses) + len(self.goal_poses)
 
-    def run(self, timeout: float) -> list[np.ndarray]:
+    def run(self, timeout: float, given: float | None = None) -> list[np.ndarray]:
         """The poses of a path from q_start to q_goal, each move between two of them
-        checked; ik.PlanError("timeout") if none is found in `timeout` s."""
+        checked; ik.PlanError("timeout") if none is found in `timeout` s (of the
+        `given` seconds of the whole plan, which the message names)."""
         self._began = time.perf_counter()
+        ob, og, ou = _ompl()
         ou.RNG.setSeed(self.seed)
         space = ob.RealVectorStateSpace(3)
         bounds = ob.RealVectorBounds(3)
@@ -66,7 +72,7 @@ class Search:
             bounds.setHigh(i, max(a[i], b[i]) + margin)
         space.setBounds(bounds)
         si = ob.SpaceInformation(space)
-        validator = _Validator(si, self)
+        validator = _validator(ob, si, self)
         si.setMotionValidator(validator)
         si.setup()
         start, goal = space.allocState(), space.allocState()
@@ -140,20 +146,31 @@ class Search:
         return True
 
 
-class _Validator(ob.MotionValidator):
-    def __init__(self, si, search: Search) -> None:
-        super().__init__(si)
-        self.search = search
+def _validator(ob, si, search: Search):
+    """An OMPL MotionValidator that asks `search` (its class made once OMPL is loaded)."""
+    global _VALIDATOR
+    if _VALIDATOR is None:
 
-    def checkMotion(self, s1, s2, *last) -> bool:  # noqa: N802 (OMPL's name)
-        search = self.search
-        if search.error is not None:
-            return False
-        try:
-            return search.check(s1, s2)
-        except Exception as error:  # raised after the search, not into OMPL's C++
-            search.error = error
-            return False
+        class Validator(ob.MotionValidator):
+            def __init__(self, si, search: Search) -> None:
+                super().__init__(si)
+                self.search = search
+
+            def checkMotion(self, s1, s2, *last) -> bool:  # noqa: N802 (OMPL's name)
+                search = self.search
+                if search.error is not None:
+                    return False
+                try:
+                    return search.check(s1, s2)
+                except Exception as error:  # raised after the search, not into OMPL's C++
+                    search.error = error
+                    return False
+
+        _VALIDATOR = Validator
+    return _VALIDATOR(si, search)
+
+
+_VALIDATOR = None
 
 
 def _key(state) -> tuple[float, float, float]:

@@ -86,6 +86,7 @@ def plan(
     timeout: float = 5.0,
     seed: int = 0,
     *,
+    goal_pose=None,
     velocity=None,
     acceleration=None,
     rate_hz: float = 100.0,
@@ -96,13 +97,17 @@ def plan(
     rest of the body posed by `solver`'s IK (module docstring).
 
     timeout (s): for the whole plan. seed: the same seed, solver and start give
-    the same plan. velocity, acceleration: per coordinate (rad/s, rad/s²; default
-    the solver's speed limits, and those reached in ACCELERATION_TIME). progress:
+    the same plan. goal_pose: the whole-body pose (rad or m) to end in, instead
+    of one the IK finds (a keyframe's; position is then where it puts the link).
+    velocity, acceleration: per coordinate (rad/s, rad/s²; default the solver's
+    speed limits, and those reached in ACCELERATION_TIME). progress:
     called now and then with (the samples so far, the seconds so far).
     PlanError (one line) when no plan can be made."""
     started = time.perf_counter()
     model = solver.model
     q_start = np.minimum(np.maximum(model.check_q(q_start), model.lower), model.upper)
+    if position is None and goal_pose is not None:
+        position = model.kinematics(model.check_q(goal_pose)).pose(link)[:3, 3]
     goal = check_position(model, position, "plan goal")
     rotation = None if orientation is None else check_rotation(orientation, "plan orientation")
     if not (isinstance(timeout, int | float) and timeout > 0):
@@ -115,11 +120,14 @@ def plan(
     if why is not None:
         raise PlanError("start", f"the start pose is not clear: {why}")
     try:
-        q_goal = _goal_pose(solver, tracker, q_start, goal, rotation)
+        if goal_pose is None:
+            q_goal = _goal_pose(solver, tracker, q_start, goal, rotation)
+        else:
+            q_goal = _given_goal(model, tracker, goal_pose, goal)
         before = tracker.seconds + check.seconds  # the goal's: not the search's
         with _SEARCH_LOCK:
             search = Search(tracker, q_start, q_goal, seed, progress)
-            path = search.run(max(timeout - (time.perf_counter() - started), 1e-3))
+            path = search.run(max(timeout - (time.perf_counter() - started), 1e-3), timeout)
     finally:
         solver.release()
         solver.forget()
@@ -196,6 +204,20 @@ def _goal_pose(solver, tracker: LinkTracker, q_start, goal, rotation) -> np.ndar
         f"no clear pose holds {tracker.link} at {_xyz(goal)}: "
         f"{why or f'it stops {miss * 1e3:.0f} mm short'}",
     )
+
+
+def _given_goal(model, tracker: LinkTracker, pose, goal: np.ndarray) -> np.ndarray:
+    """The goal pose given, in range; PlanError if it is not clear or puts the link
+    elsewhere than the goal."""
+    q = np.minimum(np.maximum(model.check_q(pose), model.lower), model.upper)
+    miss = float(np.linalg.norm(tracker.position(q) - goal))
+    if miss > REACH:
+        where = f"the goal pose puts {tracker.link} {miss * 1e3:.0f} mm from {_xyz(goal)}"
+        raise PlanError("unreachable", where)
+    why = tracker.check.why_not(q)
+    if why is not None:
+        raise PlanError("blocked", f"the goal pose is not clear: {why}")
+    return q
 
 
 def _xyz(p) -> str:

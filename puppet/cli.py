@@ -38,7 +38,7 @@ from sim.__main__ import parse_ids
 from sim.port import serve_until_signalled
 
 from . import calibrate as calibration
-from . import interrupts, perform, style_cli
+from . import interrupts, perform, plan_cli, style_cli
 from .controller import Controller
 from .description import DescriptionError, Puppet, bundled, load, style_path
 from .recording import RecordingError
@@ -112,6 +112,7 @@ def _parser() -> argparse.ArgumentParser:
     _add_tools(commands, puppets)
     perform.add_commands(commands, puppets, number)
     style_cli.add_commands(commands, puppets)
+    plan_cli.add_commands(commands, puppets, number)
     return parser
 
 
@@ -265,6 +266,7 @@ def _main(argv: list[str] | None) -> int:
         "plot": perform.cmd_plot,
         "keyframe": perform.cmd_keyframe,
         "style": style_cli.cmd_style,
+        "plan": plan_cli.cmd_plan,
     }[args.command]
     try:
         return run(args)

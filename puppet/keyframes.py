@@ -15,7 +15,8 @@ a temporary one and a rename, so a crash or a full disk never loses the
 keyframes already there; an existing name (the package's too) is replaced only
 when asked (`force`). A motion from keyframes is a Recording of "planned"
 columns: rest-to-rest ruckig moves (puppet.trajectory.plan_moves) within each
-servo's velocity and acceleration limits.
+servo's velocity and acceleration limits, and around the scene and the puppet
+itself where a straight move would collide (puppet.planning).
 """
 
 from __future__ import annotations
@@ -33,7 +34,7 @@ from . import files
 from .description import DescriptionError, Puppet, is_bundled
 from .joints import JointLayout
 from .recording import Recording
-from .trajectory import minimum_duration, plan_moves
+from .trajectory import Trajectory, minimum_duration, plan_moves
 
 SUFFIX = ".keyframes.toml"
 
@@ -165,12 +166,16 @@ def build(
     *,
     duration: float | None = None,
     rate_hz: float = 100.0,
+    timeout: float = 5.0,
 ) -> Recording:
     """A motion through keyframes `names` (at least two), as a "planned" Recording.
 
     Joints a keyframe does not name keep the previous keyframe's angle (home's in
-    the first). duration: total s, spread over the moves in proportion to their
-    shortest times; DescriptionError if it is shorter than the shortest motion."""
+    the first). A move whose straight line would collide (with the description's
+    obstacles or the puppet itself) is planned around it (puppet.planning); the
+    recording's meta "planned" lists those moves ("a->b"). duration: total s, every
+    move stretched alike from its shortest time; DescriptionError if it is shorter
+    than the shortest motion; ik.PlanError if a move cannot be planned."""
     if len(names) < 2:
         raise DescriptionError("a motion needs at least two keyframes")
     layout = store.layout
@@ -181,27 +186,64 @@ def build(
     for name in names[1:]:
         waypoints.append(store.vector(name, waypoints[-1]))
     points = np.array(waypoints)
+    moves = _planned_moves(store.puppet, points, rate_hz, timeout)
     shortest = [
-        minimum_duration(a, b, layout.speed, layout.acceleration)
-        for a, b in zip(points[:-1], points[1:], strict=True)
+        moves[k].trajectory.duration
+        if k in moves
+        else minimum_duration(a, b, layout.speed, layout.acceleration)
+        for k, (a, b) in enumerate(zip(points[:-1], points[1:], strict=True))
     ]
-    durations = None
+    stretch = 1.0
     if duration is not None:
         total = sum(shortest)
         if duration < total - 1e-9:
             raise DescriptionError(
                 f"--duration {duration} s is too short: the joints' limits need {total:.2f} s"
             )
-        durations = [
-            duration * s / total if total > 0 else duration / len(shortest) for s in shortest
-        ]
-    trajectory = plan_moves(points, layout.speed, layout.acceleration, rate_hz, durations)
+        stretch = duration / total if total > 0 else 1.0
+    trajectory = _joined(points, moves, shortest, stretch, layout, rate_hz, duration)
+    meta = {"keyframes": " ".join(names)}
+    if moves:
+        meta["planned"] = " ".join(f"{names[k]}->{names[k + 1]}" for k in sorted(moves))
     return Recording(
-        store.puppet.name,
-        layout.joints,
-        trajectory.times,
-        trajectory.vectors,
-        "planned",
-        rate_hz,
-        {"keyframes": " ".join(names)},
-    )
+        store.puppet.name, layout.joints, trajectory.times, trajectory.vectors, "planned",
+        rate_hz, meta,
+    )  # fmt: skip
+
+
+def _planned_moves(puppet: Puppet, points: np.ndarray, rate_hz: float, timeout: float) -> dict:
+    """Move number -> its puppet.planning.PlannedMove, for the moves whose straight line
+    collides; {} when the puppet has no collision model."""
+    if not (puppet.collision.enabled or puppet.obstacles):
+        return {}
+    from .planning import MovePlanner  # its solver is made only when there is one
+
+    planner = MovePlanner(puppet, rate_hz)
+    return {
+        k: planner.to_pose(a, b, timeout=timeout, seed=k)
+        for k, (a, b) in enumerate(zip(points[:-1], points[1:], strict=True))
+        if planner.collision_on_the_way(a, b) is not None
+    }
+
+
+def _joined(points, moves: dict, shortest, stretch: float, layout, rate_hz, duration):
+    """One Trajectory: straight moves (plan_moves) and planned ones, each `stretch`
+    times its shortest time (a planned move is sampled again, slower)."""
+    if not moves:
+        durations = None if duration is None else [s * stretch for s in shortest]
+        return plan_moves(points, layout.speed, layout.acceleration, rate_hz, durations)
+    times, vectors = [0.0], [points[0]]
+    dt = 1.0 / rate_hz
+    for k, (a, b) in enumerate(zip(points[:-1], points[1:], strict=True)):
+        if k in moves:
+            part = moves[k].trajectory
+            steps = max(1, math.ceil(part.duration * stretch / dt - 1e-9))
+            scale = part.duration / (steps * dt)
+            rows = [part.sample(i * dt * scale) for i in range(1, steps + 1)]
+        else:
+            want = [shortest[k] * stretch]
+            part = plan_moves(np.array([a, b]), layout.speed, layout.acceleration, rate_hz, want)
+            rows = list(part.vectors[1:])
+        times += [times[-1] + dt * (i + 1) for i in range(len(rows))]
+        vectors += rows
+    return Trajectory(np.array(times), np.array(vectors))

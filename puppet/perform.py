@@ -428,6 +428,9 @@ def _keyframe_build(args: argparse.Namespace) -> int:
         f"wrote {args.output}: {' -> '.join(args.names)}, {recording.duration:.2f} s, "
         f"{len(recording.times)} rows"
     )
+    if "planned" in recording.meta:
+        moves = recording.meta["planned"].replace(" ", ", ")
+        print(f"planned around what a straight move would hit: {moves}")
     return 0
 
 
