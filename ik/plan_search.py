@@ -95,7 +95,8 @@ class Search:
         if self.error is not None:
             raise self.error
         if not keys:
-            raise PlanError("timeout", f"no path found in {timeout:.1f} s ({self.samples} samples)")
+            said = timeout if given is None else given
+            raise PlanError("timeout", f"no path found in {said:g} s ({self.samples} samples)")
         return self._poses(keys)
 
     def _poses(self, keys: list[tuple]) -> list[np.ndarray]:
