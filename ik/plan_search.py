@@ -148,30 +148,26 @@ class Search:
 
 
 def _validator(ob, si, search: Search):
-    """An OMPL MotionValidator that asks `search` (its class made once OMPL is loaded)."""
-    global _VALIDATOR
-    if _VALIDATOR is None:
+    """An OMPL MotionValidator that asks `search`. Its class is made for each search and
+    goes with it: a subclass of OMPL's kept past the search keeps OMPL's types alive
+    at exit, which nanobind then reports as leaked."""
 
-        class Validator(ob.MotionValidator):
-            def __init__(self, si, search: Search) -> None:
-                super().__init__(si)
-                self.search = search
+    class Validator(ob.MotionValidator):
+        def __init__(self, si, search: Search) -> None:
+            super().__init__(si)
+            self.search = search
 
-            def checkMotion(self, s1, s2, *last) -> bool:  # noqa: N802 (OMPL's name)
-                search = self.search
-                if search.error is not None:
-                    return False
-                try:
-                    return search.check(s1, s2)
-                except Exception as error:  # raised after the search, not into OMPL's C++
-                    search.error = error
-                    return False
+        def checkMotion(self, s1, s2, *last) -> bool:  # noqa: N802 (OMPL's name)
+            search = self.search
+            if search.error is not None:
+                return False
+            try:
+                return search.check(s1, s2)
+            except Exception as error:  # raised after the search, not into OMPL's C++
+                search.error = error
+                return False
 
-        _VALIDATOR = Validator
-    return _VALIDATOR(si, search)
-
-
-_VALIDATOR = None
+    return Validator(si, search)
 
 
 def _key(state) -> tuple[float, float, float]:

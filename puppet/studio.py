@@ -8,7 +8,9 @@ so that the web panel's buttons and the keyboard UI's keys do the same thing:
 - save_keyframe(name): the commanded pose, kept in the keyframe file (a name
   already there is refused, not replaced);
 - go_to(name): a planned move (ruckig, within the speed and acceleration limits)
-  to a keyframe;
+  to a keyframe, around the obstacles and the puppet itself where the straight
+  move would collide (puppet.planning, which plan_to also offers: a link to a
+  place);
 - toggle_by_hand(): release the by-hand joints to be moved by hand, or take
   them back.
 Every action returns a one-line message for the UI to show; a failure is a
@@ -21,8 +23,13 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
+import numpy as np
+
+import ik
+
 from .description import DescriptionError
 from .keyframes import KeyframeStore
+from .planning import MovePlanner
 from .recorder import StateRecorder, servo_vector
 from .recording import RecordingError
 from .trajectory import Trajectory
@@ -60,6 +67,7 @@ class Studio:
         self.recorder: StateRecorder | None = None
         self._first, self._force = (Path(record_to) if record_to else None), force
         self._takes = 0
+        self._planner: MovePlanner | None = None
 
     # ---- pins -------------------------------------------------------------------------
 
@@ -149,13 +157,33 @@ class Studio:
         return f"saved keyframe {name!r} to {self.store.path}"
 
     def go_to(self, name: str) -> str:
-        """Move to keyframe `name` (a ruckig move at the safe speed)."""
+        """Move to keyframe `name`: a ruckig move at the safe speed, planned around what
+        a straight move would hit (a message that says so, or why it cannot)."""
         try:
             vector = self.store.vector(name)
         except DescriptionError as error:
             return f"cannot go there: {error}"
-        self.controller.play(Trajectory.single(vector))
-        return f"going to keyframe {name!r}"
+        start = servo_vector(self.controller.layout, self.controller.state, "commanded")
+        goal = np.where(np.isfinite(vector), vector, start)
+        planner = self.move_planner()
+        hit = planner.collision_on_the_way(start, goal)
+        if hit is None:
+            self.controller.play(Trajectory.single(vector))
+            return f"going to keyframe {name!r}"
+        around = f"{hit[1]} would hit {hit[0]} on the way"
+        try:
+            move = planner.to_pose(start, goal)
+        except ik.PlanError as error:
+            return f"cannot go to {name!r}: {around}, and no plan goes around: {error}"
+        self.controller.play(move.trajectory)
+        return f"going to keyframe {name!r} by a planned move ({around})"
+
+    def move_planner(self) -> MovePlanner:
+        """The session's MovePlanner (its own solver, set up as the puppet's), made at
+        the first ask."""
+        if self._planner is None:
+            self._planner = MovePlanner(self.controller.puppet, 1.0 / self.controller.period)
+        return self._planner
 
     # ---- by hand ----------------------------------------------------------------------
 

@@ -301,6 +301,7 @@ class PuppetScene:
             insets = [inset[id(p)] for p in chosen]
             return _Batch(scene, f"{root}/{kind}", kind, chosen, links, opacity, insets)
 
+        self._batch, self._kinds = batch, kinds
         self.batches = [batch("/puppet", k, None) for k in kinds]
         self.ghosts = [batch("/ghost", k, GHOST_OPACITY) for k in kinds]
         size = model.characteristic_length
@@ -317,6 +318,15 @@ class PuppetScene:
         self.com = scene.add_icosphere(
             "/balance/com", radius=0.02 * size, color=BALANCED, visible=False, cast_shadow=False
         )
+
+    def add_copy(self, root: str, q: np.ndarray, opacity: float) -> list:
+        """Another copy of the puppet under scene path `root`, posed at q (rad), drawn
+        at `opacity`: a planned pose, say. Its nodes' handles (remove() them)."""
+        copy = [self._batch(root, kind, opacity) for kind in self._kinds]
+        poses = self.model.kinematics(q).poses()
+        for batch in copy:
+            batch.place(poses)
+        return [batch.handle for batch in copy]
 
     def pick(self, q: np.ndarray, origin, direction) -> str | None:
         """The link a click's ray (origin, direction; world) meets first on the solid

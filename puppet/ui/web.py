@@ -12,7 +12,8 @@ origin follows the pointer on a camera-facing plane through the grab point.
 The target stays where the button was let go, so the loop finishes the move at
 its own speed; "Release drag" (or a home) lets go. The transform gizmo on the
 selected link drags it too, with its orientation when "Drag orientation" is
-on, and follows the link a press drags. A click on a link selects it. P (or
+on, and follows the link a press drags (or, with "Place plan target" on, places
+the target of a planned move: ui.plan_view). A click on a link selects it. P (or
 the button) pins or unpins the selected link. The camera is viser's: a drag on
 the background orbits, a right-drag pans, the wheel zooms, and W/A/S/D/Q/E and
 the arrows move it. While e-stopped, drags are refused (the panel says so):
@@ -42,6 +43,7 @@ from ..description import DescriptionError
 from ..state import State
 from ..studio import Studio
 from .panel import Panel
+from .plan_view import PlanView
 from .scene import PuppetScene, load_geometry
 from .style_map import StyleMap
 
@@ -87,6 +89,7 @@ class WebTeleop:
         self.gizmo.on_update(self._gizmo_moved)
         self.style_map = self._style_map()
         self.panel = Panel(self)
+        self.plan_view = PlanView(self)
         self._frame_camera()
         self._bind_links()
         self._stop = threading.Event()
@@ -180,6 +183,9 @@ class WebTeleop:
             self._gizmo_held = False
         if not self._gizmo_held:
             return
+        if self.plan_view.placing_target:  # it places a plan's target: no drag
+            self.plan_view.place(np.asarray(self.gizmo.position, float))
+            return
         rotation = vtf.SO3(np.asarray(self.gizmo.wxyz)).as_matrix()
         self.post(
             cmd.Drag.of(
@@ -247,7 +253,7 @@ class WebTeleop:
         self.scene.show(state, faulted)
         if self.style_map is not None:
             self.style_map.show(state)
-        if not self._gizmo_held:  # on the selected link, the one a press drags too
+        if not self._gizmo_held and not self.plan_view.placing_target:  # on the selected link
             pose = vtf.SE3.from_matrix(self.model.link_pose(state.commanded, self.selected))
             self.gizmo.position = pose.translation()
             self.gizmo.wxyz = pose.rotation().wxyz

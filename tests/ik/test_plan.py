@@ -28,8 +28,8 @@ def shelf():
     return puppet, Motion(puppet).solver
 
 
-def judge(puppet, plan: ik.Plan, start: np.ndarray, goal: np.ndarray, link="r_hand"):
-    """Assert everything a plan must keep, row by row."""
+def judge(puppet, plan: ik.Plan, start, goal, link="r_hand", reach=5e-3):
+    """Assert everything a plan must keep, row by row; the goal within `reach` m."""
     model = puppet.model
     fresh = puppet.self_collision()  # links and the shelf, from the URDF and description
     start_kin = model.kinematics(start)
@@ -45,7 +45,7 @@ def judge(puppet, plan: ik.Plan, start: np.ndarray, goal: np.ndarray, link="r_ha
     assert np.all(speed <= model.velocity_limit * (1 + 1e-6)), "a joint passes its speed limit"
     np.testing.assert_allclose(plan.q[0], start, atol=1e-12)
     reached = model.kinematics(plan.q[-1]).pose(link)[:3, 3]
-    assert np.linalg.norm(reached - goal) <= 1e-3
+    assert np.linalg.norm(reached - goal) <= reach
     np.testing.assert_allclose(plan.link_path[-1], reached, atol=1e-12)
     assert np.allclose(np.diff(plan.times), plan.times[1] - plan.times[0])
 
@@ -60,15 +60,15 @@ def test_a_hand_from_under_the_shelf_to_over_it_and_back(shelf):
     puppet, solver = shelf
     assert through_obstacle(puppet, UNDER, OVER)
     to_under = ik.plan(solver, puppet.home, "r_hand", UNDER, seed=0)
-    judge(puppet, to_under, puppet.home, UNDER)
+    judge(puppet, to_under, puppet.home, UNDER, reach=1e-3)
     q_under = to_under.q[-1]
     check = PoseCheck(solver)
     assert LinkTracker(solver, "r_hand", check).track(q_under, OVER) is None  # a drag stops
     up = ik.plan(solver, q_under, "r_hand", OVER, seed=0)
-    judge(puppet, up, q_under, OVER)
+    judge(puppet, up, q_under, OVER, reach=1e-3)
     assert up.stats.samples > 2 and len(up.waypoints) > 2  # it went around
     down = ik.plan(solver, up.q[-1], "r_hand", UNDER, seed=1)
-    judge(puppet, down, up.q[-1], UNDER)
+    judge(puppet, down, up.q[-1], UNDER, reach=1e-3)
     s = up.stats
     assert s.ik_calls > 0 and s.collision_checks > 0 and s.total_s > 0
     assert s.ik_s + s.collision_s + s.search_s <= s.total_s
@@ -136,3 +136,24 @@ def test_the_solver_is_left_as_it_was(shelf):
     assert solver.dragging is None and solver.collision is not None
     for link, target in pins.items():
         np.testing.assert_array_equal(solver.pins[link].target, target)
+
+
+def test_a_sweep_of_random_goals_around_the_shelf(shelf):
+    """Goals drawn around the shelf (those with a clear pose at them), each one planned
+    and judged: every plan keeps everything, whichever side of the board it ends on."""
+    puppet, solver = shelf
+    rng = np.random.default_rng(7)
+    low, high = np.array([0.02, -0.19, 0.12]), np.array([0.11, -0.05, 0.23])
+    planned, crossing = 0, 0
+    while planned < 8:
+        goal = rng.uniform(low, high)
+        try:
+            plan = ik.plan(solver, puppet.home, "r_hand", goal, seed=planned)
+        except ik.PlanError as error:
+            assert error.reason in ("inside", "unreachable", "blocked"), str(error)
+            continue
+        judge(puppet, plan, puppet.home, goal)
+        start = puppet.model.kinematics(puppet.home).pose("r_hand")[:3, 3]
+        crossing += through_obstacle(puppet, start, goal)
+        planned += 1
+    assert crossing >= 2  # some of them had to go around the board
