@@ -135,7 +135,7 @@ def plan(
     mark = time.perf_counter()
     waypoints = shortcut(path, check, np.random.default_rng(seed))
     smoothed = time.perf_counter()
-    times, q = timed(waypoints, vmax, amax, rate_hz)
+    times, q = timed(waypoints, vmax, amax, rate_hz, check)
     done = time.perf_counter()
     kin = [model.kinematics(row) for row in q]
     stats = PlanStats(

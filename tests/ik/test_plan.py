@@ -43,6 +43,9 @@ def judge(puppet, plan: ik.Plan, start, goal, link="r_hand", reach=5e-3):
         assert np.all(row >= model.lower - 1e-9) and np.all(row <= model.upper + 1e-9)
     speed = np.abs(np.diff(plan.q, axis=0)) / np.diff(plan.times)[:, None]
     assert np.all(speed <= model.velocity_limit * (1 + 1e-6)), "a joint passes its speed limit"
+    dt = plan.times[1] - plan.times[0]
+    accel = np.abs(np.diff(plan.q, 2, axis=0)) / dt**2  # the default: v_max reached in 0.25 s
+    assert np.all(accel <= model.velocity_limit / ik.planner.ACCELERATION_TIME * 1.05)
     np.testing.assert_allclose(plan.q[0], start, atol=1e-12)
     reached = model.kinematics(plan.q[-1]).pose(link)[:3, 3]
     assert np.linalg.norm(reached - goal) <= reach
