@@ -70,6 +70,7 @@ ENTRY_POINTS = (
     "posed_penetration",
     "track",
     "fill_posture",
+    "frames_of",  # ik.plan_check's forward kinematics, a pose a check
 )
 # What each of fill_cache's two children compiles, in this order, before the
 # step (the core) or ik.gjk (the geometry): about even in time, and each part

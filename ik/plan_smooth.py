@@ -55,7 +55,9 @@ def timed(
     dt = 1.0 / rate_hz
     points = [np.asarray(w, dtype=float) for w in waypoints]
     limits = (velocity, acceleration)
-    rest = [_move(a, b, *limits, 0.0).duration for a, b in zip(points, points[1:], strict=False)]
+    rest = [
+        ruckig_move(a, b, *limits, 0.0).duration for a, b in zip(points, points[1:], strict=False)
+    ]
     through = [np.zeros_like(points[0]) for _ in points]
     for k in range(1, len(points) - 1):
         mean = (points[k] - points[k - 1]) / rest[k - 1] + (points[k + 1] - points[k]) / rest[k]
@@ -79,9 +81,9 @@ def timed(
 def _sampled(a, b, velocity, acceleration, dt: float, leave, arrive) -> list[np.ndarray]:
     """The move from a (leaving at `leave`, rad/s) to b (arriving at `arrive`) in
     whole samples dt apart: a first, b last."""
-    move = _move(a, b, velocity, acceleration, 0.0, leave, arrive)
+    move = ruckig_move(a, b, velocity, acceleration, 0.0, leave, arrive)
     steps = max(1, math.ceil(move.duration / dt - 1e-9))
-    move = _move(a, b, velocity, acceleration, steps * dt, leave, arrive)
+    move = ruckig_move(a, b, velocity, acceleration, steps * dt, leave, arrive)
     return [a] + [np.asarray(move.at_time(i * dt)[0]) for i in range(1, steps)] + [b]
 
 
@@ -89,10 +91,12 @@ def _checked(rows: list[np.ndarray], check: PoseCheck) -> bool:
     return all(check.move_ok(a, b) for a, b in zip(rows, rows[1:], strict=False))
 
 
-def _move(a, b, velocity, acceleration, duration: float, leave=None, arrive=None):
-    """ruckig's time-optimal move from a to b (rad or m), leaving at `leave` and
-    arriving at `arrive` (rad/s; None: at rest), in at least `duration` s; phase
-    synchronised (a straight line) when both ends are at rest."""
+def ruckig_move(a, b, velocity, acceleration, duration: float = 0.0, leave=None, arrive=None):
+    """ruckig's time-optimal move from a to b (rad or m) within `velocity` (rad/s) and
+    `acceleration` (rad/s²) per coordinate, jerk-limited (module docstring),
+    leaving at `leave` and arriving at `arrive` (rad/s; None: at rest), taking at
+    least `duration` s; phase synchronised (a straight line) when both ends are
+    at rest. ValueError if ruckig cannot plan it."""
     n = len(a)
     move = ruckig.InputParameter(n)
     move.current_position, move.target_position = list(a), list(b)
@@ -108,5 +112,5 @@ def _move(a, b, velocity, acceleration, duration: float, leave=None, arrive=None
     out = ruckig.Trajectory(n)
     result = ruckig.Ruckig(n).calculate(move, out)
     if result not in (ruckig.Result.Working, ruckig.Result.Finished):
-        raise ValueError(f"ruckig could not time the move ({result.name})")
+        raise ValueError(f"ruckig could not plan the move ({result.name})")
     return out

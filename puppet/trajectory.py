@@ -6,14 +6,16 @@ sampled by linear interpolation: recordings are dense (one row per tick), and
 planned moves are sampled at the control rate.
 
 `plan_moves` joins waypoints by rest-to-rest moves that ruckig plans with
-limited velocity, acceleration and jerk, time-synchronised over every joint:
+limited velocity, acceleration and jerk (ik.plan_smooth.ruckig_move, which times
+planned moves too):
 
-    |q'| <= v_max,   |q''| <= a_max,   |q'''| <= a_max / JERK_TIME
+    |q'| <= v_max,   |q''| <= a_max,   |q'''| <= a_max / ik.plan_smooth.JERK_TIME
 
 so velocity and acceleration are continuous, and each waypoint is passed
-exactly, at rest. ruckig's community version has no intermediate waypoints,
-hence one move per pair; stopping at each keyframe is what an animator asks
-of a keyframe anyway.
+exactly, at rest, at the end of a straight line (phase synchronised over every
+joint). ruckig's community version has no intermediate waypoints, hence one
+move per pair; stopping at each keyframe is what an animator asks of a keyframe
+anyway.
 """
 
 from __future__ import annotations
@@ -25,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 import ruckig
 
-JERK_TIME = 0.05  # s to build up to the acceleration limit
+from ik.plan_smooth import ruckig_move
 
 
 @dataclass(frozen=True)
@@ -90,23 +92,9 @@ def plan_move(
 ) -> ruckig.Trajectory:
     """A move (rad) within `velocity` (rad/s) and `acceleration` (rad/s²) per joint,
     taking at least `duration` s, from rest (or `start_velocity`, rad/s) to rest (or
-    `goal_velocity`); ValueError if ruckig cannot plan it. A move that starts or
-    ends moving may overshoot its ends."""
-    n = len(start)
-    zero = np.zeros(n)
-    move = ruckig.InputParameter(n)
-    move.current_position, move.target_position = list(start), list(goal)
-    move.current_velocity = list(zero if start_velocity is None else start_velocity)
-    move.target_velocity = list(zero if goal_velocity is None else goal_velocity)
-    move.current_acceleration = move.target_acceleration = list(zero)
-    move.max_velocity, move.max_acceleration = list(velocity), list(acceleration)
-    move.max_jerk = list(np.asarray(acceleration) / JERK_TIME)
-    move.minimum_duration = float(duration)
-    planned = ruckig.Trajectory(n)
-    result = ruckig.Ruckig(n).calculate(move, planned)
-    if result not in (ruckig.Result.Working, ruckig.Result.Finished):
-        raise ValueError(f"ruckig could not plan the move ({result.name})")
-    return planned
+    `goal_velocity`), a straight line from rest to rest; ValueError if ruckig cannot
+    plan it. A move that starts or ends moving may overshoot its ends."""
+    return ruckig_move(start, goal, velocity, acceleration, duration, start_velocity, goal_velocity)
 
 
 def plan_moves(

@@ -15,6 +15,7 @@ from puppet.playback import trajectory_of
 from puppet.recording import read_recording
 
 from .conftest import virtual_controller
+from .test_cli import cli
 from .test_playback import play_and_watch
 
 OVER = ("0.07", "-0.12", "0.2")
@@ -147,3 +148,17 @@ def test_what_cannot_be_planned_is_one_line_and_no_file(shelf, tmp_path, capsys,
     err = capsys.readouterr().err
     assert words in err and err.count("\n") == 1 and "Traceback" not in err
     assert not out.exists()
+
+
+def test_plan_then_play_as_a_user_runs_them(tmp_path):
+    """Two processes, as a shell runs them: `puppet plan`, then `puppet play` of what it
+    wrote on the simulated bus; each says what it did and nothing else on stderr."""
+    out = tmp_path / "over.csv"
+    planned = cli("plan", "marionette-shelf", "--link", "r_hand", "--to", *OVER, "-o", str(out),
+                  timeout=300)  # fmt: skip
+    assert planned.returncode == 0, planned.stderr
+    assert "wrote" in planned.stdout and planned.stderr == ""
+    played = cli("play", str(out), "--port", "sim", timeout=300)
+    assert played.returncode == 0, played.stderr
+    assert "to the last frame" in played.stdout
+    assert "Traceback" not in played.stderr and "leaked" not in played.stderr

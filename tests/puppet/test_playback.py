@@ -255,8 +255,8 @@ def standing(seconds: float):
 
 
 def test_a_loop_goes_back_to_the_first_frame_by_a_planned_move_and_plays_again():
+    from ik.plan_smooth import JERK_TIME
     from puppet.follow import Follower
-    from puppet.trajectory import JERK_TIME
 
     layout, start, times, vectors = standing(0.5)
     jaw = layout.slot("jaw")
