@@ -121,6 +121,7 @@ class SimBus:
         self._flight: deque[tuple[float, bytes]] = deque()
         self._arrived = bytearray()
         self._batches = SyncBatches(self._flight)  # sync packets' servos for sim.sync_kernel
+        self.serving_stall = 0.0  # s: the longest pass of serve_pty's thread (sim.port)
         for servo in servos:
             self.add(servo)
 
@@ -143,19 +144,25 @@ class SimBus:
             return tuple(sorted(self._servos, key=lambda servo: servo.id))
 
     def servo(self, id: int) -> SimServo:
+        """The servo with this ID; SimError if none has it, or more than one does."""
         with self.lock:
-            for servo in self._servos:
-                if servo.id == id:
-                    return servo
-        raise SimError(f"no servo with ID {id} on the bus")
+            found = [servo for servo in self._servos if servo.id == id]
+        if len(found) > 1:
+            raise SimError(f"{len(found)} servos on the bus have ID {id}")
+        if not found:
+            raise SimError(f"no servo with ID {id} on the bus")
+        return found[0]
 
     def add(self, servo: SimServo) -> None:
-        """Plug a servo in (a servo plugged in again powers up afresh)."""
+        """Plug a servo in (a servo plugged in again powers up afresh). Its ID may be
+        another's, as on a real bus (two servos fresh from the factory, both ID 1):
+        where both hear a packet to it (the same protocol and baud rate) their
+        status packets collide."""
         if not isinstance(servo, SimServo):
             raise SimError(f"{servo!r} is not a SimServo")
         with self.lock:
-            if any(other.id == servo.id for other in self._servos):
-                raise SimError(f"duplicate servo ID {servo.id} on the bus")
+            if any(other is servo for other in self._servos):
+                raise SimError(f"servo ID {servo.id} is plugged in already")
             self._configure(servo)
             servo.use_kernel = self.compiled
             servo.attach(self.lock, self.now)
@@ -177,10 +184,12 @@ class SimBus:
                 raise SimError(f"{spec.name} does not speak Protocol 1.0")
             servo.table.set("protocol_type", int(self.protocol))
 
-    def remove(self, id: int) -> SimServo:
-        """Unplug the servo with this ID and return it."""
+    def remove(self, which: int | SimServo) -> SimServo:
+        """Unplug a servo (by ID, or itself where two share one) and return it."""
         with self.lock:
-            servo = self.servo(id)
+            servo = which if isinstance(which, SimServo) else self.servo(which)
+            if not any(other is servo for other in self._servos):
+                raise SimError(f"servo ID {servo.id} is not on the bus")
             self._servos.remove(servo)
             self._layers = None
             self._batches.clear()

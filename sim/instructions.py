@@ -44,12 +44,19 @@ def _answers(servo: SimServo, instruction: int) -> bool:
     return instruction == PING or level == 2 or (level == 1 and instruction in READS)
 
 
-def _status2(servo: SimServo, refusal: Refusal | None, params: bytes = b"") -> bytes:
-    return status2(servo.id, servo.error_byte(refusal), params)
+def _status2(
+    servo: SimServo, refusal: Refusal | None, params: bytes = b"", id_: int | None = None
+) -> bytes:
+    """The servo's status packet, from its ID or from `id_` (the one it had when the
+    instruction came: a write to the ID item answers from the old ID)."""
+    return status2(servo.id if id_ is None else id_, servo.error_byte(refusal), params)
 
 
-def _status1(servo: SimServo, refusal: Refusal | None, params: bytes = b"") -> bytes:
-    return encode1(Packet(servo.id, STATUS, params, servo.error_byte(refusal)))
+def _status1(
+    servo: SimServo, refusal: Refusal | None, params: bytes = b"", id_: int | None = None
+) -> bytes:
+    sid = servo.id if id_ is None else id_
+    return encode1(Packet(sid, STATUS, params, servo.error_byte(refusal)))
 
 
 # ---- Protocol 2.0 ---------------------------------------------------------------------
@@ -80,7 +87,7 @@ def dispatch2(
         refusal, params, after = handler(servo, packet.params, now)
     replies = []
     if _answers(servo, packet.instruction):
-        replies.append(Reply(servo, _status2(servo, refusal, params)))
+        replies.append(Reply(servo, _status2(servo, refusal, params, packet.id)))
     if after is not None:
         after()
     return replies
@@ -458,7 +465,7 @@ def dispatch1(packet: Packet, servos: Servos, now: float) -> list[Reply]:
     refusal, data, after = _unicast1(servo, inst, params, now)
     replies = []
     if _answers(servo, inst):
-        replies.append(Reply(servo, _status1(servo, refusal, data)))
+        replies.append(Reply(servo, _status1(servo, refusal, data, packet.id)))
     if after is not None:
         after()
     return replies

@@ -13,6 +13,7 @@
 from __future__ import annotations
 
 import contextlib
+import gc
 import logging
 import os
 import select
@@ -142,14 +143,18 @@ def _slave_baud(slave: int, default: float) -> float:
 
 
 def _pump(bus: SimBus, master: int, slave: int, stop: threading.Event) -> None:
-    """Move bytes both ways until `stop`: host bytes in, status packets out on time."""
+    """Move bytes both ways until `stop`: host bytes in, status packets out on time;
+    bus.serving_stall: the longest time (s) a pass took beyond the wait it asked."""
     while not stop.is_set():
+        began = time.perf_counter()
         arrival = bus.next_arrival()
         wait = 0.05 if arrival is None else max(0.0, min(0.05, arrival - bus.now()))
         if bus.virtual and arrival is not None:
             bus.jump_to(arrival)
             wait = 0.0
         readable, _, _ = select.select([master], [], [], wait)
+        if not readable:
+            bus.serving_stall = max(bus.serving_stall, time.perf_counter() - began - wait)
         if readable:
             try:
                 data = os.read(master, 4096)
@@ -163,14 +168,25 @@ def _pump(bus: SimBus, master: int, slave: int, stop: threading.Event) -> None:
         out = bus.receive(1 << 16)
         if out:
             os.write(master, out)
+        if readable:
+            bus.serving_stall = max(bus.serving_stall, time.perf_counter() - began)
 
 
 @contextlib.contextmanager
 def serve_pty(bus: SimBus) -> Iterator[str]:
-    """Serve `bus` on a new pseudo-terminal; yields the device path to open."""
+    """Serve `bus` on a new pseudo-terminal; yields the device path to open.
+
+    Everything alive when it starts (the imports: numba's objects, a million or
+    so) is first put out of the garbage collector's reach (gc.freeze): a full
+    collection that scanned them all paused the serving thread for longer than a
+    client's packet timeout, which a real servo never does. `bus.serving_stall`
+    is the longest pass of the serving thread so far (s)."""
     master, slave = os.openpty()
     tty.setraw(slave)  # no echo, no line discipline: bytes pass untouched
     stop = threading.Event()
+    gc.collect()
+    gc.freeze()
+    bus.serving_stall = 0.0
     thread = threading.Thread(
         target=_pump, args=(bus, master, slave, stop), name="sim-pty", daemon=True
     )
@@ -195,6 +211,10 @@ def serve_until_signalled(bus: SimBus, banner: str) -> None:
             print(banner.format(path=path), file=sys.stderr, flush=True)
             while not stop.wait(0.2):
                 pass
+        print(
+            f"stopped; the serving thread's longest pass: {bus.serving_stall * 1e3:.1f} ms",
+            file=sys.stderr, flush=True,
+        )  # fmt: skip
     finally:
         for signum, handler in previous.items():
             signal.signal(signum, handler)

@@ -107,3 +107,12 @@ def test_protocol_1_bus_switches_x_series_that_can(ph1):
     assert ph1.ping(open_port(bus), 3) == (1020, OK, 0)
     with pytest.raises(sim.SimError, match="XL330-M288 does not speak Protocol 1.0"):
         sim.SimBus([sim.SimServo(3, "XL330-M288")], protocol=1.0)
+
+
+@pytest.mark.parametrize("model", PROTOCOL1)
+def test_the_write_that_changes_the_id_answers_from_the_old_one(model, ph1):
+    bus = make_bus(model, ids=(1,))
+    port = open_port(bus)
+    assert ph1.write1ByteTxRx(port, 1, 3, 9) == (OK, 0)  # ID (address 3), answered from 1
+    assert ph1.ping(port, 1)[1] == dxl.COMM_RX_TIMEOUT
+    assert ph1.ping(port, 9) == (MODEL_NUMBERS[model], OK, 0)

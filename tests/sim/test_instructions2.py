@@ -184,3 +184,39 @@ def test_an_unstuffed_header_in_a_body_breaks_the_packet(model, ph2):
     port = open_port(bus)
     assert ph2.write4ByteTxRx(port, 1, 116, -131073 & 0xFFFFFFFF)[0] != OK
     assert bus.servo(1).control_table["goal_position"].value == 2048
+
+
+def test_the_write_that_changes_the_id_answers_from_the_old_one(model, ph2):
+    """As on a real servo (and as LeRobot's motor setup expects): the status packet of
+    the write to ID comes from the old ID; the next packet needs the new one."""
+    bus = make_bus(model, ids=(1,), return_delay_time=0)
+    port = open_port(bus)
+    assert ph2.write1ByteTxRx(port, 1, 7, 5) == (OK, 0)  # the reply, from ID 1, was taken
+    assert ph2.ping(port, 1)[1] == dxl.COMM_RX_TIMEOUT
+    assert ph2.ping(port, 5) == (MODEL_NUMBERS[model], OK, 0)
+    assert bus.in_waiting == 0  # nothing late is left to be taken for the next answer
+
+
+def test_the_write_that_changes_the_baud_rate_answers_at_the_old_one(model, ph2):
+    bus = sim.SimBus([sim.SimServo(1, model)], baudrate=57600)
+    port = open_port(bus, 57600)
+    assert ph2.write1ByteTxRx(port, 1, 8, 3) == (OK, 0)  # 3: 1 Mbps
+    assert ph2.ping(port, 1)[1] == dxl.COMM_RX_TIMEOUT  # at 57600 nobody answers now
+    port.setBaudRate(1_000_000)
+    assert ph2.ping(port, 1)[1] == OK
+
+
+def test_two_servos_with_one_id_collide_where_both_hear(model, ph2):
+    """Two factory servos (ID 1) on one bus: at one baud rate their answers garble each
+    other; when one is at another baud rate, each answers alone at its own."""
+    bus = sim.SimBus([sim.SimServo(1, model), sim.SimServo(1, model)], baudrate=57600)
+    port = open_port(bus, 57600)
+    assert ph2.ping(port, 1)[1] != OK
+    first, second = bus.servos
+    bus.remove(second)
+    assert ph2.write1ByteTxRx(port, 1, 8, 3) == (OK, 0)  # the first to 1 Mbps
+    bus.add(second)  # plugged in again: it boots
+    bus.advance(0.1)
+    assert ph2.ping(port, 1) == (MODEL_NUMBERS[model], OK, 0)  # the second, alone at 57600
+    port.setBaudRate(1_000_000)
+    assert ph2.ping(port, 1) == (MODEL_NUMBERS[model], OK, 0)  # the first

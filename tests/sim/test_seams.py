@@ -184,7 +184,7 @@ def test_one_thread_talks_while_another_plugs_injects_and_advances(ph2):
         (lambda: sim.SimServo(253), "servo ID 253 out of range 0-252"),
         (lambda: sim.SimServo(-1, "AX-12A"), "servo ID -1 out of range 0-253"),
         (lambda: sim.SimServo(1, goal_postion=3), "no control-table item 'goal_postion'"),
-        (lambda: sim.SimBus([sim.SimServo(1), sim.SimServo(1)]), "duplicate servo ID 1"),
+        (lambda: sim.SimBus([sim.SimServo(1), sim.SimServo(1)]).servo(1), "2 servos on the bus"),
         (lambda: sim.SimServo(1).inject("meltdown"), "unknown fault 'meltdown'"),
         (lambda: sim.Faults(loss=1.5), "Faults.loss=1.5 is not a probability"),
         (lambda: sim.SimBus(clock="sundial"), "clock 'sundial'"),
