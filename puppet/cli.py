@@ -38,7 +38,7 @@ from sim.__main__ import parse_ids
 from sim.port import serve_until_signalled
 
 from . import calibrate as calibration
-from . import interrupts, perform, plan_cli, style_cli
+from . import interrupts, perform, plan_cli, setup_cli, style_cli
 from .controller import Controller
 from .description import DescriptionError, Puppet, bundled, load, style_path
 from .recording import RecordingError
@@ -113,6 +113,7 @@ def _parser() -> argparse.ArgumentParser:
     perform.add_commands(commands, puppets, number)
     style_cli.add_commands(commands, puppets)
     plan_cli.add_commands(commands, puppets, number)
+    setup_cli.add_commands(commands, puppets, _joint_list)
     return parser
 
 
@@ -267,6 +268,7 @@ def _main(argv: list[str] | None) -> int:
         "keyframe": perform.cmd_keyframe,
         "style": style_cli.cmd_style,
         "plan": plan_cli.cmd_plan,
+        "setup": setup_cli.cmd_setup,
     }[args.command]
     try:
         return run(args)
