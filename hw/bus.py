@@ -343,6 +343,17 @@ class Bus:
             return status.error & 0x7F == 3
         return bool(status.error & 0x10)
 
+    def factory_reset(self, id: int, option: int = 0xFF) -> Status | None:
+        """The Factory Reset instruction: option 0xFF resets every item, 0x01 all but the
+        ID, 0x02 all but the ID and Baud Rate (Protocol 2.0; 1.0 has no option and
+        resets everything)."""
+        with self._transaction():
+            if self.protocol == 2.0:
+                result, error = self.handler.factoryReset(self._port(), id, option)
+            else:
+                result, error = self.handler.factoryReset(self._port(), id)
+            return Status(error, b"") if result == dxl.COMM_SUCCESS else None
+
     def reboot(self, id: int) -> Status | None:
         with self._transaction():
             result, error = self.handler.reboot(self._port(), id)

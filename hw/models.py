@@ -2,8 +2,9 @@
 
 Figures are the ROBOTIS e-Manual's (control table of each model) and the data
 sheets' (no-load speed at the recommended voltage). Items are (address, size,
-signed); addresses below `eeprom_end` are EEPROM (X-series: written only with
-torque off). Kept apart from sim's tables on purpose: the simulator checks us.
+signed, access, range, unit); addresses below `eeprom_end` are EEPROM
+(X-series: written only with torque off). Kept apart from sim's tables on
+purpose: the simulator checks us.
 """
 
 from __future__ import annotations
@@ -16,9 +17,30 @@ from .errors import SpecError
 
 @dataclass(frozen=True)
 class Item:
+    """One control-table item: address, size (bytes), signed; access ("R" or "RW"); the
+    raw range the e-Manual gives it (low, high; None where it follows another item,
+    as Goal Position follows the position limits); its unit, as the e-Manual writes
+    it ("" for a plain number or a code)."""
+
     address: int
     size: int
     signed: bool = False
+    access: str = "RW"
+    low: int | None = None
+    high: int | None = None
+    unit: str = ""
+
+    @property
+    def writable(self) -> bool:
+        return self.access == "RW"
+
+
+def _rw(address: int, size: int, low=None, high=None, unit: str = "", signed=False) -> Item:
+    return Item(address, size, signed, "RW", low, high, unit)
+
+
+def _r(address: int, size: int, unit: str = "", signed: bool = False) -> Item:
+    return Item(address, size, signed, "R", None, None, unit)
 
 
 ACCELERATION_TIME = 0.25  # s from rest to the no-load speed at the default acceleration
@@ -92,104 +114,120 @@ class ServoModel:
         return self.item(name).address < self.eeprom_end
 
 
-def _x_items(current: bool) -> dict[str, Item]:
+def _x_items(current: bool, velocity_max: int, baud_max: int, is_330: bool) -> dict[str, Item]:
+    """An X-series control table (e-Manual: XL330-M288, XL430-W250, XM430-W350); the
+    330s have a PWM Slope and fewer Drive Mode bits."""
     items = {
-        "model_number": Item(0, 2),
-        "firmware_version": Item(6, 1),
-        "id": Item(7, 1),
-        "baud_rate": Item(8, 1),
-        "return_delay_time": Item(9, 1),
-        "drive_mode": Item(10, 1),
-        "operating_mode": Item(11, 1),
-        "protocol_type": Item(13, 1),
-        "homing_offset": Item(20, 4, True),
-        "moving_threshold": Item(24, 4),
-        "temperature_limit": Item(31, 1),
-        "max_voltage_limit": Item(32, 2),
-        "min_voltage_limit": Item(34, 2),
-        "pwm_limit": Item(36, 2),
-        "velocity_limit": Item(44, 4),
-        "max_position_limit": Item(48, 4),
-        "min_position_limit": Item(52, 4),
-        "shutdown": Item(63, 1),
-        "torque_enable": Item(64, 1),
-        "led": Item(65, 1),
-        "status_return_level": Item(68, 1),
-        "hardware_error_status": Item(70, 1),
-        "velocity_i_gain": Item(76, 2),
-        "velocity_p_gain": Item(78, 2),
-        "position_d_gain": Item(80, 2),
-        "position_i_gain": Item(82, 2),
-        "position_p_gain": Item(84, 2),
-        "feedforward_2nd_gain": Item(88, 2),
-        "feedforward_1st_gain": Item(90, 2),
-        "bus_watchdog": Item(98, 1, True),
-        "goal_pwm": Item(100, 2, True),
-        "goal_velocity": Item(104, 4, True),
-        "profile_acceleration": Item(108, 4),
-        "profile_velocity": Item(112, 4),
-        "goal_position": Item(116, 4, True),
-        "moving": Item(122, 1),
-        "present_pwm": Item(124, 2, True),
-        "present_velocity": Item(128, 4, True),
-        "present_position": Item(132, 4, True),
-        "present_input_voltage": Item(144, 2),
-        "present_temperature": Item(146, 1),
+        "model_number": _r(0, 2),
+        "model_information": _r(2, 4),
+        "firmware_version": _r(6, 1),
+        "id": _rw(7, 1, 0, 252),
+        "baud_rate": _rw(8, 1, 0, baud_max),
+        "return_delay_time": _rw(9, 1, 0, 254, "2 us"),
+        "drive_mode": _rw(10, 1, 0, 5 if is_330 else 13),
+        "operating_mode": _rw(11, 1, 0, 16),
+        "secondary_id": _rw(12, 1, 0, 255),
+        "protocol_type": _rw(13, 1),  # 1 or 2 (the 430s), 2 or 20-22 (the 330s)
+        "homing_offset": _rw(20, 4, -1_044_479, 1_044_479, "pulse", signed=True),
+        "moving_threshold": _rw(24, 4, 0, 1023, "0.229 rpm"),
+        "temperature_limit": _rw(31, 1, 0, 100, "1 C"),
+        "max_voltage_limit": _rw(32, 2, None, None, "0.1 V"),
+        "min_voltage_limit": _rw(34, 2, None, None, "0.1 V"),
+        "pwm_limit": _rw(36, 2, 0, 885, "0.113 %"),
+        "velocity_limit": _rw(44, 4, 0, velocity_max, "0.229 rpm"),
+        "max_position_limit": _rw(48, 4, 0, 4095, "pulse"),
+        "min_position_limit": _rw(52, 4, 0, 4095, "pulse"),
+        "startup_configuration": _rw(60, 1, 0, 3),
+        "shutdown": _rw(63, 1, 0, 63),
+        "torque_enable": _rw(64, 1, 0, 1),
+        "led": _rw(65, 1, 0, 1),
+        "status_return_level": _rw(68, 1, 0, 2),
+        "registered_instruction": _r(69, 1),
+        "hardware_error_status": _r(70, 1),
+        "velocity_i_gain": _rw(76, 2, 0, 16383),
+        "velocity_p_gain": _rw(78, 2, 0, 16383),
+        "position_d_gain": _rw(80, 2, 0, 16383),
+        "position_i_gain": _rw(82, 2, 0, 16383),
+        "position_p_gain": _rw(84, 2, 0, 16383),
+        "feedforward_2nd_gain": _rw(88, 2, 0, 16383),
+        "feedforward_1st_gain": _rw(90, 2, 0, 16383),
+        "bus_watchdog": _rw(98, 1, 0, 127, "20 ms", signed=True),
+        "goal_pwm": _rw(100, 2, None, None, "0.113 %", signed=True),
+        "goal_velocity": _rw(104, 4, None, None, "0.229 rpm", signed=True),
+        "profile_acceleration": _rw(108, 4, 0, 32767, "214.577 rev/min^2"),
+        "profile_velocity": _rw(112, 4, 0, 32767, "0.229 rpm"),
+        "goal_position": _rw(116, 4, None, None, "pulse", signed=True),
+        "realtime_tick": _r(120, 2, "1 ms"),
+        "moving": _r(122, 1),
+        "moving_status": _r(123, 1),
+        "present_pwm": _r(124, 2, "0.113 %", signed=True),
+        "present_velocity": _r(128, 4, "0.229 rpm", signed=True),
+        "present_position": _r(132, 4, "pulse", signed=True),
+        "velocity_trajectory": _r(136, 4, "0.229 rpm", signed=True),
+        "position_trajectory": _r(140, 4, "pulse", signed=True),
+        "present_input_voltage": _r(144, 2, "0.1 V"),
+        "present_temperature": _r(146, 1, "1 C"),
+        "backup_ready": _r(147, 1),
     }
     if current:
         items |= {
-            "current_limit": Item(38, 2),
-            "goal_current": Item(102, 2, True),
-            "present_current": Item(126, 2, True),
+            "current_limit": _rw(38, 2, 0, None, "mA"),
+            "goal_current": _rw(102, 2, None, None, "mA", signed=True),
+            "present_current": _r(126, 2, "mA", signed=True),
         }
     else:
-        items["present_load"] = Item(126, 2, True)
+        items["present_load"] = _r(126, 2, "0.1 %", signed=True)
+    if is_330:
+        items["pwm_slope"] = _rw(62, 1, 1, 255, "3.955 mV/ms")
     return items
 
 
 def _p1_items(mx: bool) -> dict[str, Item]:
+    """A Protocol 1.0 control table (e-Manual: AX-12A, MX-28)."""
+    top = 4095 if mx else 1023
     items = {
-        "model_number": Item(0, 2),
-        "firmware_version": Item(2, 1),
-        "id": Item(3, 1),
-        "baud_rate": Item(4, 1),
-        "return_delay_time": Item(5, 1),
-        "cw_angle_limit": Item(6, 2),
-        "ccw_angle_limit": Item(8, 2),
-        "temperature_limit": Item(11, 1),
-        "min_voltage_limit": Item(12, 1),
-        "max_voltage_limit": Item(13, 1),
-        "max_torque": Item(14, 2),
-        "status_return_level": Item(16, 1),
-        "alarm_led": Item(17, 1),
-        "shutdown": Item(18, 1),
-        "torque_enable": Item(24, 1),
-        "led": Item(25, 1),
-        "goal_position": Item(30, 2),
-        "moving_speed": Item(32, 2),
-        "torque_limit": Item(34, 2),
-        "present_position": Item(36, 2),
-        "present_speed": Item(38, 2),
-        "present_load": Item(40, 2),
-        "present_voltage": Item(42, 1),
-        "present_temperature": Item(43, 1),
-        "moving": Item(46, 1),
-        "lock": Item(47, 1),
-        "punch": Item(48, 2),
+        "model_number": _r(0, 2),
+        "firmware_version": _r(2, 1),
+        "id": _rw(3, 1, 0, 253),
+        "baud_rate": _rw(4, 1, 0, 254),
+        "return_delay_time": _rw(5, 1, 0, 254, "2 us"),
+        "cw_angle_limit": _rw(6, 2, 0, top, "pulse"),
+        "ccw_angle_limit": _rw(8, 2, 0, top, "pulse"),
+        "temperature_limit": _rw(11, 1, 0, 99, "1 C"),
+        "min_voltage_limit": _rw(12, 1, 50, 250, "0.1 V"),
+        "max_voltage_limit": _rw(13, 1, 50, 250, "0.1 V"),
+        "max_torque": _rw(14, 2, 0, 1023, "0.1 %"),
+        "status_return_level": _rw(16, 1, 0, 2),
+        "alarm_led": _rw(17, 1, 0, 127),
+        "shutdown": _rw(18, 1, 0, 127),
+        "torque_enable": _rw(24, 1, 0, 1),
+        "led": _rw(25, 1, 0, 1),
+        "goal_position": _rw(30, 2, 0, top, "pulse"),
+        "moving_speed": _rw(32, 2, 0, 2047, "0.111 rpm" if not mx else "0.114 rpm"),
+        "torque_limit": _rw(34, 2, 0, 1023, "0.1 %"),
+        "present_position": _r(36, 2, "pulse"),
+        "present_speed": _r(38, 2, "0.111 rpm" if not mx else "0.114 rpm"),
+        "present_load": _r(40, 2, "0.1 %"),
+        "present_voltage": _r(42, 1, "0.1 V"),
+        "present_temperature": _r(43, 1, "1 C"),
+        "registered": _r(44, 1),
+        "moving": _r(46, 1),
+        "lock": _rw(47, 1, 0, 1),
+        "punch": _rw(48, 2, 0, 1023),
     }
     if mx:
         items |= {
-            "d_gain": Item(26, 1),
-            "i_gain": Item(27, 1),
-            "p_gain": Item(28, 1),
-            "goal_acceleration": Item(73, 1),
+            "d_gain": _rw(26, 1, 0, 254),
+            "i_gain": _rw(27, 1, 0, 254),
+            "p_gain": _rw(28, 1, 0, 254),
+            "goal_acceleration": _rw(73, 1, 0, 254, "8.583 deg/s^2"),
         }
     else:
         items |= {
-            "cw_compliance_margin": Item(26, 1),
-            "ccw_compliance_margin": Item(27, 1),
-            "cw_compliance_slope": Item(28, 1),
-            "ccw_compliance_slope": Item(29, 1),
+            "cw_compliance_margin": _rw(26, 1, 0, 255, "pulse"),
+            "ccw_compliance_margin": _rw(27, 1, 0, 255, "pulse"),
+            "cw_compliance_slope": _rw(28, 1, 0, 254),
+            "ccw_compliance_slope": _rw(29, 1, 0, 254),
         }
     return items
 
@@ -216,7 +254,7 @@ def _x_model(
         no_load_rpm,
         0.229,
         "present_current" if current else "present_load",
-        _x_items(current),
+        _x_items(current, velocity_limit_max, len(baud_rates) - 1, baud_rates is BAUD_X),
         64,
         extended_position=True,
         velocity_limit_max=velocity_limit_max,

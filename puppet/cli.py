@@ -38,7 +38,7 @@ from sim.__main__ import parse_ids
 from sim.port import serve_until_signalled
 
 from . import calibrate as calibration
-from . import interrupts, perform, plan_cli, setup_cli, style_cli
+from . import interrupts, perform, plan_cli, setup_cli, style_cli, table_cli
 from .controller import Controller
 from .description import DescriptionError, Puppet, bundled, load, style_path
 from .recording import RecordingError
@@ -114,6 +114,7 @@ def _parser() -> argparse.ArgumentParser:
     style_cli.add_commands(commands, puppets)
     plan_cli.add_commands(commands, puppets, number)
     setup_cli.add_commands(commands, puppets, _joint_list)
+    table_cli.add_commands(commands)
     return parser
 
 
@@ -269,6 +270,9 @@ def _main(argv: list[str] | None) -> int:
         "style": style_cli.cmd_style,
         "plan": plan_cli.cmd_plan,
         "setup": setup_cli.cmd_setup,
+        "table": table_cli.cmd_table,
+        "reboot": table_cli.cmd_reboot,
+        "factory-reset": table_cli.cmd_factory_reset,
     }[args.command]
     try:
         return run(args)
