@@ -22,6 +22,7 @@ import signal
 import sys
 import threading
 import time
+import tomllib
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -40,7 +41,7 @@ from sim.port import serve_until_signalled
 from . import calibrate as calibration
 from . import interrupts, perform, plan_cli, setup_cli, style_cli, table_cli
 from .controller import Controller
-from .description import DescriptionError, Puppet, bundled, load, style_path
+from .description import DescriptionError, Puppet, bundled, load, locate, style_path
 from .recording import RecordingError
 from .teleop import UIS, Teleop, TeleopOptions
 from .wiring import open_chain, sim_bus
@@ -226,6 +227,8 @@ def _add_tools(commands, puppets: str) -> None:
     pose.add_argument("--watch", action="store_true", help="repeat until Ctrl-C")
     pose.add_argument("--interval", type=_positive, default=0.5, help="s between --watch readings")
 
+    commands.add_parser("list", help="the bundled puppets, a line each")
+
 
 def load_checked(name: str) -> Puppet:
     """load(), then honour a Ctrl-C that came while it ran: loading imports trimesh and
@@ -261,6 +264,7 @@ def _main(argv: list[str] | None) -> int:
         "calibrate": cmd_calibrate,
         "sim": cmd_sim,
         "pose": cmd_pose,
+        "list": cmd_list,
         "home": cmd_home,
         "record": perform.cmd_record,
         "play": perform.cmd_play,
@@ -347,6 +351,25 @@ def cmd_teleop(args: argparse.Namespace) -> int:
 
 
 # ---- check ------------------------------------------------------------------------------
+
+
+def cmd_list(args: argparse.Namespace) -> int:
+    """The bundled puppets: name, servos (models) and what the description says it is."""
+    for name in bundled():
+        path = locate(name)
+        text = path.read_text(encoding="utf-8")
+        data = tomllib.loads(text)
+        lines = [line.lstrip("# ") for line in text.splitlines()]
+        head = " ".join(
+            lines[: next(k for k, line in enumerate(text.splitlines()) if not line.startswith("#"))]
+        )
+        what = (head.partition(": ")[2] or head).split(". ")[0].rstrip(".")
+        servos = data.get("servo", [])
+        base = f" (on {data['base']})" if "base" in data else ""
+        models = sorted({s["model"] for s in servos})
+        count = f"{len(servos)} servos ({', '.join(models)})" if servos else "its base's servos"
+        print(f"{name:<20} {count}{base}: {what}")
+    return 0
 
 
 def cmd_check(args: argparse.Namespace) -> int:
