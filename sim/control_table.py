@@ -8,7 +8,8 @@ follows that item's present value, as the e-Manual's "Min Position Limit(52) ~
 Max Position Limit(48)" does; a value outside such a bound is a *limit*
 refusal (Data Limit error), outside a fixed bound a *range* refusal.
 
-Indirect Address/Data items are not modelled (they read as reserved bytes).
+Indirect Address/Data items are not modelled: the table ends at its last item, and
+a read or write past it is refused with an Access error.
 """
 
 from __future__ import annotations
