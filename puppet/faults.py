@@ -80,3 +80,30 @@ def _missing(joint: str, wrong: Mapping[str, str], garbled: Mapping[str, int]) -
     if joint in garbled:
         return f"garbled answers: two servos on ID {garbled[joint]}?"
     return "not answering"
+
+
+REMEDIES = {  # what to do, by Fault.what (its first word for the ones that carry a name)
+    "overload": "the horn was held or the load is too heavy: relieve it, then reboot the "
+    "servo (puppet reboot ID); torque stays off until then",
+    "overheating": "it passed its Temperature Limit: let it cool with torque off, then "
+    "reboot it (puppet reboot ID)",
+    "voltage": "the supply is outside the servo's range: check the supply and the wiring, "
+    "then reboot it",
+    "encoder": "its position sensor failed: reboot it; if it comes back, replace the servo",
+    "electrical_shock": "its circuit failed: power it off and check the wiring; reboot it, "
+    "and replace it if it comes back",
+    "not answering": "check its cable and power; puppet scan shows where it answers",
+    "wrong model": "another servo model answers at its ID: plug in the right one, or set "
+    "it up (puppet setup --joints JOINT)",
+    "garbled": "two servos answer at one ID: give one another ID (puppet setup)",
+    "torque off": "torque was cut from outside, or by a shutdown: press Resume",
+    "stalled": "it cannot reach its goal (blocked or too heavy): free it, or move it less",
+}
+
+
+def remedy(what: str) -> str:
+    """What a user can do about a fault (Fault.what), in a line; "" when nothing is known."""
+    if what in REMEDIES:
+        return REMEDIES[what]
+    head = what.split(":")[0].split()[0] if what else ""
+    return REMEDIES.get(head, REMEDIES.get(what.split(":")[0], ""))

@@ -37,6 +37,7 @@ from prompt_toolkit.key_binding import KeyPress
 from prompt_toolkit.keys import Keys
 
 from ..controller import Controller
+from ..faults import remedy
 from ..state import State, contact_text
 from ..studio import Studio, pin_text
 
@@ -256,6 +257,8 @@ class KeyboardTeleop:
         error = "" if target is None else f"  error {1000 * np.linalg.norm(target - here):.1f} mm"
         pins = ", ".join(pin_text(state, p) for p in state.pins)
         faults = "; ".join(f"{f.joint}: {f.what}" for f in state.faults) or "none"
+        if state.faults and remedy(state.faults[0].what):  # the first one's remedy, in brief
+            faults += f" ({remedy(state.faults[0].what)})"
         touching = {name for c in state.contacts for name in (c.link_a, c.link_b)}
         torque = "on" if state.torque else "OFF"
         return [

@@ -24,6 +24,7 @@ import numpy as np
 import ik
 
 from .. import commands as cmd
+from ..faults import remedy
 from ..state import State, contact_text
 from ..studio import PIN_AXES, pin_text
 
@@ -276,7 +277,8 @@ def telemetry(ui: WebTeleop, state: State) -> str:
     if state.error:
         lines.append(f"**error:** {state.error}")
     for fault in state.faults:
-        lines.append(f"**fault:** {fault.joint}: {fault.what}")
+        todo = remedy(fault.what)
+        lines.append(f"**fault:** {fault.joint}: {fault.what}" + (f" — {todo}" if todo else ""))
     return "  \n".join(lines)
 
 
