@@ -679,6 +679,13 @@ class ServoChain:
         lacking = [(spec.id, *block) for spec in order if spec.id not in got]
         return got | self.bus.read_many(lacking[:STATE_RETRIES])
 
+    def read_item(self, joint: str, name: str) -> int | None:
+        """One control-table item of a joint's servo by its e-Manual name (raw); None
+        if the servo does not answer."""
+        with self.bus.lock:
+            self._require()
+            return read_item(self.bus, self.spec(joint), name)
+
     def reboot(self, joints: Iterable[str] | None = None) -> list[str]:
         """Reboot servos in error (or the joints named) and set them up again; returns the
         joints recovered. Protocol 1.0 has no reboot: torque is re-enabled once the

@@ -156,6 +156,10 @@ def _add_teleop(commands, puppets: str) -> None:
         type=Path,
         help="keyframe file (default: beside the puppet; a bundled one's in your data folder)",
     )
+    tele.add_argument(
+        "--auto-reboot", action="store_true",
+        help="reboot a servo in a hardware error once it has cooled or been relieved",
+    )  # fmt: skip
 
 
 def _add_tools(commands, puppets: str) -> None:
@@ -333,6 +337,7 @@ def cmd_teleop(args: argparse.Namespace) -> int:
         args.force,
         args.keyframes,
         args.by_hand,
+        args.auto_reboot,
     )
     if options.ui != "web" and not sys.stdin.isatty():
         raise DescriptionError(f"--ui {options.ui} needs a terminal on standard input")

@@ -45,6 +45,7 @@ import hw
 import ik
 
 from . import commands as cmd
+from .auto_reboot import HARDWARE, AutoReboot
 from .description import Puppet
 from .faults import FaultTracker
 from .motion import Motion
@@ -114,6 +115,7 @@ class Controller:
         bus_grace: float = 0.5,
         solver_options: dict | None = None,
         realtime: bool = False,
+        auto_reboot: bool = False,
     ) -> None:
         if not rate_hz > 0 or read_every < 1 or state_every < 1:
             raise ValueError("rate_hz must be > 0 and read_every, state_every >= 1")
@@ -153,6 +155,8 @@ class Controller:
         self._step_error: str | None = None
         self._bus_error: Fault | None = None
         self._state = State(clock(), 0, frozen(puppet.reference), frozen(self._measured_q()))
+        self.auto_reboot: AutoReboot | None = None  # made at start(), once limits can be read
+        self._wants_auto_reboot = auto_reboot
 
     # ---- commands (any thread) --------------------------------------------------------
 
@@ -337,12 +341,25 @@ class Controller:
         if self._started:
             return
         self.chain.connect()
+        if self._wants_auto_reboot and self.auto_reboot is None:
+            self.auto_reboot = AutoReboot(self._temperature_limits())
         self._commanded = self._from_measured(self._commanded)
         self.motion.restart()
         with self._torque_lock:
             if not self._estopped:
                 self._torque_up()
         self._started = True
+
+    def _temperature_limits(self) -> dict[str, float]:
+        """Each servo's Temperature Limit (°C) as it reads it (the item's, where known)."""
+        limits = {}
+        for joint in self.chain.joints:
+            spec = self.chain.spec(joint)
+            if "temperature_limit" in spec.servo.items and joint not in self.chain.missing:
+                value = self.chain.read_item(joint, "temperature_limit")
+                if value is not None:
+                    limits[joint] = float(value)
+        return limits
 
     def _torque_up(self) -> None:
         """Torque on (the torque lock held) and read it back."""
@@ -402,6 +419,8 @@ class Controller:
                 self._confirm_estop()
             elif self._releasing:
                 self._confirm_released()
+            if self.auto_reboot is not None and self._torque_on and not self._estopped:
+                self._auto_reboot(now)
             self._restart_from_measured()
             state = self._snapshot(now)
             self._state = state
@@ -412,6 +431,25 @@ class Controller:
             except Exception:  # a UI bug must not stop the puppet
                 log.exception("state subscriber failed")
         return state
+
+    def _auto_reboot(self, now: float) -> None:
+        """Reboot the servos AutoReboot says are due (their faults from the last tick);
+        the chain sets each up again at its present angle (pop_restarts)."""
+        faults = self._state.faults
+        due = self.auto_reboot.due(now, faults, self._servos)
+        if not due:
+            return
+        what = {f.joint: f.what for f in faults if f.joint in due and f.what in HARDWARE}
+        done = []
+        for joint in due:
+            try:
+                self.chain.reboot([joint])
+                done.append(joint)
+            except (hw.BusError, hw.ServoError) as error:
+                self.auto_reboot.failed(joint, error)
+        self.auto_reboot.done(now, done, what)
+        self.faults.forget(done)
+        self._servos.update(self.chain.read_state(done))  # not the errors read before it
 
     def _apply_commands(self, now: float) -> None:
         while not self._commands.empty():
@@ -571,6 +609,7 @@ class Controller:
             playback=motion.playback,
             by_hand=tuple(j for j in motion.by_hand if j not in self._releasing),
             contacts=self._contacts.update(now, held),
+            notes=() if self.auto_reboot is None else tuple(self.auto_reboot.notes),
         )
 
 

@@ -73,6 +73,11 @@ class FaultTracker:
                 faults.append(Fault(joint, "stalled", start))
         return tuple(faults)
 
+    def forget(self, joints) -> None:
+        """The joints' faults start afresh (a rebooted servo's are over)."""
+        for key in [k for k in self._since if k[0] in set(joints)]:
+            del self._since[key]
+
 
 def _missing(joint: str, wrong: Mapping[str, str], garbled: Mapping[str, int]) -> str:
     if joint in wrong:

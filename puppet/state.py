@@ -170,6 +170,7 @@ class State:
     playback: Playback | None = None
     by_hand: tuple[str, ...] = ()
     contacts: tuple[Contact, ...] = ()
+    notes: tuple[str, ...] = ()  # what the controller did on its own (auto-reboot), newest last
 
     def __post_init__(self) -> None:
         for name in ("direct_commanded", "direct_measured", "pin_errors", "servos"):

@@ -30,7 +30,7 @@ class TeleopOptions:
     rate: control loop rate (Hz); record: a file to record to from the start (force:
     it may be overwritten); keyframes: the keyframe file (default beside the
     description); by_hand: joints released to be moved by hand from the start
-    (and what the UIs' by-hand toggle releases)."""
+    (and what the UIs' by-hand toggle releases); auto_reboot: puppet.auto_reboot."""
 
     ui: str = "web"
     host: str = "127.0.0.1"
@@ -40,6 +40,7 @@ class TeleopOptions:
     force: bool = False
     keyframes: Path | None = None
     by_hand: tuple[str, ...] = ()
+    auto_reboot: bool = False
 
     def __post_init__(self) -> None:
         if self.ui not in UIS:
@@ -89,7 +90,10 @@ class Teleop:
         if options.record is not None:
             check_new(options.record, options.force)  # refused before any servo moves
         self.chain, self.bus = open_chain(puppet, port, rate_hz=options.rate, bus=bus)
-        self.controller = Controller(puppet, self.chain, rate_hz=options.rate, realtime=True)
+        self.controller = Controller(
+            puppet, self.chain, rate_hz=options.rate, realtime=True,
+            auto_reboot=options.auto_reboot,
+        )  # fmt: skip
         try:
             self.studio = Studio(
                 self.controller,

@@ -279,7 +279,7 @@ class KeyboardTeleop:
             ),
             f"contacts: {contact_text(state.contacts) if state.contacts else 'none'}",
             self._style_line(state),
-            f"faults: {faults}",
+            f"faults: {faults}" + (f"   auto-reboot: {state.notes[-1]}" if state.notes else ""),
             _studio_line(self.studio, state),
             f"{self.message}",
             *help_lines(self._columns()),

@@ -276,6 +276,8 @@ def telemetry(ui: WebTeleop, state: State) -> str:
         lines.append(f"jog {jog.joint} → {jog.target:.3f} rad: {how}")
     if state.error:
         lines.append(f"**error:** {state.error}")
+    if state.notes:
+        lines.append(f"**auto-reboot:** {state.notes[-1]}")
     for fault in state.faults:
         todo = remedy(fault.what)
         lines.append(f"**fault:** {fault.joint}: {fault.what}" + (f" — {todo}" if todo else ""))
