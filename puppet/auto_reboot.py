@@ -31,13 +31,14 @@ NOTES = 20  # notes kept
 
 class AutoReboot:
     """Which faulted servos to reboot now (module docstring). limits: joint -> its
-    Temperature Limit (°C)."""
+    Temperature Limit (°C); notes: where what it did is told (a deque the controller
+    shares)."""
 
-    def __init__(self, limits: Mapping[str, float]) -> None:
+    def __init__(self, limits: Mapping[str, float], notes: deque | None = None) -> None:
         self.limits = dict(limits)
         self.rebooted: dict[str, float] = {}  # joint -> when it was last rebooted
         self.kept_off: set[str] = set()
-        self.notes: deque[str] = deque(maxlen=NOTES)
+        self.notes: deque[str] = deque(maxlen=NOTES) if notes is None else notes
 
     def due(self, now: float, faults: Iterable[Fault], servos: Mapping[str, hw.ServoState]):
         """The joints to reboot at `now` (s, controller clock) of those in `faults`."""

@@ -37,6 +37,7 @@ import os
 import queue
 import threading
 import time
+from collections import deque
 from collections.abc import Callable
 
 import numpy as np
@@ -50,6 +51,7 @@ from .description import Puppet
 from .faults import FaultTracker
 from .motion import Motion
 from .state import Balance, ContactTracker, Fault, State, StyleView, TickClock, frozen
+from .thermal import ThermalBudget
 
 log = logging.getLogger("puppet")
 Subscriber = Callable[[State], None]
@@ -157,6 +159,9 @@ class Controller:
         self._state = State(clock(), 0, frozen(puppet.reference), frozen(self._measured_q()))
         self.auto_reboot: AutoReboot | None = None  # made at start(), once limits can be read
         self._wants_auto_reboot = auto_reboot
+        self.notes: deque[str] = deque(maxlen=20)  # what it did on its own, for the UIs
+        self.thermal = ThermalBudget({}, self.notes)  # its limits are read at start()
+        self._user_by_hand: tuple[str, ...] = ()  # the joints the user released
 
     # ---- commands (any thread) --------------------------------------------------------
 
@@ -341,8 +346,10 @@ class Controller:
         if self._started:
             return
         self.chain.connect()
+        limits = self._temperature_limits()
+        self.thermal.limits = limits
         if self._wants_auto_reboot and self.auto_reboot is None:
-            self.auto_reboot = AutoReboot(self._temperature_limits())
+            self.auto_reboot = AutoReboot(limits, self.notes)
         self._commanded = self._from_measured(self._commanded)
         self.motion.restart()
         with self._torque_lock:
@@ -397,7 +404,8 @@ class Controller:
             if not self._estopped or command.estop not in (None, self._estops):
                 return
             self._commanded = self._from_measured(self._commanded)
-            self.motion.restart()
+            self.motion.restart()  # by hand ends (a joint still cooling is let go of again)
+            self._user_by_hand = ()
             self._releasing.clear()
             self._torque_up()
             self._estopped = False
@@ -410,6 +418,8 @@ class Controller:
             self._clock.record(now)
             self._apply_commands(now)
             if not self._estopped:
+                if self.thermal.limits:
+                    self._keep_cool(now)
                 self._move()
                 self._sent = self.chain.write_angles(self._commanded)
             if self._tick % self.read_every == 0:
@@ -463,9 +473,31 @@ class Controller:
             if isinstance(command, cmd.Resume):
                 self._resume(command)
             elif isinstance(command, cmd.ByHand):
-                self._by_hand(command.joints)
+                self._user_by_hand = tuple(command.joints)
+                self._by_hand(self._released())
             else:
                 self.motion.apply(command)
+
+    def _released(self) -> tuple[str, ...]:
+        """The joints torque-off on purpose: the user's by hand, and the hot ones cooling."""
+        cooling = tuple(j for j in self.thermal.cooling if j not in self._user_by_hand)
+        return self._user_by_hand + cooling
+
+    def _keep_cool(self, now: float) -> None:
+        """The thermal budget at the latest temperatures: hot joints slowed, a joint near
+        its limit released to cool, and taken back once cool (puppet.thermal)."""
+        temperatures = {j: s.temperature for j, s in self._servos.items()}
+        scales = self.thermal.update(temperatures, now)
+        if scales:
+            scale = np.ones(len(self.layout.joints))
+            for joint, share in scales.items():
+                scale[self.layout.slot(joint)] = share
+            self.motion.speed_scale = scale
+        else:
+            self.motion.speed_scale = None
+        released = self._released()
+        if set(released) != set(self.motion.by_hand):
+            self._by_hand(released)
 
     def _by_hand(self, joints: tuple[str, ...]) -> None:
         """Torque off the newly released servos and on again those taken back; nothing
@@ -582,6 +614,10 @@ class Controller:
         if self._bus_error is not None:
             faults += (self._bus_error,)
         faults += tuple(Fault(j, NOT_RELEASED, t) for j, t in self._releasing.items())
+        faults += tuple(
+            Fault(j, f"cooling: torque off at {t:.0f} C", since)
+            for j, (t, since) in self.thermal.cooling.items()
+        )
         return State(
             time=now,
             tick=self._tick,
@@ -607,9 +643,11 @@ class Controller:
             jog=motion.jog,
             error=self._step_error,
             playback=motion.playback,
-            by_hand=tuple(j for j in motion.by_hand if j not in self._releasing),
+            by_hand=tuple(
+                j for j in motion.by_hand if j not in self._releasing and j in self._user_by_hand
+            ),
             contacts=self._contacts.update(now, held),
-            notes=() if self.auto_reboot is None else tuple(self.auto_reboot.notes),
+            notes=tuple(self.notes),
         )
 
 

@@ -103,6 +103,8 @@ REMEDIES = {  # what to do, by Fault.what (its first word for the ones that carr
     "garbled": "two servos answer at one ID: give one another ID (puppet setup)",
     "torque off": "torque was cut from outside, or by a shutdown: press Resume",
     "stalled": "it cannot reach its goal (blocked or too heavy): free it, or move it less",
+    "cooling": "it was near its Temperature Limit: it comes back by itself once cool; "
+    "lighten its load or slow the motion",
 }
 
 

@@ -102,11 +102,14 @@ class JointLayout:
         """The direct joints' angles of a servo vector, by joint (rad)."""
         return {self.joints[k]: float(vector[k]) for k in self.direct_slots}
 
-    def limit_step(self, previous: np.ndarray, wanted: np.ndarray, dt: float) -> np.ndarray:
-        """`wanted` moved at most speed * dt from `previous` and kept in range; a joint
-        that starts outside its range (pushed there by hand) comes back at its speed,
-        never in a jump. NaN in `wanted` holds the previous angle."""
-        step = self.speed * dt
+    def limit_step(
+        self, previous: np.ndarray, wanted: np.ndarray, dt: float, scale: np.ndarray | None = None
+    ) -> np.ndarray:
+        """`wanted` moved at most speed * dt (times `scale`, per joint, where given: a
+        hot servo's slower share) from `previous` and kept in range; a joint that
+        starts outside its range (pushed there by hand) comes back at its speed, never
+        in a jump. NaN in `wanted` holds the previous angle."""
+        step = self.speed * dt if scale is None else self.speed * scale * dt
         low = np.minimum(np.maximum(self.lower, previous - step), previous + step)
         high = np.maximum(np.minimum(self.upper, previous + step), previous - step)
         wanted = np.where(np.isfinite(wanted), wanted, previous)

@@ -96,6 +96,7 @@ class Motion:
         if puppet.balance.enabled:
             self.solver.balance(puppet.balance.support, puppet.balance.margin)
         self.homing = False
+        self.speed_scale: np.ndarray | None = None  # per servo, < 1 for a hot one (thermal)
         self.jog: Jog | None = None
         self.playback: Playback | None = None  # the last Follower's status
         self._follower: Follower | None = None
@@ -342,7 +343,7 @@ class Motion:
         for k, target in self._direct_targets.items():
             speed = min(self.home_speed, layout.speed[k]) if self.homing else layout.speed[k]
             wanted[k] = vector[k] + np.clip(target - vector[k], -speed * dt, speed * dt)
-        out = layout.limit_step(vector, wanted, dt)
+        out = layout.limit_step(vector, wanted, dt, self.speed_scale)
         if self.homing:
             return self._finish_home(vector, out, dt)
         self._follow_jogs(out, dt)
@@ -353,7 +354,7 @@ class Motion:
         wanted = follower.step(vector, dt)
         for joint in self.by_hand:  # a hand-held joint is not played
             wanted[self.layout.slot(joint)] = vector[self.layout.slot(joint)]
-        out = self.layout.limit_step(vector, wanted, dt)
+        out = self.layout.limit_step(vector, wanted, dt, self.speed_scale)
         self._stand(out)
         self.playback = follower.status()
         if follower.done and np.max(np.abs(out - wanted), initial=0.0) <= REACHED:

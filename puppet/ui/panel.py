@@ -17,9 +17,11 @@ from __future__ import annotations
 
 import math
 import time
+from collections import deque
 from typing import TYPE_CHECKING
 
 import numpy as np
+from viser import uplot
 
 import ik
 
@@ -87,6 +89,7 @@ class Panel:
             self._style_controls(gui)
         with gui.add_folder("Servos", expand_by_default=False):
             self._servos = gui.add_markdown("")
+            self.temperatures = TemperaturePlot(gui, controller.layout.joints)
 
     def _studio_controls(self, gui) -> None:
         """Record (button and hotkey R), keyframes (save, go to), by hand (toggle)."""
@@ -230,6 +233,37 @@ class Panel:
             self.say(self._until[1])
         self._telemetry.content = telemetry(self.ui, state)
         self._servos.content = servo_table(state)
+        self.temperatures.show(state)
+
+
+class TemperaturePlot:
+    """Every servo's temperature (°C) over the last HISTORY_S, a line each (uPlot),
+    redrawn once a second."""
+
+    HISTORY_S, EVERY_S = 120.0, 1.0
+
+    def __init__(self, gui, joints: tuple[str, ...]) -> None:
+        self.joints = joints
+        self.samples: deque[tuple[float, list[float]]] = deque()
+        self._drawn = -math.inf
+        series = [uplot.Series(label="s")] + [uplot.Series(label=j) for j in joints]
+        empty = tuple(np.zeros(2) for _ in range(len(joints) + 1))
+        self.handle = gui.add_uplot(empty, tuple(series), title="temperature (C)", aspect=1.6)
+
+    def show(self, state: State) -> None:
+        now = state.time
+        temps = [
+            state.servos[j].temperature if j in state.servos else math.nan for j in self.joints
+        ]
+        self.samples.append((now, temps))
+        while self.samples and self.samples[0][0] < now - self.HISTORY_S:
+            self.samples.popleft()
+        if now - self._drawn < self.EVERY_S or len(self.samples) < 2:
+            return
+        self._drawn = now
+        times = np.array([t - now for t, _ in self.samples])
+        values = np.array([v for _, v in self.samples]).T
+        self.handle.data = (times, *values)
 
 
 def telemetry(ui: WebTeleop, state: State) -> str:

@@ -56,9 +56,10 @@ def mouse_drag(page, start, end, steps: int = 25) -> None:
 
 
 @contextlib.contextmanager
-def browser_on(description, folder):
-    """`puppet teleop` (web) on `description` over its simulated bus, real clock, and a
-    headless Chromium on its page once the panel is live: (session, page, client)."""
+def browser_on(description, folder, bus=None):
+    """`puppet teleop` (web) on `description` over its simulated bus (or `bus`), real
+    clock, and a headless Chromium on its page once the panel is live: (session,
+    page, client)."""
     from playwright.sync_api import sync_playwright
 
     from puppet import sim_bus
@@ -66,7 +67,8 @@ def browser_on(description, folder):
 
     require_chromium()
     options = TeleopOptions(http_port=free_port(), keyframes=folder / "k.toml", record=None)
-    teleop = Teleop(description, "sim", options, bus=sim_bus(description), out=io.StringIO())
+    bus = sim_bus(description) if bus is None else bus
+    teleop = Teleop(description, "sim", options, bus=bus, out=io.StringIO())
     with teleop as session, sync_playwright() as pw:
         browser = launch_chromium(pw)
         page = browser.new_page(viewport=VIEWPORT)
