@@ -8,8 +8,9 @@ follows that item's present value, as the e-Manual's "Min Position Limit(52) ~
 Max Position Limit(48)" does; a value outside such a bound is a *limit*
 refusal (Data Limit error), outside a fixed bound a *range* refusal.
 
-Indirect Address/Data items are not modelled: the table ends at its last item, and
-a read or write past it is refused with an Access error.
+Indirect Address n holds the address that Indirect Data n stands for (sim.servo reads
+and writes through it); a read or write past the table's last item is refused
+with an Access error.
 """
 
 from __future__ import annotations
@@ -137,8 +138,11 @@ def _x_series(
     gains: tuple[int, int, int, int],
     shutdown: int,
     pwm_slope: bool,
+    indirect: tuple[tuple[int, int, int, int], ...],
 ) -> tuple[Item, ...]:
-    """The X-series control table (Protocol 2.0) with one model's figures."""
+    """The X-series control table (Protocol 2.0) with one model's figures. indirect:
+    its blocks of Indirect Address / Data items, (address of Indirect Address n, of
+    Indirect Data n, how many, n of the first)."""
     vmax, vmin, vlo = volt
     items = [
         Item("model_number", 0, 2, "R", number),
@@ -186,7 +190,24 @@ def _x_series(
         items.append(Item("present_load", 126, 2, "R", signed=True))
     if pwm_slope:
         items.append(Item("pwm_slope", 62, 1, "RW", 140, 1, 255))
+    items += _indirect_items(indirect)
     return tuple(sorted(items, key=lambda item: item.address))
+
+
+def _indirect_items(blocks: tuple[tuple[int, int, int, int], ...]) -> list[Item]:
+    """Indirect Address n (2 bytes, RW: the address Indirect Data n stands for, RAM
+    only, from 64 to the table's last byte; by default Indirect Data n's own) and
+    Indirect Data n (1 byte, RW: that address's byte, read and written through it)."""
+    last = max(data + count - 1 for _, data, count, _ in blocks)
+    items = []
+    for address, data, count, first in blocks:
+        for k in range(count):
+            n = first + k
+            items.append(
+                Item(f"indirect_address_{n}", address + 2 * k, 2, "RW", data + k, 64, last)
+            )
+            items.append(Item(f"indirect_data_{n}", data + k, 1, "RW", 0, 0, 255))
+    return items
 
 
 def _protocol1(
@@ -299,6 +320,7 @@ MODELS: dict[str, ModelSpec] = {
                 gains=(1600, 180, 0, 400),
                 shutdown=53,
                 pwm_slope=True,
+                indirect=((168, 208, 20, 1),),
             ),
             no_load_rpm=103.0,
             voltage=5.0,
@@ -320,6 +342,7 @@ MODELS: dict[str, ModelSpec] = {
                 gains=(1600, 50, 500, 1100),
                 shutdown=52,
                 pwm_slope=True,
+                indirect=((168, 208, 20, 1),),
             ),
             no_load_rpm=81.0,
             voltage=5.0,
@@ -341,6 +364,7 @@ MODELS: dict[str, ModelSpec] = {
                 gains=(1000, 100, 4000, 640),
                 shutdown=52,
                 pwm_slope=False,
+                indirect=((168, 224, 28, 1), (578, 634, 28, 29)),
             ),
             no_load_rpm=57.0,
             voltage=11.1,
@@ -362,6 +386,7 @@ MODELS: dict[str, ModelSpec] = {
                 gains=(1920, 100, 0, 800),
                 shutdown=52,
                 pwm_slope=False,
+                indirect=((168, 224, 28, 1), (578, 634, 28, 29)),
             ),
             no_load_rpm=46.0,
             voltage=12.0,
@@ -426,12 +451,30 @@ class ControlTable(Mapping[str, ItemValue]):
         self._byte_owner: list[Item | None] = [None] * end
         for item in spec.items:
             self._byte_owner[item.address : item.address + item.size] = [item] * item.size
+        # Indirect Data n's address -> Indirect Address n's (sim.servo reads and writes
+        # through them)
+        self.indirect = {
+            item.address: self._address_of(item.name.replace("data", "address"))
+            for item in spec.items
+            if item.name.startswith("indirect_data_")
+        }
+        self.indirect_span = (
+            (min(self.indirect), max(self.indirect) + 1) if self.indirect else (0, 0)
+        )
         # RW items but Goal Position: telemetry and sim.sync_kernel write behind its back
         self._memo: dict[str, int] = {}
         self.version = 0  # counts changes to items other than Goal Position (and touch())
         # Counts them too, shared by the tables of one bus (sim.bus: any change, at a look)
         self.changes = [0]
         self.reset()
+
+    def _address_of(self, name: str) -> int:
+        return next(item.address for item in self.spec.items if item.name == name)
+
+    def target(self, address: int) -> int:
+        """The address Indirect Data at `address` stands for (its Indirect Address)."""
+        at = self.indirect[address]
+        return self.data[at] | self.data[at + 1] << 8
 
     def reset(self, keep: tuple[str, ...] = ()) -> None:
         """Every item back to its initial value, except the items named in `keep`."""

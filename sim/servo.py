@@ -683,10 +683,38 @@ class SimServo:
         data = self.table.data
         if address + length > len(data) or length == 0:
             return Refusal.ACCESS, b""
+        low, high = self.table.indirect_span
+        if address < high and low < address + length:
+            self._read_through(address, length)
         return None, bytes(data[address : address + length])
+
+    def _read_through(self, address: int, length: int) -> None:
+        """The Indirect Data bytes in [address, address + length) filled with the bytes
+        their Indirect Addresses name, as they are now."""
+        table = self.table
+        for at in range(address, address + length):
+            if at in table.indirect:
+                target = table.target(at)
+                publish(self, target, 1)
+                table.data[at] = table.data[target]
 
     def write_request(self, address: int, data: bytes, now: float) -> Refusal | None:
         """A write instruction: every touched item is checked before any is changed."""
+        low, high = self.table.indirect_span
+        if (
+            address < high
+            and low < address + len(data)
+            and self._touches_indirect(address, len(data))
+        ):
+            return self._write_through(address, data, now)
+        return self._write_direct(address, data, now)
+
+    def _touches_indirect(self, address: int, length: int) -> bool:
+        indirect = self.table.indirect
+        return any(at in indirect for at in range(address, address + length))
+
+    def _write_direct(self, address: int, data: bytes, now: float) -> Refusal | None:
+        """A write of the items at `address` themselves (no Indirect Data among them)."""
         rule = write_rule(self, address, len(data))
         if rule.goal:  # the teleop case, every servo on every tick: the short path
             goal = int.from_bytes(data, "little", signed=rule.signed)
@@ -710,6 +738,33 @@ class SimServo:
         old = bytes(table.data)
         table.poke(address, data)
         self._changed(old, address, len(data), now)
+        return None
+
+    def _write_through(self, address: int, data: bytes, now: float) -> Refusal | None:
+        """A write that touches Indirect Data: each such byte goes where its Indirect
+        Address points, bytes that land side by side as one write (four Indirect Data
+        over Goal Position's four bytes are a write of Goal Position); each part is
+        checked before any is written."""
+        table = self.table
+        parts: list[tuple[int, bytearray]] = []
+        for k, byte in enumerate(data):
+            at = address + k
+            target = table.target(at) if at in table.indirect else at
+            if parts and parts[-1][0] + len(parts[-1][1]) == target:
+                parts[-1][1].append(byte)
+            else:
+                parts.append((target, bytearray([byte])))
+        for target, chunk in parts:
+            if target in table.indirect:  # Indirect Data that points at itself: a plain byte
+                continue
+            refusal = check_write(self, target, bytes(chunk))
+            if refusal is not None:
+                return refusal
+        for target, chunk in parts:
+            if target in table.indirect:
+                table.poke(target, bytes(chunk))
+            else:
+                self._write_direct(target, bytes(chunk), now)
         return None
 
     def reg_write(self, address: int, data: bytes) -> Refusal | None:
