@@ -4,8 +4,9 @@ baud rate, one at a time (hw.assign).
 For each servo of the description (or of --joints), in order: if it already
 answers at its ID and the bus's baud rate as its model, it is left as it is.
 Otherwise the user connects it alone (the servos set up so far may stay on the
-bus) and presses Enter; the one new servo is found at any ID, baud rate and
-protocol its model supports, and moved to its ID, the bus's baud rate and
+bus, as may any servo already where one of the description's belongs) and presses
+Enter; the one new servo is found at any ID, baud rate and protocol its model
+supports, and moved to its ID, the bus's baud rate and
 protocol, each write verified before the next, torque off throughout:
 
     l_knee: ID 1 @ 57600 -> ID 2 @ 1000000, ok
@@ -56,9 +57,11 @@ def cmd_setup(args: argparse.Namespace) -> int:
     probe.open()
     probe.close()
     done: list[tuple[str, Place]] = []
+    bus = puppet.bus  # a servo answering where one of the description's belongs is set up
+    targets = [Place(spec.id, bus.baudrate, bus.protocol) for spec in puppet.servos]
     try:
         for spec in specs:
-            place = _set_up(args.port, puppet, spec, [p for _, p in done])
+            place = _set_up(args.port, puppet, spec, targets + [p for _, p in done])
             done.append((spec.joint, place))
     except (KeyboardInterrupt, EOFError):
         _report(done, specs, stopped=True)

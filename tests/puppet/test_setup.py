@@ -80,8 +80,12 @@ def bus_on_a_pty():
 def test_setup_gives_each_new_servo_its_id_and_baud_rate_then_pose_reads_them_all(bus_on_a_pty):
     bus, path = bus_on_a_pty
     arm7 = puppet.load("arm7")
+    done_before = arm7.servos[4:]  # set up in an earlier run: at their IDs, 1 Mbps
+    for spec in done_before:
+        bus.add(sim.SimServo(spec.id, spec.model, baud_rate=3))
+    time.sleep(0.2)
     session = Session(bus, path)
-    for k, spec in enumerate(arm7.servos):
+    for k, spec in enumerate(arm7.servos[:4]):
         session.until(f"{spec.joint}: connect its {spec.model} alone")
         if k == 1:  # two fresh servos at once: their replies collide
             extra = session.plug(spec.model)
@@ -105,6 +109,9 @@ def test_setup_gives_each_new_servo_its_id_and_baud_rate_then_pose_reads_them_al
             session.enter()
         line = session.until(", ok")
         assert f"{spec.joint}: ID 1 @ 57600 -> ID {spec.id} @ 1000000, ok" in line
+    for spec in done_before:
+        said = session.until("left as it is")
+        assert f"{spec.joint}: {spec.model} already at ID {spec.id} @ 1000000" in said
     assert "all 7 servos set up" in session.until("set up:")
     assert session.close() == 0
     assert sorted(s.id for s in bus.servos) == [s.id for s in arm7.servos]
