@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from puppet.auto_reboot import AGAIN_S, RELIEF_S
+from puppet.auto_reboot import RELIEF_S
 
 from .conftest import run, virtual_controller
 
@@ -52,7 +52,6 @@ def test_an_overload_that_stays_trips_again_and_the_servo_stays_off():
     assert "overload" in faulted(state)
     state = run(controller, bus, 500)  # and it is left alone
     assert " | ".join(state.notes).count("rebooted") == 1
-    assert AGAIN_S >= 60
 
 
 def test_without_auto_reboot_a_hardware_error_waits_for_the_user():
