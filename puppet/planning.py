@@ -71,10 +71,11 @@ class MovePlanner:
         """`link` from the servo vector `start` to `position` (world, m; `orientation` a
         (3, 3) rotation or None); ik.PlanError (one line) when it cannot be planned."""
         q = self._model_pose(start)
+        velocity, acceleration = self.limits()
         self._pins_anew()
         plan = ik.plan(
             self.solver, q, link, position, orientation, timeout, seed,
-            velocity=self.limits()[0], acceleration=self.limits()[1], rate_hz=self.rate_hz,
+            velocity=velocity, acceleration=acceleration, rate_hz=self.rate_hz,
             progress=progress,
         )  # fmt: skip
         return self._move(start, plan, link)
