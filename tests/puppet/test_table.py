@@ -4,6 +4,8 @@ against the simulator's (written apart, from the e-Manual)."""
 
 from __future__ import annotations
 
+import time
+
 import dynamixel_sdk as dxl
 import pytest
 
@@ -91,13 +93,13 @@ def test_reboot_and_factory_reset(served, capsys, monkeypatch):
     ph.write1ByteTxRx(port, 3, 9, 20)
     assert run("reboot", "3", "--port", path) == 0
     assert "rebooted ID 3" in capsys.readouterr().out
-    bus.advance(0.2) if bus.virtual else __import__("time").sleep(0.2)
+    time.sleep(0.2)  # it boots (the served bus runs on the real clock)
     assert ph.read1ByteTxRx(port, 3, 65)[0] == 0 and ph.read1ByteTxRx(port, 3, 9)[0] == 20
     monkeypatch.setattr("builtins.input", lambda prompt: "n")
     assert run("factory-reset", "3", "--port", path) == 1  # not confirmed: kept
     assert ph.read1ByteTxRx(port, 3, 9)[0] == 20
     assert run("factory-reset", "3", "--keep-id-and-baud", "--yes", "--port", path) == 0
-    __import__("time").sleep(0.2)
+    time.sleep(0.2)
     assert ph.read1ByteTxRx(port, 3, 9)[0] == 250  # back to the factory's
     assert ph.ping(port, 3)[1] == OK  # its ID and baud rate kept
 
