@@ -22,6 +22,7 @@ import dynamixel_sdk as dxl
 from .bus import Bus
 from .errors import BusError
 from .models import ServoModel, model_name
+from .protocol import DEFAULT_PROTOCOL, protocol_for
 
 FACTORY_ID = 1
 
@@ -36,7 +37,8 @@ class Place:
 
     def __str__(self) -> str:
         text = f"ID {self.id} @ {self.baudrate}"
-        return text if self.protocol == 2.0 else f"{text} (Protocol 1.0)"
+        protocol = protocol_for(self.protocol)
+        return text if protocol is DEFAULT_PROTOCOL else f"{text} (Protocol {protocol})"
 
 
 class AssignError(BusError):
@@ -53,7 +55,7 @@ def baud_value(model: ServoModel, bps: int) -> int:
     """The Baud Rate item's value that selects `bps`; BusError if none does."""
     if not model.supports_baudrate(bps):
         raise BusError(f"{model.name} cannot run at {bps} bps")
-    if model.protocol == 2.0:
+    if model.baud_rates:  # a table of values (X-series), else 2 Mbps / (value + 1)
         return model.baud_rates.index(bps)
     return round(2_000_000 / bps) - 1
 
@@ -73,9 +75,10 @@ def find_lone(
     known = set(known)
     found: list[tuple[Place, int]] = []
     collided: list[Place] = []
-    protocols = (2.0, 1.0) if model.protocol == 2.0 else (1.0,)
+    # a model with a Protocol Type item may have been set to the other protocol
+    protocols = (2.0, 1.0) if "protocol_type" in model.items else (model.protocol,)
     for protocol in protocols:
-        rates = model.baud_rates if protocol == 2.0 else _p1_rates(model)
+        rates = model.baud_rates if protocol_for(protocol).broadcast_ping else _p1_rates(model)
         whole = [b for b in (57600, *first) if b in rates]
         rates = list(dict.fromkeys(whole + list(rates)))
         for bps in rates:
@@ -127,8 +130,10 @@ def _answering(port, bps: int, protocol: float, ids=None):
             return [], []
         if ids is not None:
             pinged = ids
+        elif bus.protocol.broadcast_ping:
+            pinged = set(bus.broadcast_ping()) | {FACTORY_ID}
         else:
-            pinged = set(bus.broadcast_ping()) | {FACTORY_ID} if protocol == 2.0 else range(254)
+            pinged = range(bus.protocol.top_id + 1)
         hits, garbled = [], []
         for id_ in sorted(pinged):
             number = bus.ping(id_)
@@ -146,7 +151,7 @@ def assign(port: str | dxl.PortHandler, model: ServoModel, at: Place, to: Place)
     """Move the servo answering at `at` to `to` (torque off first), each write verified
     before the next (module docstring); the place it answers at after. AssignError
     ("write") naming the write that failed."""
-    top = 252 if to.protocol == 2.0 else 253
+    top = protocol_for(to.protocol).top_id
     if not 0 <= to.id <= top:
         raise AssignError("write", f"ID {to.id} is out of range 0-{top}")
     bus = Bus(port, baudrate=at.baudrate, protocol=at.protocol)
@@ -198,11 +203,8 @@ def _switch_protocol(port, model: ServoModel, at: Place, protocol: float) -> Pla
 
 
 def _write(bus: Bus, model: ServoModel, id_: int, name: str, value: int) -> None:
-    item = model.item(name)
-    status = bus.write(id_, item.address, item.size, value, attempts=3)
-    if status is None:
-        raise AssignError("write", f"ID {id_} did not answer the write of {name} = {value}")
-    if status.error & 0x7F:
-        raise AssignError(
-            "write", f"ID {id_} refused {name} = {value} (error 0x{status.error:02x})"
-        )
+    bus.models[id_] = model
+    try:
+        bus.write(name, {id_: value})
+    except BusError as error:
+        raise AssignError("write", str(error)) from None

@@ -34,14 +34,15 @@ import threading
 import warnings
 from collections.abc import Iterable, Mapping
 from pathlib import Path
-from typing import NamedTuple
 
 import dynamixel_sdk as dxl
 import serial
 
 from .errors import BusError
-from .packet_handler import StuffingPacketHandler
+from .models import BY_NUMBER, MODELS, Item, ServoModel, model_name
 from .port import PortInUse, WaitingPortHandler
+from .protocol import Protocol, protocol_for
+from .status import Status
 
 SYSFS_USB_SERIAL = Path("/sys/bus/usb-serial/devices")
 PORT_ERRORS = (serial.SerialException, OSError, termios.error)  # a port that went away
@@ -50,17 +51,6 @@ SET_REPLY_DELAY_MS = 0.05  # once every servo's Return Delay Time is 0
 UNKNOWN_LATENCY_MS = 16.0  # a USB adapter's latency timer when Linux does not say
 PTY_LATENCY_MS = 8.0  # a program at the far end of a pty (`puppet sim`) is scheduled too
 BROADCAST = dxl.BROADCAST_ID
-
-
-class Status(NamedTuple):
-    """A status packet's ERR byte and data (bytes, little-endian)."""
-
-    error: int
-    data: bytes
-
-    def value(self, signed: bool = False, offset: int = 0, size: int | None = None) -> int:
-        chunk = self.data[offset : offset + (size or len(self.data) - offset)]
-        return int.from_bytes(chunk, "little", signed=signed)
 
 
 class _Transaction:
@@ -138,6 +128,12 @@ def not_a_serial_port(device: str) -> BusError | None:
     return BusError(f"{device} is not a serial port (it is {what}); give the adapter's device")
 
 
+def _model(name: str) -> ServoModel:
+    if name not in MODELS:
+        raise BusError(f"unknown servo model {name!r} (hw knows {', '.join(sorted(MODELS))})")
+    return MODELS[name]
+
+
 def _open_error(device: str, error: Exception) -> BusError:
     code = getattr(error, "errno", None)
     text = str(error)
@@ -162,13 +158,21 @@ class Bus:
     """One serial port speaking one protocol: a device path or a dynamixel_sdk.PortHandler."""
 
     def __init__(
-        self, port: str | dxl.PortHandler, *, baudrate: int = 1_000_000, protocol: float = 2.0
+        self,
+        port: str | dxl.PortHandler,
+        *,
+        baudrate: int = 1_000_000,
+        protocol: float | Protocol = 2.0,
+        models: Mapping[int, ServoModel | str] | None = None,
     ) -> None:
-        if protocol not in (1.0, 2.0):
-            raise BusError(f"protocol {protocol!r} is not 1.0 or 2.0")
         if not isinstance(baudrate, int) or baudrate <= 0:
             raise BusError(f"baud rate {baudrate!r} is not a positive integer")
-        self.baudrate, self.protocol = baudrate, float(protocol)
+        self.baudrate = baudrate
+        self.protocol: Protocol = protocol_for(protocol)
+        # the model of each ID, for items by name: given, or learnt by a ping at first use
+        self.models: dict[int, ServoModel] = {}
+        for id_, model in (models or {}).items():
+            self.models[id_] = model if isinstance(model, ServoModel) else _model(model)
         self.lock = threading.RLock()
         if isinstance(port, dxl.PortHandler):
             self.port, self.name = port, port.getPortName()
@@ -176,7 +180,7 @@ class Bus:
             self.port, self.name = None, port
         else:
             raise BusError(f"port {port!r} is neither a device path nor a PortHandler")
-        self.handler = StuffingPacketHandler() if protocol == 2.0 else dxl.Protocol1PacketHandler()
+        self.handler = self.protocol.handler()
         self.garbled = False  # the last ping got an answer that was not a status packet
         # ms allowed for each servo's Return Delay Time: the longest until a chain has set
         # them all to 0 (ServoChain.connect), then a small margin.
@@ -268,22 +272,10 @@ class Bus:
         CRC-error one without parameters; this one checks the length first.
         `garbled` tells afterwards whether an answer came that was not a status packet
         (a CRC or checksum error: noise, or two servos answering to one ID)."""
-        if self.protocol == 2.0:
-            packet = [0xFF, 0xFF, 0xFD, 0, id, 3, 0, dxl.INST_PING, 0, 0]
-            status, result, _ = self.handler.txRxPacket(self._port(), packet)
-            self.garbled = result == dxl.COMM_RX_CORRUPT
-            if result != dxl.COMM_SUCCESS or (status[5] | status[6] << 8) != 7:
-                return None
-            return status[9] | status[10] << 8
-        packet = [0xFF, 0xFF, id, 2, dxl.INST_PING, 0]
-        _, result, _ = self.handler.txRxPacket(self._port(), packet)
-        self.garbled = result == dxl.COMM_RX_CORRUPT
-        if result != dxl.COMM_SUCCESS:
-            return None
-        model = self._read_once(id, 0, 2)  # Protocol 1.0 ping carries no model number
-        return None if model is None else model.value()
+        number, self.garbled = self.protocol.ping(self.handler, self._port(), id)
+        return number
 
-    def read(self, id: int, address: int, size: int, attempts: int = 1) -> Status | None:
+    def read_at(self, id: int, address: int, size: int, attempts: int = 1) -> Status | None:
         """One read instruction (tried up to `attempts` times); None if the servo did not
         answer with `size` bytes."""
         for _ in range(attempts):
@@ -296,34 +288,9 @@ class Bus:
     def _read_once(self, id: int, address: int, size: int) -> Status | None:
         """One read, checking that the status packet really carries `size` bytes: the
         SDK's readTxRx slices a CRC-error status (which has no data) into its CRC."""
-        if self.protocol == 2.0:
-            packet = [
-                0xFF,
-                0xFF,
-                0xFD,
-                0,
-                id,
-                7,
-                0,
-                dxl.INST_READ,
-                address & 0xFF,
-                address >> 8,
-                size & 0xFF,
-                size >> 8,
-                0,
-                0,
-            ]
-            status, result, _ = self.handler.txRxPacket(self._port(), packet)
-            if result != dxl.COMM_SUCCESS or (status[5] | status[6] << 8) != size + 4:
-                return None
-            return Status(status[8], bytes(status[9 : 9 + size]))
-        packet = [0xFF, 0xFF, id, 4, dxl.INST_READ, address, size, 0]
-        status, result, _ = self.handler.txRxPacket(self._port(), packet)
-        if result != dxl.COMM_SUCCESS or status[3] != size + 2:
-            return None
-        return Status(status[4], bytes(status[5 : 5 + size]))
+        return self.protocol.read(self.handler, self._port(), id, address, size)
 
-    def write(
+    def write_at(
         self, id: int, address: int, size: int, value: int, attempts: int = 1
     ) -> Status | None:
         """One write instruction (value masked to `size` bytes), tried up to `attempts`
@@ -339,25 +306,96 @@ class Bus:
         return status
 
     def _crc_error(self, status: Status) -> bool:
-        if self.protocol == 2.0:
-            return status.error & 0x7F == 3
-        return bool(status.error & 0x10)
+        return self.protocol.crc_error(status.error)
 
     def factory_reset(self, id: int, option: int = 0xFF) -> Status | None:
         """The Factory Reset instruction: option 0xFF resets every item, 0x01 all but the
         ID, 0x02 all but the ID and Baud Rate (Protocol 2.0; 1.0 has no option and
         resets everything)."""
         with self._transaction():
-            if self.protocol == 2.0:
-                result, error = self.handler.factoryReset(self._port(), id, option)
-            else:
-                result, error = self.handler.factoryReset(self._port(), id)
+            result, error = self.protocol.factory_reset(self.handler, self._port(), id, option)
             return Status(error, b"") if result == dxl.COMM_SUCCESS else None
 
     def reboot(self, id: int) -> Status | None:
         with self._transaction():
             result, error = self.handler.reboot(self._port(), id)
             return Status(error, b"") if result == dxl.COMM_SUCCESS else None
+
+    # ---- items by name ----------------------------------------------------------------
+
+    def model(self, id: int) -> ServoModel:
+        """The model of the servo at `id`: as given to the Bus, else learnt by a ping
+        and kept; BusError if none answers or hw does not know its table."""
+        model = self.models.get(id)
+        if model is None:
+            number = self.ping(id, attempts=3)
+            if number is None:
+                raise BusError(f"no servo answers at ID {id} on {self}")
+            model = BY_NUMBER.get(number)
+            if model is None:
+                raise BusError(f"ID {id} is a {model_name(number)}, whose table hw does not know")
+            self.models[id] = model
+        return model
+
+    def _placed(self, name: str, ids: Iterable[int]) -> dict[Item, list[int]]:
+        """The IDs grouped by where their tables place item `name`."""
+        groups: dict[Item, list[int]] = {}
+        for id_ in ids:
+            model = self.model(id_)
+            item = model.items.get(name)
+            if item is None:
+                raise BusError(f"ID {id_} ({model.name}) has no item {name!r}")
+            groups.setdefault(item, []).append(id_)
+        return groups
+
+    def read(self, item: str, ids: Iterable[int] | int, *, attempts: int = 3) -> dict[int, int]:
+        """Item `item` (its e-Manual name, snake case) of each servo, raw and signed as
+        its table says, by ID; a servo that does not answer is left out. One Sync Read
+        for each group of servos whose tables place the item alike (Protocol 1.0: one
+        Read each), repeated up to `attempts` times for the servos still unanswered."""
+        wanted = [ids] if isinstance(ids, int) else list(ids)
+        values: dict[int, int] = {}
+        for spot, group in self._placed(item, wanted).items():
+            for _ in range(attempts):
+                lacking = [id_ for id_ in group if id_ not in values]
+                if not lacking:
+                    break
+                if len(lacking) == 1:  # a Read instruction: its status packet has the ERR byte
+                    status = self.read_at(lacking[0], spot.address, spot.size)
+                    got = {} if status is None else {lacking[0]: status}
+                else:
+                    got = self.sync_read(spot.address, spot.size, lacking)
+                values.update((i, status.value(spot.signed)) for i, status in got.items())
+        return {id_: values[id_] for id_ in wanted if id_ in values}
+
+    def write(self, item: str, values: Mapping[int, int], *, attempts: int = 3) -> None:
+        """Write item `item` (e-Manual name) of each servo: {ID: raw value}. Every value
+        is checked against its item's access and range first, and nothing is sent if
+        one fails (BusError naming the ID). One servo: a Write instruction, whose
+        refusal or silence raises BusError; several: one Sync Write for each group."""
+        groups = self._placed(item, values)
+        for spot, group in groups.items():
+            if not spot.writable:
+                raise BusError(f"{item} is read-only (ID {group[0]})")
+            low, high = spot.bounds
+            for id_ in group:
+                value = values[id_]
+                if not isinstance(value, int) or not low <= value <= high:
+                    raise BusError(f"ID {id_}: {item} = {value!r} is out of range {low}..{high}")
+        if len(values) == 1:
+            ((id_, value),) = values.items()
+            spot = next(iter(groups))
+            status = self.write_at(id_, spot.address, spot.size, value, attempts=attempts)
+            if status is None:
+                raise BusError(f"ID {id_} on {self} did not answer the write of {item} = {value}")
+            refused = self.protocol.refusal(status.error)
+            if refused:
+                raise BusError(f"ID {id_} refused {item} = {value}: {refused}")
+            if item == "id":  # the servo answers at its new ID from the next packet on
+                self.models[value] = self.models.pop(id_)
+            return
+        for spot, group in groups.items():
+            self.sync_write(spot.address, spot.size, {id_: values[id_] for id_ in group})
 
     # ---- group transactions -----------------------------------------------------------
 
@@ -378,8 +416,7 @@ class Bus:
     def sync_write_time(self, size: int, count: int) -> float:
         """s that a sync write of `count` items of `size` bytes takes on the wire (10
         bits a byte: start, 8 data, stop)."""
-        overhead = 14 if self.protocol == 2.0 else 8  # header, ID, length, CRC, ...
-        return (overhead + count * (1 + size)) * 10.0 / self.baudrate
+        return (self.protocol.sync_overhead + count * (1 + size)) * 10.0 / self.baudrate
 
     def sync_read(
         self, address: int, size: int, ids: Iterable[int], *, fast: bool = False
@@ -388,7 +425,7 @@ class Bus:
         wanted = list(ids)
         if not wanted:
             return {}
-        if self.protocol == 1.0:
+        if not self.protocol.sync_read:
             return self.read_many([(id_, address, size) for id_ in wanted])
         with self._transaction():
             port = self._port()
@@ -408,9 +445,9 @@ class Bus:
             packet, result = self.handler.rxPacket(port, False)
             if result != dxl.COMM_SUCCESS:
                 break
-            id_, length = packet[4], packet[5] | packet[6] << 8
-            if id_ in wanted and length == size + 4:
-                got[id_] = Status(packet[8], bytes(packet[9 : 9 + size]))
+            answer = self.protocol.status_of(packet, size)
+            if answer is not None and answer[0] in wanted:
+                got[answer[0]] = answer[1]
         port.is_using = False
         return got
 
@@ -442,7 +479,7 @@ class Bus:
         """(id, address, size) reads one by one; the status of every servo that answered."""
         got: dict[int, Status] = {}
         for id_, address, size in requests:
-            status = self.read(id_, address, size)
+            status = self.read_at(id_, address, size)
             if status is not None:
                 got[id_] = status
         return got
@@ -463,9 +500,9 @@ class Bus:
                 packet, result = self.handler.rxPacket(port)
                 if result != dxl.COMM_SUCCESS:
                     break
-                id_ = packet[2]
-                if id_ in sizes and packet[3] == sizes[id_] + 2:
-                    got[id_] = Status(packet[4], bytes(packet[5 : 5 + sizes[id_]]))
+                answer = self.protocol.status_of(packet, sizes.get(packet[2], -1))
+                if answer is not None:
+                    got[answer[0]] = answer[1]
             port.is_using = False
         return got
 

@@ -46,6 +46,7 @@ from .configure import (
     ATTEMPTS,
     arm_watchdog,
     configure,
+    desired_items,
     position_limit_items,
     ram_items,
     read_item,
@@ -56,7 +57,7 @@ from .configure import (
 from .errors import BusError, ServoError, SpecError
 from .mapping import ServoSpec, TickMap
 from .models import model_name
-from .state import BLOCK1, BLOCK2, ServoState, decode1, decode2, error_names
+from .state import STATUS1_ERRORS, ServoState, error_names
 
 log = logging.getLogger("hw")
 BOOT_WAIT_S = 1.0  # how long reboot() waits for a servo to answer again
@@ -65,6 +66,11 @@ GARBLED_IN_A_ROW = 3  # garbled probe answers before a collision is suspected (n
 MEASURE_ATTEMPTS = 3  # one-by-one reads of a position the group read lost, at torque-on
 OFF_ROUNDS = 2  # torque(False)'s sync writes, each read back (then callers confirm)
 STATE_RETRIES = 2  # servos a telemetry read lost that are read again on their own
+# items the chain keeps itself, so that no goal leaves the limits: write_item refuses them
+GUARDED = frozenset(
+    {"goal_position", "goal_velocity", "goal_current", "goal_pwm", "torque_enable", "id",
+     "baud_rate", "protocol_type", "bus_watchdog", "moving_speed", "torque_limit", "max_torque"}
+)  # fmt: skip
 
 
 class ServoChain:
@@ -91,6 +97,7 @@ class ServoChain:
         self._sent = [0] * len(self.specs)  # last goals (or measured), ticks
         self._everyone = [True] * len(self.specs)
         self._ids = [spec.id for spec in self.specs]
+        bus.models.update((spec.id, spec.servo) for spec in self.specs)  # items by name
         self._shape = (len(self.specs),)
         self._last_write = 0.0
         self._missing: dict[str, float] = {}
@@ -100,6 +107,8 @@ class ServoChain:
         self._torque: dict[str, bool] = dict.fromkeys(self.joints, False)
         self._released: set[str] = set()  # torque-off by name: no goals (see torque)
         self._fast = False
+        # a Bus Watchdog to re-arm as goals are written (X-series tables have one)
+        self._watchdogs = watchdog > 0 and all("bus_watchdog" in s.servo.items for s in self.specs)
         self._load_max: dict[str, float] = {}
         self._rearm: set[str] = set()
         self._connected = self._closed = self._read_only = False
@@ -128,7 +137,7 @@ class ServoChain:
                 raise SpecError(f"{kind} {repeated[0]!r} appears twice in the chain")
         first = self.specs[0].servo
         for spec in self.specs:
-            if spec.servo.protocol != self.bus.protocol:
+            if spec.servo.protocol != self.bus.protocol.version:
                 raise SpecError(
                     f"joint {spec.joint!r}: the {spec.model} speaks Protocol "
                     f"{spec.servo.protocol}, the bus {self.bus.protocol}"
@@ -175,7 +184,7 @@ class ServoChain:
                         if not tolerant or isinstance(self._last_identify_error, ServoError):
                             raise
                         self._missing[spec.joint] = self.clock()
-            self._fast = self.bus.protocol == 2.0 and all(
+            self._fast = self.bus.protocol.fast_sync_read and all(
                 firmware[spec.joint] >= spec.servo.fast_read_firmware
                 for spec in self.specs
                 if spec.joint in firmware
@@ -235,7 +244,9 @@ class ServoChain:
             if rejoin and read_item(self.bus, spec, "torque_enable"):
                 write_item(self.bus, spec, "torque_enable", 0)
             return
-        if spec.servo.protocol == 2.0 and read_item(self.bus, spec, "hardware_error_status"):
+        if "hardware_error_status" in spec.servo.items and read_item(
+            self.bus, spec, "hardware_error_status"
+        ):
             # A shut-down servo refuses torque until rebooted: it is back, but in error
             # (read_state names the flags), not missing.
             log.warning("%s is in a hardware error: torque stays off until reboot()", who(spec))
@@ -259,7 +270,7 @@ class ServoChain:
         wanted = (min(low, ticks), max(high, ticks))
         if self._limits.get(spec.joint) == wanted:
             return
-        if spec.servo.protocol == 2.0:
+        if self.bus.protocol.torque_locks_eeprom:
             write_item(self.bus, spec, "torque_enable", 0)
         for name, value in zip(items, wanted, strict=True):
             write_item(self.bus, spec, name, value)
@@ -335,21 +346,17 @@ class ServoChain:
                 return
             self.bus.sync_write(item.address, item.size, {s.id: value for s in specs})
             asked = [spec for spec in specs if spec.joint not in self._missing]
-            requests = [(spec.id, item.address, item.size) for spec in asked]
-            if self.bus.protocol == 1.0:
-                got = self.bus.read_many(requests)
-            else:
-                got = self.bus.sync_read(item.address, item.size, [r[0] for r in requests])
+            got = self.bus.sync_read(item.address, item.size, [spec.id for spec in asked])
             specs = [s for s in asked if s.id not in got or got[s.id].value() != value]
 
     def _set_up_bounced(self, specs: list[ServoSpec]) -> None:
         """Configure again the servos whose RAM items read back at their defaults."""
-        if self.bus.protocol == 2.0:
-            first = self.specs[0].servo.items["bus_watchdog"]
-            last = self.specs[0].servo.items["profile_velocity"]
+        items = self.specs[0].servo.items
+        if "bus_watchdog" in items:  # an X-series table: the RAM set up, in one read
+            first, last = items["bus_watchdog"], items["profile_velocity"]
             block = (first.address, last.address + last.size - first.address)
         else:
-            block = BLOCK1
+            block = self.bus.protocol.state_block
         got = self._group_read(specs, *block)
         for spec in specs:
             if spec.id in got and self._bounced(spec, got[spec.id], block[0]):
@@ -361,7 +368,7 @@ class ServoChain:
         of desired_items' back at another value."""
         end = base + len(status.data)
         items = spec.servo.items
-        if spec.servo.protocol == 2.0 and self.watchdog > 0:
+        if "bus_watchdog" in items and self.watchdog > 0:
             dog = items["bus_watchdog"]
             if base <= dog.address < end and status.value(False, dog.address - base, 1) == 0:
                 return True
@@ -414,7 +421,7 @@ class ServoChain:
         got = self._group_read(specs, address, size)
         for spec in specs:
             if spec.id not in got:
-                status = self.bus.read(spec.id, address, size, attempts=MEASURE_ATTEMPTS)
+                status = self.bus.read_at(spec.id, address, size, attempts=MEASURE_ATTEMPTS)
                 if status is not None:
                     got[spec.id] = status
         for spec in specs:
@@ -447,7 +454,7 @@ class ServoChain:
             targets = self._targets(q)
             now = self.clock()
             dt = max(0.0, now - self._last_write)
-            if self.bus.protocol == 2.0 and (dt > 0.8 * self.watchdog or self._rearm):
+            if self._watchdogs and (dt > 0.8 * self.watchdog or self._rearm):
                 self._rearm_watchdogs()
             since = None
             if self._measured_at:  # torque came on since the last goals: count from then
@@ -567,7 +574,7 @@ class ServoChain:
         ids = self._ids if specs is self.specs else [spec.id for spec in specs]
         if not ids:
             return {}
-        if self.bus.protocol == 1.0:
+        if not self.bus.protocol.sync_read:
             if all(spec.model == "MX-28" for spec in specs):
                 got = self.bus.bulk_read1([(i, address, size) for i in ids])
                 lacking = [(i, address, size) for i in ids if i not in got]
@@ -644,17 +651,15 @@ class ServoChain:
             present = [spec for spec in chosen if spec.joint not in self._missing]
             if not present:
                 return {}
-            block = BLOCK1 if self.bus.protocol == 1.0 else BLOCK2
+            block = self.bus.protocol.state_block
             got = self._read_block(present, block)
             states = {}
             for spec in present:
                 status = got.get(spec.id)
                 if status is None:
                     continue
-                if self.bus.protocol == 1.0:
-                    state = decode1(spec, status)
-                else:
-                    state = decode2(spec, status, self._load_max.get(spec.joint, 1.0))
+                load_max = self._load_max.get(spec.joint, 1.0)
+                state = self.bus.protocol.decode_state(spec, status, load_max)
                 if state.watchdog_tripped:
                     self._rearm.add(spec.joint)
                 if not self._read_only and self._bounced(spec, status, block[0]):
@@ -673,7 +678,7 @@ class ServoChain:
         turn = self._state_turn % len(specs)
         self._state_turn += 1
         order = specs[turn:] + specs[:turn]
-        if self.bus.protocol == 1.0:
+        if not self.bus.protocol.sync_read:
             return self._group_read(order, *block)
         got = self.bus.sync_read(*block, [spec.id for spec in order])
         lacking = [(spec.id, *block) for spec in order if spec.id not in got]
@@ -686,6 +691,35 @@ class ServoChain:
             self._require()
             return read_item(self.bus, self.spec(joint), name)
 
+    def write_item(self, item: str, values: Mapping[str, int]) -> None:
+        """Write control-table item `item` (e-Manual name, raw units) of the joints in
+        `values` ({joint: value}): one Write for one joint (its refusal raises), one
+        Sync Write for several. Refused with BusError, nothing sent: an unknown joint
+        or item, a read-only item, a value out of the item's range, an EEPROM item
+        while a named joint's torque is on, and the items through which the chain
+        keeps goals within the limits (goals, torque, limits, modes and the rest of
+        what connect() sets from the spec: use write_angles, torque() and the spec's
+        settings). A RAM item goes back to its default if the servo loses power."""
+        with self.bus.lock:
+            self._require()
+            specs = {joint: self.spec(joint) for joint in values}
+            for joint, spec in specs.items():
+                if (
+                    item in GUARDED
+                    or item in {name for name, _ in ram_items(spec)}
+                    or any(name == item for name, _ in desired_items(spec))
+                ):
+                    raise BusError(
+                        f"joint {joint!r}: {item} is set by the chain itself (from the "
+                        "spec, write_angles and torque()), not by write_item"
+                    )
+                eeprom = item in spec.servo.items and spec.servo.is_eeprom(item)
+                if eeprom and self._torque[joint]:
+                    raise BusError(
+                        f"joint {joint!r}: {item} is an EEPROM item, written with torque off"
+                    )
+            self.bus.write(item, {specs[j].id: value for j, value in values.items()})
+
     def reboot(self, joints: Iterable[str] | None = None) -> list[str]:
         """Reboot servos in error (or the joints named) and set them up again; returns the
         joints recovered. Protocol 1.0 has no reboot: torque is re-enabled once the
@@ -696,7 +730,7 @@ class ServoChain:
                 joints = [j for j, s in self.read_state().items() if s.errors]
             chosen = [self.spec(joint) for joint in joints]
             for spec in chosen:
-                if self.bus.protocol == 2.0:
+                if self.bus.protocol.reboot:
                     self._reboot_one(spec)
                 else:
                     self._reenable(spec)
@@ -730,9 +764,9 @@ class ServoChain:
     def _reenable(self, spec: ServoSpec) -> None:
         """Protocol 1.0: torque on again; if the servo still reports the error, say so."""
         item = spec.servo.items["torque_enable"]
-        self.bus.write(spec.id, item.address, item.size, 1, attempts=ATTEMPTS)
-        status = self.bus.read(spec.id, *BLOCK1, attempts=ATTEMPTS)
-        errors = error_names(status.error, 1.0) if status else frozenset({"no answer"})
+        self.bus.write_at(spec.id, item.address, item.size, 1, attempts=ATTEMPTS)
+        status = self.bus.read_at(spec.id, *self.bus.protocol.state_block, attempts=ATTEMPTS)
+        errors = error_names(status.error, STATUS1_ERRORS) if status else frozenset({"no answer"})
         if errors:
             raise ServoError(
                 f"{who(spec)}: Protocol 1.0 has no reboot, and the servo still "

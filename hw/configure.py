@@ -9,26 +9,10 @@ value raises ServoError naming the ID, joint, item and value.
 
 from __future__ import annotations
 
-from .bus import Bus, Status
+from .bus import Bus
 from .errors import BusError, ServoError
 from .mapping import ServoSpec
-from .state import ALERT
 
-REFUSALS2 = {
-    1: "result fail",
-    2: "instruction error",
-    3: "CRC error",
-    4: "data range error",
-    5: "data length error",
-    6: "data limit error",
-    7: "access error",
-}
-REFUSALS1 = {
-    0x02: "angle limit error",
-    0x08: "range error",
-    0x10: "checksum error",
-    0x40: "instruction error",
-}
 WATCHDOG_UNIT_S = 0.02
 POSITION_LIMITS1 = ("cw_angle_limit", "ccw_angle_limit")
 POSITION_LIMITS2 = ("min_position_limit", "max_position_limit")
@@ -39,21 +23,12 @@ def who(spec: ServoSpec) -> str:
     return f"ID {spec.id} (joint {spec.joint!r})"
 
 
-def refusal(status: Status, protocol: float) -> str | None:
-    """What the status packet's ERR byte refuses, or None if the instruction was done."""
-    if protocol == 2.0:
-        number = status.error & ~ALERT
-        return REFUSALS2.get(number, f"error {number}") if number else None
-    bits = [name for bit, name in REFUSALS1.items() if status.error & bit]
-    return ", ".join(bits) or None
-
-
 def desired_items(spec: ServoSpec) -> list[tuple[str, int]]:
     """(item, raw value) pairs in the order they must be written."""
     settings = dict(spec.settings or {})
     low, high = spec.tick_limits
     units = spec.velocity_units
-    if spec.servo.protocol == 1.0:
+    if POSITION_LIMITS1[0] in spec.servo.items:  # an AX / MX table (Protocol 1.0)
         items = [("return_delay_time", 0), *zip(POSITION_LIMITS1, (low, high), strict=True)]
         items.append(("moving_speed", settings.pop("moving_speed", units)))
         return items + sorted(settings.items())
@@ -85,7 +60,7 @@ def position_limit_items(spec: ServoSpec) -> tuple[str, str] | None:
     None where it takes any (extended, current-based position, wheel modes)."""
     if spec.continuous:
         return None
-    if spec.servo.protocol == 1.0:
+    if POSITION_LIMITS1[0] in spec.servo.items:
         return POSITION_LIMITS1
     return POSITION_LIMITS2 if operating_mode(spec) == 3 else None
 
@@ -97,7 +72,7 @@ def ram_items(spec: ServoSpec) -> list[tuple[str, int]]:
 
 def read_item(bus: Bus, spec: ServoSpec, name: str) -> int:
     item = spec.servo.item(name)
-    status = bus.read(spec.id, item.address, item.size, attempts=ATTEMPTS)
+    status = bus.read_at(spec.id, item.address, item.size, attempts=ATTEMPTS)
     if status is None:
         raise BusError(f"{who(spec)} on {bus} does not answer a read of {name}")
     return status.value(item.signed)
@@ -106,10 +81,10 @@ def read_item(bus: Bus, spec: ServoSpec, name: str) -> int:
 def write_item(bus: Bus, spec: ServoSpec, name: str, value: int) -> None:
     """Write one item and read it back; ServoError if refused or not kept."""
     item = spec.servo.item(name)
-    status = bus.write(spec.id, item.address, item.size, value, attempts=ATTEMPTS)
+    status = bus.write_at(spec.id, item.address, item.size, value, attempts=ATTEMPTS)
     if status is None:
         raise BusError(f"{who(spec)} on {bus} does not answer a write of {name}")
-    reason = refusal(status, bus.protocol)
+    reason = bus.protocol.refusal(status.error)
     if reason:
         raise ServoError(
             f"{who(spec)} refused {name}={value}: {reason}", id=spec.id, joint=spec.joint
@@ -127,7 +102,7 @@ def configure(bus: Bus, spec: ServoSpec) -> list[str]:
         (name, value) for name, value in desired_items(spec) if read_item(bus, spec, name) != value
     ]
     eeprom = any(spec.servo.is_eeprom(name) for name, _ in changes)
-    if eeprom and spec.servo.protocol == 2.0 and read_item(bus, spec, "torque_enable"):
+    if eeprom and bus.protocol.torque_locks_eeprom and read_item(bus, spec, "torque_enable"):
         write_item(bus, spec, "torque_enable", 0)
     for name, value in changes:
         write_item(bus, spec, name, value)
@@ -141,7 +116,7 @@ def watchdog_units(seconds: float) -> int:
 
 def arm_watchdog(bus: Bus, spec: ServoSpec, seconds: float) -> None:
     """Arm the Bus Watchdog (X-series): 0 first, which also clears a tripped one."""
-    if spec.servo.protocol != 2.0 or seconds <= 0:
+    if "bus_watchdog" not in spec.servo.items or seconds <= 0:
         return
     units = watchdog_units(seconds)
     write_item(bus, spec, "bus_watchdog", 0)

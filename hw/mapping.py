@@ -19,6 +19,7 @@ import numpy as np
 
 from .errors import SpecError
 from .models import ServoModel, servo_model
+from .protocol import protocol_for
 
 EXTENDED_TICKS = 1_048_575  # Goal Position range in extended position mode (X-series)
 MANAGED = frozenset(
@@ -74,7 +75,7 @@ class ServoSpec:
             raise SpecError(f"{where}: {error}") from None
         object.__setattr__(self, "servo", servo)
         self._check_types(where)
-        top = 252 if servo.protocol == 2.0 else 253
+        top = protocol_for(servo.protocol).top_id
         if not 0 <= self.id <= top:
             raise SpecError(f"{where}: servo ID {self.id!r} is outside 0-{top}")
         if self.direction not in (1, -1):

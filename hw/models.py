@@ -34,6 +34,14 @@ class Item:
     def writable(self) -> bool:
         return self.access == "RW"
 
+    @property
+    def bounds(self) -> tuple[int, int]:
+        """(low, high) raw: the e-Manual's range, else what the item's size holds."""
+        bits = 8 * self.size
+        low = self.low if self.low is not None else (-(1 << (bits - 1)) if self.signed else 0)
+        top = (1 << (bits - 1 if self.signed else bits)) - 1
+        return low, self.high if self.high is not None else top
+
 
 def _rw(address: int, size: int, low=None, high=None, unit: str = "", signed=False) -> Item:
     return Item(address, size, signed, "RW", low, high, unit)
@@ -71,7 +79,7 @@ class ServoModel:
         """Whether the servo's Baud Rate item can select `bps` (Protocol 1.0: 2 Mbps /
         (value + 1) within 3 %, as the e-Manual's table does, plus the MX's 2.25, 2.5
         and 3 Mbps)."""
-        if self.protocol == 2.0:
+        if self.baud_rates:
             return bps in self.baud_rates
         if self.name.startswith("MX") and bps in (2_250_000, 2_500_000, 3_000_000):
             return True

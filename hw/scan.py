@@ -14,6 +14,7 @@ import dynamixel_sdk as dxl
 
 from .bus import Bus
 from .models import model_name
+from .protocol import protocol_for
 
 BAUDRATES = (57600, 1_000_000, 115200, 2_000_000, 3_000_000, 4_000_000, 9600)
 FIRMWARE1 = 2  # Firmware Version address on AX / MX
@@ -42,7 +43,7 @@ def scan(
     protocol) is called as each of them begins (for a log where no bar can be drawn)."""
     baudrates, protocols, ids = list(baudrates), list(protocols), list(ids)
     steps = [(b, p) for b in baudrates for p in protocols]
-    total = sum(1 if p == 2.0 else len(ids) for _, p in steps)
+    total = sum(1 if protocol_for(p).broadcast_ping else len(ids) for _, p in steps)
     done, found = 0, []
     buses: dict[float, Bus] = {}
     try:
@@ -53,7 +54,7 @@ def scan(
             buses[protocol] = bus
             bus.open()
             bus.set_baudrate(baudrate)
-            if protocol == 2.0:
+            if bus.protocol.broadcast_ping:
                 found += _scan2(bus, set(ids))
                 done += 1
                 if progress:
@@ -80,11 +81,11 @@ def _scan2(bus: Bus, ids: set[int]) -> list[FoundServo]:
 
 
 def _scan1(bus: Bus, id_: int) -> list[FoundServo]:
-    if id_ > 253:
+    if id_ > bus.protocol.top_id:
         return []
     number = bus.ping(id_)
     if number is None:
         return []
-    status = bus.read(id_, FIRMWARE1, 1)
+    status = bus.read_at(id_, FIRMWARE1, 1)
     firmware = status.data[0] if status else 0
     return [FoundServo(id_, model_name(number), number, firmware, bus.baudrate, 1.0)]

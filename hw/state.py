@@ -8,10 +8,14 @@ direction applied): rad, rad/s. Load is a fraction of the servo's maximum
 from __future__ import annotations
 
 import functools
+from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-from .bus import Status
-from .mapping import ServoSpec
+from .status import Status
+
+if TYPE_CHECKING:  # only for the hints: mapping already depends on what depends on this
+    from .mapping import ServoSpec
 
 HARDWARE_ERRORS = {  # Protocol 2.0 Hardware Error Status bits
     0x01: "voltage",
@@ -21,7 +25,6 @@ HARDWARE_ERRORS = {  # Protocol 2.0 Hardware Error Status bits
     0x20: "overload",
 }
 STATUS1_ERRORS = {0x01: "voltage", 0x04: "overheating", 0x20: "overload"}  # 1.0 ERR bits
-ALERT = 0x80
 BLOCK2 = (64, 83)  # Torque Enable (64) .. Present Temperature (146), one read
 BLOCK1 = (24, 23)  # Torque Enable (24) .. Moving (46)
 
@@ -44,9 +47,9 @@ class ServoState:
     torque: bool = True
 
 
-def error_names(bits: int, protocol: float) -> frozenset[str]:
-    """Names of the hardware error bits (2.0 Hardware Error Status, or 1.0 ERR byte)."""
-    table = HARDWARE_ERRORS if protocol == 2.0 else STATUS1_ERRORS
+def error_names(bits: int, table: Mapping[int, str] = HARDWARE_ERRORS) -> frozenset[str]:
+    """Names of the error bits: of a 2.0 Hardware Error Status (HARDWARE_ERRORS), or of
+    a 1.0 ERR byte (STATUS1_ERRORS)."""
     return frozenset(name for bit, name in table.items() if bits & bit)
 
 
@@ -74,7 +77,7 @@ def decode2(spec: ServoSpec, status: Status, load_max: float) -> ServoState:
         temperature=float(field("present_temperature")),
         voltage=field("present_input_voltage") / 10,
         moving=bool(field("moving")),
-        errors=error_names(field("hardware_error_status"), 2.0),
+        errors=error_names(field("hardware_error_status")),
         watchdog_tripped=field("bus_watchdog") == -1,
         torque=bool(field("torque_enable")),
     )
@@ -92,7 +95,7 @@ def decode1(spec: ServoSpec, status: Status) -> ServoState:
         temperature=float(field("present_temperature")),
         voltage=field("present_voltage") / 10,
         moving=bool(field("moving")),
-        errors=error_names(status.error, 1.0),
+        errors=error_names(status.error, STATUS1_ERRORS),
         watchdog_tripped=False,
         torque=bool(field("torque_enable")),
     )

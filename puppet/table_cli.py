@@ -20,7 +20,7 @@ import argparse
 from rich.table import Table
 
 import hw
-from hw.items import check_write, model_at, read_items, write_item
+from hw.items import check_write, read_items
 
 from .description import DescriptionError
 
@@ -71,41 +71,41 @@ def cmd_table(args: argparse.Namespace) -> int:
 
     bus = _bus(args)
     try:
-        model = model_at(bus, args.id)
+        model = bus.model(args.id)
         if args.action == "read":
-            values = read_items(bus, args.id, model, args.items)
+            values = read_items(bus, args.id, args.items)
             out.print(_table(args.id, model, values))
             return 0
         wanted = [_pair(text) for text in args.items]
-        torque = read_items(bus, args.id, model, ["torque_enable"])[0].value
+        torque = read_items(bus, args.id, ["torque_enable"])[0].value
         if args.torque_off and torque:
             checked = [(n, check_write(model, n, v, False), v) for n, v in wanted]
-            write_item(bus, args.id, "torque_enable", model.items["torque_enable"], 0)
+            bus.write("torque_enable", {args.id: 0})
         else:
             checked = [(n, check_write(model, n, v, bool(torque)), v) for n, v in wanted]
         for name, _, value in checked:
             if name == "id" and value != args.id and bus.ping(value) is not None:
                 raise hw.BusError(f"ID {value} is taken: another servo answers at it")
-        _write_all(bus, args.id, model, checked)
+        _write_all(bus, args.id, checked)
         return 0
     finally:
         bus.close()
 
 
-def _write_all(bus: hw.Bus, id_: int, model: hw.ServoModel, checked) -> None:
+def _write_all(bus: hw.Bus, id_: int, checked) -> None:
     """Write and read back each item; the ID, then the Baud Rate, last: after them the
     servo answers elsewhere (the next read goes to the new ID; no read after a new
     baud rate)."""
     order = {"id": 1, "baud_rate": 2}
-    for name, item, value in sorted(checked, key=lambda c: order.get(c[0], 0)):
-        before = read_items(bus, id_, model, [name])[0].value
-        write_item(bus, id_, name, item, value)
+    for name, _, value in sorted(checked, key=lambda c: order.get(c[0], 0)):
+        before = read_items(bus, id_, [name])[0].value
+        bus.write(name, {id_: value})
         if name == "baud_rate":
             print(f"ID {id_} {name}: {before} -> {value} (it answers at that rate now)")
             return
         if name == "id":
             id_ = value
-        after = read_items(bus, id_, model, [name])[0].value
+        after = read_items(bus, id_, [name])[0].value
         print(f"ID {id_} {name}: {before} -> {after}")
 
 
@@ -132,7 +132,7 @@ def _table(id_: int, model: hw.ServoModel, values) -> Table:
 def cmd_reboot(args: argparse.Namespace) -> int:
     bus = _bus(args)
     try:
-        model = model_at(bus, args.id)
+        model = bus.model(args.id)
         if bus.reboot(args.id) is None:
             raise hw.BusError(f"ID {args.id} did not answer the reboot")
         print(f"rebooted ID {args.id} ({model.name})")
@@ -145,8 +145,8 @@ def cmd_factory_reset(args: argparse.Namespace) -> int:
     kept = "keep-id-and-baud" if args.keep_id_and_baud else "keep-id" if args.keep_id else "all"
     bus = _bus(args)
     try:
-        model = model_at(bus, args.id)
-        if kept != "all" and bus.protocol == 1.0:
+        model = bus.model(args.id)
+        if kept != "all" and not bus.protocol.factory_reset_options:
             raise DescriptionError("Protocol 1.0's Factory Reset resets everything: drop --keep-*")
         after = {"all": "ID 1 at 57600 bps", "keep-id": f"ID {args.id}, baud rate reset",
                  "keep-id-and-baud": f"ID {args.id} at {args.baudrate} bps"}[kept]  # fmt: skip

@@ -172,7 +172,7 @@ def test_corrupted_traffic_never_yields_a_wrong_value(protocol):
     number = 1200 if protocol == 2.0 else 12
     answers = {"read": set(), "ping": set()}
     for _ in range(300):
-        status = port.read(3, address, 1)
+        status = port.read_at(3, address, 1)
         answers["read"].add(None if status is None else status.value())
         answers["ping"].add(port.ping(3))
     assert answers == {"read": {None, 123}, "ping": {None, number}}

@@ -204,7 +204,7 @@ def torque_on_pty(path: str, ids) -> dict[int, int]:
     bus = hw.Bus(path)
     bus.open()
     try:
-        return {i: bus.read(i, 64, 1).data[0] for i in ids}
+        return {i: bus.read_at(i, 64, 1).data[0] for i in ids}
     finally:
         bus.close()
 
