@@ -39,7 +39,8 @@ from sim.__main__ import parse_ids
 from sim.port import serve_until_signalled
 
 from . import calibrate as calibration
-from . import interrupts, perform, plan_cli, setup_cli, style_cli, table_cli
+from . import interrupts, perform, plan_cli, setup_cli, show_cli, style_cli, table_cli
+from .audio import AudioError
 from .controller import Controller
 from .description import DescriptionError, Puppet, bundled, load, locate, style_path
 from .recording import RecordingError
@@ -55,6 +56,7 @@ USER_ERRORS = (
     ik.ModelError,
     ik.SolverError,
     RecordingError,
+    AudioError,
 )
 out = Console(highlight=False, width=shutil.get_terminal_size((120, 24)).columns)
 
@@ -116,6 +118,7 @@ def _parser() -> argparse.ArgumentParser:
     plan_cli.add_commands(commands, puppets, number)
     setup_cli.add_commands(commands, puppets, _joint_list)
     table_cli.add_commands(commands)
+    show_cli.add_commands(commands, puppets)
     return parser
 
 
@@ -281,6 +284,7 @@ def _main(argv: list[str] | None) -> int:
         "table": table_cli.cmd_table,
         "reboot": table_cli.cmd_reboot,
         "factory-reset": table_cli.cmd_factory_reset,
+        "show": show_cli.cmd_show,
     }[args.command]
     try:
         return run(args)

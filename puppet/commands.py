@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -102,6 +103,9 @@ class Play:
     trajectory: Trajectory
     speed: float = 1.0
     loop: bool = False
+    # The trajectory's time (s from its start) read from this clock instead of the
+    # loop's own, once the ramp-in is done (a show's audio: puppet.audio.AudioClock).
+    clock: Callable[[], float] | None = None
 
 
 @dataclass(frozen=True)

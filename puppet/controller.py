@@ -210,10 +210,10 @@ class Controller:
     def home(self) -> None:
         self.post(cmd.Home())
 
-    def play(self, trajectory, speed: float = 1.0, loop: bool = False) -> None:
-        """Follow a puppet.trajectory.Trajectory (see commands.Play); state.playback
-        tells how far it is."""
-        self.post(cmd.Play(trajectory, float(speed), bool(loop)))
+    def play(self, trajectory, speed: float = 1.0, loop: bool = False, clock=None) -> None:
+        """Follow a puppet.trajectory.Trajectory (see commands.Play), clocked by `clock`
+        (s) if given; state.playback tells how far it is."""
+        self.post(cmd.Play(trajectory, float(speed), bool(loop), clock))
 
     def hold(self) -> None:
         """Stop whatever moves; the pose holds, torque on."""

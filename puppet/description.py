@@ -150,7 +150,7 @@ def bundled() -> list[str]:
     return sorted(
         p.name[:-5]
         for p in folder.iterdir()
-        if p.name.endswith(".toml") and not p.name.endswith(".keyframes.toml")
+        if p.name.endswith(".toml") and not p.name.endswith((".keyframes.toml", ".show.toml"))
     )
 
 

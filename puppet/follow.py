@@ -18,6 +18,8 @@ the report. JointLayout.limit_step stays the last guard after this one.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from .joints import JointLayout
@@ -32,7 +34,9 @@ class Follower:
 
     speed: the playback rate (1 = as recorded); loop: start again at the end;
     ramp_speed: rad/s cap of the ramps (each joint's own limit caps it too);
-    acceleration: rad/s² per servo, for the ramps."""
+    acceleration: rad/s² per servo, for the ramps; clock: while playing, the
+    trajectory's time (s from its start) comes from it instead of from the steps
+    (still slowed where a joint's speed limit needs it, catching up after)."""
 
     def __init__(
         self,
@@ -43,9 +47,10 @@ class Follower:
         speed: float = 1.0,
         loop: bool = False,
         ramp_speed: float = 0.5,
+        clock: Callable[[], float] | None = None,
     ) -> None:
         self.layout, self.trajectory = layout, trajectory
-        self.speed, self.loop = speed, loop
+        self.speed, self.loop, self.clock = speed, loop, clock
         self.acceleration = acceleration
         self.ramp_speed = np.minimum(ramp_speed, layout.speed)
         self.phase = "ramp-in"
@@ -121,6 +126,8 @@ class Follower:
     def _play_step(self, vector: np.ndarray, dt: float) -> np.ndarray:
         layout = self.layout
         advance = self.speed * dt
+        if self.clock is not None:  # where the clock is; never back (a late reading holds)
+            advance = max(0.0, self.trajectory.start + self.clock() - self.time)
         wanted, excess = self._frame(vector, self.time + advance)
         # Clamped first: a frame out of range must not slow the clock, only a fast one.
         need = np.max(np.abs(wanted - vector) / (layout.speed * dt), initial=0.0)

@@ -296,6 +296,7 @@ class Motion:
             speed=command.speed,
             loop=command.loop,
             ramp_speed=self.home_speed,
+            clock=command.clock,
         )
         self.playback = self._follower.status()
 
