@@ -163,6 +163,10 @@ def _add_teleop(commands, puppets: str) -> None:
         "--auto-reboot", action="store_true",
         help="reboot a servo in a hardware error once it has cooled or been relieved",
     )  # fmt: skip
+    tele.add_argument(
+        "--show", metavar="SHOW",
+        help="a show file (or a bundled show) to edit and play on the web UI's timeline",
+    )  # fmt: skip
 
 
 def _add_tools(commands, puppets: str) -> None:
@@ -342,6 +346,7 @@ def cmd_teleop(args: argparse.Namespace) -> int:
         args.keyframes,
         args.by_hand,
         args.auto_reboot,
+        show_cli.show_path(args.show) if args.show else None,
     )
     if options.ui != "web" and not sys.stdin.isatty():
         raise DescriptionError(f"--ui {options.ui} needs a terminal on standard input")

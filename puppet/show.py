@@ -21,8 +21,13 @@
     drag = { link = "r_hand", position = [0.07, -0.12, 0.2] }  # world, m
     pins = ["l_foot", "r_foot"]  # pinned from this cue on (default: as before)
 
-A cue is a keyframe cue or an IK cue (`drag`: where a link is at that time, the
-body solved around it with the pins). `load_show` checks the file on its own
+    [[cue]]
+    time = 4.0
+    pose = { l_elbow = -0.8, head_pan = 0.3 }   # rad: a pose of its own (others hold)
+
+A cue is a keyframe cue, a pose cue (the angles in the show itself, as the web
+timeline adds them), or an IK cue (`drag`: where a link is at that time, the body
+solved around it with the pins). `load_show` checks the file on its own
 (keys, types, times within the show, the audio readable); `check_show` checks it
 against the puppet (keyframes, links, joints). Every refusal is a ShowError of
 one line naming the file and the cue or key. Saving (`save_show`) goes through a
@@ -45,7 +50,7 @@ from .description import DescriptionError
 VERSION = 1
 EASES = ("linear", "ease-in", "ease-out", "ease-in-out", "step")
 TOP_KEYS = {"version", "puppet", "audio", "duration", "start", "lipsync", "cue"}
-CUE_KEYS = {"time", "keyframe", "drag", "ease", "pins"}
+CUE_KEYS = {"time", "keyframe", "pose", "drag", "ease", "pins"}
 LIPSYNC_KEYS = {"joint", "closed", "open"}
 DRAG_KEYS = {"link", "position"}
 
@@ -64,18 +69,25 @@ class Drag:
 
 @dataclass(frozen=True)
 class Cue:
-    """What the puppet does at `time` (s): reach `keyframe`, or have `drag` done; with
-    `ease` on the way there; `pins` from then on (None: as before)."""
+    """What the puppet does at `time` (s): reach `keyframe` or `pose` ({joint: rad}), or
+    have `drag` done; with `ease` on the way there; `pins` from then on (None: as
+    before)."""
 
     time: float
     keyframe: str | None = None
     drag: Drag | None = None
     ease: str = "ease-in-out"
     pins: tuple[str, ...] | None = None
+    pose: tuple[tuple[str, float], ...] | None = None
 
     def describe(self) -> str:
         """The cue in a few words: "cue at 2.5 s (keyframe wave_up)"."""
-        what = f"keyframe {self.keyframe}" if self.keyframe else f"drag {self.drag.link}"
+        if self.keyframe:
+            what = f"keyframe {self.keyframe}"
+        elif self.pose is not None:
+            what = f"pose of {len(self.pose)} joints"
+        else:
+            what = f"drag {self.drag.link}"
         return f"cue at {self.time:g} s ({what})"
 
 
@@ -184,8 +196,11 @@ def _cue(path: Path, number: int, entry, length: float) -> Cue:
     where = f"{path}: cue {number} (at {time:g} s)"
     if not 0 <= time <= length + 1e-9:
         raise ShowError(f"{where}: outside the show (0 to {length:g} s)")
-    if ("keyframe" in entry) == ("drag" in entry):
-        raise ShowError(f"{where}: give either keyframe = NAME or drag = {{link, position}}")
+    if sum(key in entry for key in ("keyframe", "pose", "drag")) != 1:
+        raise ShowError(
+            f"{where}: give one of keyframe = NAME, pose = {{JOINT = RAD, ...}} or "
+            "drag = {link, position}"
+        )
     ease = entry.get("ease", "ease-in-out")
     if ease not in EASES:
         raise ShowError(f"{where}: ease {ease!r} is not one of {', '.join(EASES)}")
@@ -198,7 +213,17 @@ def _cue(path: Path, number: int, entry, length: float) -> Cue:
     if keyframe is not None:
         keyframe = _text(path, f"cue {number} keyframe", keyframe)
     drag = _drag(path, where, entry["drag"]) if "drag" in entry else None
-    return Cue(time, keyframe, drag, ease, pins)
+    pose = _pose(where, entry["pose"]) if "pose" in entry else None
+    return Cue(time, keyframe, drag, ease, pins, pose)
+
+
+def _pose(where: str, entry) -> tuple[tuple[str, float], ...]:
+    if not isinstance(entry, dict) or not entry:
+        raise ShowError(f"{where}: pose must be a table of joint angles (rad)")
+    for joint, angle in entry.items():
+        if not _is_number(angle) or not math.isfinite(angle):
+            raise ShowError(f"{where}: pose {joint} = {angle!r}: must be an angle in rad")
+    return tuple((joint, float(angle)) for joint, angle in entry.items())
 
 
 def _drag(path: Path, where: str, entry) -> Drag:
@@ -269,11 +294,30 @@ def check_show(show: Show, puppet, keyframes: set[str]) -> None:
     for cue in show.cues:
         if cue.keyframe is not None and cue.keyframe not in keyframes:
             raise ShowError(f"{where}: {cue.describe()}: no keyframe {cue.keyframe!r} ({known})")
+        if cue.pose is not None:
+            _check_pose(show, cue, puppet)
         for link in ([cue.drag.link] if cue.drag else []) + list(cue.pins or ()):
             if link not in links and link != "com":
                 raise ShowError(f"{where}: {cue.describe()}: {puppet.name} has no link {link!r}")
     if show.lipsync is not None:
         _check_lipsync(show, puppet)
+
+
+def _check_pose(show: Show, cue: Cue, puppet) -> None:
+    from .joints import JointLayout
+
+    layout = JointLayout.of(puppet)
+    for joint, angle in cue.pose:
+        if joint not in layout.joints:
+            raise ShowError(
+                f"{show.path}: {cue.describe()}: {puppet.name} has no servo joint {joint!r}"
+            )
+        k = layout.slot(joint)
+        if not layout.lower[k] - 1e-9 <= angle <= layout.upper[k] + 1e-9:
+            raise ShowError(
+                f"{show.path}: {cue.describe()}: {joint} = {angle} rad is outside its range "
+                f"[{layout.lower[k]:.3f}, {layout.upper[k]:.3f}]"
+            )
 
 
 def _check_lipsync(show: Show, puppet) -> None:
@@ -310,6 +354,10 @@ def show_document(show: Show) -> tomlkit.TOMLDocument:
         entry["time"] = round(cue.time, 4)
         if cue.keyframe is not None:
             entry["keyframe"] = cue.keyframe
+        elif cue.pose is not None:
+            pose = tomlkit.inline_table()
+            pose.update({joint: round(angle, 5) for joint, angle in cue.pose})
+            entry["pose"] = pose
         else:
             drag = tomlkit.inline_table()
             drag.update(

@@ -150,11 +150,14 @@ def _play(args: argparse.Namespace) -> int:
     return 0
 
 
-def play_once(controller: Controller, trajectory, track, stop, poll: float = 0.01) -> float:
+def play_once(
+    controller: Controller, trajectory, track, stop, poll: float = 0.01, samples=None
+) -> float:
     """One pass: the ramp-in, then the audio started and the motion clocked to it,
     until the end or `stop`. Returns the drift (s): the most the playback's time at
     a tick differed from where the audio was at that tick's time (the audio's
-    position now, less the time since the tick)."""
+    position now, less the time since the tick); `samples`, a list, gets each
+    (audio s, difference s) as it is measured."""
     clock = AudioClock(track)
     if clock.warning:
         print(f"puppet show play: warning: {clock.warning}", file=sys.stderr)
@@ -174,8 +177,11 @@ def play_once(controller: Controller, trajectory, track, stop, poll: float = 0.0
             elif started and status.phase == "playing":
                 state = controller.state  # a tick after the audio began, and its playback
                 heard = clock.position() - (controller.clock() - state.time)
-                if state.playback is status and state.time > started:
+                ended = status.time >= trajectory.duration - 1e-9  # it holds the end there
+                if state.playback is status and state.time > started and not ended:
                     drift = max(drift, abs(heard - status.time))
+                    if samples is not None:
+                        samples.append((heard, heard - status.time))
             if not status.active:
                 break
     finally:

@@ -54,12 +54,15 @@ class ShowRenderer:
     """Renders `show` on `puppet` with the keyframes of `store`, at rate_hz rows a second."""
 
     def __init__(
-        self, show: Show, puppet: Puppet, store: KeyframeStore, rate_hz: float = 100.0
-    ) -> None:
+        self, show: Show, puppet: Puppet, store: KeyframeStore, rate_hz: float = 100.0,
+        solved: dict | None = None,
+    ) -> None:  # fmt: skip
         check_show(show, puppet, set(store.load()))
         self.show, self.puppet, self.store, self.rate_hz = show, puppet, store, rate_hz
         self.layout = JointLayout.of(puppet)
         self._motion: Motion | None = None
+        # IK cue poses by (pose before, drag, pins): an editor keeps them across renders
+        self.solved = {} if solved is None else solved
 
     def home(self) -> np.ndarray:
         """The servo vector (rad) of the puppet's home pose."""
@@ -82,8 +85,15 @@ class ShowRenderer:
                 pins = cue.pins
             if cue.keyframe is not None:
                 vector = self.store.vector(cue.keyframe, before)
+            elif cue.pose is not None:
+                vector = before.copy()
+                for joint, angle in cue.pose:
+                    vector[self.layout.slot(joint)] = angle
             else:
-                vector = self._solve(cue, before, pins)
+                key = (before.tobytes(), cue.drag, pins)
+                if key not in self.solved:
+                    self.solved[key] = self._solve(cue, before, pins)
+                vector = self.solved[key].copy()
             if cue.time <= 1e-9:
                 poses[0] = CuePose(0.0, vector, cue)  # a cue at 0 is where the show starts
             else:

@@ -30,7 +30,8 @@ class TeleopOptions:
     rate: control loop rate (Hz); record: a file to record to from the start (force:
     it may be overwritten); keyframes: the keyframe file (default beside the
     description); by_hand: joints released to be moved by hand from the start
-    (and what the UIs' by-hand toggle releases); auto_reboot: puppet.auto_reboot."""
+    (and what the UIs' by-hand toggle releases); auto_reboot: puppet.auto_reboot;
+    show: a show file to edit and play on the web UI's timeline."""
 
     ui: str = "web"
     host: str = "127.0.0.1"
@@ -41,6 +42,7 @@ class TeleopOptions:
     keyframes: Path | None = None
     by_hand: tuple[str, ...] = ()
     auto_reboot: bool = False
+    show: Path | None = None
 
     def __post_init__(self) -> None:
         if self.ui not in UIS:
@@ -102,10 +104,22 @@ class Teleop:
                 keyframes=options.keyframes,
                 by_hand=options.by_hand,
             )
-        except BaseException:  # a wrong --by-hand or keyframe file: the port is let go
+            self.show = None
+            if options.show is not None:
+                self.show = self._show_editor(options.show)
+        except BaseException:  # a wrong --by-hand, keyframe or show file: the port is let go
             self.chain.close()
             raise
         self.web = None
+
+    def _show_editor(self, path: Path):
+        from .show import ShowError, load_show
+        from .show_edit import ShowEditor
+
+        show = load_show(path)
+        if show.puppet not in (self.puppet.name, str(self.puppet.path)):
+            raise ShowError(f"{path}: the show is for {show.puppet!r}, not {self.puppet.name!r}")
+        return ShowEditor(show, self.puppet, self.studio.store, self.options.rate)
 
     def __enter__(self) -> Teleop:
         # The UIs share the interpreter with the loop: hand the GIL over every 0.2 ms
@@ -125,6 +139,7 @@ class Teleop:
                     host=self.options.host,
                     port=self.options.http_port,
                     studio=self.studio,
+                    show=self.show,
                 )
                 self.web.start()
                 print(f"puppet teleop: {self.puppet.name} on {self.web.url}", file=self.out)

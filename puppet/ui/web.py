@@ -40,12 +40,14 @@ import viser.transforms as vtf
 from .. import commands as cmd
 from ..controller import Controller
 from ..description import DescriptionError
+from ..show_edit import ShowEditor
 from ..state import State
 from ..studio import Studio
 from .panel import Panel
 from .plan_view import PlanView
 from .scene import PuppetScene, load_geometry
 from .style_map import StyleMap
+from .timeline import TimelineView
 
 log = logging.getLogger("puppet.web")
 SCENE_HZ = 30.0
@@ -61,6 +63,7 @@ class WebTeleop:
         host: str = "127.0.0.1",
         port: int = 8080,
         studio: Studio | None = None,
+        show: ShowEditor | None = None,
     ):
         check_http_port(host, port)
         if not _loopback(host):
@@ -90,6 +93,7 @@ class WebTeleop:
         self.style_map = self._style_map()
         self.panel = Panel(self)
         self.plan_view = PlanView(self)
+        self.timeline = TimelineView(self, show) if show is not None else None
         self._frame_camera()
         self._bind_links()
         self._stop = threading.Event()

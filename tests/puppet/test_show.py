@@ -211,7 +211,7 @@ def test_an_ik_cue_out_of_reach_is_refused_naming_it(marionette, tmp_path):
         (('puppet = "marionette"', 'puppet = "arm7"'), "start: no keyframe 'rest' (known: none)"),
         (('puppet = "marionette"', 'puppet = "robot-dog"'), "puppet 'robot-dog' is neither"),
         (("[[cue]]\ntime = 1.0\n", "[[cue]]\ntime = 1.7\n"), "two cues at 1.7 s"),
-        (('time = 1.0\nkeyframe = "wave_up"', "time = 1.0"), "give either keyframe"),
+        (('time = 1.0\nkeyframe = "wave_up"', "time = 1.0"), "give one of keyframe = NAME, pose"),
         (('start = "rest"', 'start = "rest"\n[[cue'), "invalid TOML"),
         (('start = "rest"', 'start = "sleeping"'), "start: no keyframe 'sleeping'"),
         (
@@ -304,3 +304,40 @@ def test_read_audio_refuses_what_is_not_audio(tmp_path):
     for name, words in (("empty.wav", "not a readable audio file"), ("none.ogg", "no such")):
         with pytest.raises(AudioError, match=words):
             read_audio(tmp_path / name)
+
+
+@pytest.mark.parametrize(
+    "argv, words",
+    [
+        (["teleop", "--show", "nowhere.show.toml", "--port", "sim"], "no such show file"),
+        (["teleop", "arm7", "--show", "marionette-hello", "--port", "sim"],
+         "the show is for 'marionette', not 'arm7'"),
+    ],
+)  # fmt: skip
+def test_teleop_refuses_a_bad_show_before_anything_starts(capsys, argv, words):
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert words in err and len(err.splitlines()) == 1, err
+
+
+def test_a_pose_cue_reaches_its_own_angles_and_saves_as_it_loads(marionette, tmp_path):
+    text = SHOW.replace(
+        'time = 1.7\nkeyframe = "wave_out"',
+        "time = 1.7\npose = { l_elbow = -0.9, head_pan = 0.3 }",
+    )
+    path = write_show(tmp_path, text)
+    show = load_show(path)
+    recording = renderer(marionette, path).render()
+    k = int(round(1.7 * 100))
+    assert recording.column("l_elbow")[k] == pytest.approx(-0.9, abs=1e-3)
+    assert recording.column("head_pan")[k] == pytest.approx(0.3, abs=1e-3)
+    from puppet.show import save_show
+
+    copy = save_show(show, tmp_path / "copy.show.toml")
+    assert load_show(copy).cues == show.cues
+    bad = text.replace("l_elbow = -0.9", "l_elbow = -9.0")
+    with pytest.raises(ShowError, match="l_elbow = -9.0 rad is outside its range"):
+        renderer(marionette, write_show(tmp_path, bad, "bad.show.toml"))
+    bad = text.replace("l_elbow = -0.9", "l_knuckle = -0.9")
+    with pytest.raises(ShowError, match="marionette has no servo joint 'l_knuckle'"):
+        renderer(marionette, write_show(tmp_path, bad, "bad.show.toml"))
