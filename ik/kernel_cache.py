@@ -3,10 +3,11 @@
 load() is ik.kernel_state's loader (ik.warm_up runs it in a background thread):
 it exercises the kernel on a small solver, every kind of task (its warm-up
 fixtures), which loads each function from numba's cache. On a cache miss (a
-first run on a machine, or a changed kernel) fill_cache() compiles it in child
-processes (ik.compiler_process) first, so that numba's compile, Python that
-holds the GIL for tens of seconds, does not starve this process's threads.
-Until then solvers step with the numpy code.
+first run on a machine, or a changed kernel) a detached worker (ik.warmup)
+fills the cache with fill_cache(), in child processes (ik.compiler_process),
+so that numba's compile, Python that holds the GIL for tens of seconds, does
+not starve this process's threads, and so that it finishes even if this
+process ends first. Until then solvers step with the numpy code.
 
 The children split the compile by parts (CORE_PARTS, GEOMETRY_PARTS), each
 compiled for the types its callers give it (part_signatures), so that each
@@ -23,6 +24,7 @@ import numpy as np
 from . import compiler_process as child
 from . import kernel_layout as L
 from . import kernel_state
+from .compile_worker import compile_detached
 from .model import Model
 from .solver import PinDragSolver
 from .urdf import JointRecord, RobotRecord
@@ -52,11 +54,11 @@ def load() -> None:
             exercise_kernel()
     except child.CacheMiss:
         kernel_state.COMPILING.set()
-        error = fill_cache()
+        error = compile_detached()  # by a worker that outlives this process (ik.warmup)
         if error is not None:
-            message = f"ik: compiling in child processes failed ({error}); compiling here"
+            message = f"ik: {error}; compiling in this process"
             warnings.warn(message, stacklevel=1)
-        exercise_kernel(strict=False)  # loads what the children cached, compiles the rest
+        exercise_kernel(strict=False)  # loads what the worker cached, compiles the rest
 
 
 # The functions ik calls from Python: only these get numba's module-level

@@ -239,6 +239,10 @@ def _add_tools(commands, puppets: str) -> None:
     pose.add_argument("--interval", type=_positive, default=0.5, help="s between --watch readings")
 
     commands.add_parser("list", help="the bundled puppets, a line each")
+    commands.add_parser(
+        "warmup", help="compile ik's kernel now, with a progress line (a first run does it "
+        "in the background otherwise)",
+    )  # fmt: skip
 
 
 def load_checked(name: str) -> Puppet:
@@ -276,6 +280,7 @@ def _main(argv: list[str] | None) -> int:
         "sim": cmd_sim,
         "pose": cmd_pose,
         "list": cmd_list,
+        "warmup": cmd_warmup,
         "home": cmd_home,
         "record": perform.cmd_record,
         "play": perform.cmd_play,
@@ -365,6 +370,18 @@ def cmd_teleop(args: argparse.Namespace) -> int:
 
 
 # ---- check ------------------------------------------------------------------------------
+
+
+def cmd_warmup(args: argparse.Namespace) -> int:
+    """ik's kernel compiled into numba's cache now (ik.warmup), in the foreground."""
+    from ik.warmup import compile_now
+
+    try:
+        compile_now()
+    except RuntimeError as error:
+        print(f"puppet warmup: {error}", file=sys.stderr)
+        return 1
+    return 0
 
 
 def cmd_list(args: argparse.Namespace) -> int:

@@ -104,7 +104,7 @@ def test_a_cache_miss_is_told_before_the_compile_starts(fresh_start, monkeypatch
         calls.append(("compiling told", kernel_state.COMPILING.is_set()))
 
     monkeypatch.setattr(kernel_cache, "exercise_kernel", exercise)
-    monkeypatch.setattr(kernel_cache, "fill_cache", fill)
+    monkeypatch.setattr(kernel_cache, "compile_detached", fill)
     kernel_state.set_loader(kernel_cache.load)
     kernel_state._load()
     assert calls == [True, ("compiling told", True), False]
