@@ -88,7 +88,7 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="fewer steps and cycles")
     parser.add_argument("--plot", type=Path, help="write the IK growth curves here (PNG)")
     args = parser.parse_args()
-    from puppet.controller import single_blas_thread
+    from puppet.control.controller import single_blas_thread
 
     single_blas_thread()
     began = time.perf_counter()

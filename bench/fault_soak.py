@@ -69,7 +69,7 @@ class HornWatch:
 def soak(seed: int, ticks: int, loss: float, corrupt: float, name: str = "marionette") -> int:
     description = puppet.load(name)
     faults = sim.Faults(loss=loss, corrupt=corrupt, delay_jitter=0.001, seed=seed)
-    bus = sim.SimBus(puppet.wiring.sim_servos(description), faults=faults)
+    bus = sim.SimBus(puppet.control.wiring.sim_servos(description), faults=faults)
     chain, _ = puppet.open_chain(description, "sim", bus=bus, clock=bus.now)
     controller = puppet.Controller(description, chain, clock=bus.now)
     rng = random.Random(seed)

@@ -322,7 +322,7 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="300 steps a case")
     parser.add_argument("--scale", action="store_true", help="chains of 10 to 5,000 links")
     args = parser.parse_args()
-    from puppet.controller import single_blas_thread
+    from puppet.control.controller import single_blas_thread
 
     single_blas_thread()
     if args.scale:

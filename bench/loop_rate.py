@@ -157,7 +157,7 @@ def run_teleop(seconds: float, with_ui: bool) -> dict[str, float]:
     or with the same drag posted directly (the reference)."""
     import io
 
-    from puppet.teleop import Teleop, TeleopOptions
+    from puppet.app.teleop import Teleop, TeleopOptions
 
     description = puppet.load("marionette")
     # Without the UI: the same session with no web server (the keyboard UI is never run).

@@ -28,7 +28,7 @@ from sim.__main__ import parse_ids
 def run(rate: float, seed: int, ticks: int) -> dict[str, float] | None:
     description = puppet.load("marionette")
     faults = sim.Faults(loss=rate, corrupt=rate, seed=seed)
-    bus = sim.SimBus(puppet.wiring.sim_servos(description), faults=faults)
+    bus = sim.SimBus(puppet.control.wiring.sim_servos(description), faults=faults)
     chain, _ = puppet.open_chain(description, "sim", bus=bus, clock=bus.now)
     controller = puppet.Controller(description, chain, clock=bus.now)
     try:

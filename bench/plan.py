@@ -18,7 +18,7 @@ import numpy as np
 
 import ik
 from puppet import description
-from puppet.motion import Motion
+from puppet.control.motion import Motion
 
 AROUND = (np.array([0.02, -0.19, 0.12]), np.array([0.11, -0.05, 0.23]))  # m, world
 NOT_GOALS = ("inside", "unreachable", "blocked")  # refused before any search: resampled
@@ -104,7 +104,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--goals", type=int, default=20, help="how many goals (default 20)")
     args = parser.parse_args()
-    from puppet.controller import single_blas_thread
+    from puppet.control.controller import single_blas_thread
 
     single_blas_thread()
     began = time.perf_counter()

@@ -36,7 +36,7 @@ from tests.puppet.test_recording import RECORDER as CHILD  # noqa: E402
 
 def crash_loss(folder: Path, run: int, rng: np.random.Generator) -> float:
     """ms of rows queued but not on disk when the recorder was killed."""
-    from puppet.recording import TruncatedRowWarning, read_recording
+    from puppet.performance.recording import TruncatedRowWarning, read_recording
 
     path = folder / f"kill{run}.csv"
     child = subprocess.Popen([sys.executable, "-c", CHILD, str(path)], stdout=subprocess.PIPE)
@@ -53,7 +53,7 @@ def crash_loss(folder: Path, run: int, rng: np.random.Generator) -> float:
 
 def tick_cost(ticks: int, folder: Path) -> tuple[float, float]:
     """Median tick time (µs) without and with a recorder, interleaved in blocks."""
-    from puppet.recorder import StateRecorder
+    from puppet.performance.recorder import StateRecorder
     from tests.puppet.conftest import virtual_controller
 
     controller, bus = virtual_controller()

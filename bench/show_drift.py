@@ -30,13 +30,13 @@ os.environ.setdefault("JACK_DEFAULT_SERVER", SERVER)  # before PortAudio starts
 import soundfile  # noqa: E402
 
 import puppet  # noqa: E402
-from puppet.controller import Controller  # noqa: E402
-from puppet.keyframes import KeyframeStore  # noqa: E402
-from puppet.playback import trajectory_of  # noqa: E402
-from puppet.show import load_show  # noqa: E402
-from puppet.show_cli import play_once  # noqa: E402
-from puppet.show_render import ShowRenderer  # noqa: E402
-from puppet.wiring import open_chain  # noqa: E402
+from puppet.app.show_cli import play_once  # noqa: E402
+from puppet.control.controller import Controller  # noqa: E402
+from puppet.control.wiring import open_chain  # noqa: E402
+from puppet.performance.keyframes import KeyframeStore  # noqa: E402
+from puppet.performance.playback import trajectory_of  # noqa: E402
+from puppet.performance.show import load_show  # noqa: E402
+from puppet.performance.show_render import ShowRenderer  # noqa: E402
 
 KEYFRAMES = ("wave_up", "wave_out", "wave_in", "wave_out", "rest")
 

@@ -29,7 +29,7 @@ import robots  # noqa: E402
 from ik_step import Ours, path  # noqa: E402
 
 import ik  # noqa: E402
-from puppet.controller import single_blas_thread  # noqa: E402
+from puppet.control.controller import single_blas_thread  # noqa: E402
 
 WORKLOADS = ("none", "4 MB of data", "Python (JSON)", "the numpy step")
 

@@ -1,5 +1,11 @@
 """puppet: the application that wires ik, hw and sim into a controllable puppet.
 
+Its sub-packages, each importing only those after it: puppet.app (the CLI, the
+teleop session), puppet.ui (the web and keyboard UIs), puppet.performance
+(recordings, playback, keyframes, re-solving, plots, planning, shows) and
+puppet.control (the control loop, commands, joints, faults, wiring), over
+puppet.description and puppet.files.
+
 p = puppet.load("marionette")                 # or a path to a description TOML
 chain, _ = puppet.open_chain(p, "sim")        # or "/dev/ttyUSB0"
 controller = puppet.Controller(p, chain)
@@ -13,72 +19,47 @@ import importlib
 # milliseconds: the console script can then catch a Ctrl-C during the heavy
 # imports (numpy, scipy, trimesh) instead of printing a traceback.
 _WHERE = {
-    "Command": "commands",
-    "Drag": "commands",
-    "Home": "commands",
-    "Pin": "commands",
-    "Release": "commands",
-    "Resume": "commands",
-    "SetJoint": "commands",
-    "SetPriority": "commands",
-    "SetStyle": "commands",
-    "Unpin": "commands",
-    "ByHand": "commands",
-    "Hold": "commands",
-    "Play": "commands",
-    "Controller": "controller",
+    "Command": "control.commands",
+    "Drag": "control.commands",
+    "Home": "control.commands",
+    "Pin": "control.commands",
+    "Release": "control.commands",
+    "Resume": "control.commands",
+    "SetJoint": "control.commands",
+    "SetPriority": "control.commands",
+    "SetStyle": "control.commands",
+    "Unpin": "control.commands",
+    "ByHand": "control.commands",
+    "Hold": "control.commands",
+    "Play": "control.commands",
+    "Controller": "control.controller",
     "BusConfig": "description",
     "DescriptionError": "description",
     "Puppet": "description",
     "bundled": "description",
     "load": "description",
-    "FaultTracker": "faults",
-    "JointLayout": "joints",
-    "Motion": "motion",
-    "Fault": "state",
-    "Guarded": "state",
-    "Jog": "state",
-    "Playback": "state",
-    "State": "state",
-    "Timing": "state",
-    "Recording": "recording",
-    "RecordingError": "recording",
-    "read_recording": "recording",
-    "open_chain": "wiring",
-    "sim_bus": "wiring",
+    "FaultTracker": "control.faults",
+    "JointLayout": "control.joints",
+    "Motion": "control.motion",
+    "Fault": "control.state",
+    "Guarded": "control.state",
+    "Jog": "control.state",
+    "Playback": "control.state",
+    "State": "control.state",
+    "Timing": "control.state",
+    "Recording": "performance.recording",
+    "RecordingError": "performance.recording",
+    "read_recording": "performance.recording",
+    "open_chain": "control.wiring",
+    "sim_bus": "control.wiring",
 }
 
 
-_SUBMODULES = {
-    "by_hand",
-    "calibrate",
-    "cli",
-    "commands",
-    "console",
-    "controller",
-    "description",
-    "faults",
-    "follow",
-    "joints",
-    "keyframes",
-    "motion",
-    "perform",
-    "playback",
-    "plot",
-    "recorder",
-    "recording",
-    "resolve",
-    "state",
-    "studio",
-    "teleop",
-    "trajectory",
-    "ui",
-    "wiring",
-}
+_SUBMODULES = {"app", "control", "performance", "ui", "description", "files"}
 
 
 def __getattr__(name: str):
-    if name in _SUBMODULES:  # puppet.wiring and the like, as with eager imports
+    if name in _SUBMODULES:  # puppet.control and the like, as with eager imports
         return importlib.import_module(f".{name}", __name__)
     module = _WHERE.get(name)
     if module is None:

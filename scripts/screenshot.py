@@ -18,8 +18,8 @@ import time
 from pathlib import Path
 
 import puppet
-from puppet.show_cli import show_path
-from puppet.teleop import Teleop, TeleopOptions
+from puppet.app.show_cli import show_path
+from puppet.app.teleop import Teleop, TeleopOptions
 from puppet.ui.camera import VIEWPORT, Camera, launch_chromium
 from puppet.ui.scene import load_geometry
 

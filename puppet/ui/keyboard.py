@@ -36,10 +36,10 @@ from prompt_toolkit.input.vt100_parser import Vt100Parser
 from prompt_toolkit.key_binding import KeyPress
 from prompt_toolkit.keys import Keys
 
-from ..controller import Controller
-from ..faults import remedy
-from ..state import State, contact_text
-from ..studio import Studio, pin_text
+from ..control.controller import Controller
+from ..control.faults import remedy
+from ..control.state import State, contact_text
+from ..performance.studio import Studio, pin_text
 
 MOVES = {
     "i": (1, 0, 0),

@@ -25,10 +25,10 @@ from viser import uplot
 
 import ik
 
-from .. import commands as cmd
-from ..faults import remedy
-from ..state import State, contact_text
-from ..studio import PIN_AXES, pin_text
+from ..control import commands as cmd
+from ..control.faults import remedy
+from ..control.state import State, contact_text
+from ..performance.studio import PIN_AXES, pin_text
 
 if TYPE_CHECKING:
     from .web import WebTeleop

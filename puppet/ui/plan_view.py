@@ -1,5 +1,5 @@
 """The web UI's "Plan a move": a target placed by the gizmo, a collision-free move of
-the selected link to it (puppet.planning, ik.plan), shown before it is played.
+the selected link to it (puppet.performance.planning, ik.plan), shown before it is played.
 
 With "Place plan target" on, the gizmo moves a target (a violet sphere) instead of
 dragging the selected link (a plan turns it off). "Plan to here" plans the selected link from the
@@ -17,8 +17,8 @@ import numpy as np
 
 import ik
 
-from ..planning import PlannedMove
-from ..recorder import servo_vector
+from ..performance.planning import PlannedMove
+from ..performance.recorder import servo_vector
 
 if TYPE_CHECKING:
     from .web import WebTeleop

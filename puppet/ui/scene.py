@@ -35,7 +35,7 @@ from scipy.spatial.transform import Rotation
 
 import ik
 
-from ..state import State
+from ..control.state import State
 
 LIMIT_NEAR = 0.05  # rad from a range end: the link is drawn orange
 NEAR, FAULT, PIN, TARGET = (255, 150, 30), (220, 40, 40), (230, 30, 30), (250, 210, 40)

@@ -15,9 +15,9 @@ import viser
 
 import ik
 
-from .. import commands as cmd
-from ..state import State
-from ..trajectory import Trajectory
+from ..control import commands as cmd
+from ..control.state import State
+from ..control.trajectory import Trajectory
 
 GRID = 40  # shading points per side
 SURE, UNSURE = np.array([250, 240, 200]), np.array([40, 50, 90])  # low and high variance

@@ -1,6 +1,6 @@
 """The web UI's show timeline (`puppet teleop --show SHOW`): a panel floating under the
 3-D view with the audio's waveform, the cues as markers, a playhead, and the
-show's editing (puppet.show_edit.ShowEditor).
+show's editing (puppet.performance.show_edit.ShowEditor).
 
 - The plot (uPlot) draws the waveform (its min and max over short spans), the
   cues as dots above it, the playhead as a dot below, and the loop region.
@@ -31,12 +31,12 @@ from typing import TYPE_CHECKING
 import numpy as np
 from viser import uplot
 
-from .. import commands as cmd
-from ..audio import AudioClock, waveform
-from ..recorder import servo_vector
-from ..show import Cue, Drag
-from ..show_edit import ShowEditor
-from ..trajectory import Trajectory
+from ..control import commands as cmd
+from ..control.trajectory import Trajectory
+from ..performance.audio import AudioClock, waveform
+from ..performance.recorder import servo_vector
+from ..performance.show import Cue, Drag
+from ..performance.show_edit import ShowEditor
 
 if TYPE_CHECKING:
     from .web import WebTeleop
@@ -337,7 +337,7 @@ def _audio_uri(track) -> str:
     """The track as a mono OGG Vorbis data URI for the browser."""
     import soundfile
 
-    from ..audio import Audio, resampled
+    from ..performance.audio import Audio, resampled
 
     mono = Audio(track.path, track.mono()[:, None], track.rate)
     rate = min(track.rate, BROWSER_RATE)

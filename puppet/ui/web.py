@@ -37,12 +37,12 @@ import numpy as np
 import viser
 import viser.transforms as vtf
 
-from .. import commands as cmd
-from ..controller import Controller
+from ..control import commands as cmd
+from ..control.controller import Controller
+from ..control.state import State
 from ..description import DescriptionError
-from ..show_edit import ShowEditor
-from ..state import State
-from ..studio import Studio
+from ..performance.show_edit import ShowEditor
+from ..performance.studio import Studio
 from .panel import Panel
 from .plan_view import PlanView
 from .scene import PuppetScene, load_geometry

@@ -14,7 +14,7 @@ import ik
 from ik.plan_check import PoseCheck
 from ik.plan_track import LinkTracker
 from puppet import description
-from puppet.motion import Motion
+from puppet.control.motion import Motion
 
 UNDER = np.array([0.06, -0.12, 0.14])  # m, world: below the shelf's board
 OVER = np.array([0.07, -0.12, 0.20])  # above it

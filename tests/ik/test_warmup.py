@@ -85,7 +85,7 @@ def test_warmup_in_the_foreground_says_it_is_done_already(compiled_by_short_scri
     env = os.environ | {"NUMBA_CACHE_DIR": str(cache), "PYTHONPATH": str(ROOT)}
     for argv in (
         [sys.executable, "-m", "ik.warmup"],
-        [sys.executable, "-m", "puppet.cli", "warmup"],
+        [sys.executable, "-m", "puppet.app.cli", "warmup"],
     ):
         done = subprocess.run(argv, capture_output=True, text=True, timeout=120, env=env)
         assert done.returncode == 0, done.stderr

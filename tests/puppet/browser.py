@@ -63,7 +63,7 @@ def browser_on(description, folder, bus=None):
     from playwright.sync_api import sync_playwright
 
     from puppet import sim_bus
-    from puppet.teleop import Teleop, TeleopOptions
+    from puppet.app.teleop import Teleop, TeleopOptions
 
     require_chromium()
     options = TeleopOptions(http_port=free_port(), keyframes=folder / "k.toml", record=None)

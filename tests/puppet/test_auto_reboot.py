@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from puppet.auto_reboot import RELIEF_S
+from puppet.control.auto_reboot import RELIEF_S
 
 from .conftest import run, virtual_controller
 

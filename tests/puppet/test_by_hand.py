@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from puppet.recorder import servo_vector
+from puppet.performance.recorder import servo_vector
 
 from .conftest import virtual_controller
 from .test_playback import on_time

@@ -13,12 +13,12 @@ import pytest
 
 import hw
 import puppet
-from puppet import calibrate
-from puppet.cli import main
+from puppet.app import calibrate
+from puppet.app.cli import main
 
 from .conftest import marionette_text, write_description
 
-PUPPET = [sys.executable, "-m", "puppet.cli"]
+PUPPET = [sys.executable, "-m", "puppet.app.cli"]
 
 
 def cli(*args: str, stdin: str | None = None, timeout: float = 120):
@@ -169,7 +169,7 @@ def test_calibrate_writes_a_new_description_and_never_overwrites(tmp_path):
 def test_calibrate_checks_the_output_before_the_first_question(
     tmp_path, capsys, output, force, message
 ):
-    from puppet.cli import main
+    from puppet.app.cli import main
 
     output, message = output.format(tmp=tmp_path), message.format(tmp=tmp_path)
     argv = ["calibrate", "marionette", "--port", "sim", "-o", output, "--no-sweep"]
@@ -180,7 +180,7 @@ def test_calibrate_checks_the_output_before_the_first_question(
 
 
 def test_calibrate_writes_through_a_symlink(tmp_path):
-    from puppet.cli import main
+    from puppet.app.cli import main
 
     real = tmp_path / "real.toml"
     real.write_text("# the user's old file\n")

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import puppet
-import puppet.cli as cli
+import puppet.app.cli as cli
 
 
 def test_a_ctrl_c_that_a_library_swallows_while_loading_still_stops_the_command(
@@ -39,7 +39,7 @@ def test_a_ctrl_c_that_a_library_swallows_while_loading_still_stops_the_command(
 
 def test_ctrl_c_during_the_imports_is_one_line_and_exit_130():
     process = subprocess.Popen(
-        [sys.executable, "-m", "puppet.console", "check"],
+        [sys.executable, "-m", "puppet.app.console", "check"],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
@@ -58,15 +58,16 @@ def test_ctrl_c_during_the_imports_is_one_line_and_exit_130():
 def test_the_console_script_runs_the_cli():
     assert puppet.__name__ == "puppet"
     done = subprocess.run(
-        [sys.executable, "-m", "puppet.console", "--help"], capture_output=True, text=True
+        [sys.executable, "-m", "puppet.app.console", "--help"], capture_output=True, text=True
     )
     assert done.returncode == 0 and "teleop" in done.stdout
 
 
 def test_puppet_names_and_submodules_load_on_first_use():
     code = (
-        "import puppet, sys; assert 'puppet.controller' not in sys.modules; "
-        "puppet.wiring.sim_servos; puppet.Controller; puppet.Jog; print(sorted(dir(puppet))[:3])"
+        "import puppet, sys; assert 'puppet.control.controller' not in sys.modules; "
+        "puppet.control; puppet.Controller; puppet.Jog; print(sorted(dir(puppet))[:3]); "
+        "assert 'puppet.control.controller' in sys.modules"
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
@@ -76,7 +77,7 @@ def test_a_ctrl_c_inside_an_import_waits_for_the_import_to_finish(tmp_path, monk
     """A KeyboardInterrupt raised inside an extension's initialisation is an ImportError
     ("initialization failed") or a module left half made for the next import: the
     handler lets the import finish and raises just after it."""
-    from puppet import interrupts
+    from puppet.app import interrupts
 
     (tmp_path / "slow_to_import.py").write_text(
         "import os, signal, time\n"
@@ -146,7 +147,7 @@ STARTS = ("homing ", "playing ")  # a command's own first line, before its stop 
 def served_sim():
     """`puppet sim` serving the marionette on a pty: (process, path)."""
     server = subprocess.Popen(
-        [sys.executable, "-m", "puppet.console", "sim", "marionette"],
+        [sys.executable, "-m", "puppet.app.console", "sim", "marionette"],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
@@ -175,7 +176,7 @@ def torque_on(path: str) -> list[int]:
 
 def interrupted(args: list[str], delay: float) -> tuple[int, str]:
     process = subprocess.Popen(
-        [sys.executable, "-m", "puppet.console", *args],
+        [sys.executable, "-m", "puppet.app.console", *args],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         stdin=subprocess.DEVNULL,

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from puppet.cli import main
+from puppet.app.cli import main
 
 from .conftest import marionette_text, write_description
 

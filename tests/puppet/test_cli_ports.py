@@ -10,9 +10,9 @@ import time
 
 import pytest
 
-from puppet.cli import main
+from puppet.app.cli import main
 
-PUPPET = [sys.executable, "-m", "puppet.cli"]
+PUPPET = [sys.executable, "-m", "puppet.app.cli"]
 
 
 @pytest.mark.parametrize(
@@ -74,7 +74,7 @@ def test_a_port_that_dies_mid_run_is_one_line_without_a_traceback():
 
 def test_pose_with_a_servo_missing_shows_the_others_marks_it_and_exits_1(monkeypatch, capsys):
     import puppet
-    import puppet.cli as cli
+    import puppet.app.cli as cli
 
     description = puppet.load("marionette")
     bus = puppet.sim_bus(description, clock="virtual")
@@ -95,7 +95,7 @@ def test_scan_given_a_puppet_maps_ids_to_joints_and_flags_missing_and_strangers(
     monkeypatch, capsys
 ):
     import puppet
-    import puppet.cli as cli
+    import puppet.app.cli as cli
     import sim
 
     description = puppet.load("arm7")

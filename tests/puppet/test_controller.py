@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 
 import ik
 import puppet
-from puppet.state import TickClock
+from puppet.control.state import TickClock
 
 from .conftest import run, virtual_controller
 
@@ -268,7 +268,7 @@ def test_the_whole_stack_under_bus_faults_keeps_every_goal_within_limits():
 
     description = puppet.load("marionette")
     bus = sim.SimBus(
-        puppet.wiring.sim_servos(description),
+        puppet.control.wiring.sim_servos(description),
         faults=sim.Faults(loss=0.02, corrupt=0.02, delay_jitter=0.0002, seed=7),
     )
     chain, _ = puppet.open_chain(description, "sim", bus=bus, clock=bus.now)
@@ -345,7 +345,7 @@ def test_tick_timing_is_numpys_mean_period_and_99th_percentile_jitter():
 
 
 def test_a_pin_on_z_is_posted_reported_recorded_and_bad_axes_refused():
-    from puppet import commands as cmd
+    from puppet.control import commands as cmd
 
     controller, bus = virtual_controller()
     run(controller, bus, 2)
@@ -358,7 +358,7 @@ def test_a_pin_on_z_is_posted_reported_recorded_and_bad_axes_refused():
     text = cmd.to_json(cmd.Pin("r_hand", axes="xy rz"))
     assert cmd.from_json(text) == cmd.Pin("r_hand", None, "xy rz")
     assert cmd.from_json('{"command":"Pin","link":"r_hand","target":null}').axes == "pose"
-    from puppet.recorder import session_commands
+    from puppet.performance.recorder import session_commands
 
     pins = {c.link: c for c in session_commands(controller) if isinstance(c, cmd.Pin)}
     assert pins["r_hand"].axes == "z"

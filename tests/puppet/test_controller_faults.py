@@ -1,7 +1,7 @@
 """One test per fault that trying the controller as a user, and fuzzing it, found.
 
 Each ran red on the controller before the redesign around one servo vector and
-a pure motion step (puppet.motion). Judged by what the simulated servos hold or
+a pure motion step (puppet.control.motion). Judged by what the simulated servos hold or
 received, read through the real dynamixel-sdk.
 """
 
@@ -311,7 +311,7 @@ def test_a_lossy_bus_costs_retries_not_missing_servos():
     description = puppet.load("marionette")
     for seed in range(3):
         faults = sim.Faults(loss=0.05, corrupt=0.05, seed=seed)
-        bus = sim.SimBus(puppet.wiring.sim_servos(description), faults=faults)
+        bus = sim.SimBus(puppet.control.wiring.sim_servos(description), faults=faults)
         chain, _ = puppet.open_chain(description, "sim", bus=bus, clock=bus.now)
         controller = puppet.Controller(description, chain, clock=bus.now)
         runs: dict[str, int] = {}
@@ -380,7 +380,7 @@ def test_a_joint_angle_that_is_not_a_real_number_is_a_value_error_at_post(angle)
 def test_a_trajectory_with_times_that_are_not_finite_and_increasing_is_refused(times):
     """NaN first made every tick raise with the pose held; NaN or inf last played
     forever. Refused where the trajectory is made, before it reaches a servo."""
-    from puppet.trajectory import Trajectory
+    from puppet.control.trajectory import Trajectory
 
     controller, _ = virtual_controller()
     width = len(controller.layout.joints)
@@ -391,8 +391,8 @@ def test_a_trajectory_with_times_that_are_not_finite_and_increasing_is_refused(t
 def test_commands_with_numpy_fields_are_recorded_like_any_other(tmp_path):
     """SetJoint with a numpy float and Drag with an array (accepted by the controller)
     killed the recorder's writer thread: rows stopped, recorder.error stayed None."""
-    from puppet.recorder import StateRecorder
-    from puppet.recording import read_recording
+    from puppet.performance.recorder import StateRecorder
+    from puppet.performance.recording import read_recording
 
     controller, bus = virtual_controller()
     run(controller, bus, 3)
@@ -411,8 +411,8 @@ def test_commands_with_numpy_fields_are_recorded_like_any_other(tmp_path):
 
 
 def test_a_writer_failure_is_said_at_once_and_the_rows_so_far_are_kept(tmp_path):
-    from puppet.recorder import StateRecorder
-    from puppet.recording import read_recording
+    from puppet.performance.recorder import StateRecorder
+    from puppet.performance.recording import read_recording
 
     controller, bus = virtual_controller()
     run(controller, bus, 3)

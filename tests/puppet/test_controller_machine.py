@@ -36,7 +36,7 @@ from hypothesis.stateful import RuleBasedStateMachine, invariant, precondition, 
 import ik
 import puppet
 import sim
-from puppet.trajectory import Trajectory
+from puppet.control.trajectory import Trajectory
 
 from .conftest import virtual_controller
 

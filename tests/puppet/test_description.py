@@ -40,7 +40,7 @@ def test_marionette_has_the_links_the_uis_use():
 
 
 def test_the_bundled_puppets_keep_their_links_apart():
-    from puppet.motion import Motion
+    from puppet.control.motion import Motion
 
     description = puppet.load("marionette")
     assert description.collision.enabled and description.collision.margin == 0.01

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import time
 
-from puppet.faults import REMEDIES, remedy
+from puppet.control.faults import REMEDIES, remedy
 
 from .test_teleop_keyboard import keyboard_session, read_screen
 

@@ -8,9 +8,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import puppet
-from puppet.cli import main
-from puppet.keyframes import KeyframeStore, build, default_path
-from puppet.recording import read_recording
+from puppet.app.cli import main
+from puppet.performance.keyframes import KeyframeStore, build, default_path
+from puppet.performance.recording import read_recording
 
 POSES = {
     "low": {"l_elbow": -0.3, "l_shoulder_roll": 0.2, "head_pan": -0.5, "jaw": 0.0},
@@ -129,7 +129,7 @@ def test_cli_save_list_build(tmp_path, capsys):
 
 
 def test_the_ui_studio_never_replaces_a_keyframe_and_names_new_ones(tmp_path):
-    from puppet.studio import Studio
+    from puppet.performance.studio import Studio
 
     from .conftest import virtual_controller
 
@@ -175,7 +175,7 @@ def test_a_damaged_keyframe_file_is_refused_in_one_line_never_a_crash(store, edi
 
 
 def test_a_recording_on_a_full_disk_says_so_in_one_line_and_the_session_goes_on(tmp_path):
-    from puppet.studio import Studio
+    from puppet.performance.studio import Studio
 
     from .conftest import virtual_controller
 

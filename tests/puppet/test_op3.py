@@ -14,7 +14,7 @@ import pytest
 
 import ik
 import puppet
-from puppet import commands as cmd
+from puppet.control import commands as cmd
 
 from .browser import Camera, browser_on, wait_for
 from .conftest import MODELS, run
@@ -207,7 +207,7 @@ def test_op3_in_the_browser_shows_its_balance_and_its_hand_stops_at_the_table(we
 def test_a_playback_moves_op3s_joints_with_its_feet_on_the_floor():
     """A take played back moves the joints alone; the base follows so that the feet
     stay where they are pinned (the body, not the feet, moves), and home goes back."""
-    from puppet.trajectory import Trajectory
+    from puppet.control.trajectory import Trajectory
 
     description = puppet.load("op3")
     bus = puppet.sim_bus(description, clock="virtual")

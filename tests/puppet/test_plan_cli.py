@@ -8,11 +8,11 @@ import pytest
 
 import ik
 import puppet
-from puppet.cli import main
-from puppet.joints import JointLayout
-from puppet.keyframes import KeyframeStore, build
-from puppet.playback import trajectory_of
-from puppet.recording import read_recording
+from puppet.app.cli import main
+from puppet.control.joints import JointLayout
+from puppet.performance.keyframes import KeyframeStore, build
+from puppet.performance.playback import trajectory_of
+from puppet.performance.recording import read_recording
 
 from .conftest import virtual_controller
 from .test_cli import cli

@@ -16,7 +16,7 @@ import pytest
 
 import ik
 import puppet
-from puppet.keyframes import KeyframeStore
+from puppet.performance.keyframes import KeyframeStore
 
 from .browser import browser_on, wait_for
 from .test_teleop_keyboard import keyboard_session, last_status, read_screen

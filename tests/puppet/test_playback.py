@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 
 import puppet
-from puppet.cli import main
-from puppet.playback import trajectory_of
-from puppet.recorder import StateRecorder, servo_vector
-from puppet.recording import Recording, RecordingError, read_recording, write_recording
-from puppet.trajectory import Trajectory
+from puppet.app.cli import main
+from puppet.control.trajectory import Trajectory
+from puppet.performance.playback import trajectory_of
+from puppet.performance.recorder import StateRecorder, servo_vector
+from puppet.performance.recording import Recording, RecordingError, read_recording, write_recording
 
 from .conftest import virtual_controller
 
@@ -220,7 +220,7 @@ def test_ctrl_c_stops_play_holding_the_pose_torque_on_or_off_with_release(tmp_pa
     slow = Recording("arm7", ("joint1",), times, (0.3 * np.sin(times / 3))[:, None])
     path = tmp_path / "slow.csv"
     write_recording(path, slow)
-    command = [sys.executable, "-m", "puppet.cli"]
+    command = [sys.executable, "-m", "puppet.app.cli"]
     server = subprocess.Popen([*command, "sim", "arm7"], stdout=subprocess.PIPE, text=True)
     try:
         port = server.stdout.readline().strip()
@@ -256,7 +256,7 @@ def standing(seconds: float):
 
 def test_a_loop_goes_back_to_the_first_frame_by_a_planned_move_and_plays_again():
     from ik.plan_smooth import JERK_TIME
-    from puppet.follow import Follower
+    from puppet.control.follow import Follower
 
     layout, start, times, vectors = standing(0.5)
     jaw = layout.slot("jaw")
@@ -298,7 +298,7 @@ def test_an_estop_ends_a_playback_and_the_state_says_so():
 
 
 def test_a_long_guarded_loop_keeps_its_report_short():
-    from puppet.follow import KEPT, Follower
+    from puppet.control.follow import KEPT, Follower
 
     layout, start, times, vectors = standing(0.2)
     jaw = layout.slot("jaw")
@@ -313,7 +313,7 @@ def test_a_long_guarded_loop_keeps_its_report_short():
 
 
 def test_frames_out_of_range_are_clamped_without_slowing_the_playback():
-    from puppet.follow import Follower
+    from puppet.control.follow import Follower
 
     layout, start, times, vectors = standing(1.0)
     jaw, pan = layout.slot("jaw"), layout.slot("head_pan")

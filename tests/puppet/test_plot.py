@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 import puppet
-from puppet.cli import main
-from puppet.plot import limbs, plot, speed_violations
-from puppet.recording import Recording, write_recording
+from puppet.app.cli import main
+from puppet.performance.plot import limbs, plot, speed_violations
+from puppet.performance.recording import Recording, write_recording
 
 
 def test_limbs_are_the_chains_between_branchings():
@@ -75,8 +75,8 @@ def test_no_legend_covers_a_panel():
     clear of every other panel too."""
     import matplotlib.pyplot as plt
 
-    from puppet.plot import figure_of
-    from puppet.recording import read_recording
+    from puppet.performance.plot import figure_of
+    from puppet.performance.recording import read_recording
 
     description = puppet.load("marionette")
     recording = read_recording(description.path.with_name("marionette-wave.csv"))

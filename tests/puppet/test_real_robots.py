@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import puppet
-from puppet.cli import main
+from puppet.app.cli import main
 
 from .conftest import run, virtual_controller
 from .test_teleop_keyboard import keyboard_session, read_screen

@@ -15,8 +15,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from puppet.cli import main
-from puppet.recording import (
+from puppet.app.cli import main
+from puppet.performance.recording import (
     FLUSH_S,
     RecordingError,
     RecordingWriter,
@@ -144,7 +144,7 @@ def test_cli_refusals_are_one_line_exit_2_and_nothing_on_disk_changes(tmp_path, 
 RECORDER = """
 import sys, time
 import puppet
-from puppet.recorder import StateRecorder
+from puppet.performance.recorder import StateRecorder
 description = puppet.load("marionette")
 chain, bus = puppet.open_chain(description, "sim")
 controller = puppet.Controller(description, chain)
@@ -199,7 +199,7 @@ def test_record_follows_a_joint_moved_by_hand_and_sends_no_goal(tmp_path):
     import threading
 
     import puppet
-    from puppet.perform import _record_rows
+    from puppet.app.perform_cli import _record_rows
 
     description = puppet.load("marionette")
     bus = puppet.sim_bus(description)
@@ -237,7 +237,7 @@ def _take(tmp_path):
     with RecordingWriter(path, "marionette", JOINTS, rate_hz=100, force=True) as writer:
         for k in range(6):
             if k == 2:
-                from puppet import commands as cmd
+                from puppet.control import commands as cmd
 
                 writer.write_command(0.02, cmd.Drag.of("l_hand", [0.0, 0.1, 0.2]))
             writer.write(0.01 * k, [0.1 * k, -0.2])
@@ -297,7 +297,7 @@ def test_play_and_plot_take_a_file_cut_by_a_crash_with_one_warning_line(tmp_path
 def test_puppet_record_killed_with_sigkill_keeps_all_but_the_last_100_ms(tmp_path):
     path = tmp_path / "measured.csv"
     process = subprocess.Popen(
-        [sys.executable, "-m", "puppet.cli", "record", "--port", "sim", "-o", str(path)],
+        [sys.executable, "-m", "puppet.app.cli", "record", "--port", "sim", "-o", str(path)],
         stderr=subprocess.PIPE,
         text=True,
     )

@@ -7,10 +7,10 @@ import pandas as pd
 import pytest
 
 import puppet
-from puppet import commands as cmd
-from puppet.cli import main
-from puppet.recording import RecordingError, read_recording, write_recording
-from puppet.resolve import resolve
+from puppet.app.cli import main
+from puppet.control import commands as cmd
+from puppet.performance.re_solve import resolve
+from puppet.performance.recording import RecordingError, read_recording, write_recording
 
 from .conftest import marionette_text, virtual_controller, write_description
 from .test_playback import scripted_drag
@@ -114,7 +114,7 @@ def test_a_take_keeps_the_default_pins_where_the_session_holds_them(tmp_path):
     before the take pulled r_foot 4 mm off that. The take releases the drag and the
     foot goes back; solved again, it must go back to the same place, not stay where
     the take began (the recording kept only the pins set in the UI)."""
-    from puppet.recorder import StateRecorder
+    from puppet.performance.recorder import StateRecorder
 
     from .test_playback import on_time
 

@@ -127,7 +127,7 @@ def test_the_state_lists_the_pairs_held_apart_and_forgets_them_once_apart(marion
     """Through the controller on the simulated bus: a hand dragged into its shin shows
     the pair in State.contacts at about the guard's stop distance, with the angles
     the servos received keeping the pair apart; dragged back up, the pair goes."""
-    from puppet import commands as cmd
+    from puppet.control import commands as cmd
 
     from .conftest import run, virtual_controller
 
@@ -156,7 +156,7 @@ def test_the_state_lists_the_pairs_held_apart_and_forgets_them_once_apart(marion
 
 
 def test_a_contact_tracker_joins_shape_pairs_and_forgets_after_shown():
-    from puppet.state import ContactTracker
+    from puppet.control.state import ContactTracker
 
     tracker = ContactTracker(shown=0.5)
     held = (("l_palm", "l_shin", 0.003), ("l_shin", "l_palm", 0.002), ("base", "l_palm", 0.004))

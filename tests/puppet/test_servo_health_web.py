@@ -4,7 +4,7 @@ a hardware error shown with what to do about it."""
 from __future__ import annotations
 
 import puppet
-from puppet.wiring import sim_bus
+from puppet.control.wiring import sim_bus
 
 from .browser import browser_on, wait_for
 

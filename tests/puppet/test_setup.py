@@ -21,7 +21,7 @@ import sim
 from .test_cli import cli
 
 FACTORY_BAUD = 1  # the Baud Rate item's value for 57600 bps on an X-series servo
-PUPPET = [sys.executable, "-m", "puppet.cli"]
+PUPPET = [sys.executable, "-m", "puppet.app.cli"]
 
 
 class Session:
@@ -145,7 +145,7 @@ def test_a_servo_already_set_up_is_left_and_ctrl_c_stops_with_what_was_done(bus_
 
 
 def test_setup_refuses_what_it_cannot_use(tmp_path, capsys):
-    from puppet.cli import main
+    from puppet.app.cli import main
 
     assert main(["setup", "arm7", "--port", "sim"]) == 2
     assert "a device path" in capsys.readouterr().err

@@ -1,5 +1,5 @@
-"""Shows (puppet.show, puppet.show_render, `puppet show render|new`): the cues reached at
-their times, the IK cue's link at its place with the pins held, every joint within
+"""Shows (puppet.performance.show and show_render, `puppet show render|new`): the cues
+reached at their times, the IK cue's link at its place with the pins held, every joint within
 its limits, the jaw following the loudness, and every refusal one line."""
 
 from __future__ import annotations
@@ -15,14 +15,14 @@ from hypothesis import strategies as st
 
 import ik
 import puppet
-from puppet.audio import loudness, read_audio
-from puppet.cli import main
-from puppet.easing import EASES
-from puppet.keyframes import KeyframeStore
-from puppet.recording import read_recording
-from puppet.show import ShowError, load_show
-from puppet.show_render import ShowRenderer, follow
-from puppet.trajectory import Trajectory
+from puppet.app.cli import main
+from puppet.control.trajectory import Trajectory
+from puppet.performance.audio import loudness, read_audio
+from puppet.performance.easing import EASES
+from puppet.performance.keyframes import KeyframeStore
+from puppet.performance.recording import read_recording
+from puppet.performance.show import ShowError, load_show
+from puppet.performance.show_render import ShowRenderer, follow
 
 RATE = 16_000
 BURSTS = [(0.5, 0.9), (1.6, 2.3), (3.1, 3.4)]  # s: when the clip is loud
@@ -298,7 +298,7 @@ def test_the_lipsync_follower_keeps_speed_and_acceleration(levels, speed, accele
 
 
 def test_read_audio_refuses_what_is_not_audio(tmp_path):
-    from puppet.audio import AudioError
+    from puppet.performance.audio import AudioError
 
     (tmp_path / "empty.wav").write_bytes(b"")
     for name, words in (("empty.wav", "not a readable audio file"), ("none.ogg", "no such")):
@@ -331,7 +331,7 @@ def test_a_pose_cue_reaches_its_own_angles_and_saves_as_it_loads(marionette, tmp
     k = int(round(1.7 * 100))
     assert recording.column("l_elbow")[k] == pytest.approx(-0.9, abs=1e-3)
     assert recording.column("head_pan")[k] == pytest.approx(0.3, abs=1e-3)
-    from puppet.show import save_show
+    from puppet.performance.show import save_show
 
     copy = save_show(show, tmp_path / "copy.show.toml")
     assert load_show(copy).cues == show.cues

@@ -18,9 +18,9 @@ import pytest
 
 import ik
 import puppet
-from puppet.playback import trajectory_of
-from puppet.show_cli import recording_of
-from puppet.trajectory import Trajectory
+from puppet.app.show_cli import recording_of
+from puppet.control.trajectory import Trajectory
+from puppet.performance.playback import trajectory_of
 
 from .conftest import virtual_controller
 from .test_playback import on_time
@@ -105,7 +105,7 @@ def play_served(server: str | None, *extra: str):
     env = os.environ | {"JACK_DEFAULT_SERVER": server or "no-such-server"}
     with bus.serve_pty() as path:
         done = subprocess.run(
-            [sys.executable, "-m", "puppet.cli", "show", "play", "marionette-hello",
+            [sys.executable, "-m", "puppet.app.cli", "show", "play", "marionette-hello",
              "--port", path, "--release", *extra],
             capture_output=True, text=True, timeout=120, env=env,
         )  # fmt: skip

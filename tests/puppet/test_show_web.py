@@ -14,8 +14,8 @@ import pytest
 
 import ik
 import puppet
-from puppet.keyframes import KeyframeStore
-from puppet.show import load_show
+from puppet.performance.keyframes import KeyframeStore
+from puppet.performance.show import load_show
 
 from .browser import VIEWPORT, free_port, launch_chromium, require_chromium, wait_for
 from .test_show import write_show
@@ -33,7 +33,7 @@ def timeline_on(description, folder):
     page, show path)."""
     from playwright.sync_api import sync_playwright
 
-    from puppet.teleop import Teleop, TeleopOptions
+    from puppet.app.teleop import Teleop, TeleopOptions
 
     require_chromium()
     path = write_show(folder)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import ik
-from puppet.cli import main
+from puppet.app.cli import main
 
 from .conftest import MODELS
 
@@ -76,7 +76,7 @@ def test_no_takes_and_a_missing_take_are_one_line(tmp_path, capsys):
 
 def test_the_bundled_wave_style_fits_the_marionette():
     from puppet import load
-    from puppet.style_cli import load_style
+    from puppet.app.style_cli import load_style
 
     style = load_style(MODELS / "marionette-wave.style", load("marionette"))
     assert len(style.latent_train) > 500
@@ -97,7 +97,7 @@ def test_teleop_with_a_style_toggles_it_with_s_in_a_real_terminal():
 
     from .test_teleop_keyboard import read_screen
 
-    argv = ["-m", "puppet.cli", "teleop", "--style", "marionette-wave", "--ui", "keyboard",
+    argv = ["-m", "puppet.app.cli", "teleop", "--style", "marionette-wave", "--ui", "keyboard",
             "--port", "sim"]  # fmt: skip
     pid, master = pty.fork()
     if pid == 0:

@@ -11,7 +11,7 @@ import pytest
 
 import hw
 import sim
-from puppet.cli import main
+from puppet.app.cli import main
 
 OK = dxl.COMM_SUCCESS
 

@@ -12,8 +12,8 @@ import urllib.request
 
 import pytest
 
-from puppet.cli import main
-from puppet.recording import read_recording
+from puppet.app.cli import main
+from puppet.performance.recording import read_recording
 
 from .browser import free_port, wait_for
 
@@ -21,7 +21,16 @@ from .browser import free_port, wait_for
 def test_teleop_serves_the_web_ui_prints_its_url_and_stops_on_ctrl_c():
     port = free_port()
     process = subprocess.Popen(
-        [sys.executable, "-m", "puppet.cli", "teleop", "--port", "sim", "--http-port", str(port)],
+        [
+            sys.executable,
+            "-m",
+            "puppet.app.cli",
+            "teleop",
+            "--port",
+            "sim",
+            "--http-port",
+            str(port),
+        ],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
@@ -48,7 +57,7 @@ def test_teleop_record_and_by_hand_from_the_command_line(tmp_path):
     port, path = free_port(), tmp_path / "session.csv"
     argv = ["teleop", "--port", "sim", "--http-port", str(port), "--record", str(path)]
     process = subprocess.Popen(
-        [sys.executable, "-m", "puppet.cli", *argv, "--by-hand", "l_elbow,l_wrist"],
+        [sys.executable, "-m", "puppet.app.cli", *argv, "--by-hand", "l_elbow,l_wrist"],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,

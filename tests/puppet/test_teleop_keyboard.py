@@ -17,9 +17,9 @@ import numpy as np
 import pytest
 
 import puppet
-from puppet.keyframes import KeyframeStore
-from puppet.recording import read_recording
-from puppet.studio import Studio
+from puppet.performance.keyframes import KeyframeStore
+from puppet.performance.recording import read_recording
+from puppet.performance.studio import Studio
 from puppet.ui.keyboard import KeyboardTeleop
 
 from .browser import free_port, wait_for
@@ -185,7 +185,18 @@ def test_q_quits_and_restores_the_terminal(keyboard):
 )
 def test_puppet_teleop_in_a_terminal_quits_on_q_with_exit_0(name, ui, first):
     port = str(free_port())
-    argv = ["-m", "puppet.cli", "teleop", name, "--ui", ui, "--port", "sim", "--http-port", port]
+    argv = [
+        "-m",
+        "puppet.app.cli",
+        "teleop",
+        name,
+        "--ui",
+        ui,
+        "--port",
+        "sim",
+        "--http-port",
+        port,
+    ]
     pid, master = pty.fork()
     if pid == 0:  # the child: the CLI in the pty
         os.execv(sys.executable, [sys.executable, *argv])
@@ -213,7 +224,7 @@ def test_puppet_teleop_in_a_terminal_quits_on_q_with_exit_0(name, ui, first):
 
 def test_keyboard_ui_without_a_terminal_is_refused_with_exit_2():
     done = subprocess.run(
-        [sys.executable, "-m", "puppet.cli", "teleop", "--ui", "keyboard", "--port", "sim"],
+        [sys.executable, "-m", "puppet.app.cli", "teleop", "--ui", "keyboard", "--port", "sim"],
         stdin=subprocess.DEVNULL,
         capture_output=True,
         text=True,
@@ -290,7 +301,7 @@ def test_the_status_shows_the_com_margin_while_balance_is_on(keyboard):
 
     import numpy as np
 
-    from puppet.state import Balance
+    from puppet.control.state import Balance
 
     ui, controller, _, _, _ = keyboard
     state = controller.state

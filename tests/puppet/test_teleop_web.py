@@ -17,9 +17,9 @@ import numpy as np
 import pytest
 
 import puppet
-from puppet import commands as cmd
-from puppet.recording import read_recording
-from puppet.teleop import Teleop, TeleopOptions
+from puppet.app.teleop import Teleop, TeleopOptions
+from puppet.control import commands as cmd
+from puppet.performance.recording import read_recording
 from puppet.ui.scene import load_geometry
 
 from .browser import (

@@ -4,7 +4,7 @@ own shutdown, and taken back once cool; it never latches an overheating error.""
 
 from __future__ import annotations
 
-from puppet.thermal import MIN_SCALE, RELEASE_C, RESUME_C, SLOW_C, ThermalBudget
+from puppet.control.thermal import MIN_SCALE, RELEASE_C, RESUME_C, SLOW_C, ThermalBudget
 
 from .conftest import run, virtual_controller
 

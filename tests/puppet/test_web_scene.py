@@ -113,7 +113,7 @@ def test_a_pick_follows_the_pose(scene):
 
 
 def test_the_support_polygon_and_the_com_are_drawn_green_inside_red_at_the_edge(scene):
-    from puppet.state import Balance, State
+    from puppet.control.state import Balance, State
 
     description, drawn = scene
     q = description.home

@@ -18,8 +18,8 @@ matplotlib.use("Agg")  # files only: no display needed, and no GUI toolkit impor
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .description import Puppet  # noqa: E402
-from .joints import JointLayout  # noqa: E402
+from ..control.joints import JointLayout  # noqa: E402
+from ..description import Puppet  # noqa: E402
 from .recording import Recording  # noqa: E402
 
 SIZE_IN = (13.0, 7.5)  # a laptop screen at 100 dpi

@@ -2,7 +2,7 @@
 
 Importing the CLI pulls in numpy, scipy and the URDF stack, which takes a
 second; a Ctrl-C meanwhile waits for the import it lands in to finish
-(puppet.interrupts), then prints one line and exits 130, and puppet.cli.main
+(puppet.app.interrupts), then prints one line and exits 130, and puppet.app.cli.main
 takes over from there.
 """
 

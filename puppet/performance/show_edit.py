@@ -5,7 +5,7 @@ renders the show again: `recording` is the rendered show, or None while an edit
 leaves it unplayable, with `problem` saying why (a cue out of reach or too soon,
 in the renderer's words). The edits live in the session, so a browser reload
 shows them as they are; `save` writes the show through a temporary file
-(puppet.show.save_show), and `dirty` tells whether there is anything to save.
+(puppet.performance.show.save_show), and `dirty` tells whether there is anything to save.
 Cue poses are cached by the cues before them, so that moving a cue in time does
 not solve its IK again.
 """
@@ -19,12 +19,12 @@ from time import monotonic
 
 import numpy as np
 
-from .description import Puppet
+from ..control.trajectory import Trajectory
+from ..description import Puppet
 from .keyframes import KeyframeStore
 from .recording import Recording
 from .show import Cue, Show, ShowError, check_show, save_show
 from .show_render import ShowRenderer
-from .trajectory import Trajectory
 
 MIN_GAP = 0.05  # s between two cues
 UNDO_DEPTH = 100

@@ -27,7 +27,7 @@ import threading
 import hw
 from hw.assign import AssignError, Place, assign, find_lone
 
-from .description import DescriptionError, Puppet
+from ..description import DescriptionError, Puppet
 
 
 def add_commands(commands, puppets: str, joint_list) -> None:

@@ -2,7 +2,7 @@
 (possibly edited) puppet, offline.
 
 The recording's first row is the start; the commands are applied at their
-times and the motion step (puppet.motion.Motion, the controller's own) is run
+times and the motion step (puppet.control.motion.Motion, the controller's own) is run
 once per row, with the rows' time steps. Joints that were moved by hand follow
 their recorded angles, as the hand did. The result is a "planned" recording of
 the new puppet's servo joints, which `puppet play` then plays through its guards.
@@ -15,8 +15,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .description import Puppet
-from .motion import Motion
+from ..control.motion import Motion
+from ..description import Puppet
 from .recording import Recording, RecordingError
 
 

@@ -21,7 +21,7 @@ from collections.abc import Callable
 import hw
 import sim
 
-from .description import DescriptionError, Puppet
+from ..description import DescriptionError, Puppet
 
 TIME_BASED = 0b100  # Drive Mode bit 2
 

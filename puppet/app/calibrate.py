@@ -21,7 +21,7 @@ import tomli_w
 
 import hw
 
-from .description import DescriptionError, Puppet, load
+from ..description import DescriptionError, Puppet, load
 
 MIN_SWEEP = 0.1  # rad: less than this and the joint counts as not swept
 

@@ -14,9 +14,9 @@ Saving keeps the file's comments and layout (tomlkit), and rewrites it through
 a temporary one and a rename, so a crash or a full disk never loses the
 keyframes already there; an existing name (the package's too) is replaced only
 when asked (`force`). A motion from keyframes is a Recording of "planned"
-columns: rest-to-rest ruckig moves (puppet.trajectory.plan_moves) within each
+columns: rest-to-rest ruckig moves (puppet.control.trajectory.plan_moves) within each
 servo's velocity and acceleration limits, and around the scene and the puppet
-itself where a straight move would collide (puppet.planning).
+itself where a straight move would collide (puppet.performance.planning).
 """
 
 from __future__ import annotations
@@ -30,11 +30,11 @@ from pathlib import Path
 import numpy as np
 import tomlkit
 
-from . import files
-from .description import DescriptionError, Puppet, is_bundled
-from .joints import JointLayout
+from .. import files
+from ..control.joints import JointLayout
+from ..control.trajectory import Trajectory, minimum_duration, plan_moves
+from ..description import DescriptionError, Puppet, is_bundled
 from .recording import Recording
-from .trajectory import Trajectory, minimum_duration, plan_moves
 
 SUFFIX = ".keyframes.toml"
 
@@ -172,7 +172,7 @@ def build(
 
     Joints a keyframe does not name keep the previous keyframe's angle (home's in
     the first). A move whose straight line would collide (with the description's
-    obstacles or the puppet itself) is planned around it (puppet.planning); the
+    obstacles or the puppet itself) is planned around it (puppet.performance.planning); the
     recording's meta "planned" lists those moves ("a->b"). duration: total s, every
     move stretched alike from its shortest time; DescriptionError if it is shorter
     than the shortest motion; ik.PlanError if a move cannot be planned."""
@@ -212,7 +212,7 @@ def build(
 
 
 def _planned_moves(puppet: Puppet, points: np.ndarray, rate_hz: float, timeout: float) -> dict:
-    """Move number -> its puppet.planning.PlannedMove, for the moves whose straight line
+    """Move number -> its puppet.performance.planning.PlannedMove, for the moves whose straight line
     collides; {} when the puppet has no collision model."""
     if not (puppet.collision.enabled or puppet.obstacles):
         return {}

@@ -95,7 +95,7 @@ class Home:
 
 @dataclass(frozen=True)
 class Play:
-    """Follow `trajectory` (a puppet.trajectory.Trajectory of servo vectors, NaN: hold):
+    """Follow `trajectory` (a puppet.control.trajectory.Trajectory of servo vectors, NaN: hold):
     a ramp-in to its first frame at the safe speed, then the frames at `speed`
     times their pace (slowed where a joint's speed limit needs it), again and
     again if `loop`. A move to one pose is a one-frame trajectory."""
@@ -104,7 +104,7 @@ class Play:
     speed: float = 1.0
     loop: bool = False
     # The trajectory's time (s from its start) read from this clock instead of the
-    # loop's own, once the ramp-in is done (a show's audio: puppet.audio.AudioClock).
+    # loop's own, once the ramp-in is done (a show's audio: puppet.performance.audio.AudioClock).
     clock: Callable[[], float] | None = None
 
 

@@ -22,7 +22,7 @@ from rich.table import Table
 import hw
 from hw.items import check_write, read_items
 
-from .description import DescriptionError
+from ..description import DescriptionError
 
 RESETS = {"all": 0xFF, "keep-id": 0x01, "keep-id-and-baud": 0x02}
 
@@ -57,8 +57,8 @@ def _bus(args: argparse.Namespace) -> hw.Bus:
         raise DescriptionError(f"ID {args.id} is out of range 0-253")
     port = args.port
     if port == "sim":
+        from ..control.wiring import sim_bus
         from .cli import load_checked
-        from .wiring import sim_bus
 
         port = sim_bus(load_checked("marionette"), clock="virtual").port_handler()
     bus = hw.Bus(port, baudrate=args.baudrate, protocol=args.protocol)

@@ -43,9 +43,9 @@ from pathlib import Path
 
 import tomlkit
 
-from . import files
+from .. import files
+from ..description import DescriptionError
 from .audio import Audio, AudioError, read_audio
-from .description import DescriptionError
 
 VERSION = 1
 EASES = ("linear", "ease-in", "ease-out", "ease-in-out", "step")
@@ -304,7 +304,7 @@ def check_show(show: Show, puppet, keyframes: set[str]) -> None:
 
 
 def _check_pose(show: Show, cue: Cue, puppet) -> None:
-    from .joints import JointLayout
+    from ..control.joints import JointLayout
 
     layout = JointLayout.of(puppet)
     for joint, angle in cue.pose:
@@ -321,7 +321,7 @@ def _check_pose(show: Show, cue: Cue, puppet) -> None:
 
 
 def _check_lipsync(show: Show, puppet) -> None:
-    from .joints import JointLayout
+    from ..control.joints import JointLayout
 
     layout = JointLayout.of(puppet)
     sync = show.lipsync

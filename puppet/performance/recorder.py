@@ -1,4 +1,4 @@
-"""Recording a controller's states to CSV while it runs (format: puppet.recording).
+"""Recording a controller's states to CSV while it runs (format: puppet.performance.recording).
 
 A StateRecorder subscribes to a Controller: each State becomes one row, the
 commanded or the measured servo vector, time from the first row. The loop's
@@ -21,10 +21,10 @@ from collections.abc import Callable
 
 import numpy as np
 
-from . import commands as cmd
-from .joints import JointLayout
+from ..control import commands as cmd
+from ..control.joints import JointLayout
+from ..control.state import State
 from .recording import FLUSH_S, RecordingError, RecordingWriter
-from .state import State
 
 Unsubscribe = Callable[[], None]
 

@@ -17,7 +17,7 @@ motion goes through ik.PinDragSolver, as one of its tasks:
 - a playback or a move to a pose (`Play`) bypasses the solver: the Follower
   gives the wanted vector (its ramps are ruckig moves), and at its end the
   pins are taken again where it left their links;
-- by hand (`ByHand`): puppet.by_hand.HandGuide locks the released joints at
+- by hand (`ByHand`): puppet.control.by_hand.HandGuide locks the released joints at
   their measured angles and drags the link they move; the other joints keep
   the pins (pins first, whatever the priority mode).
 Direct joints (`ik = false`) move toward their targets at their speed limit.
@@ -39,9 +39,9 @@ import numpy as np
 
 import ik
 
+from ..description import DescriptionError, Puppet
 from . import commands as cmd
 from .by_hand import HandGuide
-from .description import DescriptionError, Puppet
 from .follow import Follower
 from .joints import JointLayout
 from .state import Jog, Playback
@@ -309,7 +309,7 @@ class Motion:
 
     @property
     def by_hand(self) -> tuple[str, ...]:
-        """The joints released to be moved by hand (puppet.by_hand)."""
+        """The joints released to be moved by hand (puppet.control.by_hand)."""
         return self.hand.joints
 
     def _set_by_hand(self, joints: tuple[str, ...]) -> None:

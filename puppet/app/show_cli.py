@@ -1,4 +1,4 @@
-"""`puppet show render|play|new`: shows (puppet.show) from the command line.
+"""`puppet show render|play|new`: shows (puppet.performance.show) from the command line.
 
     puppet show new hello.show.toml --audio hello.wav [--puppet marionette]
     puppet show render marionette-hello -o hello.csv      # a "planned" recording
@@ -6,7 +6,7 @@
 
 SHOW is a show file, or the name of a bundled one (marionette-hello). `play`
 renders the show, ramps in to its first pose, then starts the audio and clocks
-the motion to the audio's playback position (puppet.audio.AudioClock), so that
+the motion to the audio's playback position (puppet.performance.audio.AudioClock), so that
 they never drift apart; with no sound output it warns and plays on the host's
 clock, as --no-audio does. The guards of `puppet play` hold throughout.
 """
@@ -19,15 +19,15 @@ import time
 from importlib import resources
 from pathlib import Path
 
-from .audio import AudioClock, read_audio
-from .controller import Controller
-from .description import Puppet, bundled
-from .keyframes import KeyframeStore
-from .playback import describe, trajectory_of
-from .recording import Recording, check_new, write_recording
-from .show import Show, ShowError, load_show, save_show
-from .show_render import ShowRenderer
-from .wiring import open_chain
+from ..control.controller import Controller
+from ..control.wiring import open_chain
+from ..description import Puppet, bundled
+from ..performance.audio import AudioClock, read_audio
+from ..performance.keyframes import KeyframeStore
+from ..performance.playback import describe, trajectory_of
+from ..performance.recording import Recording, check_new, write_recording
+from ..performance.show import Show, ShowError, load_show, save_show
+from ..performance.show_render import ShowRenderer
 
 SUFFIX = ".show.toml"
 

@@ -38,14 +38,14 @@ from hw.scan import BAUDRATES
 from sim.__main__ import parse_ids
 from sim.port import serve_until_signalled
 
+from ..control.controller import Controller
+from ..control.wiring import open_chain, sim_bus
+from ..description import DescriptionError, Puppet, bundled, load, locate, style_path
+from ..performance.audio import AudioError
+from ..performance.recording import RecordingError
 from . import calibrate as calibration
-from . import interrupts, perform, plan_cli, setup_cli, show_cli, style_cli, table_cli
-from .audio import AudioError
-from .controller import Controller
-from .description import DescriptionError, Puppet, bundled, load, locate, style_path
-from .recording import RecordingError
+from . import interrupts, perform_cli, plan_cli, setup_cli, show_cli, style_cli, table_cli
 from .teleop import UIS, Teleop, TeleopOptions
-from .wiring import open_chain, sim_bus
 
 INTERRUPTED = interrupts.INTERRUPTED
 USER_ERRORS = (
@@ -89,7 +89,9 @@ def number(check, wanted: str):
 
 
 _positive = number(lambda v: v > 0, "a number > 0")  # seconds, rad/s ...
-_rate = number(lambda v: 0 < v <= perform.MAX_RATE_HZ, f"a rate in (0, {perform.MAX_RATE_HZ:g}] Hz")
+_rate = number(
+    lambda v: 0 < v <= perform_cli.MAX_RATE_HZ, f"a rate in (0, {perform_cli.MAX_RATE_HZ:g}] Hz"
+)
 
 
 def _joint_list(text: str) -> tuple[str, ...]:
@@ -113,7 +115,7 @@ def _parser() -> argparse.ArgumentParser:
     puppets = f"a description TOML, or one of {', '.join(bundled())} (default marionette)"
     _add_teleop(commands, puppets)
     _add_tools(commands, puppets)
-    perform.add_commands(commands, puppets, number)
+    perform_cli.add_commands(commands, puppets, number)
     style_cli.add_commands(commands, puppets)
     plan_cli.add_commands(commands, puppets, number)
     setup_cli.add_commands(commands, puppets, _joint_list)
@@ -282,11 +284,11 @@ def _main(argv: list[str] | None) -> int:
         "list": cmd_list,
         "warmup": cmd_warmup,
         "home": cmd_home,
-        "record": perform.cmd_record,
-        "play": perform.cmd_play,
-        "resolve": perform.cmd_resolve,
-        "plot": perform.cmd_plot,
-        "keyframe": perform.cmd_keyframe,
+        "record": perform_cli.cmd_record,
+        "play": perform_cli.cmd_play,
+        "resolve": perform_cli.cmd_resolve,
+        "plot": perform_cli.cmd_plot,
+        "keyframe": perform_cli.cmd_keyframe,
         "style": style_cli.cmd_style,
         "plan": plan_cli.cmd_plan,
         "setup": setup_cli.cmd_setup,

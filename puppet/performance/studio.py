@@ -9,7 +9,7 @@ so that the web panel's buttons and the keyboard UI's keys do the same thing:
   already there is refused, not replaced);
 - go_to(name): a planned move (ruckig, within the speed and acceleration limits)
   to a keyframe, around the obstacles and the puppet itself where the straight
-  move would collide (puppet.planning, which plan_to also offers: a link to a
+  move would collide (puppet.performance.planning, which plan_to also offers: a link to a
   place);
 - toggle_by_hand(): release the by-hand joints to be moved by hand, or take
   them back.
@@ -27,12 +27,12 @@ import numpy as np
 
 import ik
 
-from .description import DescriptionError
+from ..control.trajectory import Trajectory
+from ..description import DescriptionError
 from .keyframes import KeyframeStore
 from .planning import MovePlanner
 from .recorder import StateRecorder, servo_vector
 from .recording import RecordingError
-from .trajectory import Trajectory
 
 PIN_AXES = ("pose", "position", "z", "xy", "orientation")  # what the UIs offer, in turn
 

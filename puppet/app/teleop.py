@@ -14,12 +14,12 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TextIO
 
-from .controller import Controller
-from .description import DescriptionError, Puppet
-from .recording import check_new
-from .state import State
-from .studio import Studio
-from .wiring import open_chain
+from ..control.controller import Controller
+from ..control.state import State
+from ..control.wiring import open_chain
+from ..description import DescriptionError, Puppet
+from ..performance.recording import check_new
+from ..performance.studio import Studio
 
 UIS = ("web", "keyboard", "both")
 
@@ -30,7 +30,7 @@ class TeleopOptions:
     rate: control loop rate (Hz); record: a file to record to from the start (force:
     it may be overwritten); keyframes: the keyframe file (default beside the
     description); by_hand: joints released to be moved by hand from the start
-    (and what the UIs' by-hand toggle releases); auto_reboot: puppet.auto_reboot;
+    (and what the UIs' by-hand toggle releases); auto_reboot: puppet.control.auto_reboot;
     show: a show file to edit and play on the web UI's timeline."""
 
     ui: str = "web"
@@ -83,7 +83,7 @@ class Teleop:
         out: TextIO = sys.stdout,
         bus=None,
     ) -> None:
-        from .ui.web import check_http_port
+        from ..ui.web import check_http_port
 
         self.puppet, self.options, self.out = puppet, options, out
         self.web_wanted = options.ui in ("web", "both")
@@ -113,8 +113,8 @@ class Teleop:
         self.web = None
 
     def _show_editor(self, path: Path):
-        from .show import ShowError, load_show
-        from .show_edit import ShowEditor
+        from ..performance.show import ShowError, load_show
+        from ..performance.show_edit import ShowEditor
 
         show = load_show(path)
         if show.puppet not in (self.puppet.name, str(self.puppet.path)):
@@ -132,7 +132,7 @@ class Teleop:
             if self.options.by_hand:
                 print(f"puppet teleop: {self.studio.toggle_by_hand()}", file=self.out)
             if self.web_wanted:
-                from .ui.web import WebTeleop
+                from ..ui.web import WebTeleop
 
                 self.web = WebTeleop(
                     self.controller,
@@ -176,7 +176,7 @@ class Teleop:
                 if self.controller.error is not None:
                     return
             return
-        from .ui.keyboard import KeyboardTeleop
+        from ..ui.keyboard import KeyboardTeleop
 
         fd = sys.stdin.fileno() if keyboard_fd is None else keyboard_fd
         KeyboardTeleop(self.controller, fd, self.out, stop=stop, studio=self.studio).run()

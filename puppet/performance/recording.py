@@ -38,7 +38,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .commands import Command, from_json, to_json
+from ..control.commands import Command, from_json, to_json
 
 FORMAT = "1"
 COMMAND = "# command: "

@@ -22,13 +22,16 @@ import numpy as np
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
-from . import files
-from . import plot as plotting
-from .controller import Controller
-from .description import DescriptionError, Puppet
-from .keyframes import KeyframeStore, build
-from .playback import describe, play, trajectory_of
-from .recording import (
+from .. import files
+from ..control.controller import Controller
+from ..control.state import Playback
+from ..control.wiring import open_chain
+from ..description import DescriptionError, Puppet
+from ..performance import plot as plotting
+from ..performance.keyframes import KeyframeStore, build
+from ..performance.playback import describe, play, trajectory_of
+from ..performance.re_solve import resolve
+from ..performance.recording import (
     Recording,
     RecordingError,
     RecordingWriter,
@@ -37,9 +40,6 @@ from .recording import (
     read_recording,
     write_recording,
 )
-from .resolve import resolve
-from .state import Playback
-from .wiring import open_chain
 
 SPEEDS = (0.25, 4.0)
 MAX_RATE_HZ = 1000.0  # rows per second: the control loop's own top rate

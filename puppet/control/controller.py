@@ -6,9 +6,9 @@ One tick (default 100 Hz):
     State to subscribers.
 
 Who owns what:
-- puppet.motion.Motion: the targets and the pure step (drag, pins, jogs, home);
-- puppet.joints.JointLayout: the servo vector and its mapping onto the model;
-- puppet.faults.FaultTracker: what is wrong with which servo;
+- puppet.control.motion.Motion: the targets and the pure step (drag, pins, jogs, home);
+- puppet.control.joints.JointLayout: the servo vector and its mapping onto the model;
+- puppet.control.faults.FaultTracker: what is wrong with which servo;
 - Controller (here): the thread, emergency stop and resume, bus I/O, the snapshot.
 
 The motion step integrates the *commanded* vector; measured angles are for
@@ -45,9 +45,9 @@ import numpy as np
 import hw
 import ik
 
+from ..description import Puppet
 from . import commands as cmd
 from .auto_reboot import HARDWARE, AutoReboot
-from .description import Puppet
 from .faults import FaultTracker
 from .motion import Motion
 from .state import Balance, ContactTracker, Fault, State, StyleView, TickClock, frozen
@@ -211,7 +211,7 @@ class Controller:
         self.post(cmd.Home())
 
     def play(self, trajectory, speed: float = 1.0, loop: bool = False, clock=None) -> None:
-        """Follow a puppet.trajectory.Trajectory (see commands.Play), clocked by `clock`
+        """Follow a puppet.control.trajectory.Trajectory (see commands.Play), clocked by `clock`
         (s) if given; state.playback tells how far it is."""
         self.post(cmd.Play(trajectory, float(speed), bool(loop), clock))
 
@@ -485,7 +485,7 @@ class Controller:
 
     def _keep_cool(self, now: float) -> None:
         """The thermal budget at the latest temperatures: hot joints slowed, a joint near
-        its limit released to cool, and taken back once cool (puppet.thermal)."""
+        its limit released to cool, and taken back once cool (puppet.control.thermal)."""
         temperatures = {j: s.temperature for j, s in self._servos.items()}
         scales = self.thermal.update(temperatures, now)
         if scales:

@@ -16,9 +16,9 @@ import numpy as np
 
 import ik
 
-from . import files
-from .description import Puppet, load
-from .recording import RecordingError, read_recording
+from .. import files
+from ..description import Puppet, load
+from ..performance.recording import RecordingError, read_recording
 
 MIN_FRAMES = 10
 

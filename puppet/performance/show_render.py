@@ -8,11 +8,11 @@
   a straight line from where the link is (ik.plan_track.LinkTracker), then left
   to settle. It must come within REACH of the place with every pin within
   ik.plan_check's slip, else the cue is refused.
-- Between two cues the move is eased (puppet.easing) over the whole interval, so
+- Between two cues the move is eased (puppet.performance.easing) over the whole interval, so
   each cue is reached exactly at its time, at rest; a cue whose interval is
   shorter than its ease's shortest move within every joint's speed and
   acceleration is refused, with the earliest time it could be reached.
-- The lipsync joint follows the audio's loudness (puppet.audio.loudness) between
+- The lipsync joint follows the audio's loudness (puppet.performance.audio.loudness) between
   its closed and open angles, through a follower limited to the servo's speed and
   acceleration (it brakes in time, so it never overshoots its target); it
   overrides that joint in every cue.
@@ -27,12 +27,12 @@ import numpy as np
 from ik.plan_check import PoseCheck
 from ik.plan_track import LinkTracker
 
+from ..control.joints import JointLayout
+from ..control.motion import Motion
+from ..description import Puppet
 from .audio import loudness
-from .description import Puppet
 from .easing import EASES, Step
-from .joints import JointLayout
 from .keyframes import KeyframeStore
-from .motion import Motion
 from .recording import Recording
 from .show import Cue, Show, ShowError, check_show
 

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .description import DescriptionError, Puppet
+from ..description import DescriptionError, Puppet
 
 
 @dataclass(frozen=True)

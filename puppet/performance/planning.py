@@ -1,7 +1,7 @@
 """Planned moves of a puppet (ik.plan): a link to a place, or the puppet to a keyframe,
 around the description's obstacles and the puppet itself.
 
-A MovePlanner holds a solver set up as teleop sets it up (puppet.motion.Motion:
+A MovePlanner holds a solver set up as teleop sets it up (puppet.control.motion.Motion:
 pins, collision, couplings, balance, style) and plans with it:
 - to_place: `link` to a position (and orientation), as a "planned" Recording;
 - to_pose: to a servo vector (a keyframe). A straight move there is checked
@@ -22,11 +22,11 @@ import numpy as np
 import ik
 from ik.plan_check import PoseCheck
 
-from .description import DescriptionError, Puppet
-from .joints import JointLayout
-from .motion import Motion
+from ..control.joints import JointLayout
+from ..control.motion import Motion
+from ..control.trajectory import Trajectory, plan_move
+from ..description import DescriptionError, Puppet
 from .recording import Recording
-from .trajectory import Trajectory, plan_move
 
 
 @dataclass(frozen=True)

@@ -16,11 +16,11 @@ import numpy as np
 
 import hw
 
-from .controller import Controller
-from .joints import JointLayout
+from ..control.controller import Controller
+from ..control.joints import JointLayout
+from ..control.state import Guarded, Playback
+from ..control.trajectory import Trajectory
 from .recording import Recording, RecordingError
-from .state import Guarded, Playback
-from .trajectory import Trajectory
 
 
 def trajectory_of(

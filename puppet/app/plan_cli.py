@@ -17,10 +17,10 @@ import time
 
 import numpy as np
 
-from .description import DescriptionError
-from .keyframes import KeyframeStore
-from .planning import MovePlanner
-from .recording import check_new, write_recording
+from ..description import DescriptionError
+from ..performance.keyframes import KeyframeStore
+from ..performance.planning import MovePlanner
+from ..performance.recording import check_new, write_recording
 
 MAX_TIMEOUT_S = 600.0
 
