@@ -22,6 +22,7 @@ import tomli_w
 import hw
 
 from ..description import DescriptionError, Puppet, load
+from .common import UsageError
 
 MIN_SWEEP = 0.1  # rad: less than this and the joint counts as not swept
 
@@ -93,7 +94,7 @@ def check_output(out: Path, *, force: bool = False) -> Path:
     if target.is_dir():
         raise DescriptionError(f"{out} is a folder; give a file name with -o")
     if target.exists() and not force:
-        raise DescriptionError(f"{out} exists; choose another -o, or --force to replace it")
+        raise UsageError(f"{out} exists; choose another -o, or --force to replace it")
     if not target.parent.is_dir():
         raise DescriptionError(f"{out}: the folder {target.parent} does not exist")
     trial = _trial(target)

@@ -12,18 +12,15 @@ description says so). Bad input is one line naming the problem and exit code 2;
 from __future__ import annotations
 
 import argparse
-import contextlib
 import dataclasses
 import logging
 import math
 import select
-import shutil
 import signal
 import sys
 import threading
 import time
 import tomllib
-from collections.abc import Iterator
 from pathlib import Path
 
 from rich.console import Console
@@ -32,7 +29,6 @@ from rich.progress import Progress
 from rich.table import Table
 
 import hw
-import ik
 import sim
 from hw.scan import BAUDRATES
 from sim.__main__ import parse_ids
@@ -40,25 +36,21 @@ from sim.port import serve_until_signalled
 
 from ..control.controller import Controller
 from ..control.wiring import open_chain, sim_bus
-from ..description import DescriptionError, Puppet, bundled, load, locate, style_path
-from ..performance.audio import AudioError
-from ..performance.recording import RecordingError
+from ..description import Puppet, bundled, locate, style_path
 from . import calibrate as calibration
 from . import interrupts, perform_cli, plan_cli, setup_cli, show_cli, style_cli, table_cli
-from .teleop import UIS, Teleop, TeleopOptions
-
-INTERRUPTED = interrupts.INTERRUPTED
-USER_ERRORS = (
-    DescriptionError,
-    hw.BusError,
-    hw.SpecError,
-    sim.SimError,
-    ik.ModelError,
-    ik.SolverError,
-    RecordingError,
-    AudioError,
+from .common import (
+    INTERRUPTED,
+    USER_ERRORS,
+    UsageError,
+    joint_list,
+    load_checked,
+    number,
+    out,
+    stop_on_signals,
+    user_message,
 )
-out = Console(highlight=False, width=shutil.get_terminal_size((120, 24)).columns)
+from .teleop import UIS, Teleop, TeleopOptions
 
 
 def _ids(text: str) -> list[int]:
@@ -72,33 +64,10 @@ def _ids(text: str) -> list[int]:
     return ids
 
 
-def number(check, wanted: str):
-    """An argparse type: a finite number for which `check(value)` holds; else the
-    error says it must be `wanted` (e.g. "a number > 0")."""
-
-    def parse(text: str) -> float:
-        try:
-            value = float(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-        if not (math.isfinite(value) and check(value)):
-            raise argparse.ArgumentTypeError(f"{text} must be {wanted}")
-        return value
-
-    return parse
-
-
 _positive = number(lambda v: v > 0, "a number > 0")  # seconds, rad/s ...
 _rate = number(
     lambda v: 0 < v <= perform_cli.MAX_RATE_HZ, f"a rate in (0, {perform_cli.MAX_RATE_HZ:g}] Hz"
 )
-
-
-def _joint_list(text: str) -> tuple[str, ...]:
-    joints = tuple(j.strip() for j in text.split(",") if j.strip())
-    if not joints:
-        raise argparse.ArgumentTypeError(f"{text!r} names no joint (e.g. l_elbow,l_wrist)")
-    return joints
 
 
 class _Parser(argparse.ArgumentParser):
@@ -118,7 +87,7 @@ def _parser() -> argparse.ArgumentParser:
     perform_cli.add_commands(commands, puppets, number)
     style_cli.add_commands(commands, puppets)
     plan_cli.add_commands(commands, puppets, number)
-    setup_cli.add_commands(commands, puppets, _joint_list)
+    setup_cli.add_commands(commands, puppets, joint_list)
     table_cli.add_commands(commands)
     show_cli.add_commands(commands, puppets)
     return parser
@@ -147,7 +116,7 @@ def _add_teleop(commands, puppets: str) -> None:
     tele.add_argument("--force", action="store_true", help="--record may overwrite FILE")
     tele.add_argument(
         "--by-hand",
-        type=_joint_list,
+        type=joint_list,
         default=(),
         metavar="JOINTS",
         help="joints to release (torque off) and move by hand, e.g. l_elbow,l_wrist",
@@ -247,15 +216,6 @@ def _add_tools(commands, puppets: str) -> None:
     )  # fmt: skip
 
 
-def load_checked(name: str) -> Puppet:
-    """load(), then honour a Ctrl-C that came while it ran: loading imports trimesh and
-    rtree, and rtree catches BaseException, so the KeyboardInterrupt may not surface."""
-    puppet = load(name)
-    if INTERRUPTED.is_set():
-        raise KeyboardInterrupt
-    return puppet
-
-
 def main(argv: list[str] | None = None) -> int:
     """The CLI; exit 0, 1 (a bug or a failure), 2 (bad input), 130 (interrupted)."""
     INTERRUPTED.clear()
@@ -302,7 +262,7 @@ def _main(argv: list[str] | None) -> int:
     except USER_ERRORS as error:
         if args.debug:
             raise
-        print(f"puppet {args.command}: error: {error}", file=sys.stderr)
+        print(f"puppet {args.command}: error: {user_message(error)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         interrupts.honoured()
@@ -317,25 +277,6 @@ def _main(argv: list[str] | None) -> int:
             file=sys.stderr,
         )
         return 1
-
-
-@contextlib.contextmanager
-def stop_on_signals() -> Iterator[threading.Event]:
-    """SIGINT / SIGTERM set the event instead of raising (the main thread owns signals)."""
-    stop = threading.Event()
-
-    def on_signal(signum, frame) -> None:
-        INTERRUPTED.set()
-        stop.set()
-
-    previous = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
-    if INTERRUPTED.is_set():  # one came before, and a library swallowed its KeyboardInterrupt
-        stop.set()
-    try:
-        yield stop
-    finally:
-        for signum, handler in previous.items():
-            signal.signal(signum, handler)
 
 
 # ---- teleop -----------------------------------------------------------------------------
@@ -356,7 +297,7 @@ def cmd_teleop(args: argparse.Namespace) -> int:
         show_cli.show_path(args.show) if args.show else None,
     )
     if options.ui != "web" and not sys.stdin.isatty():
-        raise DescriptionError(f"--ui {options.ui} needs a terminal on standard input")
+        raise UsageError(f"--ui {options.ui} needs a terminal on standard input")
     puppet = load_checked(args.puppet)
     if args.style:
         path = style_path(args.style)
@@ -476,7 +417,7 @@ def cmd_check(args: argparse.Namespace) -> int:
 
 def cmd_scan(args: argparse.Namespace) -> int:
     if args.ids and args.ids[-1] == 253 and 2.0 in args.protocol:
-        raise DescriptionError("--ids: ID 253 exists in Protocol 1.0 only (add --protocol 1.0)")
+        raise UsageError("--ids: ID 253 exists in Protocol 1.0 only (add --protocol 1.0)")
     port: object = args.port
     expected = None if args.puppet is None else load_checked(args.puppet)
     if args.port == "sim":  # the virtual clock: silent IDs cost no waiting
@@ -652,7 +593,7 @@ def cmd_home(args: argparse.Namespace) -> int:
     puppet = load_checked(args.puppet)
     slowest, limit = _slowest_joint(puppet)
     if args.speed > limit:
-        raise DescriptionError(
+        raise UsageError(
             f"--speed {args.speed} rad/s is faster than {slowest}'s limit of {limit:.3f} rad/s"
         )
     chain, _ = open_chain(puppet, args.port)
@@ -763,7 +704,7 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
     output = args.output or Path(f"{puppet.name}-calibrated.toml")
     calibration.check_output(output, force=args.force)  # before the first question
     if not args.no_sweep and not sys.stdin.isatty():
-        raise DescriptionError(
+        raise UsageError(
             "calibrate asks questions: run it in a terminal, or give --no-sweep to take "
             "the present pose as zero and keep the ranges"
         )

@@ -40,6 +40,7 @@ from ..performance.recording import (
     read_recording,
     write_recording,
 )
+from .common import load_checked, out, stop_on_signals
 
 SPEEDS = (0.25, 4.0)
 MAX_RATE_HZ = 1000.0  # rows per second: the control loop's own top rate
@@ -48,7 +49,7 @@ MAX_MOTION_S = 3600.0  # a motion built from keyframes (the samples are held in 
 
 def add_commands(commands, puppets: str, number) -> None:
     """The parsers of record, play, resolve, plot and keyframe; `number` makes the
-    argparse type of a checked number (cli.number)."""
+    argparse type of a checked number (common.number)."""
     rate = number(lambda v: 0 < v <= MAX_RATE_HZ, f"a rate in (0, {MAX_RATE_HZ:g}] Hz")
     _add_record(commands, puppets, number(lambda v: v > 0, "a number > 0"), rate)
     _add_play(commands, number)
@@ -160,7 +161,6 @@ def read_checked(path: Path, command: str) -> Recording:
 
 
 def _recording_puppet(recording: Recording, given: str | None, path: Path) -> Puppet:
-    from .cli import load_checked
 
     try:
         return load_checked(given or recording.puppet)
@@ -178,7 +178,6 @@ def _recording_puppet(recording: Recording, given: str | None, path: Path) -> Pu
 
 def cmd_record(args: argparse.Namespace) -> int:
     """Measured angles to a new CSV until Ctrl-C (exit 0) or --duration."""
-    from .cli import load_checked, stop_on_signals
 
     puppet = load_checked(args.puppet)
     check_new(args.output, args.force)
@@ -235,7 +234,6 @@ def _record_rows(chain, writer: RecordingWriter, rate: float, duration, stop) ->
 
 def cmd_play(args: argparse.Namespace) -> int:
     """Ramp in, play, then hold (torque on) or --home; Ctrl-C holds (exit 130)."""
-    from .cli import stop_on_signals
 
     recording = read_checked(args.file, "play")
     puppet = _recording_puppet(recording, args.puppet, args.file)
@@ -381,7 +379,6 @@ def cmd_keyframe(args: argparse.Namespace) -> int:
 
 
 def _keyframe_save(args: argparse.Namespace) -> int:
-    from .cli import load_checked
 
     puppet = load_checked(args.puppet)
     store = KeyframeStore(puppet, args.keyframes)
@@ -397,7 +394,6 @@ def _keyframe_save(args: argparse.Namespace) -> int:
 
 
 def _keyframe_list(args: argparse.Namespace) -> int:
-    from .cli import load_checked, out
 
     puppet = load_checked(args.puppet)
     store = KeyframeStore(puppet, args.keyframes)
@@ -417,7 +413,6 @@ def _keyframe_list(args: argparse.Namespace) -> int:
 
 
 def _keyframe_build(args: argparse.Namespace) -> int:
-    from .cli import load_checked
 
     puppet = load_checked(args.puppet)
     check_new(args.output, args.force)

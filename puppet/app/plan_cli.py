@@ -17,16 +17,16 @@ import time
 
 import numpy as np
 
-from ..description import DescriptionError
 from ..performance.keyframes import KeyframeStore
 from ..performance.planning import MovePlanner
 from ..performance.recording import check_new, write_recording
+from .common import UsageError, load_checked
 
 MAX_TIMEOUT_S = 600.0
 
 
 def add_commands(commands, puppets: str, number) -> None:
-    """The `plan` command's parser; `number` makes a checked number type (cli.number)."""
+    """The `plan` command's parser; `number` makes a checked number type (common.number)."""
     plan = commands.add_parser(
         "plan",
         help="a collision-free move of a link (or to a keyframe), as a recording",
@@ -62,7 +62,6 @@ def add_commands(commands, puppets: str, number) -> None:
 
 def cmd_plan(args: argparse.Namespace) -> int:
     """Check everything, plan, write the recording."""
-    from .cli import load_checked
 
     _check_goal_args(args)
     puppet = load_checked(args.puppet)
@@ -107,11 +106,11 @@ def cmd_plan(args: argparse.Namespace) -> int:
 
 def _check_goal_args(args: argparse.Namespace) -> None:
     if (args.to is None) == (args.to_keyframe is None):
-        raise DescriptionError("give one goal: --to X Y Z (with --link) or --to-keyframe NAME")
+        raise UsageError("give one goal: --to X Y Z (with --link) or --to-keyframe NAME")
     if args.to is not None and args.link is None:
-        raise DescriptionError("--to needs --link: the link that goes there")
+        raise UsageError("--to needs --link: the link that goes there")
     if args.orientation is not None and args.to is None:
-        raise DescriptionError("--orientation goes with --to (a keyframe sets its own)")
+        raise UsageError("--orientation goes with --to (a keyframe sets its own)")
 
 
 def _rotation(rpy) -> np.ndarray:

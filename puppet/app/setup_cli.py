@@ -28,10 +28,11 @@ import hw
 from hw.assign import AssignError, Place, assign, find_lone
 
 from ..description import DescriptionError, Puppet
+from .common import load_checked
 
 
 def add_commands(commands, puppets: str, joint_list) -> None:
-    """The `setup` command's parser; `joint_list` parses a,b,c (cli._joint_list)."""
+    """The `setup` command's parser; `joint_list` parses a,b,c (common.joint_list)."""
     setup = commands.add_parser(
         "setup",
         help="give new servos (ID 1, 57600 bps) their IDs and baud rate, one at a time",
@@ -47,7 +48,6 @@ def add_commands(commands, puppets: str, joint_list) -> None:
 
 
 def cmd_setup(args: argparse.Namespace) -> int:
-    from .cli import load_checked
 
     puppet = load_checked(args.puppet)
     specs = _chosen(puppet, args.joints)

@@ -28,6 +28,7 @@ from ..performance.playback import describe, trajectory_of
 from ..performance.recording import Recording, check_new, write_recording
 from ..performance.show import Show, ShowError, load_show, save_show
 from ..performance.show_render import ShowRenderer
+from .common import UsageError, load_checked, stop_on_signals
 
 SUFFIX = ".show.toml"
 
@@ -66,7 +67,6 @@ def show_path(text: str) -> Path:
 
 def load_for_play(text: str, keyframes: str | None = None) -> tuple[Show, Puppet, ShowRenderer]:
     """The show, its puppet and a renderer, everything checked; ShowError if not."""
-    from .cli import load_checked
 
     show = load_show(show_path(text))
     name = show.puppet
@@ -95,11 +95,10 @@ def _render(args: argparse.Namespace) -> int:
 
 
 def _new(args: argparse.Namespace) -> int:
-    from .cli import load_checked
 
     path = Path(args.show)
     if path.exists() and not args.force:
-        raise ShowError(f"{path}: exists (give --force to replace it)")
+        raise UsageError(f"{path}: exists (give --force to replace it)")
     puppet = load_checked(args.puppet)
     audio = Path(args.audio)
     track = read_audio(audio)
@@ -116,7 +115,6 @@ def _new(args: argparse.Namespace) -> int:
 
 def _play(args: argparse.Namespace) -> int:
     """Render, ramp in, then the audio and the motion together (module docstring)."""
-    from .cli import stop_on_signals
 
     show, puppet, renderer = load_for_play(args.show, args.keyframes)
     recording = renderer.render()

@@ -23,6 +23,7 @@ import hw
 from hw.items import check_write, read_items
 
 from ..description import DescriptionError
+from .common import UsageError, load_checked, out
 
 RESETS = {"all": 0xFF, "keep-id": 0x01, "keep-id-and-baud": 0x02}
 
@@ -58,7 +59,6 @@ def _bus(args: argparse.Namespace) -> hw.Bus:
     port = args.port
     if port == "sim":
         from ..control.wiring import sim_bus
-        from .cli import load_checked
 
         port = sim_bus(load_checked("marionette"), clock="virtual").port_handler()
     bus = hw.Bus(port, baudrate=args.baudrate, protocol=args.protocol)
@@ -67,7 +67,6 @@ def _bus(args: argparse.Namespace) -> hw.Bus:
 
 
 def cmd_table(args: argparse.Namespace) -> int:
-    from .cli import out
 
     bus = _bus(args)
     try:
@@ -147,7 +146,7 @@ def cmd_factory_reset(args: argparse.Namespace) -> int:
     try:
         model = bus.model(args.id)
         if kept != "all" and not bus.protocol.factory_reset_options:
-            raise DescriptionError("Protocol 1.0's Factory Reset resets everything: drop --keep-*")
+            raise UsageError("Protocol 1.0's Factory Reset resets everything: drop --keep-*")
         after = {"all": "ID 1 at 57600 bps", "keep-id": f"ID {args.id}, baud rate reset",
                  "keep-id-and-baud": f"ID {args.id} at {args.baudrate} bps"}[kept]  # fmt: skip
         if not args.yes:

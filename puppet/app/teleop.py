@@ -17,9 +17,10 @@ from typing import TextIO
 from ..control.controller import Controller
 from ..control.state import State
 from ..control.wiring import open_chain
-from ..description import DescriptionError, Puppet
+from ..description import Puppet
 from ..performance.recording import check_new
 from ..performance.studio import Studio
+from .common import UsageError
 
 UIS = ("web", "keyboard", "both")
 
@@ -46,9 +47,9 @@ class TeleopOptions:
 
     def __post_init__(self) -> None:
         if self.ui not in UIS:
-            raise DescriptionError(f"--ui must be one of {', '.join(UIS)}, not {self.ui!r}")
+            raise UsageError(f"--ui must be one of {', '.join(UIS)}, not {self.ui!r}")
         if not (0 < self.rate <= 1000):
-            raise DescriptionError(f"--rate {self.rate} is not within 0-1000 Hz")
+            raise UsageError(f"--rate {self.rate} is not within 0-1000 Hz")
 
 
 class FaultPrinter:
@@ -83,7 +84,7 @@ class Teleop:
         out: TextIO = sys.stdout,
         bus=None,
     ) -> None:
-        from ..ui.web import check_http_port
+        from ..ui.ports import check_http_port
 
         self.puppet, self.options, self.out = puppet, options, out
         self.web_wanted = options.ui in ("web", "both")

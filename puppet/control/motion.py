@@ -164,7 +164,7 @@ class Motion:
                 raise DescriptionError(f"style weight must be a number > 0, not {weight!r}")
         if isinstance(command, cmd.SetStyle) and command.on and self.style is None:
             raise DescriptionError(
-                f"{self.puppet.name!r} has no style (give teleop --style or a description's style)"
+                f"{self.puppet.name!r} has no style (give the session or the description one)"
             )
         if isinstance(command, cmd.SetPriority) and command.mode not in ik.solver.PRIORITIES:
             raise DescriptionError(

@@ -80,7 +80,7 @@ def open_chain(
     """A ServoChain for the puppet on `port` (default: the description's; "sim": an
     in-process simulated bus on the real-time clock, returned too, or `bus` if given)."""
     if port == "":
-        raise DescriptionError("--port is empty: give a device path or 'sim'")
+        raise DescriptionError("the port is empty: give a device path or 'sim'")
     port = port or puppet.bus.port
     specs = [matched_profile(spec, rate_hz) for spec in puppet.servos]
     simulated = None

@@ -39,6 +39,10 @@ from .recording import Recording
 SUFFIX = ".keyframes.toml"
 
 
+class KeyframeExists(DescriptionError):
+    """A keyframe of that name exists, and replacing it was not asked for."""
+
+
 def default_path(puppet: Puppet) -> Path:
     """The keyframe file beside the puppet's description."""
     return puppet.path.with_name(puppet.path.name.removesuffix(".toml") + SUFFIX)
@@ -121,7 +125,7 @@ class KeyframeStore:
         if force or name not in self.load():
             return
         where = self.path if name in self._read(self.path) else self.shipped
-        raise DescriptionError(f"{where}: keyframe {name!r} exists (give --force to replace it)")
+        raise KeyframeExists(f"{where}: keyframe {name!r} exists")
 
     @property
     def where(self) -> str:
@@ -147,7 +151,7 @@ class KeyframeStore:
         except OSError as error:
             raise DescriptionError(
                 f"{self.path}: cannot write keyframes there ({error.strerror or error}); "
-                "name another file with --keyframes"
+                "name another keyframe file"
             ) from None
 
     def vector(self, name: str, around: np.ndarray | None = None) -> np.ndarray:
@@ -198,7 +202,7 @@ def build(
         total = sum(shortest)
         if duration < total - 1e-9:
             raise DescriptionError(
-                f"--duration {duration} s is too short: the joints' limits need {total:.2f} s"
+                f"a duration of {duration} s is too short: the joints' limits need {total:.2f} s"
             )
         stretch = duration / total if total > 0 else 1.0
     trajectory = _joined(points, moves, shortest, stretch, layout, rate_hz, duration)

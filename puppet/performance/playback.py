@@ -23,6 +23,10 @@ from ..control.trajectory import Trajectory
 from .recording import Recording, RecordingError
 
 
+class ExtraJoints(RecordingError):
+    """A recording with joints the puppet has not, not asked to be ignored."""
+
+
 def trajectory_of(
     recording: Recording, layout: JointLayout, puppet: str, ignore_extra: bool = False
 ) -> Trajectory:
@@ -37,9 +41,9 @@ def trajectory_of(
             f"servo of {puppet!r}"
         )
     if extra and not ignore_extra:
-        raise RecordingError(
+        raise ExtraJoints(
             f"the recording has joints that {puppet!r} has not: {', '.join(extra)} "
-            "(give --ignore-extra to play the others)"
+            "(they can be ignored, the others played)"
         )
     vectors = np.full((len(recording.times), len(layout.joints)), np.nan)
     for joint in ours:

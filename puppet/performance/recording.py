@@ -52,6 +52,10 @@ class RecordingError(ValueError):
     """A recording that cannot be read or written; the message names the file."""
 
 
+class FileExists(RecordingError):
+    """The file to write exists, and overwriting it was not asked for."""
+
+
 class TruncatedRowWarning(UserWarning):
     """The last row of a recording was cut short (by a crash) and was dropped."""
 
@@ -115,7 +119,7 @@ def check_new(path: str | os.PathLike, force: bool = False) -> None:
     if path.is_dir():
         raise RecordingError(f"{path}: is a folder, not a file")
     if path.exists() and not force:
-        raise RecordingError(f"{path}: already exists (give --force to overwrite it)")
+        raise FileExists(f"{path}: already exists")
     folder = path.parent
     if not folder.is_dir():
         raise RecordingError(f"{path}: the folder {folder} does not exist")
@@ -138,7 +142,7 @@ def create(path: str | os.PathLike, force: bool = False):
     try:
         return path.open("w" if force else "x", encoding="utf-8", newline="\n")
     except FileExistsError:
-        raise RecordingError(f"{path}: already exists (give --force to overwrite it)") from None
+        raise FileExists(f"{path}: already exists") from None
     except OSError as error:
         raise RecordingError(f"{path}: cannot write it: {error.strerror or error}") from None
 

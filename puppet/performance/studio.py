@@ -208,6 +208,6 @@ class Studio:
             return "by hand: off, the joints are driven again"
         chosen = self.by_hand_joints or (self.joint_of(link) if link else ())
         if not chosen:
-            return "by hand: no joints (give --by-hand JOINTS, or select a link)"
+            return "by hand: no joints (select a link, or name joints as the session starts)"
         self.controller.by_hand(chosen)
         return f"by hand: {', '.join(chosen)} torque off; move them by hand"

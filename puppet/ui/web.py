@@ -29,7 +29,6 @@ from __future__ import annotations
 
 import ipaddress
 import logging
-import socket
 import threading
 import time
 
@@ -40,11 +39,11 @@ import viser.transforms as vtf
 from ..control import commands as cmd
 from ..control.controller import Controller
 from ..control.state import State
-from ..description import DescriptionError
 from ..performance.show_edit import ShowEditor
 from ..performance.studio import Studio
 from .panel import Panel
 from .plan_view import PlanView
+from .ports import check_http_port
 from .scene import PuppetScene, load_geometry
 from .style_map import StyleMap
 from .timeline import TimelineView
@@ -279,20 +278,3 @@ def _loopback(host: str) -> bool:
         return ipaddress.ip_address(host).is_loopback
     except ValueError:
         return False
-
-
-def check_http_port(host: str, port: int) -> None:
-    """DescriptionError naming the port (and --http-port) when it cannot be listened on."""
-    if not 0 < port < 65536:
-        raise DescriptionError(f"--http-port {port} is not a TCP port (1-65535)")
-    family = socket.AF_INET6 if ":" in host else socket.AF_INET
-    with socket.socket(family, socket.SOCK_STREAM) as probe:
-        # As the server will: a port left in TIME_WAIT by a last run is free to listen on.
-        probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
-        try:
-            probe.bind((host, port))
-        except OSError as error:
-            raise DescriptionError(
-                f"cannot listen on {host}:{port} ({error.strerror or error}); "
-                "choose another port with --http-port"
-            ) from None

@@ -83,7 +83,7 @@ def test_the_acceleration_limit_comes_from_the_description(tmp_path):
 
 def test_the_store_refuses_bad_names_taken_names_and_bad_files_and_keeps_what_it_has(store):
     before = store.path.read_text()
-    with pytest.raises(puppet.DescriptionError, match="'low' exists.*--force"):
+    with pytest.raises(puppet.DescriptionError, match="'low' exists"):
         store.save("low", {"jaw": 0.1})
     with pytest.raises(puppet.DescriptionError, match="letters, digits"):
         store.save("a b", {"jaw": 0.1})

@@ -10,7 +10,7 @@ import pytest
 import puppet
 from puppet.app.cli import main
 from puppet.control.trajectory import Trajectory
-from puppet.performance.playback import trajectory_of
+from puppet.performance.playback import ExtraJoints, trajectory_of
 from puppet.performance.recorder import StateRecorder, servo_vector
 from puppet.performance.recording import Recording, RecordingError, read_recording, write_recording
 
@@ -149,7 +149,7 @@ def test_another_puppets_recording_and_extra_columns_are_refused():
     with pytest.raises(RecordingError, match="recording of 'arm7'.*none of its joints"):
         trajectory_of(other, layout, "marionette")
     extra = Recording("marionette", ("jaw", "tail"), times, np.zeros((2, 2)))
-    with pytest.raises(RecordingError, match="has not: tail .*--ignore-extra"):
+    with pytest.raises(ExtraJoints, match="has not: tail"):  # the CLI adds "--ignore-extra"
         trajectory_of(extra, layout, "marionette")
     trajectory = trajectory_of(extra, layout, "marionette", ignore_extra=True)
     assert np.isnan(trajectory.vectors[:, layout.slot("l_elbow")]).all()

@@ -18,6 +18,7 @@ from hypothesis import strategies as st
 from puppet.app.cli import main
 from puppet.performance.recording import (
     FLUSH_S,
+    FileExists,
     RecordingError,
     RecordingWriter,
     TruncatedRowWarning,
@@ -54,7 +55,7 @@ def test_the_format_is_metadata_header_rows_and_pandas_reads_it(tmp_path):
 def test_an_existing_file_is_never_overwritten_without_force(tmp_path):
     path = tmp_path / "take.csv"
     path.write_text("precious\n")
-    with pytest.raises(RecordingError, match="already exists.*--force"):
+    with pytest.raises(FileExists, match="already exists"):  # the CLI adds "give --force"
         write(path, [(0.0, 0.0, 0.0)])
     assert path.read_text() == "precious\n"
     with RecordingWriter(path, "p", JOINTS, rate_hz=100, force=True) as writer:

@@ -97,7 +97,10 @@ def test_a_busy_http_port_is_one_line_naming_it_and_the_flag(capsys):
     [
         (["teleop", "nosuchpuppet", "--port", "sim"], "nosuchpuppet"),
         (["teleop", "--port", "sim", "--rate", "0"], "--rate"),
-        (["teleop", "--port", "sim", "--http-port", "70000"], "--http-port 70000"),
+        (
+            ["teleop", "--port", "sim", "--http-port", "70000"],
+            "HTTP port 70000 is not a TCP port (1-65535) (choose another port with --http-port)",
+        ),
         (["teleop", "--port", "/dev/nonexistent-adapter"], "/dev/nonexistent-adapter"),
         (["teleop", "--port", "sim", "--by-hand", "tail"], "no servo joint 'tail'"),
         (["teleop", "--port", "sim", "--by-hand", ","], "names no joint"),
