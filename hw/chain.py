@@ -475,7 +475,7 @@ class ServoChain:
             self.bus.sync_write(self._goal.address, self._goal.size, values)
             # The next dt counts from when these goals can have arrived at the latest:
             # the end of the send, less the packet's own wire time. From `now` instead,
-            # a thread switch or a stall before the bytes left (5 ms or more under
+            # a thread switch or a stall before the bytes left (milliseconds under
             # load) would delay this goal's arrival and let the next one come early.
             wire = self.bus.sync_write_time(self._goal.size, len(values))
             self._last_write = self.clock() - wire

@@ -263,9 +263,8 @@ class TickMap:
 
     def to_angles(self, ticks: Sequence[float]) -> np.ndarray:
         """Ticks -> rad, per joint (NaN stays NaN): (tick - offset) / scale, by a loop
-        and one numpy call. (Whole-array arithmetic took 1.7 us alone but 3.8 us
-        inside a bus cycle, twice a cycle; this loop costs less there up to 24
-        joints: `bench/bus_cycle.py`.)"""
+        and one numpy call: inside a bus cycle, twice a cycle, this loop costs less
+        than whole-array arithmetic at a puppet's joint count (`bench/bus_cycle.py`)."""
         if len(ticks) != len(self.offset):
             raise ValueError(f"{len(ticks)} ticks for {len(self.offset)} joints")
         pairs = zip(ticks, self.offset, self.scale, strict=True)

@@ -237,8 +237,8 @@ class CompiledStep:
     def _call(self, args: tuple, tasks: _Tasks, joint_tasks: np.ndarray) -> np.ndarray:
         """The kernel on `args` through numba's dispatcher, and the compiled entry
         point for their types, which step calls directly from then on: the
-        dispatcher works out the type of every argument on every call (12 us of a
-        40 us panda step); they change only with the task arrays (made here), as q
+        dispatcher works out the type of every argument on every call (a large
+        share of a small robot's step); they change only with the task arrays (made here), as q
         is always a plain contiguous writable float array (step makes it one)."""
         kernel = KERNEL[0].step
         kernel(*args)

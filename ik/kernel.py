@@ -56,7 +56,7 @@ WOODBURY_WIDTH = 256
 # wider, wherever level 1's column groups make that the cheaper form (_add_wdw).
 EXPLICIT_WIDTH = 64
 # Matrix products of at least this many multiply-adds call BLAS (numba's np.dot, no
-# Python in between): from about 2,000 it is 2-5 times faster than a loop here.
+# Python in between): from about that size BLAS beats a compiled loop.
 BLAS_MACS = 2000
 # Cholesky factors of at least this order come from LAPACK; below, the loop is faster.
 LAPACK_CHOLESKY = 128
@@ -704,8 +704,7 @@ def _cholesky(G, shift):
 def _spd_inverse(L):
     """(L L^T)^-1 = L^-T L^-1 from a Cholesky factor L: the triangular inverse, then
     the symmetric product, n^3/3 multiply-adds in all (n solves by the factor cost
-    n^3 and several times the time: 120 us at 30 rows, a fifth of a pins_first step
-    of two humanoids)."""
+    n^3, and several times the time at the block sizes of two humanoids' pins)."""
     n = L.shape[0]
     upper = np.zeros((n, n))  # (L^-1)^T, kept by rows so that every inner loop runs along one
     for j in range(n):
@@ -835,7 +834,7 @@ def _level_two_damping(S, k0, w0, floor):
     The Gram matrix S S^T is block diagonal in the rows of pins that share no
     joint (_blocks), and its smallest eigenvalue is the smallest of its blocks'.
     Taken whole, the feet of identical humanoids tie, and inverse iteration
-    leaves them to dsyevd: 78 us of a 180 us step at 108 joints."""
+    leaves them to dsyevd, a large share of the step at a hundred joints."""
     r = S.shape[0]
     gram = (
         _add_ab(np.zeros((r, r)), S, np.ascontiguousarray(S.T), 1.0) if _sparse(S) else _dot_t(S, S)

@@ -67,8 +67,7 @@ def single_blas_thread() -> None:
     """Limit BLAS (OpenBLAS, MKL) to one thread in this process, once.
 
     The IK's matrices have tens of rows: extra threads only spin and take the
-    core the control loop needs (16 ms medians at 72 joints with the default
-    threads on a busy machine, 1.8 ms with one)."""
+    core the control loop needs, most of all on a busy machine."""
     if not _BLAS_LIMIT:
         from threadpoolctl import threadpool_limits
 
@@ -79,8 +78,8 @@ def freeze_loaded_objects() -> None:
     """Move every object alive now (numba, the model, the UI's libraries: about a
     million) out of the garbage collector's reach (`gc.freeze`).
 
-    A full collection scanned them all: 100-120 ms with numba loaded, a dozen
-    overruns at once. After this, a collection scans only what was made since,
+    A full collection scanned them all, for many control periods at once with
+    numba loaded. After this, a collection scans only what was made since,
     and the loop makes little that lives. Called on every start: what a session
     loaded since the last start is frozen too."""
     gc.collect()
@@ -330,7 +329,7 @@ class Controller:
     def _wait(self, deadline: float | None) -> float:
         """Sleep until the next tick is due; its start (clock time, s). The first tick
         of a start() pays one-time costs (the compiled step's first call, the bus's
-        first packets): 5-8 ms at 18 servos, more than a 200 Hz period. No period
+        first packets), which may be more than a period. No period
         has begun for it to overrun, so the schedule starts when it ends."""
         if deadline is None:
             deadline = self.clock()
