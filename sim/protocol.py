@@ -33,7 +33,8 @@ BROADCAST = 0xFE
 def crc16(data: bytes, crc: int = 0) -> int:
     """CRC-16 of Protocol 2.0 (polynomial 0x8005, init 0, no reflection, no final xor),
     which is CRC-16/UMTS: fastcrc's, compiled, as every instruction packet's check
-    pays it (a table in Python costs many times more). `crc`: the CRC of the bytes before `data`, to go on from there."""
+    pays it (a table in Python costs many times more). `crc`: the CRC of the bytes
+    before `data`, to go on from there."""
     return crc16_umts(data, crc)
 
 
