@@ -9,7 +9,8 @@ Who owns what:
 - puppet.control.motion.Motion: the targets and the pure step (drag, pins, jogs, home);
 - puppet.control.joints.JointLayout: the servo vector and its mapping onto the model;
 - puppet.control.faults.FaultTracker: what is wrong with which servo;
-- Controller (here): the thread, emergency stop and resume, bus I/O, the snapshot.
+- puppet.control.torque.TorqueSwitch: torque on, the e-stop, and resume;
+- Controller (here): the thread, bus I/O, the snapshot.
 
 The motion step integrates the *commanded* vector; measured angles are for
 display and fault detection only. UIs never touch the solver or the bus: they
@@ -52,6 +53,7 @@ from .faults import FaultTracker
 from .motion import Motion
 from .state import Balance, ContactTracker, Fault, State, StyleView, TickClock, frozen
 from .thermal import ThermalBudget
+from .torque import TorqueSwitch
 
 log = logging.getLogger("puppet")
 Subscriber = Callable[[State], None]
@@ -140,9 +142,8 @@ class Controller:
         self._subscribers: list[Subscriber] = []
         self._command_listeners: list[Callable[[float, cmd.Command], None]] = []
         self._lock = threading.RLock()  # one tick at a time
-        self._torque_lock = threading.Lock()  # estop, resume and torque-on, in order
-        self._estopped = self._torque_on = self._started = False
-        self._estops = 0
+        self._torque = TorqueSwitch()  # estop, resume and torque-on, in order
+        self._started = False
         self._servo_torque: dict[str, bool] = {}
         self._releasing: dict[str, float] = {}  # by hand, torque-off not confirmed: since
         self._servos: dict[str, hw.ServoState] = {}
@@ -176,7 +177,7 @@ class Controller:
         command = cmd.plain(command)  # numpy fields as Python numbers: what a recording writes
         if isinstance(command, cmd.Resume) and command.estop is None:
             # Stamped now: an e-stop after this call cancels it, however it was posted.
-            command = cmd.Resume(self._estops)
+            command = cmd.Resume(self._torque.estops)
         self._commands.put(command)
 
     def drag(self, link: str, position, orientation=None) -> None:
@@ -224,18 +225,11 @@ class Controller:
 
     def resume(self) -> None:
         """After estop(): start again from the measured pose, torque on (next tick)."""
-        self.post(cmd.Resume(self._estops))
+        self.post(cmd.Resume(self._torque.estops))
 
     def estop(self) -> None:
         """Torque off now, from the calling thread; no motion until resume()."""
-        with self._torque_lock:
-            self._estops += 1  # cancels a resume still waiting for its tick
-            self._estopped, self._torque_on = True, False
-            try:
-                self.chain.emergency_stop()
-            except hw.BusError as error:  # the loop repeats it until confirmed
-                log.error("emergency stop: %s", error)
-        log.warning("emergency stop: torque off")
+        self._torque.estop(self.chain)
 
     # ---- the loop -----------------------------------------------------------------------
 
@@ -292,8 +286,8 @@ class Controller:
     def _torque_off(self) -> None:
         """Torque off and forget the start: a later start() or tick() measures the pose
         and turns torque on again."""
-        with self._torque_lock:
-            self._torque_on = self._started = False
+        with self._torque.lock:
+            self._torque.on = self._started = False
             try:
                 self.chain.emergency_stop()
             except hw.BusError as error:
@@ -351,8 +345,8 @@ class Controller:
             self.auto_reboot = AutoReboot(limits, self.notes)
         self._commanded = self._from_measured(self._commanded)
         self.motion.restart()
-        with self._torque_lock:
-            if not self._estopped:
+        with self._torque.lock:
+            if not self._torque.estopped:
                 self._torque_up()
         self._started = True
 
@@ -372,7 +366,7 @@ class Controller:
         self.chain.torque(True)
         self._restart_from_measured()
         self._read_torque()
-        self._torque_on = True
+        self._torque.on = True
 
     def _restart_from_measured(self) -> None:
         """The command of every joint whose goals hw restarted from a measurement."""
@@ -399,15 +393,15 @@ class Controller:
         return np.where(np.isfinite(self._measured), self._measured, fallback)
 
     def _resume(self, command: cmd.Resume) -> None:
-        with self._torque_lock:
-            if not self._estopped or command.estop not in (None, self._estops):
+        with self._torque.lock:
+            if not self._torque.may_resume(command.estop):
                 return
             self._commanded = self._from_measured(self._commanded)
             self.motion.restart()  # by hand ends (a joint still cooling is let go of again)
             self._user_by_hand = ()
             self._releasing.clear()
             self._torque_up()
-            self._estopped = False
+            self._torque.estopped = False
 
     def tick(self) -> State:
         """One tick, synchronously (the loop calls it; tests and soaks may too)."""
@@ -416,7 +410,7 @@ class Controller:
             now = self.clock()
             self._clock.record(now)
             self._apply_commands(now)
-            if not self._estopped:
+            if not self._torque.estopped:
                 if self.thermal.limits:
                     self._keep_cool(now)
                 self._move()
@@ -424,11 +418,11 @@ class Controller:
             if self._tick % self.read_every == 0:
                 self._measured = self.chain.read_angles()
             self._read_some_states()
-            if self._estopped:
+            if self._torque.estopped:
                 self._confirm_estop()
             elif self._releasing:
                 self._confirm_released()
-            if self.auto_reboot is not None and self._torque_on and not self._estopped:
+            if self.auto_reboot is not None and self._torque.driving:
                 self._auto_reboot(now)
             self._restart_from_measured()
             state = self._snapshot(now)
@@ -501,8 +495,8 @@ class Controller:
     def _by_hand(self, joints: tuple[str, ...]) -> None:
         """Torque off the newly released servos and on again those taken back; nothing
         while estopped (resume ends by-hand)."""
-        with self._torque_lock:
-            if self._estopped:
+        with self._torque.lock:
+            if self._torque.estopped:
                 return
             released, kept = set(joints), set(self.motion.by_hand)
             back = [j for j in self.motion.by_hand if j not in released]
@@ -527,8 +521,8 @@ class Controller:
         for joint in [j for j in self._releasing if fresh.get(j) is False]:
             del self._releasing[joint]
         if self._releasing:
-            with self._torque_lock:
-                if not self._estopped:
+            with self._torque.lock:
+                if not self._torque.estopped:
                     self.chain.torque(False, list(self._releasing))
 
     def _move(self) -> None:
@@ -556,8 +550,8 @@ class Controller:
             unsure = [j for j in self.chain.joints if j not in missing and torque.get(j, True)]
             if not unsure and not missing:
                 return
-            with self._torque_lock:
-                if self._estopped:
+            with self._torque.lock:
+                if self._torque.estopped:
                     self.chain.emergency_stop()
             if not unsure:
                 return
@@ -599,7 +593,7 @@ class Controller:
         held = report.contacts if report is not self._last_report else ()
         self._last_report = report  # a report seen again is no new step: nothing held
         pose = solver.drag_target
-        driving = self._torque_on and not self._estopped
+        driving = self._torque.driving
         joints = layout.joints
         faults = self.faults.update(
             now,
@@ -637,7 +631,7 @@ class Controller:
             faults=faults,
             timing=self._clock.timing(),
             torque=driving and any(self._servo_torque.get(j, False) for j in joints),
-            estopped=self._estopped,
+            estopped=self._torque.estopped,
             homing=motion.homing,
             jog=motion.jog,
             error=self._step_error,
