@@ -54,6 +54,7 @@ from .configure import (
     who,
     write_item,
 )
+from .dropouts import GARBLED_IN_A_ROW, Dropouts
 from .errors import BusError, ServoError, SpecError
 from .mapping import ServoSpec, TickMap
 from .models import model_name
@@ -61,8 +62,6 @@ from .state import STATUS1_ERRORS, ServoState, error_names
 
 log = logging.getLogger("hw")
 BOOT_WAIT_S = 1.0  # how long reboot() waits for a servo to answer again
-MISSING_AFTER = 3  # failed reads in a row before a servo counts as missing
-GARBLED_IN_A_ROW = 3  # garbled probe answers before a collision is suspected (not noise)
 MEASURE_ATTEMPTS = 3  # one-by-one reads of a position the group read lost, at torque-on
 OFF_ROUNDS = 2  # torque(False)'s sync writes, each read back (then callers confirm)
 STATE_RETRIES = 2  # servos a telemetry read lost that are read again on their own
@@ -100,9 +99,8 @@ class ServoChain:
         bus.models.update((spec.id, spec.servo) for spec in self.specs)  # items by name
         self._shape = (len(self.specs),)
         self._last_write = 0.0
-        self._missing: dict[str, float] = {}
-        self._failed: dict[str, int] = {}  # joint -> failed position reads in a row
-        self._probe_turn = 0
+        self._dropouts = Dropouts(self.joints)
+        self._missing = self._dropouts.missing  # joint -> since when (the record's own dict)
         self._reads = 0
         self._torque: dict[str, bool] = dict.fromkeys(self.joints, False)
         self._released: set[str] = set()  # torque-off by name: no goals (see torque)
@@ -115,8 +113,6 @@ class ServoChain:
         self._connecting = threading.Lock()  # connect() runs once; the bus lock per servo
         self._halting = threading.Event()  # an emergency stop waits for the bus lock
         self._last_identify_error: ServoError | None = None
-        self._wrong_model: dict[str, int] = {}
-        self._garbled: dict[str, int] = {}  # joint -> garbled probe answers in a row
         self._waiting: set[str] = set()  # torque wanted, position not read yet: off
         self._limits: dict[str, tuple[int, int]] = {}  # the servo's own goal bounds, ticks
         self._restarts: dict[str, float] = {}  # joint -> measured angle goals restart from
@@ -516,7 +512,7 @@ class ServoChain:
                 present = [spec for spec in self.specs if spec.joint not in self._missing]
             got = self._group_read(present, self._present.address, self._present.size)
             signed = self._present.signed
-            if len(got) == len(self.specs) and not self._failed:  # all answered, as usual
+            if len(got) == len(self.specs) and not self._dropouts.failed:  # all answered
                 ticks = [int.from_bytes(got[i].data, "little", signed=signed) for i in self._ids]
                 return self._finish_read(ticks)
             ticks = [math.nan] * len(self.specs)
@@ -525,15 +521,8 @@ class ServoChain:
                 status = got.get(spec.id)
                 if status is not None:
                     ticks[k] = int.from_bytes(status.data, "little", signed=signed)
-                    if self._failed:
-                        self._failed.pop(spec.joint, None)
-                elif spec.joint not in self._missing:
-                    failed = self._failed.get(spec.joint, 0) + 1
-                    self._failed[spec.joint] = failed
-                    if failed >= MISSING_AFTER:
-                        self._missing[spec.joint] = now
-                        del self._failed[spec.joint]
-                        log.warning("%s stopped answering on %s", who(spec), self.bus)
+                if self._dropouts.read(spec.joint, status is not None, now):
+                    log.warning("%s stopped answering on %s", who(spec), self.bus)
             return self._finish_read(ticks)
 
     def _finish_read(self, ticks: list[float]) -> np.ndarray:
@@ -599,36 +588,29 @@ class ServoChain:
     def garbled(self) -> dict[str, int]:
         """Missing joints whose ID answers, but garbled, GARBLED_IN_A_ROW probes in a row
         (two servos answering to one ID collide): joint -> ID."""
-        return {
-            j: self.spec(j).id
-            for j, n in self._garbled.items()
-            if n >= GARBLED_IN_A_ROW and j in self._missing
-        }
+        return {j: self.spec(j).id for j in self._dropouts.garbled if self._dropouts.collided(j)}
 
     @property
     def wrong_models(self) -> dict[str, str]:
         """Missing joints at whose ID another model answers: joint -> that model's name."""
-        return {j: model_name(n) for j, n in self._wrong_model.items() if j in self._missing}
+        wrong = self._dropouts.wrong_model
+        return {j: model_name(n) for j, n in wrong.items() if j in self._missing}
 
     def _probe(self) -> None:
         """Ping one missing servo (in turn); if it answers, set it up again."""
-        joints = sorted(self._missing, key=self.joints.index)
-        joint = joints[self._probe_turn % len(joints)]
-        self._probe_turn += 1
+        joint = self._dropouts.next_probe()
         spec = self.spec(joint)
         number = self.bus.ping(spec.id)
-        self._garbled[joint] = self._garbled.get(joint, 0) + 1 if self.bus.garbled else 0
-        if self._garbled[joint] == GARBLED_IN_A_ROW:
+        was = self._dropouts.wrong_model.get(joint)
+        itself = self._dropouts.probed(joint, number, self.bus.garbled, spec.servo.number)
+        if self._dropouts.garbled[joint] == GARBLED_IN_A_ROW:
             log.warning(
                 "%s: its answers are garbled; do two servos share ID %d?", who(spec), spec.id
             )
-        if number is not None and number != spec.servo.number:
-            if self._wrong_model.get(joint) != number:
-                log.warning("%s: a %s answers there now", who(spec), model_name(number))
-            self._wrong_model[joint] = number
-        if number != spec.servo.number:
+        if number is not None and not itself and was != number:
+            log.warning("%s: a %s answers there now", who(spec), model_name(number))
+        if not itself:
             return
-        self._wrong_model.pop(joint, None)
         try:
             if self._read_only:  # looking only: no writes
                 self._observe(spec)
@@ -637,7 +619,7 @@ class ServoChain:
         except BusError as error:
             log.warning("%s answers again but cannot be set up: %s", who(spec), error)
             return
-        del self._missing[joint]
+        self._dropouts.back(joint)
         log.warning("%s is back on %s", who(spec), self.bus)
 
     # ---- state, errors, reboot ---------------------------------------------------------

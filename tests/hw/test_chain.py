@@ -14,6 +14,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import hw
+import hw.dropouts
 import sim
 
 from .conftest import sim_chain
@@ -147,7 +148,7 @@ def test_unplugged_servo_is_reported_and_comes_back_configured():
         chain.read_angles()
     servo = bus.remove(3)
     unplugged = bus.now()
-    for _ in range(hw.chain.MISSING_AFTER - 1):  # a failed read or two is not a dropout
+    for _ in range(hw.dropouts.MISSING_AFTER - 1):  # a failed read or two is not a dropout
         assert math.isnan(chain.read_angles()[2]) and not chain.missing
     angles = chain.read_angles()
     assert math.isnan(angles[2]) and list(chain.missing) == ["j3"]  # the third in a row
@@ -177,7 +178,7 @@ def test_unplugged_servo_is_reported_and_comes_back_configured():
 def test_a_known_missing_servo_costs_at_most_one_timeout_per_cycle():
     bus, chain = sim_chain([XL] * 3)
     bus.remove(2)
-    for _ in range(hw.chain.MISSING_AFTER):
+    for _ in range(hw.dropouts.MISSING_AFTER):
         chain.read_angles()
     assert "j2" in chain.missing
     for _ in range(9):
