@@ -23,7 +23,7 @@ def test_missing_after_that_many_unanswered_reads_in_a_row(answers):
 def test_probes_take_turns_and_name_what_answers():
     record = Dropouts(["a", "b", "c"])
     for joint in ("c", "a"):
-        for k in range(MISSING_AFTER):
+        for _ in range(MISSING_AFTER):
             record.read(joint, False, 1.0)
     assert [record.next_probe() for _ in range(4)] == ["a", "c", "a", "c"]
     assert not record.probed("a", 1200, False, expected=1060)  # another model
