@@ -272,7 +272,7 @@ class SelfCollision:
         self.obstacles: tuple[Obstacle, ...] = _checked_obstacles(model, obstacles)
         on_links = tuple(shapes)
         self.shapes: tuple[Shape, ...] = on_links + tuple(o.shape for o in self.obstacles)
-        tree = model._tree
+        tree = model.tree
         links = [model.link_index(s.link) for s in on_links]
         # Obstacles sit on the frames' last, the identity sentinel: the world, moved by nothing.
         world = len(tree.parent_frame) + 1
@@ -328,13 +328,18 @@ class SelfCollision:
         return pairs + [(i, j) for i in range(n_links, len(self.shapes)) for j in moving]
 
     @property
+    def shape_pairs(self) -> np.ndarray:
+        """(P, 2) int: the candidate pairs as indices into `shapes` (a copy)."""
+        return self._pairs.copy()
+
+    @property
     def pairs(self) -> tuple[tuple[str, str], ...]:
         """The candidate pairs, as link names."""
         names = [shape.link for shape in self.shapes]
         return tuple((names[i], names[j]) for i, j in zip(self._a, self._b, strict=True))
 
     def _adjacent(self, fa: int, fb: int) -> bool:
-        parent = self.model._tree.parent_frame
+        parent = self.model.tree.parent_frame
         up_a = parent[fa - 1] if fa > 0 else -1
         up_b = parent[fb - 1] if fb > 0 else -1
         return fa == fb or up_a == fb or up_b == fa

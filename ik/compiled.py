@@ -104,7 +104,7 @@ class CompiledStep:
         limits, posture: its JointLimits and Posture; vmax (nv,) rad/s or m/s; damping:
         the two levels' ik.linalg.Damping; options: its SolverOptions."""
         self.model, self.state, self.limits, self.posture = model, state, limits, posture
-        tree, o = model._tree, options
+        tree, o = model.tree, options
         node_i = np.column_stack((tree.parent_frame, tree.master, tree.rev_mask > 0))
         node_f = np.column_stack((tree.mult, tree.offset, tree.axis)).astype(float)
         lim = limits

@@ -255,6 +255,12 @@ class Model:
         )  # each link's centre of mass, link frame (m)
         self.mass = float(self.masses.sum())  # kg
 
+    @property
+    def tree(self):
+        """The packed kinematic tree the FK and the compiled step run on (frames, parents,
+        joint axes and offsets as arrays; ik.model's _Tree)."""
+        return self._tree
+
     def self_collision(
         self, exclude=(), home=None, shapes: tuple[Shape, ...] | None = None, obstacles=(),
         self_pairs: bool = True,

@@ -179,7 +179,7 @@ class SimBus:
             if abs(spec.baud_rate(value) - self.baudrate) > 0.03 * self.baudrate:
                 raise SimError(f"{spec.name} cannot run at {self.baudrate} bps")
             servo.table.set("baud_rate", value)
-        if spec.protocol == 2.0 and "protocol_type" not in servo._initial:
+        if spec.protocol == 2.0 and "protocol_type" not in servo.initial:
             if self.protocol == 1.0 and spec.by_name["protocol_type"].lo != 1:
                 raise SimError(f"{spec.name} does not speak Protocol 1.0")
             servo.table.set("protocol_type", int(self.protocol))
@@ -305,8 +305,8 @@ class SimBus:
                 if servo.settings.protocol == protocol
                 and abs(servo.settings.baudrate - baudrate) <= 0.03 * servo.settings.baudrate
             ]
-            quiet = not any(servo._injected for servo in tuned)
-            heard_from = max((s._boot_until for s in tuned), default=-math.inf)
+            quiet = not any(servo.faults for servo in tuned)
+            heard_from = max((s.booting_until for s in tuned), default=-math.inf)
             self._layers = (key, tuned, _layered(tuned), heard_from if quiet else math.inf)
         return self._layers[1]
 

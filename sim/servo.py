@@ -13,7 +13,6 @@ Load is a fraction of stall torque, signed in the Present Position direction.
 
 from __future__ import annotations
 
-import functools
 import math
 import threading
 from collections import deque
@@ -26,6 +25,7 @@ from . import sync_kernel as kernel
 from .control_table import ControlTable, ModelSpec, model_spec
 from .errors import SimError
 from .motion import Drive
+from .physics import ServoPhysics
 from .refusals import Refusal, check_write, value_refusal, write_rule
 from .telemetry import (
     TimedProfile,
@@ -40,7 +40,6 @@ HEAT_RISE_C = 60.0  # steady-state rise at stall torque, scaling with load²
 HEAT_TAU_S = 60.0
 OVERLOAD_S = 1.0  # how long the motor may sit at its torque limit before an overload
 BOOT_S = 0.05  # a rebooting servo does not answer for this long
-SATURATION_S = 0.01  # unlimited acceleration: no-load speed reached in this time
 RECEIVED_LEN = 10_000
 
 HARDWARE_BITS = {  # Hardware Error Status (2.0) bits; 1.0 error bits differ
@@ -162,10 +161,12 @@ class SimServo:
         self._external_load = 0.0
         self._supply_voltage = self.spec.voltage
         self._use_kernel = True
-        self._goal_item = self.spec.by_name["goal_position"]
-        self._position_item = self.spec.by_name["present_position"]
+        spec = self.spec
+        self.physics = ServoPhysics(spec.ticks_per_rev, spec.no_load_rpm, spec.velocity_unit_rpm)
+        self.goal_item = self.spec.by_name["goal_position"]
+        self.position_item = self.spec.by_name["present_position"]
         # sim.sync_kernel's status packet of a Present Position read (11 bytes and the item's)
-        self.kernel_frame = bytearray(11 + self._position_item.size)
+        self.kernel_frame = bytearray(11 + self.position_item.size)
         self._power_on(self._initial)
 
     # Settable by tests and the bus; each takes the servo off sim.sync_kernel's path
@@ -178,8 +179,8 @@ class SimServo:
         for name, value in items.items():
             self.table.set(name, value)
         self._time = self._clock()
-        theta = self._theta_of(self.table.value("present_position"))
-        self.drive = Drive(theta, self._v_phys, self._a_phys)
+        theta = self.theta_of(self.table.value("present_position"))
+        self.drive = Drive(theta, self.physics.speed, self.physics.acceleration)
         self._temperature = AMBIENT_C
         self._overload_s = 0.0
         self._injected: dict[str, float] = {}  # fault -> sim time it ends (inf: until recover)
@@ -228,7 +229,7 @@ class SimServo:
             ),
             torque_limit=self._torque_of(hardware=False),
             torque_hardware=self._torque_of(hardware=True),
-            inertia_per_accel=sign / self._a_phys,
+            inertia_per_accel=sign / self.physics.acceleration,
             positioning=not two or table.value("operating_mode") in (3, 4, 5),
             # A time-based profile's limits depend on the distance to go.
             timed=timed,
@@ -242,8 +243,8 @@ class SimServo:
         Sync Read of Present Position. Returns the packet's length; -1 once brought
         up to now with the packet left to the caller (it needs byte stuffing); 0
         where the kernel does not apply (nothing changed)."""
-        _, args, _ = self._kernel_now()
-        item = self._position_item
+        _, args, _ = self.kernel_now()
+        item = self.position_item
         if args is None or address != item.address or size != item.size:
             return 0
         return kernel.READ_POSITION(*args, address, size, now, self.kernel_frame)
@@ -257,8 +258,8 @@ class SimServo:
         packet ends now, the CRC of it so far); (-1, crc) once brought up to now with
         the part left to the caller (it needs byte stuffing); (-2, crc) where the
         kernel does not apply (nothing changed)."""
-        _, args, _ = self._kernel_now()
-        item = self._position_item
+        _, args, _ = self.kernel_now()
+        item = self.position_item
         if args is None or address != item.address or size != item.size:
             return -2, crc
         return kernel.FAST_READ_PART(*args, address, size, now, frame, at, crc)
@@ -268,8 +269,8 @@ class SimServo:
         sim.sync_kernel: this servo's part of a Sync Write of Goal Position. False
         where the kernel does not apply (nothing changed: the caller takes the
         Python path)."""
-        _, _, args = self._kernel_now()
-        item = self._goal_item
+        _, _, args = self.kernel_now()
+        item = self.goal_item
         if args is None or address != item.address or size != item.size:
             return False
         done, goal = kernel.WRITE_GOAL(*args, body, at, address, now)
@@ -285,7 +286,7 @@ class SimServo:
         and the bus's batches (sim.sync_batch), which hold them, are made again."""
         self.table.touch()
 
-    def _kernel_now(self) -> tuple:
+    def kernel_now(self) -> tuple:
         """(table version, read args, write args), kept while the table's version stands."""
         if self._kernel[0] != self.table.version:
             self._kernel = self._kernel_items()
@@ -300,7 +301,7 @@ class SimServo:
         plain = plain and low <= self._supply_voltage <= high
         if not plain or settings.status_return_level not in (1, 2):
             return version, None, None
-        goal = self._goal_item
+        goal = self.goal_item
         rule = write_rule(self, goal.address, goal.size)
         p = np.zeros(kernel.PARAMS)
         p[kernel.P_TORQUE_ON], p[kernel.P_SIGN] = settings.torque_on, settings.sign
@@ -312,7 +313,7 @@ class SimServo:
         else:  # the limits follow each goal's distance (sim.telemetry.time_based_limits)
             p[kernel.P_TIMED] = 1.0
             p[kernel.P_TOTAL_MS], p[kernel.P_ACCEL_MS], p[kernel.P_VCAP] = settings.timed
-            p[kernel.P_APHYS] = self._a_phys
+            p[kernel.P_APHYS] = self.physics.acceleration
         p[kernel.P_FAST] = self.table.value("firmware_version") >= self.spec.fast_read_firmware
         p[kernel.P_WATCHDOG] = settings.watchdog
         p[kernel.P_GOAL_LO], p[kernel.P_GOAL_HI] = rule.lo, rule.hi
@@ -389,7 +390,7 @@ class SimServo:
         the servo then pulls back to its goal."""
         with self._lock:
             self.update(self._clock())
-            self.drive.place(self._theta_of(position))
+            self.drive.place(self.theta_of(position))
             if self.torque_on:
                 self._plan(self.table.value("goal_position"))
             self._publish()
@@ -552,24 +553,38 @@ class SimServo:
     def _offset(self) -> int:
         return self.settings.offset
 
-    def _theta_of(self, position: float) -> float:
+    def theta_of(self, position: float) -> float:
+        """The motor's angle (ticks, its own frame) at a position item's value (ticks)."""
         return self._sign * (position - self._offset)
 
-    def _position_of(self, theta: float) -> float:
+    def position_of(self, theta: float) -> float:
+        """The position item's value (ticks) at the motor's angle `theta` (ticks)."""
         return self._sign * theta + self._offset
 
     @property
-    def _ticks_per_s_per_unit(self) -> float:
-        return self.spec.velocity_unit_rpm * self.spec.ticks_per_rev / 60.0
+    def initial(self) -> dict:
+        """The items the servo was made with (its ID among them), as a power-on sets them."""
+        return dict(self._initial)
 
-    @functools.cached_property
-    def _v_phys(self) -> float:
-        """No-load speed, ticks/s."""
-        return self.spec.no_load_rpm * self.spec.ticks_per_rev / 60.0
+    @property
+    def faults(self) -> dict[str, float]:
+        """Injected faults and the sim time each ends (inf: until recovered)."""
+        return dict(self._injected)
 
-    @functools.cached_property
-    def _a_phys(self) -> float:
-        return self._v_phys / SATURATION_S
+    @property
+    def booting_until(self) -> float:
+        """Sim time (s) until which the servo boots and answers nothing."""
+        return self._boot_until
+
+    @property
+    def temperature(self) -> float:
+        """°C, as Present Temperature reports it."""
+        return self._temperature
+
+    @property
+    def time(self) -> float:
+        """s: the servo's own clock, as far as it has simulated."""
+        return self._time
 
     def _torque_available(self, hardware: bool = False) -> float:
         """Fraction of stall torque the motor may use now (Current/Torque Limit,
@@ -597,7 +612,7 @@ class SimServo:
         excess = abs(self.external_load) - self._torque_available()
         if excess <= 0.0:
             return 0.0
-        return math.copysign(min(1.0, excess) * self._v_phys, self._sign * self.external_load)
+        return math.copysign(min(1.0, excess) * self.physics.speed, self._sign * self.external_load)
 
     @property
     def volts(self) -> float:
@@ -791,10 +806,10 @@ class SimServo:
         keep = tuple(item.name for item in self.spec.items if item.address < self.spec.eeprom_end)
         position = self.table.value("present_position")
         self.table.reset(keep=keep)
-        theta = self._theta_of(position) % self.spec.ticks_per_rev
-        self.table.set("present_position", round(self._position_of(theta)))
-        self.table.set("goal_position", round(self._position_of(theta)))
-        self.drive = Drive(theta, self._v_phys, self._a_phys)
+        theta = self.theta_of(position) % self.spec.ticks_per_rev
+        self.table.set("present_position", round(self.position_of(theta)))
+        self.table.set("goal_position", round(self.position_of(theta)))
+        self.drive = Drive(theta, self.physics.speed, self.physics.acceleration)
         self._overload_s = 0.0
         self._p1_latched = 0
         self._registered = None
@@ -836,7 +851,7 @@ class SimServo:
         if name == "torque_enable":
             if self.torque_on:
                 self._p1_latched = 0
-                table.set("goal_position", round(self._position_of(self.drive.theta)))
+                table.set("goal_position", round(self.position_of(self.drive.theta)))
                 self._plan(table.value("goal_position"))
                 self._last_comm = now
             else:

@@ -7,7 +7,7 @@ targets in the packet's order and stops at the first it does not take (a servo
 off its plain path, or one the packet would take off it); sim.instructions
 carries that one through servo by servo, and the kernel goes on after it.
 
-A batch holds each servo's kernel arguments (SimServo._kernel_now) as it found
+A batch holds each servo's kernel arguments (SimServo.kernel_now) as it found
 them, and the kernel reaches their arrays by their addresses: the batch keeps
 the arrays alive, and it stands only while the bus's listeners are the dict it
 was made for. The bus makes that dict afresh whenever a control table's version
@@ -37,7 +37,7 @@ class SyncBatch:
                  goal: bool) -> None:  # fmt: skip
         self.listeners, self.address, self.length, self.goal = listeners, address, length, goal
         self.servos = [listeners.get(id_) for id_ in ids]
-        self.kernels = [servo._kernel_now() for servo in self.servos if servo is not None]
+        self.kernels = [servo.kernel_now() for servo in self.servos if servo is not None]
         self.complete = None not in self.servos  # every target is a servo on the bus
         # Each target's log of goals (SimServo.received), where the batch is complete
         self.logs = [s.received.append for s in self.servos] if self.complete else None
@@ -118,7 +118,7 @@ class SyncBatches:
 def _kernel_item(servo: SimServo, goal: bool) -> tuple[int, int]:
     """(address, size) of the item sim.sync_kernel writes (Goal Position) or reads
     (Present Position) on this servo."""
-    item = servo._goal_item if goal else servo._position_item
+    item = servo.goal_item if goal else servo.position_item
     return item.address, item.size
 
 

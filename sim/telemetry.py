@@ -60,7 +60,7 @@ def _position(servo: SimServo) -> float:
 
 
 def _velocity(servo: SimServo) -> float:
-    return servo._sign * servo.drive.velocity / servo._ticks_per_s_per_unit
+    return servo.settings.sign * servo.drive.velocity / servo.physics.ticks_per_s_per_unit
 
 
 def _current(servo: SimServo) -> float:
@@ -69,15 +69,15 @@ def _current(servo: SimServo) -> float:
 
 _COMMON: dict[str, Source] = {
     "present_position": _position,
-    "present_temperature": lambda servo: servo._temperature,
+    "present_temperature": lambda servo: servo.temperature,
     "moving": lambda servo: 0 if servo.drive.settled else 1,
-    "realtime_tick": lambda servo: int(servo._time * 1000) % 32768,
+    "realtime_tick": lambda servo: int(servo.time * 1000) % 32768,
 }
 _SOURCES2: dict[str, Source] = {
     **_COMMON,
     "present_velocity": _velocity,
     "velocity_trajectory": _velocity,
-    "position_trajectory": lambda servo: servo._sign * servo.drive.target + servo._offset,
+    "position_trajectory": lambda servo: servo.position_of(servo.drive.target),
     "present_pwm": lambda servo: servo.load * 885,
     "present_load": lambda servo: servo.load * 1000,
     "present_current": _current,
@@ -134,8 +134,8 @@ def _moving_status(servo: SimServo) -> int:
 def profile_limits(servo: SimServo, goal: int) -> tuple[float, float]:
     """Velocity (ticks/s) and acceleration (ticks/s²) limits toward a new goal."""
     spec, table = servo.spec, servo.table
-    unit = servo._ticks_per_s_per_unit
-    v_phys, a_phys = servo._v_phys, servo._a_phys
+    unit = servo.physics.ticks_per_s_per_unit
+    v_phys, a_phys = servo.physics.speed, servo.physics.acceleration
     if spec.protocol == 1.0:
         speed = table.value("moving_speed") & 0x3FF
         v = min(v_phys, speed * unit) if speed else v_phys
@@ -168,8 +168,8 @@ class TimedProfile(NamedTuple):
 
 def _velocity_cap(servo: SimServo) -> float:
     limit = servo.table.value("velocity_limit")
-    v_phys = servo._v_phys
-    return min(v_phys, limit * servo._ticks_per_s_per_unit) if limit else v_phys
+    v_phys = servo.physics.speed
+    return min(v_phys, limit * servo.physics.ticks_per_s_per_unit) if limit else v_phys
 
 
 def timed_profile(servo: SimServo) -> TimedProfile | None:
@@ -185,8 +185,8 @@ def time_based_limits(servo: SimServo, goal: int, timed: TimedProfile) -> tuple[
     """Drive Mode's time-based profile: reach the goal in Profile Velocity ms,
     accelerating for Profile Acceleration ms (at most half of it)."""
     total_ms, accel_ms, v_cap = timed
-    a_phys = servo._a_phys
-    distance = abs(servo._theta_of(goal) - servo.drive.theta)
+    a_phys = servo.physics.acceleration
+    distance = abs(servo.theta_of(goal) - servo.drive.theta)
     if total_ms == 0 or distance == 0:
         return v_cap, a_phys
     total, ramp = total_ms / 1000.0, min(accel_ms, total_ms / 2) / 1000.0

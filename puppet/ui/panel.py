@@ -185,6 +185,16 @@ class Panel:
         if held in PIN_AXES and self._pin_axes.value != held:
             self._pin_axes.value = held
 
+    @property
+    def message(self) -> str:
+        """What the panel's message line says now."""
+        return self._message.content
+
+    @property
+    def telemetry_text(self) -> str:
+        """The telemetry block as shown (Markdown)."""
+        return self._telemetry.content
+
     def say(self, message: str, until=None, then: str = "") -> None:
         """Show `message`; with `until` (a test of a State), until a shown state passes it,
         and then `then`."""

@@ -180,8 +180,7 @@ def test_the_broad_phase_keeps_every_pair_nearer_than_asked(marionette, compiled
         kin = marionette.kinematics(rng.uniform(marionette.lower, marionette.upper))
         found = {c.shapes: c.distance for c in collision.near(kin, 0.03)}
         every = {
-            (i, j): collision.distance(kin, i, j)
-            for i, j in zip(collision._a, collision._b, strict=True)
+            (i, j): collision.distance(kin, i, j) for i, j in map(tuple, collision.shape_pairs)
         }
         nearer = {pair for pair, d in every.items() if d < 0.03 - 1e-9}
         assert nearer and nearer <= set(found)  # a pair 1e-9 m from the edge may go either way

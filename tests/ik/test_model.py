@@ -57,7 +57,7 @@ def test_jacobian_matches_finite_differences(file, floating):
 
 def pinocchio_config(pm, model, q):
     """Pinocchio's q for our q: continuous joints as (cos, sin), mimic joints expanded."""
-    tree = model._tree
+    tree = model.tree
     pq = np.zeros(pm.nq)
     for node, name in enumerate(tree.node_names):
         joint = pm.joints[pm.getJointId(name)]
@@ -74,7 +74,7 @@ def test_agrees_with_pinocchio(file):
     model = ik.load_urdf(URDF / file)
     pm = pin.buildModelFromUrdf(str(URDF / file))
     data = pm.createData()
-    tree = model._tree
+    tree = model.tree
     columns = np.zeros((pm.nv, model.nq))  # Pinocchio v -> our q, with mimic multipliers
     for node, name in enumerate(tree.node_names):
         columns[pm.joints[pm.getJointId(name)].idx_v, tree.master[node]] = tree.mult[node]

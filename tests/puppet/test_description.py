@@ -302,7 +302,7 @@ def test_an_obstacle_entry_stops_a_hand_dragged_into_it(tmp_path):
         kin = model.kinematics(state.measured[controller.layout.ik_coords])
         wall_index = len(collision.shapes) - 1
         for i, _ in enumerate(collision.shapes[:-1]):
-            if (wall_index, i) in zip(collision._a, collision._b, strict=True):
+            if (wall_index, i) in map(tuple, collision.shape_pairs):
                 assert collision.distance(kin, wall_index, i) > -1e-3
         touched |= {c.link_a + c.link_b for c in state.contacts if "wall" in (c.link_a, c.link_b)}
     assert touched == {"l_palmwall"}  # held off the wall, and the state said so

@@ -196,7 +196,7 @@ def test_op3_in_the_browser_shows_its_balance_and_its_hand_stops_at_the_table(we
     collision = description_collision(controller.puppet)
     kin = model.kinematics(state.commanded)
     n = len(collision.shapes) - 1  # the table: the last shape
-    pairs = set(zip(collision._a.tolist(), collision._b.tolist(), strict=True))
+    pairs = set(map(tuple, collision.shape_pairs.tolist()))
     gaps = [collision.distance(kin, n, s) for s in range(n) if (n, s) in pairs]
     assert len(gaps) > 10 and min(gaps) > -1e-3
     for foot, before in zip(FEET, feet, strict=True):

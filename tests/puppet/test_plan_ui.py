@@ -115,7 +115,7 @@ def test_plan_to_here_draws_the_path_and_plays_it_around_the_shelf(web, shelf):
     page.get_by_role("button", name="Plan to here").click()
     wait_for(lambda: ui.plan_view.move is not None, timeout=30, what="the plan")
     assert np.array_equal(controller.state.commanded, before)  # nothing moved yet
-    assert "planned r_hand" in ui.panel._message.content
+    assert "planned r_hand" in ui.panel.message
     scene = ui.server.scene._handle_from_node_name
     ghosts = [n for n in scene if n.startswith("/plan/pose") and n.count("/") == 2]
     assert "/plan/path" in scene and len(ghosts) >= 3
@@ -135,8 +135,8 @@ def test_cancel_drops_the_plan_and_a_blocked_target_is_said(web):
     ui.select("r_hand")
     ui.plan_view.place(np.array([0.075, -0.12, 0.17]))  # inside the shelf
     page.get_by_role("button", name="Plan to here").click()
-    wait_for(lambda: "no plan" in ui.panel._message.content, what="the refusal")
-    assert "inside the obstacle 'shelf'" in ui.panel._message.content
+    wait_for(lambda: "no plan" in ui.panel.message, what="the refusal")
+    assert "inside the obstacle 'shelf'" in ui.panel.message
     ui.plan_view.place(OVER - [0.03, 0.0, 0.0])
     page.get_by_role("button", name="Plan to here").click()
     wait_for(lambda: ui.plan_view.move is not None, timeout=30, what="the plan")
@@ -157,9 +157,7 @@ def test_go_to_keyframe_plans_around_the_shelf_in_the_browser(web, shelf):
         page.get_by_role("button", name="Go to keyframe").click()
         poses = played(controller, watch)
         assert_clear(shelf, poses, start)
-    assert "by a planned move" in ui.panel._message.content or "at keyframe" in (
-        ui.panel._message.content
-    )
+    assert "by a planned move" in ui.panel.message or "at keyframe" in (ui.panel.message)
     vector = KeyframeStore(shelf, None).vector("over_shelf")
     now = controller.layout.from_model(vector, controller.state.commanded)
     np.testing.assert_allclose(now, vector, atol=1e-3)

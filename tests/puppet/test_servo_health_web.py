@@ -22,4 +22,4 @@ def test_the_panel_plots_temperatures_and_says_what_to_do_about_a_fault(tmp_path
         bus.servo(marionette.servo("head_pan").id).inject("overload")
         shown = page.get_by_text("relieve it, then reboot")
         shown.first.wait_for(timeout=30_000)
-        assert "head_pan: overload" in panel._telemetry.content
+        assert "head_pan: overload" in panel.telemetry_text

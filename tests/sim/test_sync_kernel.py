@@ -125,7 +125,7 @@ def state(bus: sim.SimBus) -> list:
             list(s.received),
             s.drive.state.tolist(),
             s.clock_state.tolist(),
-            dict(s._injected),
+            s.faults,
         )
         for s in bus.servos
     ]
