@@ -13,13 +13,14 @@ import pytest
 
 import puppet
 import puppet.app.cli as cli
+import puppet.app.common as common
 
 
 def test_a_ctrl_c_that_a_library_swallows_while_loading_still_stops_the_command(
     monkeypatch, capsys
 ):
     started = []
-    real_load = cli.load
+    real_load = common.load
 
     def load_like_rtree(name):
         try:  # rtree, imported by trimesh under yourdfpy, catches BaseException
@@ -29,7 +30,7 @@ def test_a_ctrl_c_that_a_library_swallows_while_loading_still_stops_the_command(
             pass
         return real_load(name)
 
-    monkeypatch.setattr(cli, "load", load_like_rtree)
+    monkeypatch.setattr(common, "load", load_like_rtree)
     monkeypatch.setattr(cli, "Controller", lambda *a, **k: started.append(a))
     assert cli.main(["home", "--port", "sim"]) == 130
     assert not started  # it never went on to home the puppet
