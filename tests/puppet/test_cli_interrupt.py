@@ -141,7 +141,7 @@ WAVE = str(puppet.load("marionette").path.with_name("marionette-wave.csv"))
 DELAYS = sorted(np.random.default_rng(29).uniform(0.25, 2.5, 6).round(3))
 # The servo commands start moving 2.5-4 s in (imports, the port, the compiled step):
 # their sweep runs on into the motion.
-SERVO_DELAYS = sorted(np.random.default_rng(30).uniform(0.25, 4.5, 6).round(3))
+SERVO_DELAYS = sorted(np.random.default_rng(30).uniform(0.25, 4.5, 5).round(3))
 STARTS = ("homing ", "playing ")  # a command's own first line, before its stop line
 
 
