@@ -11,7 +11,8 @@ reference measured in the same run, interleaved:
 - and both against the cycle's wire time at 1 and 4 Mbps;
 - planning (bench/plan.py): its own table, seconds per plan and their split.
 Parts that need something absent (Pinocchio, example-robot-data) are skipped
-with a line saying so. About 8 minutes on 2 cores; --quick about 2.
+with a line saying so; --quick takes fewer steps and cycles. bench/show_drift.py (a
+show against a sound output, a minute long) runs on its own.
 """
 
 from __future__ import annotations
