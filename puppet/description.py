@@ -182,17 +182,23 @@ def load(path_or_name: str | Path = "marionette") -> Puppet:
 PATH_KEYS = ("urdf", "style")  # file names, relative to the description that gives them
 
 
+def read_toml(path: Path) -> dict[str, Any]:
+    """The TOML file at `path` as a table; DescriptionError naming the file if it is
+    not TOML or cannot be read."""
+    try:
+        return tomllib.loads(path.read_text(encoding="utf-8"))
+    except tomllib.TOMLDecodeError as error:
+        raise DescriptionError(f"{path}: invalid TOML: {error}") from None
+    except (OSError, UnicodeDecodeError) as error:
+        raise DescriptionError(f"{path}: cannot read it: {error}") from None
+
+
 def _read_based(path: Path, seen: tuple[Path, ...]) -> dict[str, Any]:
     """The description at `path`, on top of its `base` (another description, by path
     relative to it or a bundled name): each top-level key it gives replaces the
     base's whole (a table, or every entry of an array of tables). The base's file
     names stay relative to the base."""
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as error:
-        raise DescriptionError(f"{path}: invalid TOML: {error}") from None
-    except (OSError, UnicodeDecodeError) as error:
-        raise DescriptionError(f"{path}: cannot read it: {error}") from None
+    data = read_toml(path)
     base = data.pop("base", None)
     if base is None:
         return data

@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import math
 import os
-import tomllib
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
@@ -33,7 +32,7 @@ import tomlkit
 from .. import files
 from ..control.joints import JointLayout
 from ..control.trajectory import Trajectory, minimum_duration, plan_moves
-from ..description import DescriptionError, Puppet, is_bundled
+from ..description import DescriptionError, Puppet, is_bundled, read_toml
 from .recording import Recording
 
 SUFFIX = ".keyframes.toml"
@@ -74,12 +73,7 @@ class KeyframeStore:
     def _read(self, path: Path) -> dict[str, dict[str, float]]:
         if not path.exists():
             return {}
-        try:
-            data = tomllib.loads(path.read_text(encoding="utf-8"))
-        except tomllib.TOMLDecodeError as error:
-            raise DescriptionError(f"{path}: invalid TOML: {error}") from None
-        except (OSError, UnicodeDecodeError) as error:
-            raise DescriptionError(f"{path}: cannot read it: {error}") from None
+        data = read_toml(path)
         return {name: self._checked(name, pose, path) for name, pose in data.items()}
 
     def _checked(self, name: str, pose, path: Path) -> dict[str, float]:
