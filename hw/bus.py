@@ -134,7 +134,7 @@ def _model(name: str) -> ServoModel:
     return MODELS[name]
 
 
-def _open_error(device: str, error: Exception) -> BusError:
+def open_error(device: str, error: Exception) -> BusError:
     code = getattr(error, "errno", None)
     text = str(error)
     wrong = not_a_serial_port(device)
@@ -205,7 +205,7 @@ class Bus:
                 try:
                     port.openPort()
                 except (serial.SerialException, OSError) as error:
-                    raise _open_error(self.name, error) from None
+                    raise open_error(self.name, error) from None
                 self.port = port
                 _check_latency(self.name)
             elif not self.port.is_open:

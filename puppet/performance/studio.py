@@ -71,6 +71,11 @@ class Studio:
 
     # ---- pins -------------------------------------------------------------------------
 
+    @property
+    def record_to(self) -> Path | None:
+        """The file the first take records to, if one was named."""
+        return self._first
+
     def pin_on(self, link: str, axes: str) -> str:
         """Pin `link` where it is on `axes` (a pinned link takes the new axes)."""
         self.controller.pin(link, axes)

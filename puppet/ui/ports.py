@@ -3,6 +3,7 @@ the CLI can say so at once)."""
 
 from __future__ import annotations
 
+import ipaddress
 import socket
 
 from ..description import DescriptionError
@@ -26,3 +27,14 @@ def check_http_port(host: str, port: int) -> None:
             raise HttpPortError(
                 f"cannot listen on {host}:{port} ({error.strerror or error})"
             ) from None
+
+
+def is_loopback(host: str) -> bool:
+    """Whether `host` is this machine only (localhost, 127.0.0.0/8, ::1): elsewhere,
+    whoever reaches the page can move the puppet."""
+    if host == "localhost":
+        return True
+    try:
+        return ipaddress.ip_address(host).is_loopback
+    except ValueError:
+        return False

@@ -27,7 +27,6 @@ numbers and names, and names are checked against the model.
 
 from __future__ import annotations
 
-import ipaddress
 import logging
 import threading
 import time
@@ -43,7 +42,7 @@ from ..performance.show_edit import ShowEditor
 from ..performance.studio import Studio
 from .panel import Panel
 from .plan_view import PlanView
-from .ports import check_http_port
+from .ports import check_http_port, is_loopback
 from .scene import PuppetScene, load_geometry
 from .style_map import StyleMap
 from .timeline import TimelineView
@@ -65,7 +64,7 @@ class WebTeleop:
         show: ShowEditor | None = None,
     ):
         check_http_port(host, port)
-        if not _loopback(host):
+        if not is_loopback(host):
             log.warning(
                 "the web UI listens on %s: anyone who can reach it can move the puppet", host
             )
@@ -269,12 +268,3 @@ def _first_link(controller: Controller) -> str:
         if name in names:
             return name
     return names[-1]
-
-
-def _loopback(host: str) -> bool:
-    if host == "localhost":
-        return True
-    try:
-        return ipaddress.ip_address(host).is_loopback
-    except ValueError:
-        return False

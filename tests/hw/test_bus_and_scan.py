@@ -96,7 +96,7 @@ def test_a_port_that_does_not_exist_is_one_clear_sentence():
 
 
 def test_permission_denied_says_how_to_fix_it():
-    error = hw.bus._open_error("/dev/ttyUSB0", PermissionError(13, "Permission denied"))
+    error = hw.bus.open_error("/dev/ttyUSB0", PermissionError(13, "Permission denied"))
     assert "no permission to open /dev/ttyUSB0" in str(error) and "dialout" in str(error)
 
 

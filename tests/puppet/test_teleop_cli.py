@@ -118,7 +118,7 @@ def test_wrong_input_is_one_line_and_exit_2(capsys, argv, message):
 
 
 def test_only_loopback_hosts_count_as_private():
-    from puppet.ui.web import _loopback
+    from puppet.ui.ports import is_loopback
 
-    assert _loopback("127.0.0.1") and _loopback("::1") and _loopback("localhost")
-    assert not _loopback("0.0.0.0") and not _loopback("192.0.2.1")
+    assert is_loopback("127.0.0.1") and is_loopback("::1") and is_loopback("localhost")
+    assert not is_loopback("0.0.0.0") and not is_loopback("192.0.2.1")

@@ -249,7 +249,7 @@ def test_R_records_f_saves_a_keyframe_g_goes_there_and_y_releases_by_hand(keyboa
     time.sleep(0.5)
     os.write(master, b"R")
     wait_for(lambda: ui.studio.recording is None, what="recording stopped")
-    recording = read_recording(ui.studio._first)
+    recording = read_recording(ui.studio.record_to)
     assert len(recording.times) > 30 and recording.source == "commanded"
     assert np.ptp(recording.angles, axis=0).max() > 0.005  # the drag is in it
     os.write(master, b"g")  # back to key1, a planned move
